@@ -1,0 +1,157 @@
+//! The pair contact list: candidate pairs from the Verlet list with a parallel array of
+//! per-contact history and per-contact results, and the index that lets every particle sum its
+//! own contacts in a fixed order (so results do not depend on the thread count).
+
+use crate::math::DVec3;
+
+/// What one pair contact contributed in the last force evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PairOutput {
+    /// Force on particle i, N (particle j receives its negative).
+    pub force_i: DVec3,
+    /// Torque on particle i about its centre, N m.
+    pub torque_i: DVec3,
+    /// Torque on particle j about its centre, N m.
+    pub torque_j: DVec3,
+    /// Overlap, m (zero when the pair does not touch).
+    pub overlap: f64,
+}
+
+/// Candidate pairs (i < j, sorted), their history `H` and their last results.
+#[derive(Debug, Clone, Default)]
+pub struct PairContacts<H> {
+    /// Candidate pairs, sorted by (i, j).
+    pub pairs: Vec<[u32; 2]>,
+    /// History per pair (default while the pair does not touch).
+    pub history: Vec<H>,
+    /// Results per pair.
+    pub output: Vec<PairOutput>,
+    /// Pairs where particle p is i: `i_start[p]..i_start[p + 1]`.
+    i_start: Vec<u32>,
+    /// Pairs where particle p is j: `j_pairs[j_start[p]..j_start[p + 1]]`, ascending.
+    j_start: Vec<u32>,
+    j_pairs: Vec<u32>,
+    j_cursor: Vec<u32>,
+    old_pairs: Vec<[u32; 2]>,
+    old_history: Vec<H>,
+}
+
+impl<H: Copy + Default + PartialEq> PairContacts<H> {
+    /// Number of candidate pairs.
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// True when there are no candidate pairs.
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+
+    /// Moves the current pairs aside and returns the buffer the new pairs are to be written into.
+    pub fn begin_rebuild(&mut self) -> &mut Vec<[u32; 2]> {
+        std::mem::swap(&mut self.pairs, &mut self.old_pairs);
+        std::mem::swap(&mut self.history, &mut self.old_history);
+        &mut self.pairs
+    }
+
+    /// Completes a rebuild for `n_particles`: carries the history of every pair present before
+    /// and after over (both lists are sorted, so one merge walk), and rebuilds the gather index.
+    pub fn finish_rebuild(&mut self, n_particles: usize) {
+        self.history.clear();
+        self.history.reserve(self.pairs.len());
+        let mut k = 0;
+        for pair in &self.pairs {
+            while k < self.old_pairs.len() && self.old_pairs[k] < *pair {
+                k += 1;
+            }
+            let carried = if k < self.old_pairs.len() && self.old_pairs[k] == *pair {
+                self.old_history[k]
+            } else {
+                H::default()
+            };
+            self.history.push(carried);
+        }
+        self.output.clear();
+        self.output.resize(self.pairs.len(), PairOutput::default());
+
+        self.i_start.clear();
+        self.i_start.resize(n_particles + 1, 0);
+        self.j_start.clear();
+        self.j_start.resize(n_particles + 1, 0);
+        for &[i, j] in &self.pairs {
+            self.i_start[i as usize + 1] += 1;
+            self.j_start[j as usize + 1] += 1;
+        }
+        for p in 0..n_particles {
+            self.i_start[p + 1] += self.i_start[p];
+            self.j_start[p + 1] += self.j_start[p];
+        }
+        // Fill j_pairs in ascending pair order, so that each particle's list is sorted.
+        self.j_pairs.clear();
+        self.j_pairs.resize(self.pairs.len(), 0);
+        self.j_cursor.clear();
+        self.j_cursor
+            .extend_from_slice(&self.j_start[..n_particles]);
+        for (c, &[_, j]) in self.pairs.iter().enumerate() {
+            let cursor = &mut self.j_cursor[j as usize];
+            self.j_pairs[*cursor as usize] = c as u32;
+            *cursor += 1;
+        }
+        self.old_pairs.clear();
+        self.old_history.clear();
+    }
+
+    /// Sum of the force and torque that all pair contacts exert on particle `p`, added in a
+    /// fixed order (first the pairs where p is i, then those where p is j).
+    #[inline]
+    pub fn gather(&self, p: usize) -> (DVec3, DVec3) {
+        let mut force = DVec3::ZERO;
+        let mut torque = DVec3::ZERO;
+        for out in &self.output[self.i_start[p] as usize..self.i_start[p + 1] as usize] {
+            force += out.force_i;
+            torque += out.torque_i;
+        }
+        for &c in &self.j_pairs[self.j_start[p] as usize..self.j_start[p + 1] as usize] {
+            let out = &self.output[c as usize];
+            force -= out.force_i;
+            torque += out.torque_j;
+        }
+        (force, torque)
+    }
+
+    /// Indices of the pairs particle `p` takes part in (as i, then as j).
+    pub fn pairs_of(&self, p: usize) -> impl Iterator<Item = usize> + '_ {
+        (self.i_start[p] as usize..self.i_start[p + 1] as usize).chain(
+            self.j_pairs[self.j_start[p] as usize..self.j_start[p + 1] as usize]
+                .iter()
+                .map(|&c| c as usize),
+        )
+    }
+
+    /// Number of pairs that touched in the last force evaluation.
+    pub fn touching_count(&self) -> usize {
+        self.output.iter().filter(|o| o.overlap > 0.0).count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn history_is_carried_across_a_rebuild_and_gather_is_complete() {
+        let mut c: PairContacts<u32> = PairContacts::default();
+        c.begin_rebuild().extend([[0, 1], [0, 2], [1, 2]]);
+        c.finish_rebuild(3);
+        c.history = vec![10, 20, 30];
+        c.begin_rebuild().extend([[0, 2], [1, 2], [1, 3], [2, 3]]);
+        c.finish_rebuild(4);
+        assert_eq!(c.history, vec![20, 30, 0, 0]);
+        assert_eq!(c.pairs_of(2).collect::<Vec<_>>(), vec![3, 0, 1]);
+        assert_eq!(c.pairs_of(3).collect::<Vec<_>>(), vec![2, 3]);
+        c.output[0].force_i = DVec3::X;
+        c.output[3].force_i = DVec3::Y;
+        let (f2, _) = c.gather(2);
+        assert_eq!(f2, DVec3::Y - DVec3::X);
+    }
+}

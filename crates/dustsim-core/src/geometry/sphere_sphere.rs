@@ -1,0 +1,163 @@
+//! Sphere-sphere and sphere-surface contact kinematics.
+//!
+//! Conventions: the unit normal `n` points from body j (or the wall) to body i; the overlap is
+//! `delta = r_i + r_j - |x_i - x_j|` (positive in contact); the relative velocity is that of i's
+//! surface relative to j's at the contact point, `v_ij = (v_i + w_i x a_i) - (v_j + w_j x a_j)`
+//! with lever arms a_i = -(r_i - delta/2) n and a_j = (r_j - delta/2) n; its normal part
+//! `v_n = v_ij . n` is negative while the bodies approach.
+
+use crate::math::DVec3;
+
+/// Everything a contact model needs to know about one contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactKinematics {
+    /// Unit normal from j to i.
+    pub normal: DVec3,
+    /// Overlap, m (positive in contact).
+    pub overlap: f64,
+    /// Normal relative velocity v_ij . n, m/s (negative when approaching).
+    pub normal_velocity: f64,
+    /// Tangential relative velocity at the contact point, m/s.
+    pub tangential_velocity: DVec3,
+    /// Relative angular velocity w_i - w_j, rad/s.
+    pub relative_angular_velocity: DVec3,
+    /// Effective radius R* = r_i r_j / (r_i + r_j) (r_i for a wall), m.
+    pub effective_radius: f64,
+    /// Effective mass m* = m_i m_j / (m_i + m_j) (m_i for a wall), kg.
+    pub effective_mass: f64,
+}
+
+/// State of one body at a contact: centre, velocity, angular velocity, radius, mass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyAtContact {
+    /// Centre, m.
+    pub position: DVec3,
+    /// Velocity, m/s.
+    pub velocity: DVec3,
+    /// Angular velocity, rad/s.
+    pub angular_velocity: DVec3,
+    /// Radius, m.
+    pub radius: f64,
+    /// Mass, kg.
+    pub mass: f64,
+}
+
+/// Kinematics of two spheres, or `None` when they do not overlap. Also returns the lever arms
+/// a_i and a_j from each centre to the contact point.
+#[inline]
+pub fn sphere_sphere(
+    i: &BodyAtContact,
+    j: &BodyAtContact,
+) -> Option<(ContactKinematics, DVec3, DVec3)> {
+    let d = i.position - j.position;
+    let dist_sq = d.length_squared();
+    let sum_r = i.radius + j.radius;
+    if dist_sq >= sum_r * sum_r || dist_sq == 0.0 {
+        return None;
+    }
+    let dist = dist_sq.sqrt();
+    let normal = d / dist;
+    let overlap = sum_r - dist;
+    let arm_i = -(i.radius - 0.5 * overlap) * normal;
+    let arm_j = (j.radius - 0.5 * overlap) * normal;
+    let v_ij = (i.velocity + i.angular_velocity.cross(arm_i))
+        - (j.velocity + j.angular_velocity.cross(arm_j));
+    let normal_velocity = v_ij.dot(normal);
+    Some((
+        ContactKinematics {
+            normal,
+            overlap,
+            normal_velocity,
+            tangential_velocity: v_ij - normal_velocity * normal,
+            relative_angular_velocity: i.angular_velocity - j.angular_velocity,
+            effective_radius: i.radius * j.radius / sum_r,
+            effective_mass: i.mass * j.mass / (i.mass + j.mass),
+        },
+        arm_i,
+        arm_j,
+    ))
+}
+
+/// Kinematics of a sphere against a rigid surface whose nearest point is `surface_point` with
+/// outward unit `normal` (pointing into the sphere's side) and which moves there at
+/// `surface_velocity` with angular velocity `surface_angular_velocity`. `None` when the sphere
+/// does not reach the surface. The lever arm is a_i = -(r_i - delta) n (the wall is rigid, so the
+/// contact lies on its surface). Returns the kinematics and the lever arm.
+#[inline]
+pub fn sphere_surface(
+    i: &BodyAtContact,
+    surface_point: DVec3,
+    normal: DVec3,
+    surface_velocity: DVec3,
+    surface_angular_velocity: DVec3,
+) -> Option<(ContactKinematics, DVec3)> {
+    let gap = (i.position - surface_point).dot(normal);
+    let overlap = i.radius - gap;
+    if overlap <= 0.0 {
+        return None;
+    }
+    let arm_i = -gap * normal;
+    let v_ij = i.velocity + i.angular_velocity.cross(arm_i) - surface_velocity;
+    let normal_velocity = v_ij.dot(normal);
+    Some((
+        ContactKinematics {
+            normal,
+            overlap,
+            normal_velocity,
+            tangential_velocity: v_ij - normal_velocity * normal,
+            relative_angular_velocity: i.angular_velocity - surface_angular_velocity,
+            effective_radius: i.radius,
+            effective_mass: i.mass,
+        },
+        arm_i,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn body(x: DVec3, v: DVec3, w: DVec3) -> BodyAtContact {
+        BodyAtContact {
+            position: x,
+            velocity: v,
+            angular_velocity: w,
+            radius: 1.0,
+            mass: 2.0,
+        }
+    }
+
+    #[test]
+    fn head_on_pair() {
+        let i = body(
+            DVec3::new(1.9, 0.0, 0.0),
+            DVec3::new(-1.0, 0.0, 0.0),
+            DVec3::ZERO,
+        );
+        let j = body(DVec3::ZERO, DVec3::new(1.0, 0.0, 0.0), DVec3::ZERO);
+        let (k, ai, aj) = sphere_sphere(&i, &j).unwrap();
+        assert_eq!(k.normal, DVec3::X);
+        assert!((k.overlap - 0.1).abs() < 1e-12);
+        assert!((k.normal_velocity + 2.0).abs() < 1e-12);
+        assert_eq!(k.tangential_velocity, DVec3::ZERO);
+        assert!((k.effective_radius - 0.5).abs() < 1e-12);
+        assert!((k.effective_mass - 1.0).abs() < 1e-12);
+        assert!((ai.x + 0.95).abs() < 1e-12 && (aj.x - 0.95).abs() < 1e-12);
+    }
+
+    #[test]
+    fn spinning_spheres_have_surface_velocity() {
+        // i spins about z: its surface at the contact (-x side) moves in -y... w x a = z x (-0.95 x) = -0.95 y
+        let i = body(DVec3::new(1.9, 0.0, 0.0), DVec3::ZERO, DVec3::Z);
+        let j = body(DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+        let (k, _, _) = sphere_sphere(&i, &j).unwrap();
+        assert!((k.tangential_velocity - DVec3::new(0.0, -0.95, 0.0)).length() < 1e-12);
+    }
+
+    #[test]
+    fn separated_spheres_do_not_touch() {
+        let i = body(DVec3::new(2.0, 0.0, 0.0), DVec3::ZERO, DVec3::ZERO);
+        let j = body(DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+        assert!(sphere_sphere(&i, &j).is_none());
+    }
+}

@@ -1,0 +1,99 @@
+//! A contact law: a normal, a tangential and a rolling model composed.
+
+use crate::geometry::ContactKinematics;
+use crate::material::PairCoefficients;
+use crate::math::DVec3;
+use crate::model::{NormalModel, RollingModel, TangentialModel};
+
+/// Force and rolling torque of one contact, acting on body i (body j receives the opposite
+/// force and the opposite rolling torque).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactForce {
+    /// Normal plus tangential force on body i, N.
+    pub force: DVec3,
+    /// Rolling resistance torque on body i, N m.
+    pub rolling_torque: DVec3,
+}
+
+/// What the force loop needs from a contact law; implemented by [`ContactLaw`].
+pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
+    /// Per-material-pair parameters.
+    type Params: Copy + Send + Sync + std::fmt::Debug;
+    /// Per-contact history.
+    type History: Copy + Default + Send + Sync + std::fmt::Debug + PartialEq;
+    /// Builds the parameters of one material pair.
+    fn params(&self, pair: &PairCoefficients) -> Self::Params;
+    /// Evaluates the contact and advances its history by `dt` (s).
+    fn evaluate(
+        &self,
+        params: &Self::Params,
+        kinematics: &ContactKinematics,
+        history: &mut Self::History,
+        dt: f64,
+    ) -> ContactForce;
+}
+
+/// A normal model `N`, tangential model `T` and rolling model `R`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactLaw<N, T, R> {
+    /// Normal model.
+    pub normal: N,
+    /// Tangential model.
+    pub tangential: T,
+    /// Rolling resistance model.
+    pub rolling: R,
+}
+
+/// Per-pair parameters of a [`ContactLaw`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LawParams<N, T, R> {
+    /// Normal model parameters.
+    pub normal: N,
+    /// Tangential model parameters.
+    pub tangential: T,
+    /// Rolling model parameters.
+    pub rolling: R,
+}
+
+/// Per-contact history of a [`ContactLaw`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LawHistory<T, R> {
+    /// Tangential model history.
+    pub tangential: T,
+    /// Rolling model history.
+    pub rolling: R,
+}
+
+impl<N: NormalModel, T: TangentialModel, R: RollingModel> ForceLaw for ContactLaw<N, T, R> {
+    type Params = LawParams<N::Params, T::Params, R::Params>;
+    type History = LawHistory<T::History, R::History>;
+
+    fn params(&self, pair: &PairCoefficients) -> Self::Params {
+        LawParams {
+            normal: self.normal.params(pair),
+            tangential: self.tangential.params(pair),
+            rolling: self.rolling.params(pair),
+        }
+    }
+
+    #[inline]
+    fn evaluate(
+        &self,
+        p: &Self::Params,
+        k: &ContactKinematics,
+        h: &mut Self::History,
+        dt: f64,
+    ) -> ContactForce {
+        let normal = self.normal.force(&p.normal, k);
+        let tangential = self
+            .tangential
+            .force(&p.tangential, k, &normal, &mut h.tangential, dt);
+        let rolling_torque = self
+            .rolling
+            .torque(&p.rolling, k, &normal, &mut h.rolling, dt);
+        ContactForce {
+            force: normal.total * k.normal + tangential,
+            rolling_torque,
+        }
+    }
+}

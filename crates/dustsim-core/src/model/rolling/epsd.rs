@@ -1,0 +1,50 @@
+//! Elastic-plastic spring-dashpot rolling resistance without the viscous part (Ai, Chen, Rotter
+//! and Ooi 2011, their model type C; LIGGGHTS' `epsd2`).
+//!
+//! The rolling spring torque M grows by -k_r w_r dt each step, where w_r is the rolling part of
+//! the relative angular velocity (its component along the normal, the twist, removed) and
+//! k_r = 2.25 k_n mu_r^2 R*^2 with k_n the normal secant stiffness; |M| is limited to
+//! mu_r R* F_n (F_n elastic) and the stored torque is rotated into the current tangent plane
+//! each step. A static heap comes to rest without the rocking the constant torque model shows.
+//! Units: k_r in N m/rad, M in N m.
+
+use crate::geometry::ContactKinematics;
+use crate::material::PairCoefficients;
+use crate::math::{DVec3, rotate_into_tangent_plane};
+use crate::model::{NormalForce, RollingModel};
+
+/// Elastic-plastic spring rolling resistance.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ElasticPlasticSpringDashpot;
+
+impl RollingModel for ElasticPlasticSpringDashpot {
+    type Params = f64;
+    type History = DVec3;
+
+    fn params(&self, pair: &PairCoefficients) -> f64 {
+        pair.rolling_friction
+    }
+
+    #[inline]
+    fn torque(
+        &self,
+        rolling_friction: &f64,
+        k: &ContactKinematics,
+        normal: &NormalForce,
+        history: &mut DVec3,
+        dt: f64,
+    ) -> DVec3 {
+        let mu_r_r = rolling_friction * k.effective_radius;
+        let k_r = 2.25 * normal.secant_stiffness * mu_r_r * mu_r_r;
+        let w = k.relative_angular_velocity;
+        let w_roll = w - w.dot(k.normal) * k.normal;
+        let mut m = rotate_into_tangent_plane(*history, k.normal) - k_r * dt * w_roll;
+        let limit = mu_r_r * normal.elastic;
+        let m_sq = m.length_squared();
+        if m_sq > limit * limit {
+            m *= limit / m_sq.sqrt();
+        }
+        *history = m;
+        m
+    }
+}

@@ -1,0 +1,22 @@
+//! No rolling resistance: the torque is always zero.
+
+use crate::geometry::ContactKinematics;
+use crate::material::PairCoefficients;
+use crate::math::DVec3;
+use crate::model::{NormalForce, RollingModel};
+
+/// No rolling resistance.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NoRollingResistance;
+
+impl RollingModel for NoRollingResistance {
+    type Params = ();
+    type History = ();
+
+    fn params(&self, _pair: &PairCoefficients) {}
+
+    #[inline]
+    fn torque(&self, _: &(), _: &ContactKinematics, _: &NormalForce, _: &mut (), _: f64) -> DVec3 {
+        DVec3::ZERO
+    }
+}

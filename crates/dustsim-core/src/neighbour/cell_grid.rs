@@ -1,0 +1,133 @@
+//! A uniform grid of cubic cells over the particles' bounding box, filled by counting sort.
+//!
+//! Cells are at least `cell_size` wide, so that every pair closer than `cell_size` lies in the
+//! same or adjacent cells. The grid never has more than a few cells per particle: when the
+//! particles spread out (one escaped far away), the cells grow instead, so memory stays O(N).
+
+use crate::math::DVec3;
+use rayon::prelude::*;
+
+/// The cell grid. Particles of a cell are listed in ascending index order.
+#[derive(Debug, Clone, Default)]
+pub struct CellGrid {
+    origin: DVec3,
+    cell_size: f64,
+    dims: [usize; 3],
+    cell_start: Vec<u32>,
+    cell_particles: Vec<u32>,
+    particle_cell: Vec<u32>,
+    cursor: Vec<u32>,
+}
+
+impl CellGrid {
+    /// Rebuilds the grid for `positions` with cells at least `min_cell_size` (m) wide.
+    pub fn build(&mut self, positions: &[DVec3], min_cell_size: f64) {
+        let n = positions.len();
+        let (lo, hi) = positions
+            .par_iter()
+            .fold(
+                || (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+                |(lo, hi), &x| (lo.min(x), hi.max(x)),
+            )
+            .reduce(
+                || (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+                |(a, b), (c, d)| (a.min(c), b.max(d)),
+            );
+        let (lo, hi) = if n == 0 {
+            (DVec3::ZERO, DVec3::ZERO)
+        } else {
+            (lo, hi)
+        };
+        let extent = hi - lo;
+        let max_cells = (4 * n).max(64) as f64;
+        let mut cell = min_cell_size.max(1e-12);
+        let dims_for = |cell: f64| {
+            [
+                (extent.x / cell).floor() as usize + 1,
+                (extent.y / cell).floor() as usize + 1,
+                (extent.z / cell).floor() as usize + 1,
+            ]
+        };
+        let mut dims = dims_for(cell);
+        while (dims[0] as f64) * (dims[1] as f64) * (dims[2] as f64) > max_cells {
+            cell *= 1.25;
+            dims = dims_for(cell);
+        }
+        self.origin = lo;
+        self.cell_size = cell;
+        self.dims = dims;
+        let n_cells = dims[0] * dims[1] * dims[2];
+
+        self.particle_cell.resize(n, 0);
+        let inv = 1.0 / cell;
+        self.particle_cell
+            .par_iter_mut()
+            .zip(positions.par_iter())
+            .for_each(|(c, &x)| *c = linear_index(cell_coords(x, lo, inv, dims), dims) as u32);
+
+        self.cell_start.clear();
+        self.cell_start.resize(n_cells + 1, 0);
+        for &c in &self.particle_cell {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for k in 0..n_cells {
+            self.cell_start[k + 1] += self.cell_start[k];
+        }
+        self.cell_particles.resize(n, 0);
+        // Fill in ascending particle order, so that each cell lists its particles sorted.
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.cell_start[..n_cells]);
+        for (p, &c) in self.particle_cell.iter().enumerate() {
+            let slot = &mut self.cursor[c as usize];
+            self.cell_particles[*slot as usize] = p as u32;
+            *slot += 1;
+        }
+    }
+
+    /// Calls `visit(j)` for every particle j in the cell of `x` and the 26 cells around it.
+    #[inline]
+    pub fn for_each_near(&self, x: DVec3, mut visit: impl FnMut(u32)) {
+        let c = cell_coords(x, self.origin, 1.0 / self.cell_size, self.dims);
+        let range = |k: usize, d: usize| k.saturating_sub(1)..=(k + 1).min(d - 1);
+        for cz in range(c[2], self.dims[2]) {
+            for cy in range(c[1], self.dims[1]) {
+                for cx in range(c[0], self.dims[0]) {
+                    let cell = linear_index([cx, cy, cz], self.dims);
+                    let (a, b) = (
+                        self.cell_start[cell] as usize,
+                        self.cell_start[cell + 1] as usize,
+                    );
+                    for &j in &self.cell_particles[a..b] {
+                        visit(j);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Cell edge length actually used, m.
+    pub fn cell_size(&self) -> f64 {
+        self.cell_size
+    }
+
+    /// Number of cells along x, y, z.
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+}
+
+#[inline]
+fn cell_coords(x: DVec3, origin: DVec3, inv_cell: f64, dims: [usize; 3]) -> [usize; 3] {
+    let r = (x - origin) * inv_cell;
+    let clamp = |v: f64, d: usize| (v.max(0.0) as usize).min(d - 1);
+    [
+        clamp(r.x, dims[0]),
+        clamp(r.y, dims[1]),
+        clamp(r.z, dims[2]),
+    ]
+}
+
+#[inline]
+fn linear_index(c: [usize; 3], dims: [usize; 3]) -> usize {
+    (c[2] * dims[1] + c[1]) * dims[0] + c[0]
+}

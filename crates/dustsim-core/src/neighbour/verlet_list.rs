@@ -1,0 +1,138 @@
+//! Verlet pair list with a skin (Verlet 1967), built from the cell grid.
+//!
+//! The list holds every pair whose surfaces are closer than the skin at build time. It stays
+//! valid while no particle has moved more than half the skin since the build (two particles
+//! approaching each other close the gap by at most the sum of their displacements), so it is
+//! rebuilt only then. The rebuild is O(N): cells at least (2 r_max + skin) wide.
+
+use super::cell_grid::CellGrid;
+use crate::math::DVec3;
+use rayon::prelude::*;
+
+/// Particles per work chunk of the pair search.
+const CHUNK: usize = 512;
+
+/// The Verlet list: candidate pairs (i < j) sorted by (i, j).
+#[derive(Debug, Clone, Default)]
+pub struct VerletList {
+    /// Skin distance, m.
+    pub skin: f64,
+    grid: CellGrid,
+    reference_positions: Vec<DVec3>,
+    chunk_pairs: Vec<Vec<[u32; 2]>>,
+    /// Number of rebuilds so far.
+    pub rebuilds: u64,
+}
+
+impl VerletList {
+    /// An empty list with the given skin, m.
+    pub fn new(skin: f64) -> Self {
+        Self {
+            skin,
+            ..Default::default()
+        }
+    }
+
+    /// True when some particle has moved more than half the skin since the last build, or the
+    /// particle count changed.
+    pub fn needs_rebuild(&self, positions: &[DVec3]) -> bool {
+        if positions.len() != self.reference_positions.len() {
+            return true;
+        }
+        let limit_sq = 0.25 * self.skin * self.skin;
+        positions
+            .par_iter()
+            .zip(self.reference_positions.par_iter())
+            .with_min_len(1024)
+            .any(|(x, x0)| x.distance_squared(*x0) > limit_sq)
+    }
+
+    /// Rebuilds the pair list into `pairs` (cleared first), sorted by (i, j).
+    pub fn rebuild(&mut self, positions: &[DVec3], radii: &[f64], pairs: &mut Vec<[u32; 2]>) {
+        let n = positions.len();
+        let r_max = radii.iter().copied().fold(0.0, f64::max);
+        let skin = self.skin;
+        self.grid.build(positions, 2.0 * r_max + skin);
+        self.reference_positions.clear();
+        self.reference_positions.extend_from_slice(positions);
+        let n_chunks = n.div_ceil(CHUNK);
+        self.chunk_pairs.resize_with(n_chunks, Vec::new);
+        let grid = &self.grid;
+        self.chunk_pairs
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(c, buf)| {
+                buf.clear();
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let start = buf.len();
+                    let (xi, ri) = (positions[i], radii[i]);
+                    grid.for_each_near(xi, |j| {
+                        let j = j as usize;
+                        if j > i {
+                            let reach = ri + radii[j] + skin;
+                            if xi.distance_squared(positions[j]) < reach * reach {
+                                buf.push([i as u32, j as u32]);
+                            }
+                        }
+                    });
+                    buf[start..].sort_unstable();
+                }
+            });
+        pairs.clear();
+        for buf in &self.chunk_pairs {
+            pairs.extend_from_slice(buf);
+        }
+        self.rebuilds += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::neighbour::brute_force::pairs_within;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn verlet_list_equals_brute_force(
+            spheres in prop::collection::vec(
+                ((-0.05f64..0.05, -0.05f64..0.05, -0.05f64..0.05), 0.001f64..0.004), 0..600),
+            skin in 0.0f64..0.003,
+        ) {
+            let positions: Vec<DVec3> = spheres.iter().map(|((x, y, z), _)| DVec3::new(*x, *y, *z)).collect();
+            let radii: Vec<f64> = spheres.iter().map(|(_, r)| *r).collect();
+            let mut list = VerletList::new(skin);
+            let mut pairs = Vec::new();
+            list.rebuild(&positions, &radii, &mut pairs);
+            prop_assert_eq!(pairs, pairs_within(&positions, &radii, skin));
+        }
+    }
+
+    #[test]
+    fn a_far_outlier_does_not_blow_up_the_grid() {
+        let mut positions: Vec<DVec3> = (0..100)
+            .map(|k| DVec3::new(k as f64 * 0.002, 0.0, 0.0))
+            .collect();
+        positions.push(DVec3::new(1e6, 1e6, 1e6));
+        let radii = vec![0.001; positions.len()];
+        let mut list = VerletList::new(0.0005);
+        let mut pairs = Vec::new();
+        list.rebuild(&positions, &radii, &mut pairs);
+        assert_eq!(pairs, pairs_within(&positions, &radii, 0.0005));
+    }
+
+    #[test]
+    fn rebuild_needed_after_half_skin() {
+        let mut positions = vec![DVec3::ZERO, DVec3::X];
+        let radii = vec![0.1, 0.1];
+        let mut list = VerletList::new(0.1);
+        let mut pairs = Vec::new();
+        list.rebuild(&positions, &radii, &mut pairs);
+        assert!(!list.needs_rebuild(&positions));
+        positions[1].x += 0.049;
+        assert!(!list.needs_rebuild(&positions));
+        positions[1].x += 0.002;
+        assert!(list.needs_rebuild(&positions));
+    }
+}

@@ -1,0 +1,470 @@
+//! The simulation world: particles, walls, materials, the contact law and the neighbour
+//! structures, advanced one time step at a time by [`World::step`].
+
+use crate::body::{ParticleId, Particles, SphereSpec};
+use crate::contact::PairContacts;
+use crate::error::DemError;
+use crate::material::MaterialTable;
+use crate::math::{DVec3, is_finite};
+use crate::model::law::ForceLaw;
+use crate::neighbour::VerletList;
+use crate::pipeline::step::{self, BodyView, PARTICLE_CHUNK, WallContext, WallSlot};
+use crate::timestep::{self, TimeStepChoice, TimeStepReport};
+use crate::wall::{Wall, WallLoad, WallShape};
+
+/// Settings of a world that are not particles, walls or materials.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorldSettings {
+    /// Gravitational acceleration, m/s^2.
+    pub gravity: DVec3,
+    /// How the time step is chosen.
+    pub time_step: TimeStepChoice,
+    /// Verlet skin, m; `None` for half the largest radius.
+    pub skin: Option<f64>,
+    /// Fastest impact speed expected, m/s, for the contact-time check.
+    pub expected_impact_speed: f64,
+}
+
+impl Default for WorldSettings {
+    fn default() -> Self {
+        Self {
+            gravity: DVec3::new(0.0, 0.0, -9.81),
+            time_step: TimeStepChoice::RayleighFraction(0.2),
+            skin: None,
+            expected_impact_speed: 1.0,
+        }
+    }
+}
+
+/// A DEM simulation of spheres and analytic walls under the contact law `L`.
+#[derive(Debug, Clone)]
+pub struct World<L: ForceLaw> {
+    /// The particles.
+    pub particles: Particles,
+    walls: Vec<Wall>,
+    materials: MaterialTable,
+    law: L,
+    pair_params: Vec<L::Params>,
+    settings: WorldSettings,
+    time_step: f64,
+    time: f64,
+    step_count: u64,
+    contacts: PairContacts<L::History>,
+    neighbours: VerletList,
+    wall_slots: Vec<WallSlot>,
+    wall_history: Vec<L::History>,
+    wall_loads: Vec<WallLoad>,
+    chunk_loads: Vec<WallLoad>,
+    ready: bool,
+}
+
+impl<L: ForceLaw> World<L> {
+    /// An empty world with the given materials, contact law and settings.
+    pub fn new(
+        materials: MaterialTable,
+        law: L,
+        settings: WorldSettings,
+    ) -> Result<Self, DemError> {
+        if !is_finite(settings.gravity) {
+            return Err(invalid("gravity", f64::NAN, "finite components"));
+        }
+        match settings.time_step {
+            TimeStepChoice::Fixed(dt) if !(dt > 0.0 && dt.is_finite()) => {
+                return Err(invalid("time_step", dt, "(0, inf) s"));
+            }
+            TimeStepChoice::RayleighFraction(f) if !(f > 0.0 && f <= 1.0) => {
+                return Err(invalid("time_step.rayleigh_fraction", f, "(0, 1]"));
+            }
+            _ => {}
+        }
+        if let Some(skin) = settings.skin
+            && !(skin >= 0.0 && skin.is_finite())
+        {
+            return Err(invalid("skin", skin, "[0, inf) m"));
+        }
+        let pair_params = materials.pairs().iter().map(|c| law.params(c)).collect();
+        Ok(Self {
+            particles: Particles::default(),
+            walls: Vec::new(),
+            materials,
+            law,
+            pair_params,
+            settings,
+            time_step: 0.0,
+            time: 0.0,
+            step_count: 0,
+            contacts: PairContacts::default(),
+            neighbours: VerletList::new(0.0),
+            wall_slots: Vec::new(),
+            wall_history: Vec::new(),
+            wall_loads: Vec::new(),
+            chunk_loads: Vec::new(),
+            ready: false,
+        })
+    }
+
+    /// Adds a sphere; returns its stable id.
+    pub fn add_sphere(&mut self, spec: SphereSpec) -> Result<ParticleId, DemError> {
+        if !(spec.radius > 0.0 && spec.radius.is_finite()) {
+            return Err(invalid("sphere.radius", spec.radius, "(0, inf) m"));
+        }
+        if spec.material as usize >= self.materials.len() {
+            return Err(DemError::UnknownMaterial {
+                index: spec.material as usize,
+                count: self.materials.len(),
+            });
+        }
+        if !(is_finite(spec.position)
+            && is_finite(spec.velocity)
+            && is_finite(spec.angular_velocity))
+        {
+            return Err(invalid(
+                "sphere.position/velocity",
+                f64::NAN,
+                "finite components",
+            ));
+        }
+        self.ready = false;
+        Ok(self.particles.add_sphere(spec, &self.materials))
+    }
+
+    /// Adds a wall; returns its index.
+    pub fn add_wall(&mut self, mut wall: Wall) -> Result<usize, DemError> {
+        if wall.material as usize >= self.materials.len() {
+            return Err(DemError::UnknownMaterial {
+                index: wall.material as usize,
+                count: self.materials.len(),
+            });
+        }
+        check_shape(&wall.shape)?;
+        wall.move_to(self.time);
+        let index = self.walls.len();
+        for surface in 0..wall.shape.surface_count() {
+            self.wall_slots.push(WallSlot {
+                wall: index,
+                surface,
+            });
+        }
+        self.walls.push(wall);
+        self.ready = false;
+        Ok(index)
+    }
+
+    /// Advances the world by one time step.
+    pub fn step(&mut self) -> Result<(), DemError> {
+        if !self.ready {
+            self.prepare()?;
+        }
+        let dt = self.time_step;
+        crate::integrate::kick_drift(&mut self.particles, dt);
+        self.time += dt;
+        self.step_count += 1;
+        step::move_walls(&mut self.walls, self.time);
+        step::refresh_neighbours(
+            &mut self.neighbours,
+            &mut self.contacts,
+            &self.particles,
+            false,
+        );
+        self.compute_forces();
+        crate::integrate::kick(&mut self.particles, dt);
+        self.finish_step()
+    }
+
+    /// Advances the world by `steps` time steps.
+    pub fn run_steps(&mut self, steps: u64) -> Result<(), DemError> {
+        for _ in 0..steps {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Advances the world by at least `duration` s (a whole number of steps).
+    pub fn run_for(&mut self, duration: f64) -> Result<(), DemError> {
+        if !self.ready {
+            self.prepare()?;
+        }
+        let steps = (duration / self.time_step - 1e-9).ceil().max(0.0) as u64;
+        self.run_steps(steps)
+    }
+
+    /// Resolves the time step, sizes the wall arrays, builds the neighbour list and evaluates
+    /// the forces of the initial state. Called by the first `step` after any change.
+    pub fn prepare(&mut self) -> Result<(), DemError> {
+        self.time_step = self.resolve_time_step()?;
+        let n = self.particles.len();
+        self.neighbours.skin = self
+            .settings
+            .skin
+            .unwrap_or(0.5 * self.particles.max_radius());
+        let stride = self.wall_slots.len().max(1);
+        self.wall_history.resize(n * stride, L::History::default());
+        self.wall_loads
+            .resize(self.walls.len(), WallLoad::default());
+        self.chunk_loads.resize(
+            n.div_ceil(PARTICLE_CHUNK) * self.walls.len().max(1),
+            WallLoad::default(),
+        );
+        step::move_walls(&mut self.walls, self.time);
+        step::refresh_neighbours(
+            &mut self.neighbours,
+            &mut self.contacts,
+            &self.particles,
+            true,
+        );
+        self.compute_forces();
+        self.ready = true;
+        Ok(())
+    }
+
+    fn compute_forces(&mut self) {
+        let n_materials = self.materials.len();
+        let bodies = BodyView::of(&self.particles);
+        step::compute_pair_forces(
+            &self.law,
+            &self.pair_params,
+            n_materials,
+            bodies,
+            &mut self.contacts,
+            self.time_step,
+        );
+        let walls = WallContext::<L> {
+            walls: &self.walls,
+            slots: &self.wall_slots,
+            history: &mut self.wall_history,
+            chunk_loads: &mut self.chunk_loads,
+        };
+        let Particles {
+            position,
+            velocity,
+            angular_velocity,
+            radius,
+            mass,
+            material,
+            force,
+            torque,
+            ..
+        } = &mut self.particles;
+        let bodies = BodyView::new(position, velocity, angular_velocity, radius, mass, material);
+        step::reduce_to_bodies(
+            &self.law,
+            &self.pair_params,
+            n_materials,
+            bodies,
+            &self.contacts,
+            self.settings.gravity,
+            walls,
+            force,
+            torque,
+            self.time_step,
+        );
+        step::sum_wall_loads(&self.chunk_loads, &mut self.wall_loads);
+    }
+
+    fn finish_step(&self) -> Result<(), DemError> {
+        let Some((index, quantity)) = step::first_non_finite(&self.particles) else {
+            return Ok(());
+        };
+        Err(step::non_finite_error(
+            self.particles.id[index],
+            quantity,
+            self.time,
+            self.step_count,
+            self.diagnose(index),
+        ))
+    }
+
+    /// The likely cause of particle `index` going non-finite.
+    fn diagnose(&self, index: usize) -> String {
+        let report = self.time_step_report();
+        if let Ok(report) = report
+            && !report.warnings.is_empty()
+        {
+            return format!("time step too large: {}", report.warnings.join("; "));
+        }
+        let radius = self.particles.radius[index];
+        let deepest = self
+            .contacts
+            .pairs_of(index)
+            .map(|c| self.contacts.output[c].overlap)
+            .filter(|d| d.is_finite())
+            .fold(0.0, f64::max);
+        if deepest > 0.05 * radius {
+            return format!(
+                "overlap too deep: {:.1} % of the radius; particles created overlapping, or contacts too soft for the load",
+                100.0 * deepest / radius
+            );
+        }
+        "unknown: check the initial positions, velocities and material parameters".into()
+    }
+
+    /// The time step from the settings, s.
+    fn resolve_time_step(&self) -> Result<f64, DemError> {
+        match self.settings.time_step {
+            TimeStepChoice::Fixed(dt) => Ok(dt),
+            TimeStepChoice::RayleighFraction(f) => Ok(f * self.rayleigh_time()?),
+        }
+    }
+
+    /// Smallest Rayleigh time over the particles, s.
+    pub fn rayleigh_time(&self) -> Result<f64, DemError> {
+        let p = &self.particles;
+        let t = (0..p.len())
+            .map(|k| {
+                let m = self.materials.material(p.material[k]);
+                timestep::rayleigh_time(p.radius[k], m.density, m.shear_modulus, m.poisson_ratio)
+            })
+            .fold(f64::INFINITY, f64::min);
+        if t.is_finite() {
+            Ok(t)
+        } else {
+            Err(invalid(
+                "time_step.rayleigh_fraction",
+                f64::NAN,
+                "a world with particles",
+            ))
+        }
+    }
+
+    /// The time step in use and the Rayleigh and Hertz contact times that judge it. The
+    /// contact time is that of the lightest particle against the stiffest partner material at
+    /// the expected impact speed.
+    pub fn time_step_report(&self) -> Result<TimeStepReport, DemError> {
+        let rayleigh = self.rayleigh_time()?;
+        let dt = self.resolve_time_step()?;
+        let p = &self.particles;
+        let lightest = (0..p.len())
+            .min_by(|&a, &b| p.mass[a].total_cmp(&p.mass[b]))
+            .expect("rayleigh_time checked that particles exist");
+        let stiffest = (0..self.materials.len() as u32)
+            .map(|m| {
+                self.materials
+                    .pair(p.material[lightest], m)
+                    .effective_youngs_modulus
+            })
+            .fold(0.0, f64::max);
+        let speed = self.settings.expected_impact_speed;
+        let contact = timestep::hertz_contact_time(
+            0.5 * p.mass[lightest],
+            0.5 * p.radius[lightest],
+            stiffest,
+            speed,
+        );
+        Ok(TimeStepReport::new(dt, rayleigh, contact, speed))
+    }
+
+    /// The time step, s (resolved at the first step; 0 before).
+    pub fn time_step(&self) -> f64 {
+        self.time_step
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.step_count
+    }
+
+    /// The walls at their current pose.
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// Loads on each wall from the last force evaluation.
+    pub fn wall_loads(&self) -> &[WallLoad] {
+        &self.wall_loads
+    }
+
+    /// The materials.
+    pub fn materials(&self) -> &MaterialTable {
+        &self.materials
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &WorldSettings {
+        &self.settings
+    }
+
+    /// Gravity, m/s^2 (may be changed between steps, e.g. to tilt the frame).
+    pub fn set_gravity(&mut self, gravity: DVec3) {
+        self.settings.gravity = gravity;
+    }
+
+    /// Number of touching particle pairs in the last force evaluation.
+    pub fn pair_contact_count(&self) -> usize {
+        self.contacts.touching_count()
+    }
+
+    /// Number of sphere-wall contacts in the last force evaluation.
+    pub fn wall_contact_count(&self) -> usize {
+        self.wall_loads.iter().map(|l| l.contacts as usize).sum()
+    }
+
+    /// Candidate pairs in the Verlet list.
+    pub fn candidate_pairs(&self) -> &[[u32; 2]] {
+        &self.contacts.pairs
+    }
+
+    /// Number of neighbour list rebuilds so far.
+    pub fn neighbour_rebuilds(&self) -> u64 {
+        self.neighbours.rebuilds
+    }
+
+    /// Total kinetic energy (translational plus rotational), J.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.particles.translational_kinetic_energy() + self.particles.rotational_kinetic_energy()
+    }
+}
+
+fn invalid(name: &str, value: f64, allowed: &str) -> DemError {
+    DemError::InvalidParameter {
+        name: name.into(),
+        value,
+        allowed: allowed.into(),
+    }
+}
+
+fn check_shape(shape: &WallShape) -> Result<(), DemError> {
+    match *shape {
+        WallShape::Plane { point, normal } => {
+            if !is_finite(point) {
+                return Err(invalid("plane.point", f64::NAN, "finite components"));
+            }
+            if (normal.length() - 1.0).abs() > 1e-9 {
+                return Err(invalid(
+                    "plane.normal (length)",
+                    normal.length(),
+                    "a unit vector",
+                ));
+            }
+        }
+        WallShape::Cylinder {
+            base,
+            axis,
+            radius,
+            length,
+            ..
+        } => {
+            if !is_finite(base) {
+                return Err(invalid("cylinder.base", f64::NAN, "finite components"));
+            }
+            if (axis.length() - 1.0).abs() > 1e-9 {
+                return Err(invalid(
+                    "cylinder.axis (length)",
+                    axis.length(),
+                    "a unit vector",
+                ));
+            }
+            if !(radius > 0.0 && radius.is_finite()) {
+                return Err(invalid("cylinder.radius", radius, "(0, inf) m"));
+            }
+            if !(length > 0.0 && length.is_finite()) {
+                return Err(invalid("cylinder.length", length, "(0, inf) m"));
+            }
+        }
+    }
+    Ok(())
+}

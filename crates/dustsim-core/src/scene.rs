@@ -1,0 +1,1 @@
+//! Ready-made scenes shared by the validation cases, the tests and the benchmarks.

@@ -1,0 +1,1 @@
+//! Validation cases: small simulations with analytic or published answers.

@@ -1,0 +1,147 @@
+//! Analytic wall shapes: the infinite plane and the inner surface of a finite cylinder with its
+//! two end discs. Each shape has one or more surfaces; a sphere can touch each surface once.
+
+use crate::math::DVec3;
+use crate::wall::motion::Pose;
+
+/// The geometry of an analytic wall.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WallShape {
+    /// Infinite plane through `point`; particles live on the side unit `normal` points to.
+    Plane {
+        /// A point on the plane, m.
+        point: DVec3,
+        /// Unit normal, pointing towards the particles.
+        normal: DVec3,
+    },
+    /// Inner surface of a cylinder from `base` along unit `axis` for `length`, of `radius`;
+    /// with `capped`, closed by flat discs at both ends. Particles live inside.
+    Cylinder {
+        /// Centre of the first end, m.
+        base: DVec3,
+        /// Unit axis direction.
+        axis: DVec3,
+        /// Inner radius, m.
+        radius: f64,
+        /// Length along the axis, m.
+        length: f64,
+        /// Whether the two end discs are walls too.
+        capped: bool,
+    },
+}
+
+impl WallShape {
+    /// Number of surfaces a sphere can touch separately: 1 for a plane, 1 or 3 for a cylinder.
+    pub fn surface_count(&self) -> usize {
+        match self {
+            WallShape::Plane { .. } => 1,
+            WallShape::Cylinder { capped, .. } => {
+                if *capped {
+                    3
+                } else {
+                    1
+                }
+            }
+        }
+    }
+
+    /// The shape moved to `pose`.
+    pub fn transformed(&self, pose: &Pose) -> WallShape {
+        match *self {
+            WallShape::Plane { point, normal } => WallShape::Plane {
+                point: pose.point(point),
+                normal: pose.direction(normal),
+            },
+            WallShape::Cylinder {
+                base,
+                axis,
+                radius,
+                length,
+                capped,
+            } => WallShape::Cylinder {
+                base: pose.point(base),
+                axis: pose.direction(axis),
+                radius,
+                length,
+                capped,
+            },
+        }
+    }
+
+    /// For surface `surface` and a sphere centred at `x`: a point of the surface and the unit
+    /// normal there pointing to the particle side, such that the gap from the surface to the
+    /// centre is `(x - point) . normal`. `None` when `x` is not in front of that surface (beyond
+    /// the cylinder's ends, outside its discs, behind a plane).
+    #[inline]
+    pub fn nearest(&self, surface: usize, x: DVec3) -> Option<(DVec3, DVec3)> {
+        match *self {
+            WallShape::Plane { point, normal } => {
+                let gap = (x - point).dot(normal);
+                (gap > 0.0).then(|| (x - gap * normal, normal))
+            }
+            WallShape::Cylinder {
+                base,
+                axis,
+                radius,
+                length,
+                ..
+            } => {
+                let rel = x - base;
+                let s = rel.dot(axis);
+                let radial = rel - s * axis;
+                let rho_sq = radial.length_squared();
+                match surface {
+                    0 => {
+                        if !(0.0..=length).contains(&s)
+                            || rho_sq == 0.0
+                            || rho_sq >= radius * radius
+                        {
+                            return None;
+                        }
+                        let outward = radial / rho_sq.sqrt();
+                        Some((base + s * axis + radius * outward, -outward))
+                    }
+                    1 => (s > 0.0 && rho_sq <= radius * radius).then(|| (x - s * axis, axis)),
+                    _ => (s < length && rho_sq <= radius * radius)
+                        .then(|| (x + (length - s) * axis, -axis)),
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cylinder_surfaces() {
+        let c = WallShape::Cylinder {
+            base: DVec3::ZERO,
+            axis: DVec3::X,
+            radius: 0.15,
+            length: 0.23,
+            capped: true,
+        };
+        let x = DVec3::new(0.01, 0.0, -0.14);
+        let (p, n) = c.nearest(0, x).unwrap();
+        assert!((p - DVec3::new(0.01, 0.0, -0.15)).length() < 1e-15);
+        assert_eq!(n, DVec3::Z);
+        assert!(((x - p).dot(n) - 0.01).abs() < 1e-15);
+        let (p, n) = c.nearest(1, x).unwrap();
+        assert!(((x - p).dot(n) - 0.01).abs() < 1e-15 && n == DVec3::X);
+        let (p, n) = c.nearest(2, x).unwrap();
+        assert!(((x - p).dot(n) - 0.22).abs() < 1e-15 && n == -DVec3::X);
+        assert!(c.nearest(0, DVec3::new(-0.01, 0.0, 0.1)).is_none());
+    }
+
+    #[test]
+    fn plane_is_one_sided() {
+        let p = WallShape::Plane {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+        };
+        assert!(p.nearest(0, DVec3::new(1.0, 2.0, 0.5)).is_some());
+        assert!(p.nearest(0, DVec3::new(1.0, 2.0, -0.5)).is_none());
+    }
+}
