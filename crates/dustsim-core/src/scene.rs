@@ -1,1 +1,192 @@
-//! Ready-made scenes shared by the validation cases, the tests and the benchmarks.
+//! Ready-made materials and scenes shared by the validation cases, the tests and the
+//! benchmarks: the seed's polyethylene and stainless steel, seeded random numbers, lattices of
+//! spheres, closed boxes and settled beds.
+
+use crate::body::SphereSpec;
+use crate::error::DemError;
+use crate::material::{InteractionProperties, Material, MaterialId, MaterialTable};
+use crate::math::DVec3;
+use crate::model::law::ForceLaw;
+use crate::pipeline::{World, WorldSettings};
+use crate::wall::{Motion, Wall, WallShape};
+
+/// Polyethylene pellets (testers.md section 3): 950 kg/m^3, Poisson 0.4, G = 1e7 Pa.
+pub const POLYETHYLENE: Material = Material {
+    density: 950.0,
+    poisson_ratio: 0.4,
+    shear_modulus: 1e7,
+};
+
+/// Stainless steel: 7800 kg/m^3, Poisson 0.3, G = 7e10 Pa.
+pub const STAINLESS_STEEL: Material = Material {
+    density: 7800.0,
+    poisson_ratio: 0.3,
+    shear_modulus: 7e10,
+};
+
+/// Pellet-pellet interaction of the seed: e = 0.5, mu = 0.2, mu_r = 0.1.
+pub const PE_PE: InteractionProperties = InteractionProperties {
+    restitution: 0.5,
+    friction: 0.2,
+    rolling_friction: 0.1,
+};
+
+/// Pellet-steel interaction (defaults of testers.md): e = 0.6, mu = 0.3, mu_r = 0.05.
+pub const PE_STEEL: InteractionProperties = InteractionProperties {
+    restitution: 0.6,
+    friction: 0.3,
+    rolling_friction: 0.05,
+};
+
+/// Material index of polyethylene in [`pellet_materials`].
+pub const PE: MaterialId = 0;
+/// Material index of steel in [`pellet_materials`].
+pub const STEEL: MaterialId = 1;
+
+/// The seed's two materials and their three interactions.
+pub fn pellet_materials() -> MaterialTable {
+    MaterialTable::new(
+        vec![POLYETHYLENE, STAINLESS_STEEL],
+        &[
+            (PE, PE, PE_PE),
+            (PE, STEEL, PE_STEEL),
+            (STEEL, STEEL, PE_STEEL),
+        ],
+    )
+    .expect("the built-in materials are valid")
+}
+
+/// A small seeded pseudo-random generator (SplitMix64, Steele, Lea and Flood 2014): the same
+/// seed gives the same stream on every platform and every version of dustsim.
+#[derive(Debug, Clone)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator with the given seed.
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// A uniform number in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// A uniform number in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.uniform()
+    }
+}
+
+/// Sphere centres on a cubic lattice of `spacing` (m) filling the box [lo, hi] (with half a
+/// spacing of margin), in x-fastest order, at most `count` of them.
+pub fn lattice(lo: DVec3, hi: DVec3, spacing: f64, count: usize) -> Vec<DVec3> {
+    let n = ((hi - lo) / spacing).floor();
+    let (nx, ny, nz) = (n.x as usize, n.y as usize, n.z as usize);
+    let mut out = Vec::with_capacity(count.min(nx * ny * nz));
+    'fill: for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                if out.len() == count {
+                    break 'fill;
+                }
+                out.push(lo + spacing * DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5));
+            }
+        }
+    }
+    out
+}
+
+/// The six inward-facing planes of the box [lo, hi].
+pub fn box_walls(lo: DVec3, hi: DVec3, material: MaterialId) -> [Wall; 6] {
+    let plane =
+        |point, normal| Wall::new(WallShape::Plane { point, normal }, material, Motion::Fixed);
+    [
+        plane(lo, DVec3::X),
+        plane(lo, DVec3::Y),
+        plane(lo, DVec3::Z),
+        plane(hi, -DVec3::X),
+        plane(hi, -DVec3::Y),
+        plane(hi, -DVec3::Z),
+    ]
+}
+
+/// Sphere centres in square layers of `spacing` (m), alternate layers shifted by half a
+/// spacing in x and y so that each sphere sits in the hollow of four below (a body-centred
+/// stacking), `layer_height` (m) apart, filling the floor [lo.x, hi.x] x [lo.y, hi.y] upwards
+/// from lo.z, `count` of them.
+pub fn staggered_layers(
+    lo: DVec3,
+    hi: DVec3,
+    spacing: f64,
+    layer_height: f64,
+    count: usize,
+) -> Vec<DVec3> {
+    let nx = ((hi.x - lo.x) / spacing - 0.5).floor().max(1.0) as usize;
+    let ny = ((hi.y - lo.y) / spacing - 0.5).floor().max(1.0) as usize;
+    let mut out = Vec::with_capacity(count);
+    let mut k = 0;
+    while out.len() < count {
+        let shift = if k % 2 == 1 { 0.5 } else { 0.0 };
+        for j in 0..ny {
+            for i in 0..nx {
+                if out.len() == count {
+                    return out;
+                }
+                out.push(DVec3::new(
+                    lo.x + spacing * (i as f64 + 0.5 + shift),
+                    lo.y + spacing * (j as f64 + 0.5 + shift),
+                    lo.z + 0.5 * spacing + layer_height * k as f64,
+                ));
+            }
+        }
+        k += 1;
+    }
+    out
+}
+
+/// Mean radius of the spheres of [`settled_bed`], m (the seed pellet's equivalent sphere).
+pub const BED_RADIUS: f64 = 1.9e-3;
+
+/// A bed of `count` polyethylene spheres (radius 1.9 mm +- 5 %, seeded) in a steel box open at
+/// the top, with a square floor sized for a bed about 20 layers deep. The spheres start in
+/// staggered layers 2.3 mean radii apart (each in the hollow of four below, just clear of them,
+/// with a random lateral offset) and settle under gravity for `settle_time` s, which leaves a
+/// bed with about four contacts per sphere. The settings' time step is used throughout.
+pub fn settled_bed<L: ForceLaw>(
+    law: L,
+    count: usize,
+    settings: WorldSettings,
+    settle_time: f64,
+    seed: u64,
+) -> Result<World<L>, DemError> {
+    let radius = BED_RADIUS;
+    let spacing = 2.3 * radius;
+    let layer_height = ((2.0 * 1.06 * radius).powi(2) - 0.5 * spacing * spacing).sqrt();
+    let per_layer = (count as f64 / 20.0).ceil();
+    let side = (per_layer.sqrt().ceil() + 1.0) * spacing;
+    let layers = (count as f64 / ((side / spacing - 0.5).floor().powi(2))).ceil();
+    let lo = DVec3::ZERO;
+    let hi = DVec3::new(side, side, (layers + 2.0) * layer_height + spacing);
+    let mut world = World::new(pellet_materials(), law, settings)?;
+    for wall in box_walls(lo, hi, STEEL).into_iter().take(5) {
+        world.add_wall(wall)?;
+    }
+    let mut rng = SplitMix64::new(seed);
+    for x in staggered_layers(lo, hi, spacing, layer_height, count) {
+        let r = radius * rng.range(0.95, 1.05);
+        let jitter = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), 0.0) * 0.05 * radius;
+        world.add_sphere(SphereSpec::at_rest(r, PE, x + jitter))?;
+    }
+    world.run_for(settle_time)?;
+    Ok(world)
+}

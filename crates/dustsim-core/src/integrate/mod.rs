@@ -5,13 +5,15 @@
 //! reversible and symplectic for conservative forces.
 
 use crate::body::Particles;
+use crate::math::is_finite;
 use rayon::prelude::*;
 
 /// Particles per parallel work item.
 const MIN_LEN: usize = 2048;
 
 /// First half-kick of velocities and angular velocities, then drift of positions over `dt` (s).
-pub fn kick_drift(p: &mut Particles, dt: f64) {
+/// Returns false when some position, velocity or angular velocity is no longer finite.
+pub fn kick_drift(p: &mut Particles, dt: f64) -> bool {
     let half = 0.5 * dt;
     (
         p.position.par_iter_mut(),
@@ -24,15 +26,18 @@ pub fn kick_drift(p: &mut Particles, dt: f64) {
     )
         .into_par_iter()
         .with_min_len(MIN_LEN)
-        .for_each(|(x, v, w, f, t, inv_m, inv_i)| {
+        .map(|(x, v, w, f, t, inv_m, inv_i)| {
             *v += half * *inv_m * *f;
             *w += half * *inv_i * *t;
             *x += dt * *v;
-        });
+            is_finite(*x) && is_finite(*v) && is_finite(*w)
+        })
+        .reduce(|| true, |a, b| a && b)
 }
 
-/// Second half-kick over `dt` (s) with the new forces and torques.
-pub fn kick(p: &mut Particles, dt: f64) {
+/// Second half-kick over `dt` (s) with the new forces and torques. Returns false when some
+/// velocity or angular velocity is no longer finite.
+pub fn kick(p: &mut Particles, dt: f64) -> bool {
     let half = 0.5 * dt;
     (
         p.velocity.par_iter_mut(),
@@ -44,8 +49,10 @@ pub fn kick(p: &mut Particles, dt: f64) {
     )
         .into_par_iter()
         .with_min_len(MIN_LEN)
-        .for_each(|(v, w, f, t, inv_m, inv_i)| {
+        .map(|(v, w, f, t, inv_m, inv_i)| {
             *v += half * *inv_m * *f;
             *w += half * *inv_i * *t;
-        });
+            is_finite(*v) && is_finite(*w)
+        })
+        .reduce(|| true, |a, b| a && b)
 }

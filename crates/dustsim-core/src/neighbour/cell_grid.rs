@@ -27,7 +27,15 @@ impl CellGrid {
             .par_iter()
             .fold(
                 || (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-                |(lo, hi), &x| (lo.min(x), hi.max(x)),
+                |(lo, hi), &x| {
+                    // Non-finite positions (a blown-up state, reported by the step) are kept out
+                    // of the bounds; they land in a corner cell.
+                    if crate::math::is_finite(x) {
+                        (lo.min(x), hi.max(x))
+                    } else {
+                        (lo, hi)
+                    }
+                },
             )
             .reduce(
                 || (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),

@@ -156,9 +156,12 @@ impl<L: ForceLaw> World<L> {
             self.prepare()?;
         }
         let dt = self.time_step;
-        crate::integrate::kick_drift(&mut self.particles, dt);
+        let finite = crate::integrate::kick_drift(&mut self.particles, dt);
         self.time += dt;
         self.step_count += 1;
+        if !finite {
+            return Err(self.non_finite_error());
+        }
         step::move_walls(&mut self.walls, self.time);
         step::refresh_neighbours(
             &mut self.neighbours,
@@ -167,8 +170,10 @@ impl<L: ForceLaw> World<L> {
             false,
         );
         self.compute_forces();
-        crate::integrate::kick(&mut self.particles, dt);
-        self.finish_step()
+        if !crate::integrate::kick(&mut self.particles, dt) {
+            return Err(self.non_finite_error());
+        }
+        Ok(())
     }
 
     /// Advances the world by `steps` time steps.
@@ -261,17 +266,16 @@ impl<L: ForceLaw> World<L> {
         step::sum_wall_loads(&self.chunk_loads, &mut self.wall_loads);
     }
 
-    fn finish_step(&self) -> Result<(), DemError> {
-        let Some((index, quantity)) = step::first_non_finite(&self.particles) else {
-            return Ok(());
-        };
-        Err(step::non_finite_error(
+    /// The error for the first particle whose state is not finite.
+    fn non_finite_error(&self) -> DemError {
+        let (index, quantity) = step::first_non_finite(&self.particles).unwrap_or((0, "state"));
+        step::non_finite_error(
             self.particles.id[index],
             quantity,
             self.time,
             self.step_count,
             self.diagnose(index),
-        ))
+        )
     }
 
     /// The likely cause of particle `index` going non-finite.

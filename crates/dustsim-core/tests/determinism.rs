@@ -1,0 +1,115 @@
+//! Determinism across thread counts: the same input gives bitwise the same particle state, wall
+//! loads and contact count after N steps on 1, 2 and 4 threads. The scene pours 1 500 spheres
+//! into a rotating drum, so the neighbour list is rebuilt many times and contact history is
+//! carried across rebuilds.
+
+use dustsim_core::body::SphereSpec;
+use dustsim_core::math::DVec3;
+use dustsim_core::model::law::ContactLaw;
+use dustsim_core::model::normal::Hertz;
+use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
+use dustsim_core::model::tangential::Mindlin;
+use dustsim_core::pipeline::{World, WorldSettings};
+use dustsim_core::scene::{PE, STEEL, SplitMix64, lattice, pellet_materials};
+use dustsim_core::wall::{Motion, Wall, WallShape};
+
+type Law = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
+
+fn drum_world() -> World<Law> {
+    let mut world =
+        World::new(pellet_materials(), Law::default(), WorldSettings::default()).unwrap();
+    world
+        .add_wall(Wall::new(
+            WallShape::Cylinder {
+                base: DVec3::ZERO,
+                axis: DVec3::X,
+                radius: 0.05,
+                length: 0.06,
+                capped: true,
+            },
+            STEEL,
+            Motion::Rotate {
+                pivot: DVec3::ZERO,
+                axis: DVec3::X,
+                angular_speed: 3.0,
+                start: 0.0,
+                ramp: 0.01,
+            },
+        ))
+        .unwrap();
+    let mut rng = SplitMix64::new(3);
+    let r = 1.9e-3;
+    let points = lattice(
+        DVec3::new(0.0, -0.035, -0.035),
+        DVec3::new(0.06, 0.035, 0.035),
+        2.05 * r,
+        1500,
+    );
+    assert_eq!(points.len(), 1500);
+    for x in points {
+        let mut s = SphereSpec::at_rest(r * rng.range(0.9, 1.0), PE, x);
+        s.velocity = DVec3::new(
+            rng.range(-0.1, 0.1),
+            rng.range(-0.1, 0.1),
+            rng.range(-0.1, 0.1),
+        );
+        world.add_sphere(s).unwrap();
+    }
+    world
+}
+
+fn run_on(threads: usize, steps: u64) -> World<Law> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut world = drum_world();
+        world.run_steps(steps).unwrap();
+        world
+    })
+}
+
+#[test]
+fn state_is_bitwise_identical_for_1_2_and_4_threads() {
+    let steps = 5000;
+    let reference = run_on(1, steps);
+    assert!(
+        reference.neighbour_rebuilds() > 5,
+        "the scene must rebuild the list"
+    );
+    assert!(
+        reference.pair_contact_count() > 500,
+        "the scene must have many contacts"
+    );
+    for threads in [2, 4] {
+        let other = run_on(threads, steps);
+        let (a, b) = (&reference.particles, &other.particles);
+        let bits = |v: &[DVec3]| {
+            v.iter()
+                .flat_map(|x| x.to_array().map(f64::to_bits))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(
+            bits(&a.position),
+            bits(&b.position),
+            "positions differ on {threads} threads"
+        );
+        assert_eq!(
+            bits(&a.velocity),
+            bits(&b.velocity),
+            "velocities differ on {threads} threads"
+        );
+        assert_eq!(
+            bits(&a.angular_velocity),
+            bits(&b.angular_velocity),
+            "spins differ on {threads} threads"
+        );
+        assert_eq!(
+            reference.wall_loads(),
+            other.wall_loads(),
+            "wall loads differ on {threads} threads"
+        );
+        assert_eq!(reference.pair_contact_count(), other.pair_contact_count());
+    }
+}

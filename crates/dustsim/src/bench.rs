@@ -1,0 +1,137 @@
+//! `dustsim bench`: throughput of the engine's benchmark cases, in particle-steps per second.
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Args, ValueEnum};
+use dustsim_core::model::law::ContactLaw;
+use dustsim_core::model::normal::Hertz;
+use dustsim_core::model::rolling::ConstantDirectionalTorque;
+use dustsim_core::model::tangential::Mindlin;
+use dustsim_core::pipeline::{World, WorldSettings};
+use dustsim_core::scene::settled_bed;
+
+/// The law of the benchmark beds.
+type BenchLaw = ContactLaw<Hertz, Mindlin, ConstantDirectionalTorque>;
+
+/// Options of `dustsim bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Threads of the multi-threaded measurement (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Cases to run (default: all).
+    #[arg(long = "case", value_enum)]
+    cases: Vec<Case>,
+    /// Scale the number of timed steps (e.g. 0.2 for a quick look).
+    #[arg(long, default_value_t = 1.0)]
+    steps_scale: f64,
+}
+
+/// A benchmark case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Case {
+    /// Settled bed of 10 000 spheres.
+    #[value(name = "bed-10k")]
+    Bed10k,
+    /// Settled bed of 100 000 spheres.
+    #[value(name = "bed-100k")]
+    Bed100k,
+}
+
+impl Case {
+    fn name(self) -> &'static str {
+        match self {
+            Case::Bed10k => "bed-10k",
+            Case::Bed100k => "bed-100k",
+        }
+    }
+
+    fn count(self) -> usize {
+        match self {
+            Case::Bed10k => 10_000,
+            Case::Bed100k => 100_000,
+        }
+    }
+
+    /// Timed steps: about 2e7 particle-steps per measurement.
+    fn steps(self) -> u64 {
+        match self {
+            Case::Bed10k => 2000,
+            Case::Bed100k => 200,
+        }
+    }
+}
+
+/// Simulated settling time before timing, s: the bed starts on a loose lattice 2.2 diameters
+/// apart and falls about 10 % of its height, so its contacts form.
+const SETTLE_TIME: f64 = 0.08;
+
+fn pool(threads: usize) -> Result<rayon::ThreadPool, String> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))
+}
+
+fn throughput(world: &World<BenchLaw>, threads: usize, steps: u64) -> Result<f64, String> {
+    pool(threads)?.install(|| {
+        let mut world = world.clone();
+        world.run_steps(10).map_err(|e| e.to_string())?;
+        let start = Instant::now();
+        world.run_steps(steps).map_err(|e| e.to_string())?;
+        let elapsed = start.elapsed().as_secs_f64();
+        Ok(world.particles.len() as f64 * steps as f64 / elapsed)
+    })
+}
+
+/// Runs the benchmark and prints one line per case and thread count.
+pub fn run(args: &BenchArgs) -> Result<ExitCode, String> {
+    let all = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let threads = args.threads.unwrap_or(all).max(1);
+    let cases = if args.cases.is_empty() {
+        vec![Case::Bed10k, Case::Bed100k]
+    } else {
+        args.cases.clone()
+    };
+    for case in cases {
+        let world = pool(threads)?.install(|| {
+            settled_bed(
+                BenchLaw::default(),
+                case.count(),
+                WorldSettings::default(),
+                SETTLE_TIME,
+                1,
+            )
+            .map_err(|e| e.to_string())
+        })?;
+        let contacts = world.pair_contact_count() + world.wall_contact_count();
+        eprintln!(
+            "# {}: {} spheres, {} contacts ({:.2} per sphere), {} candidate pairs, dt = {:.3e} s",
+            case.name(),
+            world.particles.len(),
+            contacts,
+            contacts as f64 / world.particles.len() as f64,
+            world.candidate_pairs().len(),
+            world.time_step()
+        );
+        let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);
+        let single = throughput(&world, 1, steps)?;
+        println!("{}/1-thread: {single:.3e} particle-steps/s", case.name());
+        if threads > 1 {
+            let multi = throughput(&world, threads, steps)?;
+            println!(
+                "{}/{threads}-threads: {multi:.3e} particle-steps/s",
+                case.name()
+            );
+            println!(
+                "{}/speed-up: {:.2} on {threads} threads",
+                case.name(),
+                multi / single
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
