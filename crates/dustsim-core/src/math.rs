@@ -6,7 +6,7 @@ pub use glam::{DQuat, DVec3};
 /// perpendicular to the unit `normal`, keeping its length: the component along the normal is
 /// removed and the remainder rescaled, so that a contact that turns does not lose or gain
 /// stored elastic energy.
-#[inline]
+#[inline(always)]
 pub fn rotate_into_tangent_plane(history: DVec3, normal: DVec3) -> DVec3 {
     let length_sq = history.length_squared();
     if length_sq == 0.0 {
@@ -21,7 +21,7 @@ pub fn rotate_into_tangent_plane(history: DVec3, normal: DVec3) -> DVec3 {
 }
 
 /// True when every component is finite.
-#[inline]
+#[inline(always)]
 pub fn is_finite(v: DVec3) -> bool {
     v.x.is_finite() && v.y.is_finite() && v.z.is_finite()
 }

@@ -74,14 +74,30 @@ fn pool(threads: usize) -> Result<rayon::ThreadPool, String> {
         .map_err(|e| format!("cannot start {threads} threads: {e}"))
 }
 
-fn throughput(world: &World<BenchLaw>, threads: usize, steps: u64) -> Result<f64, String> {
+/// Particle-steps per second of `steps` steps on `threads` threads, and the share of each stage.
+fn throughput(
+    world: &World<BenchLaw>,
+    threads: usize,
+    steps: u64,
+) -> Result<(f64, String), String> {
     pool(threads)?.install(|| {
         let mut world = world.clone();
         world.run_steps(10).map_err(|e| e.to_string())?;
+        world.reset_stage_timings();
         let start = Instant::now();
         world.run_steps(steps).map_err(|e| e.to_string())?;
         let elapsed = start.elapsed().as_secs_f64();
-        Ok(world.particles.len() as f64 * steps as f64 / elapsed)
+        let timings = world.stage_timings();
+        let total = timings.total().as_secs_f64();
+        let shares: Vec<String> = timings
+            .stages()
+            .iter()
+            .map(|(name, t)| format!("{name} {:.0} %", 100.0 * t.as_secs_f64() / total))
+            .collect();
+        Ok((
+            world.particles.len() as f64 * steps as f64 / elapsed,
+            shares.join(", "),
+        ))
     })
 }
 
@@ -118,10 +134,12 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, String> {
             world.time_step()
         );
         let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);
-        let single = throughput(&world, 1, steps)?;
+        let (single, shares) = throughput(&world, 1, steps)?;
         println!("{}/1-thread: {single:.3e} particle-steps/s", case.name());
+        eprintln!("#   stages: {shares}");
         if threads > 1 {
-            let multi = throughput(&world, threads, steps)?;
+            let (multi, shares) = throughput(&world, threads, steps)?;
+            eprintln!("#   stages: {shares}");
             println!(
                 "{}/{threads}-threads: {multi:.3e} particle-steps/s",
                 case.name()

@@ -1,20 +1,20 @@
 //! The pair contact list: candidate pairs from the Verlet list with a parallel array of
-//! per-contact history and per-contact results, and the index that lets every particle sum its
-//! own contacts in a fixed order (so results do not depend on the thread count).
+//! per-contact history, and the index that lets every particle sum its own contacts in a fixed
+//! order (so results do not depend on the thread count).
+//!
+//! Pairs are sorted by (i, j), so the pairs of particle i are contiguous: the pair stage owns
+//! particle i while it evaluates them and sums i's share directly. Only j's share is stored per
+//! pair ([`PairOutput`]) and gathered later by j through `j_pairs`.
 
 use crate::math::DVec3;
 
-/// What one pair contact contributed in the last force evaluation.
+/// What one pair contact contributed to its particle j in the last force evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PairOutput {
-    /// Force on particle i, N (particle j receives its negative).
-    pub force_i: DVec3,
-    /// Torque on particle i about its centre, N m.
-    pub torque_i: DVec3,
+    /// Force on particle j, N (particle i received its negative).
+    pub force_j: DVec3,
     /// Torque on particle j about its centre, N m.
     pub torque_j: DVec3,
-    /// Overlap, m (zero when the pair does not touch).
-    pub overlap: f64,
 }
 
 /// Candidate pairs (i < j, sorted), their history `H` and their last results.
@@ -101,19 +101,37 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
         self.old_history.clear();
     }
 
-    /// Sum of the force and torque that all pair contacts exert on particle `p`, added in a
-    /// fixed order (first the pairs where p is i, then those where p is j).
-    #[inline]
-    pub fn gather(&self, p: usize) -> (DVec3, DVec3) {
+    /// The pair list and i-offsets (read-only) with the history and outputs (mutable), borrowed
+    /// apart so that the pair stage can split them between threads.
+    pub fn split_for_update(&mut self) -> (&[[u32; 2]], &[u32], &mut [H], &mut [PairOutput]) {
+        (
+            &self.pairs,
+            &self.i_start,
+            &mut self.history,
+            &mut self.output,
+        )
+    }
+
+    /// The pairs where particle `p` is i: a contiguous range of pair indices.
+    #[inline(always)]
+    pub fn i_range(&self, p: usize) -> std::ops::Range<usize> {
+        self.i_start[p] as usize..self.i_start[p + 1] as usize
+    }
+
+    /// Pair-index offsets of every particle's i-pairs (`n + 1` entries).
+    pub fn i_starts(&self) -> &[u32] {
+        &self.i_start
+    }
+
+    /// Sum of the force and torque stored for particle `p` as the j of its pairs, added in
+    /// ascending pair order.
+    #[inline(always)]
+    pub fn gather_j(&self, p: usize) -> (DVec3, DVec3) {
         let mut force = DVec3::ZERO;
         let mut torque = DVec3::ZERO;
-        for out in &self.output[self.i_start[p] as usize..self.i_start[p + 1] as usize] {
-            force += out.force_i;
-            torque += out.torque_i;
-        }
         for &c in &self.j_pairs[self.j_start[p] as usize..self.j_start[p + 1] as usize] {
             let out = &self.output[c as usize];
-            force -= out.force_i;
+            force += out.force_j;
             torque += out.torque_j;
         }
         (force, torque)
@@ -121,7 +139,7 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
 
     /// Indices of the pairs particle `p` takes part in (as i, then as j).
     pub fn pairs_of(&self, p: usize) -> impl Iterator<Item = usize> + '_ {
-        (self.i_start[p] as usize..self.i_start[p + 1] as usize).chain(
+        self.i_range(p).chain(
             self.j_pairs[self.j_start[p] as usize..self.j_start[p + 1] as usize]
                 .iter()
                 .map(|&c| c as usize),
@@ -130,7 +148,10 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
 
     /// Number of pairs that touched in the last force evaluation.
     pub fn touching_count(&self) -> usize {
-        self.output.iter().filter(|o| o.overlap > 0.0).count()
+        self.output
+            .iter()
+            .filter(|o| o.force_j != DVec3::ZERO)
+            .count()
     }
 }
 
@@ -149,9 +170,10 @@ mod tests {
         assert_eq!(c.history, vec![20, 30, 0, 0]);
         assert_eq!(c.pairs_of(2).collect::<Vec<_>>(), vec![3, 0, 1]);
         assert_eq!(c.pairs_of(3).collect::<Vec<_>>(), vec![2, 3]);
-        c.output[0].force_i = DVec3::X;
-        c.output[3].force_i = DVec3::Y;
-        let (f2, _) = c.gather(2);
-        assert_eq!(f2, DVec3::Y - DVec3::X);
+        assert_eq!(c.i_range(2), 3..4);
+        c.output[0].force_j = DVec3::X;
+        c.output[1].force_j = DVec3::Y;
+        let (f2, _) = c.gather_j(2);
+        assert_eq!(f2, DVec3::X + DVec3::Y);
     }
 }

@@ -44,7 +44,7 @@ pub struct BodyAtContact {
 
 /// Kinematics of two spheres, or `None` when they do not overlap. Also returns the lever arms
 /// a_i and a_j from each centre to the contact point.
-#[inline]
+#[inline(always)]
 pub fn sphere_sphere(
     i: &BodyAtContact,
     j: &BodyAtContact,
@@ -56,7 +56,7 @@ pub fn sphere_sphere(
         return None;
     }
     let dist = dist_sq.sqrt();
-    let normal = d / dist;
+    let normal = d * (1.0 / dist);
     let overlap = sum_r - dist;
     let arm_i = -(i.radius - 0.5 * overlap) * normal;
     let arm_j = (j.radius - 0.5 * overlap) * normal;
@@ -83,7 +83,7 @@ pub fn sphere_sphere(
 /// `surface_velocity` with angular velocity `surface_angular_velocity`. `None` when the sphere
 /// does not reach the surface. The lever arm is a_i = -(r_i - delta) n (the wall is rigid, so the
 /// contact lies on its surface). Returns the kinematics and the lever arm.
-#[inline]
+#[inline(always)]
 pub fn sphere_surface(
     i: &BodyAtContact,
     surface_point: DVec3,
@@ -136,10 +136,10 @@ mod tests {
         );
         let j = body(DVec3::ZERO, DVec3::new(1.0, 0.0, 0.0), DVec3::ZERO);
         let (k, ai, aj) = sphere_sphere(&i, &j).unwrap();
-        assert_eq!(k.normal, DVec3::X);
+        assert!((k.normal - DVec3::X).length() < 1e-15);
         assert!((k.overlap - 0.1).abs() < 1e-12);
         assert!((k.normal_velocity + 2.0).abs() < 1e-12);
-        assert_eq!(k.tangential_velocity, DVec3::ZERO);
+        assert!(k.tangential_velocity.length() < 1e-15);
         assert!((k.effective_radius - 0.5).abs() < 1e-12);
         assert!((k.effective_mass - 1.0).abs() < 1e-12);
         assert!((ai.x + 0.95).abs() < 1e-12 && (aj.x - 0.95).abs() < 1e-12);

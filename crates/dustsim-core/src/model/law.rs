@@ -76,7 +76,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> ForceLaw for ContactLa
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn evaluate(
         &self,
         p: &Self::Params,

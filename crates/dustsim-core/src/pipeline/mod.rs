@@ -1,6 +1,8 @@
 //! The simulation world and its time step, as named stages.
 
 pub mod step;
+pub mod timings;
 pub mod world;
 
+pub use timings::StageTimings;
 pub use world::{World, WorldSettings};

@@ -105,50 +105,127 @@ pub fn refresh_neighbours<H: Copy + Default + PartialEq>(
     true
 }
 
-/// Stages 4 and 5 for pairs: contact geometry and force of every candidate pair, in parallel,
-/// each pair writing only its own history and output. A pair that does not touch forgets its
-/// history.
+/// Particles per leaf of the pair stage's recursive split (fixed, so the work division does
+/// not depend on the thread count; it would not change the results anyway, since each particle
+/// sums its own pairs sequentially).
+const PAIR_GRAIN: usize = 256;
+
+/// Stages 4 and 5 for pairs: contact geometry and force of every candidate pair, in parallel
+/// over particles i. Particle i owns its pairs (contiguous in the sorted list): it sums its
+/// share of force and torque into `force[i]` and `torque[i]`, and stores j's share per pair for
+/// j to gather. A pair that does not touch forgets its history.
+#[allow(clippy::too_many_arguments)]
 pub fn compute_pair_forces<L: ForceLaw>(
     law: &L,
     params: &[L::Params],
     n_materials: usize,
     bodies: BodyView<'_>,
     contacts: &mut PairContacts<L::History>,
+    force: &mut [DVec3],
+    torque: &mut [DVec3],
     dt: f64,
 ) {
-    let PairContacts {
+    let n = force.len();
+    let (pairs, i_start, history, output) = contacts.split_for_update();
+    if i_start.len() != n + 1 {
+        return;
+    }
+    let ctx = PairContext {
+        law,
+        params,
+        n_materials,
+        bodies,
         pairs,
-        history,
-        output,
-        ..
-    } = contacts;
-    (
-        pairs.par_iter(),
-        history.par_iter_mut(),
-        output.par_iter_mut(),
-    )
-        .into_par_iter()
-        .with_min_len(512)
-        .for_each(|(&[i, j], h, out)| {
-            let (i, j) = (i as usize, j as usize);
-            match sphere_sphere(&bodies.body(i), &bodies.body(j)) {
-                Some((k, arm_i, arm_j)) => {
-                    let p = &params
-                        [bodies.material[i] as usize * n_materials + bodies.material[j] as usize];
-                    let c = law.evaluate(p, &k, h, dt);
-                    *out = PairOutput {
-                        force_i: c.force,
-                        torque_i: arm_i.cross(c.force) + c.rolling_torque,
-                        torque_j: arm_j.cross(-c.force) - c.rolling_torque,
-                        overlap: k.overlap,
-                    };
-                }
-                None => {
-                    *h = L::History::default();
-                    *out = PairOutput::default();
-                }
+        i_start,
+        dt,
+    };
+    pair_range(&ctx, 0, n, history, output, force, torque);
+}
+
+/// Read-only inputs of the pair stage.
+struct PairContext<'a, L: ForceLaw> {
+    law: &'a L,
+    params: &'a [L::Params],
+    n_materials: usize,
+    bodies: BodyView<'a>,
+    pairs: &'a [[u32; 2]],
+    i_start: &'a [u32],
+    dt: f64,
+}
+
+/// Evaluates the pairs of particles `lo..hi`, whose pairs are `history` and `output` (starting
+/// at pair `i_start[lo]`) and whose sums go to `force` and `torque` (starting at `lo`); splits
+/// in halves with `rayon::join` down to `PAIR_GRAIN` particles.
+#[allow(clippy::too_many_arguments)]
+fn pair_range<L: ForceLaw>(
+    ctx: &PairContext<'_, L>,
+    lo: usize,
+    hi: usize,
+    history: &mut [L::History],
+    output: &mut [PairOutput],
+    force: &mut [DVec3],
+    torque: &mut [DVec3],
+) {
+    if hi - lo > PAIR_GRAIN {
+        let mid = lo + (hi - lo) / 2;
+        let split = (ctx.i_start[mid] - ctx.i_start[lo]) as usize;
+        let (h_lo, h_hi) = history.split_at_mut(split);
+        let (o_lo, o_hi) = output.split_at_mut(split);
+        let (f_lo, f_hi) = force.split_at_mut(mid - lo);
+        let (t_lo, t_hi) = torque.split_at_mut(mid - lo);
+        rayon::join(
+            || pair_range(ctx, lo, mid, h_lo, o_lo, f_lo, t_lo),
+            || pair_range(ctx, mid, hi, h_hi, o_hi, f_hi, t_hi),
+        );
+        return;
+    }
+    let b = &ctx.bodies;
+    let first = ctx.i_start[lo] as usize;
+    for i in lo..hi {
+        let (x_i, r_i) = (b.position[i], b.radius[i]);
+        let body_i = b.body(i);
+        // NOTE: the distance test comes before the other loads of j, which most candidate
+        // pairs (not touching) never need.
+        let row_start = b.material[i] as usize * ctx.n_materials;
+        let params_i = &ctx.params[row_start..row_start + ctx.n_materials];
+        let mut f_i = DVec3::ZERO;
+        let mut t_i = DVec3::ZERO;
+        for c in ctx.i_start[i] as usize..ctx.i_start[i + 1] as usize {
+            let j = ctx.pairs[c][1] as usize;
+            let (h, out) = (&mut history[c - first], &mut output[c - first]);
+            let reach = r_i + b.radius[j];
+            if x_i.distance_squared(b.position[j]) >= reach * reach {
+                forget(h);
+                *out = PairOutput::default();
+                continue;
             }
-        });
+            let Some((k, arm_i, arm_j)) = sphere_sphere(&body_i, &b.body(j)) else {
+                forget(h);
+                *out = PairOutput::default();
+                continue;
+            };
+            let cf = ctx
+                .law
+                .evaluate(&params_i[b.material[j] as usize], &k, h, ctx.dt);
+            f_i += cf.force;
+            t_i += arm_i.cross(cf.force) + cf.rolling_torque;
+            *out = PairOutput {
+                force_j: -cf.force,
+                torque_j: arm_j.cross(-cf.force) - cf.rolling_torque,
+            };
+        }
+        force[i - lo] = f_i;
+        torque[i - lo] = t_i;
+    }
+}
+
+/// Resets a contact's history once it no longer touches (writing only when it is not already
+/// reset: most candidate contacts stay apart, and the write would cost memory traffic).
+#[inline(always)]
+fn forget<H: Copy + Default + PartialEq>(history: &mut H) {
+    if *history != H::default() {
+        *history = H::default();
+    }
 }
 
 /// Everything the per-particle stage needs about the walls.
@@ -163,9 +240,9 @@ pub struct WallContext<'a, L: ForceLaw> {
     pub chunk_loads: &'a mut [WallLoad],
 }
 
-/// Stages 4-6 for each particle: sums its pair contacts in a fixed order, adds gravity, and
-/// computes its contacts with the walls (whose loads are accumulated per chunk). Writes the
-/// total force and torque of every particle.
+/// Stages 4-6 for each particle: adds to its own pair sums (in `force` and `torque`, from
+/// [`compute_pair_forces`]) the shares stored for it as the j of its pairs, gravity, and its
+/// contacts with the walls (whose loads are accumulated per chunk), in a fixed order.
 #[allow(clippy::too_many_arguments)]
 pub fn reduce_to_bodies<L: ForceLaw>(
     law: &L,
@@ -192,14 +269,17 @@ pub fn reduce_to_bodies<L: ForceLaw>(
             loads.fill(WallLoad::default());
             for (k, (f_out, t_out)) in f_chunk.iter_mut().zip(t_chunk.iter_mut()).enumerate() {
                 let p = c * PARTICLE_CHUNK + k;
-                let (mut f, mut t) = contacts.gather(p);
-                f += bodies.mass[p] * gravity;
+                let (f_j, t_j) = contacts.gather_j(p);
+                let mut f = *f_out + f_j + bodies.mass[p] * gravity;
+                let mut t = *t_out + t_j;
                 let body = bodies.body(p);
                 for (s, slot) in slots.iter().enumerate() {
                     let h = &mut h_chunk[k * stride + s];
                     let wall = &wall_list[slot.wall];
-                    let hit = wall.current.nearest(slot.surface, body.position).and_then(
-                        |(point, normal)| {
+                    let hit = wall
+                        .current
+                        .nearest(slot.surface, body.position, body.radius)
+                        .and_then(|(point, normal)| {
                             sphere_surface(
                                 &body,
                                 point,
@@ -207,10 +287,9 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                                 wall.pose.velocity_at(point),
                                 wall.pose.angular_velocity,
                             )
-                        },
-                    );
+                        });
                     let Some((kin, arm)) = hit else {
-                        *h = L::History::default();
+                        forget(h);
                         continue;
                     };
                     let params =

@@ -9,8 +9,10 @@ use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
 use crate::neighbour::VerletList;
 use crate::pipeline::step::{self, BodyView, PARTICLE_CHUNK, WallContext, WallSlot};
+use crate::pipeline::timings::{StageTimings, lap};
 use crate::timestep::{self, TimeStepChoice, TimeStepReport};
 use crate::wall::{Wall, WallLoad, WallShape};
+use std::time::Instant;
 
 /// Settings of a world that are not particles, walls or materials.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,7 +21,7 @@ pub struct WorldSettings {
     pub gravity: DVec3,
     /// How the time step is chosen.
     pub time_step: TimeStepChoice,
-    /// Verlet skin, m; `None` for half the largest radius.
+    /// Verlet skin, m; `None` for a quarter of the largest radius.
     pub skin: Option<f64>,
     /// Fastest impact speed expected, m/s, for the contact-time check.
     pub expected_impact_speed: f64,
@@ -55,6 +57,7 @@ pub struct World<L: ForceLaw> {
     wall_history: Vec<L::History>,
     wall_loads: Vec<WallLoad>,
     chunk_loads: Vec<WallLoad>,
+    timings: StageTimings,
     ready: bool,
 }
 
@@ -99,6 +102,7 @@ impl<L: ForceLaw> World<L> {
             wall_history: Vec::new(),
             wall_loads: Vec::new(),
             chunk_loads: Vec::new(),
+            timings: StageTimings::default(),
             ready: false,
         })
     }
@@ -156,24 +160,40 @@ impl<L: ForceLaw> World<L> {
             self.prepare()?;
         }
         let dt = self.time_step;
+        let mut mark = Instant::now();
         let finite = crate::integrate::kick_drift(&mut self.particles, dt);
         self.time += dt;
         self.step_count += 1;
+        lap(&mut mark, &mut self.timings.kick_drift);
         if !finite {
             return Err(self.non_finite_error());
         }
         step::move_walls(&mut self.walls, self.time);
+        lap(&mut mark, &mut self.timings.move_walls);
         step::refresh_neighbours(
             &mut self.neighbours,
             &mut self.contacts,
             &self.particles,
             false,
         );
-        self.compute_forces();
-        if !crate::integrate::kick(&mut self.particles, dt) {
+        lap(&mut mark, &mut self.timings.refresh_neighbours);
+        self.compute_forces(&mut mark);
+        let finite = crate::integrate::kick(&mut self.particles, dt);
+        lap(&mut mark, &mut self.timings.kick);
+        if !finite {
             return Err(self.non_finite_error());
         }
         Ok(())
+    }
+
+    /// Wall-clock time spent per stage so far.
+    pub fn stage_timings(&self) -> &StageTimings {
+        &self.timings
+    }
+
+    /// Resets the stage timings to zero.
+    pub fn reset_stage_timings(&mut self) {
+        self.timings = StageTimings::default();
     }
 
     /// Advances the world by `steps` time steps.
@@ -201,7 +221,7 @@ impl<L: ForceLaw> World<L> {
         self.neighbours.skin = self
             .settings
             .skin
-            .unwrap_or(0.5 * self.particles.max_radius());
+            .unwrap_or(0.25 * self.particles.max_radius());
         let stride = self.wall_slots.len().max(1);
         self.wall_history.resize(n * stride, L::History::default());
         self.wall_loads
@@ -217,28 +237,14 @@ impl<L: ForceLaw> World<L> {
             &self.particles,
             true,
         );
-        self.compute_forces();
+        self.compute_forces(&mut Instant::now());
         self.ready = true;
         Ok(())
     }
 
-    fn compute_forces(&mut self) {
+    /// Stages 4-6: pair forces, then per-particle sums, gravity and wall contacts.
+    fn compute_forces(&mut self, mark: &mut Instant) {
         let n_materials = self.materials.len();
-        let bodies = BodyView::of(&self.particles);
-        step::compute_pair_forces(
-            &self.law,
-            &self.pair_params,
-            n_materials,
-            bodies,
-            &mut self.contacts,
-            self.time_step,
-        );
-        let walls = WallContext::<L> {
-            walls: &self.walls,
-            slots: &self.wall_slots,
-            history: &mut self.wall_history,
-            chunk_loads: &mut self.chunk_loads,
-        };
         let Particles {
             position,
             velocity,
@@ -251,6 +257,23 @@ impl<L: ForceLaw> World<L> {
             ..
         } = &mut self.particles;
         let bodies = BodyView::new(position, velocity, angular_velocity, radius, mass, material);
+        step::compute_pair_forces(
+            &self.law,
+            &self.pair_params,
+            n_materials,
+            bodies,
+            &mut self.contacts,
+            force,
+            torque,
+            self.time_step,
+        );
+        lap(mark, &mut self.timings.pair_forces);
+        let walls = WallContext::<L> {
+            walls: &self.walls,
+            slots: &self.wall_slots,
+            history: &mut self.wall_history,
+            chunk_loads: &mut self.chunk_loads,
+        };
         step::reduce_to_bodies(
             &self.law,
             &self.pair_params,
@@ -264,6 +287,7 @@ impl<L: ForceLaw> World<L> {
             self.time_step,
         );
         step::sum_wall_loads(&self.chunk_loads, &mut self.wall_loads);
+        lap(mark, &mut self.timings.reduce_to_bodies);
     }
 
     /// The error for the first particle whose state is not finite.
@@ -287,10 +311,14 @@ impl<L: ForceLaw> World<L> {
             return format!("time step too large: {}", report.warnings.join("; "));
         }
         let radius = self.particles.radius[index];
+        let p = &self.particles;
         let deepest = self
             .contacts
             .pairs_of(index)
-            .map(|c| self.contacts.output[c].overlap)
+            .map(|c| {
+                let [i, j] = self.contacts.pairs[c].map(|k| k as usize);
+                p.radius[i] + p.radius[j] - p.position[i].distance(p.position[j])
+            })
             .filter(|d| d.is_finite())
             .fold(0.0, f64::max);
         if deepest > 0.05 * radius {

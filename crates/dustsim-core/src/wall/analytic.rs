@@ -71,13 +71,14 @@ impl WallShape {
     /// For surface `surface` and a sphere centred at `x`: a point of the surface and the unit
     /// normal there pointing to the particle side, such that the gap from the surface to the
     /// centre is `(x - point) . normal`. `None` when `x` is not in front of that surface (beyond
-    /// the cylinder's ends, outside its discs, behind a plane).
-    #[inline]
-    pub fn nearest(&self, surface: usize, x: DVec3) -> Option<(DVec3, DVec3)> {
+    /// the cylinder's ends, outside its discs, behind a plane) or when the gap is `reach` (m) or
+    /// more, so that distant surfaces cost one comparison.
+    #[inline(always)]
+    pub fn nearest(&self, surface: usize, x: DVec3, reach: f64) -> Option<(DVec3, DVec3)> {
         match *self {
             WallShape::Plane { point, normal } => {
                 let gap = (x - point).dot(normal);
-                (gap > 0.0).then(|| (x - gap * normal, normal))
+                (gap > 0.0 && gap < reach).then(|| (x - gap * normal, normal))
             }
             WallShape::Cylinder {
                 base,
@@ -92,17 +93,20 @@ impl WallShape {
                 let rho_sq = radial.length_squared();
                 match surface {
                     0 => {
+                        let inner = (radius - reach).max(0.0);
                         if !(0.0..=length).contains(&s)
                             || rho_sq == 0.0
                             || rho_sq >= radius * radius
+                            || rho_sq <= inner * inner
                         {
                             return None;
                         }
-                        let outward = radial / rho_sq.sqrt();
+                        let outward = radial * (1.0 / rho_sq.sqrt());
                         Some((base + s * axis + radius * outward, -outward))
                     }
-                    1 => (s > 0.0 && rho_sq <= radius * radius).then(|| (x - s * axis, axis)),
-                    _ => (s < length && rho_sq <= radius * radius)
+                    1 => (s > 0.0 && s < reach && rho_sq <= radius * radius)
+                        .then(|| (x - s * axis, axis)),
+                    _ => (s < length && length - s < reach && rho_sq <= radius * radius)
                         .then(|| (x + (length - s) * axis, -axis)),
                 }
             }
@@ -124,15 +128,20 @@ mod tests {
             capped: true,
         };
         let x = DVec3::new(0.01, 0.0, -0.14);
-        let (p, n) = c.nearest(0, x).unwrap();
+        let (p, n) = c.nearest(0, x, f64::INFINITY).unwrap();
         assert!((p - DVec3::new(0.01, 0.0, -0.15)).length() < 1e-15);
         assert_eq!(n, DVec3::Z);
         assert!(((x - p).dot(n) - 0.01).abs() < 1e-15);
-        let (p, n) = c.nearest(1, x).unwrap();
+        let (p, n) = c.nearest(1, x, f64::INFINITY).unwrap();
         assert!(((x - p).dot(n) - 0.01).abs() < 1e-15 && n == DVec3::X);
-        let (p, n) = c.nearest(2, x).unwrap();
+        let (p, n) = c.nearest(2, x, f64::INFINITY).unwrap();
         assert!(((x - p).dot(n) - 0.22).abs() < 1e-15 && n == -DVec3::X);
-        assert!(c.nearest(0, DVec3::new(-0.01, 0.0, 0.1)).is_none());
+        assert!(
+            c.nearest(0, DVec3::new(-0.01, 0.0, 0.1), f64::INFINITY)
+                .is_none()
+        );
+        assert!(c.nearest(0, x, 0.009).is_none() && c.nearest(0, x, 0.011).is_some());
+        assert!(c.nearest(2, x, 0.2).is_none());
     }
 
     #[test]
@@ -141,7 +150,10 @@ mod tests {
             point: DVec3::ZERO,
             normal: DVec3::Z,
         };
-        assert!(p.nearest(0, DVec3::new(1.0, 2.0, 0.5)).is_some());
-        assert!(p.nearest(0, DVec3::new(1.0, 2.0, -0.5)).is_none());
+        assert!(p.nearest(0, DVec3::new(1.0, 2.0, 0.5), 1.0).is_some());
+        assert!(
+            p.nearest(0, DVec3::new(1.0, 2.0, -0.5), 1.0).is_none()
+                && p.nearest(0, DVec3::new(1.0, 2.0, 0.5), 0.5).is_none()
+        );
     }
 }

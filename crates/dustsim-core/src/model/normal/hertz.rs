@@ -40,7 +40,7 @@ impl NormalModel for Hertz {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn force(&self, p: &HertzParams, k: &ContactKinematics) -> NormalForce {
         let contact_radius = (k.effective_radius * k.overlap).sqrt();
         let secant_stiffness = 4.0 / 3.0 * p.effective_youngs_modulus * contact_radius;

@@ -36,7 +36,7 @@ impl NormalModel for LinearSpringDashpot {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn force(&self, p: &LinearParams, k: &ContactKinematics) -> NormalForce {
         let elastic = p.normal_stiffness * k.overlap;
         let c_n = 2.0 * p.damping_ratio * (k.effective_mass * p.normal_stiffness).sqrt();

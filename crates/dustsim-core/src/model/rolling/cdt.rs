@@ -22,7 +22,7 @@ impl RollingModel for ConstantDirectionalTorque {
         pair.rolling_friction
     }
 
-    #[inline]
+    #[inline(always)]
     fn torque(
         &self,
         rolling_friction: &f64,

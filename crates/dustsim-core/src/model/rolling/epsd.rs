@@ -25,7 +25,7 @@ impl RollingModel for ElasticPlasticSpringDashpot {
         pair.rolling_friction
     }
 
-    #[inline]
+    #[inline(always)]
     fn torque(
         &self,
         rolling_friction: &f64,

@@ -15,7 +15,7 @@ impl RollingModel for NoRollingResistance {
 
     fn params(&self, _pair: &PairCoefficients) {}
 
-    #[inline]
+    #[inline(always)]
     fn torque(&self, _: &(), _: &ContactKinematics, _: &NormalForce, _: &mut (), _: f64) -> DVec3 {
         DVec3::ZERO
     }

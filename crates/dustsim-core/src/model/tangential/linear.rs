@@ -48,7 +48,7 @@ impl TangentialModel for LinearTangential {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn force(
         &self,
         p: &LinearTangentialParams,

@@ -41,7 +41,7 @@ impl TangentialModel for Mindlin {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn force(
         &self,
         p: &MindlinParams,

@@ -14,7 +14,7 @@ use crate::math::{DVec3, rotate_into_tangent_plane};
 /// then grows by `v_t dt`. The trial force is F = -k_t xi - gamma_t v_t. When |F| exceeds
 /// `limit` = mu F_n the contact slides: F is scaled to the limit and the spring is truncated to
 /// xi = -F / k_t, so that |F_t| <= mu F_n always holds. Returns the force on body i, N.
-#[inline]
+#[inline(always)]
 pub fn coulomb_limited_spring(
     displacement: &mut DVec3,
     normal: DVec3,
