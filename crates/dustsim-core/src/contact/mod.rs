@@ -17,6 +17,18 @@ pub struct PairOutput {
     pub torque_j: DVec3,
 }
 
+/// The parts of [`PairContacts`] the pair stage reads and writes, borrowed apart.
+pub struct PairUpdate<'a, H> {
+    /// Candidate pairs, sorted by (i, j).
+    pub pairs: &'a [[u32; 2]],
+    /// Pair-index offsets of every particle's i-pairs (`n + 1` entries).
+    pub i_start: &'a [u32],
+    /// History per pair.
+    pub history: &'a mut [H],
+    /// j's share per pair.
+    pub output: &'a mut [PairOutput],
+}
+
 /// Candidate pairs (i < j, sorted), their history `H` and their last results.
 #[derive(Debug, Clone, Default)]
 pub struct PairContacts<H> {
@@ -103,13 +115,13 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
 
     /// The pair list and i-offsets (read-only) with the history and outputs (mutable), borrowed
     /// apart so that the pair stage can split them between threads.
-    pub fn split_for_update(&mut self) -> (&[[u32; 2]], &[u32], &mut [H], &mut [PairOutput]) {
-        (
-            &self.pairs,
-            &self.i_start,
-            &mut self.history,
-            &mut self.output,
-        )
+    pub fn split_for_update(&mut self) -> PairUpdate<'_, H> {
+        PairUpdate {
+            pairs: &self.pairs,
+            i_start: &self.i_start,
+            history: &mut self.history,
+            output: &mut self.output,
+        }
     }
 
     /// The pairs where particle `p` is i: a contiguous range of pair indices.

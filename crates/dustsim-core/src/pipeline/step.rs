@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use crate::body::Particles;
-use crate::contact::{PairContacts, PairOutput};
+use crate::contact::{PairContacts, PairOutput, PairUpdate};
 use crate::error::DemError;
 use crate::geometry::sphere_sphere::{BodyAtContact, sphere_sphere, sphere_surface};
 use crate::material::MaterialId;
@@ -126,7 +126,12 @@ pub fn compute_pair_forces<L: ForceLaw>(
     dt: f64,
 ) {
     let n = force.len();
-    let (pairs, i_start, history, output) = contacts.split_for_update();
+    let PairUpdate {
+        pairs,
+        i_start,
+        history,
+        output,
+    } = contacts.split_for_update();
     if i_start.len() != n + 1 {
         return;
     }
