@@ -36,14 +36,13 @@ fn reference_text(check: &Check) -> (String, String) {
 }
 
 /// The report as Markdown.
-fn markdown(reports: &[CaseReport], seconds: f64) -> String {
+fn markdown(reports: &[CaseReport]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
         "# Validation report\n\nMeasured against analytic or published values. Regenerate with\n\
-         `cargo run --release -p dustsim -- validate --write docs/validation.md` \
-         (all cases took {seconds:.0} s here). The tests in `crates/dustsim-core/tests/` assert \
-         the same checks.\n"
+         `cargo run --release -p dustsim -- validate --write docs/validation.md`. The tests in \
+         `crates/dustsim-core/tests/` assert the same checks.\n"
     );
     for r in reports {
         let _ = writeln!(
@@ -71,7 +70,7 @@ fn markdown(reports: &[CaseReport], seconds: f64) -> String {
 pub fn run(args: &ValidateArgs) -> Result<ExitCode, String> {
     let start = Instant::now();
     let reports = all_cases();
-    let seconds = start.elapsed().as_secs_f64();
+    eprintln!("# all cases ran in {:.1} s", start.elapsed().as_secs_f64());
     for r in &reports {
         println!("{} {}", if r.passes() { "pass" } else { "FAIL" }, r.title);
         for c in r.failures() {
@@ -82,7 +81,7 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode, String> {
         }
     }
     if let Some(path) = &args.write {
-        std::fs::write(path, markdown(&reports, seconds))
+        std::fs::write(path, markdown(&reports))
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         println!("wrote {}", path.display());
     }
