@@ -63,7 +63,8 @@ pub struct Particles {
     pub inverse_inertia: Vec<f64>,
     /// Material indices.
     pub material: Vec<MaterialId>,
-    next_id: ParticleId,
+    /// The id the next added particle will get.
+    pub next_id: ParticleId,
 }
 
 impl Particles {

@@ -6,6 +6,8 @@
 //! particle i while it evaluates them and sums i's share directly. Only j's share is stored per
 //! pair ([`PairOutput`]) and gathered later by j through `j_pairs`.
 
+pub mod history;
+
 use crate::math::DVec3;
 
 /// What one pair contact contributed to its particle j in the last force evaluation.

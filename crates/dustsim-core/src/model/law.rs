@@ -1,5 +1,6 @@
 //! A contact law: a normal, a tangential and a rolling model composed.
 
+use crate::contact::history::HistoryWords;
 use crate::geometry::ContactKinematics;
 use crate::material::PairCoefficients;
 use crate::math::DVec3;
@@ -20,7 +21,7 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
     /// Per-material-pair parameters.
     type Params: Copy + Send + Sync + std::fmt::Debug;
     /// Per-contact history.
-    type History: Copy + Default + Send + Sync + std::fmt::Debug + PartialEq;
+    type History: HistoryWords + Send + Sync + std::fmt::Debug;
     /// Builds the parameters of one material pair.
     fn params(&self, pair: &PairCoefficients) -> Self::Params;
     /// Evaluates the contact and advances its history by `dt` (s).
@@ -94,6 +95,20 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> ForceLaw for ContactLa
         ContactForce {
             force: normal.total * k.normal + tangential,
             rolling_torque,
+        }
+    }
+}
+
+impl<T: HistoryWords, R: HistoryWords> HistoryWords for LawHistory<T, R> {
+    const WORDS: usize = T::WORDS + R::WORDS;
+    fn write_words(&self, out: &mut [f64]) {
+        self.tangential.write_words(&mut out[..T::WORDS]);
+        self.rolling.write_words(&mut out[T::WORDS..]);
+    }
+    fn read_words(words: &[f64]) -> Self {
+        Self {
+            tangential: T::read_words(&words[..T::WORDS]),
+            rolling: R::read_words(&words[T::WORDS..]),
         }
     }
 }

@@ -15,6 +15,7 @@ pub mod tangential;
 
 use std::fmt::Debug;
 
+use crate::contact::history::HistoryWords;
 use crate::geometry::ContactKinematics;
 use crate::material::PairCoefficients;
 use crate::math::DVec3;
@@ -49,7 +50,7 @@ pub trait TangentialModel: Copy + Send + Sync + Debug + 'static {
     /// Per-material-pair parameters.
     type Params: Copy + Send + Sync + Debug;
     /// Per-contact memory (e.g. the tangential spring displacement).
-    type History: Copy + Default + Send + Sync + Debug + PartialEq;
+    type History: HistoryWords + Send + Sync + Debug;
     /// Builds the parameters of one material pair.
     fn params(&self, pair: &PairCoefficients) -> Self::Params;
     /// The tangential force on body i, N; updates the history over the time step `dt` (s).
@@ -68,7 +69,7 @@ pub trait RollingModel: Copy + Send + Sync + Debug + 'static {
     /// Per-material-pair parameters.
     type Params: Copy + Send + Sync + Debug;
     /// Per-contact memory (e.g. the rolling spring torque).
-    type History: Copy + Default + Send + Sync + Debug + PartialEq;
+    type History: HistoryWords + Send + Sync + Debug;
     /// Builds the parameters of one material pair.
     fn params(&self, pair: &PairCoefficients) -> Self::Params;
     /// The rolling resistance torque on body i, N m (body j receives its negative); updates the

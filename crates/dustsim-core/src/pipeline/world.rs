@@ -43,22 +43,22 @@ impl Default for WorldSettings {
 pub struct World<L: ForceLaw> {
     /// The particles.
     pub particles: Particles,
-    walls: Vec<Wall>,
-    materials: MaterialTable,
-    law: L,
-    pair_params: Vec<L::Params>,
-    settings: WorldSettings,
-    time_step: f64,
-    time: f64,
-    step_count: u64,
-    contacts: PairContacts<L::History>,
-    neighbours: VerletList,
-    wall_slots: Vec<WallSlot>,
-    wall_history: Vec<L::History>,
-    wall_loads: Vec<WallLoad>,
-    chunk_loads: Vec<WallLoad>,
-    timings: StageTimings,
-    ready: bool,
+    pub(crate) walls: Vec<Wall>,
+    pub(crate) materials: MaterialTable,
+    pub(crate) law: L,
+    pub(crate) pair_params: Vec<L::Params>,
+    pub(crate) settings: WorldSettings,
+    pub(crate) time_step: f64,
+    pub(crate) time: f64,
+    pub(crate) step_count: u64,
+    pub(crate) contacts: PairContacts<L::History>,
+    pub(crate) neighbours: VerletList,
+    pub(crate) wall_slots: Vec<WallSlot>,
+    pub(crate) wall_history: Vec<L::History>,
+    pub(crate) wall_loads: Vec<WallLoad>,
+    pub(crate) chunk_loads: Vec<WallLoad>,
+    pub(crate) timings: StageTimings,
+    pub(crate) ready: bool,
 }
 
 impl<L: ForceLaw> World<L> {
@@ -217,6 +217,21 @@ impl<L: ForceLaw> World<L> {
     /// the forces of the initial state. Called by the first `step` after any change.
     pub fn prepare(&mut self) -> Result<(), DemError> {
         self.time_step = self.resolve_time_step()?;
+        self.size_arrays();
+        step::move_walls(&mut self.walls, self.time);
+        step::refresh_neighbours(
+            &mut self.neighbours,
+            &mut self.contacts,
+            &self.particles,
+            true,
+        );
+        self.compute_forces(&mut Instant::now());
+        self.ready = true;
+        Ok(())
+    }
+
+    /// Sizes the skin, wall history and load arrays for the current particles and walls.
+    pub(crate) fn size_arrays(&mut self) {
         let n = self.particles.len();
         self.neighbours.skin = self
             .settings
@@ -230,16 +245,6 @@ impl<L: ForceLaw> World<L> {
             n.div_ceil(PARTICLE_CHUNK) * self.walls.len().max(1),
             WallLoad::default(),
         );
-        step::move_walls(&mut self.walls, self.time);
-        step::refresh_neighbours(
-            &mut self.neighbours,
-            &mut self.contacts,
-            &self.particles,
-            true,
-        );
-        self.compute_forces(&mut Instant::now());
-        self.ready = true;
-        Ok(())
     }
 
     /// Stages 4-6: pair forces, then per-particle sums, gravity and wall contacts.

@@ -1,0 +1,150 @@
+//! Snapshots of a world's full dynamic state, from which a run continues bit for bit: what a
+//! checkpoint stores.
+//!
+//! A restored world rebuilds its neighbour list (the candidate pairs may differ from the
+//! original's, but pairs that are not touching contribute exactly zero and carry no history, so
+//! the forces and the trajectory are unchanged), takes the forces of the last evaluation from the
+//! snapshot (the next half-kick needs them) and does not evaluate them again, which would advance
+//! the contact history twice.
+
+use crate::body::Particles;
+use crate::contact::history::HistoryWords;
+use crate::error::DemError;
+use crate::math::DVec3;
+use crate::model::law::ForceLaw;
+use crate::pipeline::World;
+
+/// The dynamic state of a world: time, particles, contact history.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldState {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub step_count: u64,
+    /// Time step, s.
+    pub time_step: f64,
+    /// Gravity, m/s^2.
+    pub gravity: DVec3,
+    /// All particle arrays, including the forces and torques of the last evaluation.
+    pub particles: Particles,
+    /// f64 words per contact history.
+    pub history_words: usize,
+    /// The touching pairs (i < j, sorted).
+    pub pairs: Vec<[u32; 2]>,
+    /// Their histories, `history_words` each, in pair order.
+    pub pair_history: Vec<f64>,
+    /// Wall surfaces per particle in the wall history.
+    pub wall_slots: usize,
+    /// Wall history, `wall_slots * history_words` per particle, in particle order.
+    pub wall_history: Vec<f64>,
+}
+
+impl<L: ForceLaw> World<L> {
+    /// The world's dynamic state. Prepares the world first if it has not stepped yet (which
+    /// evaluates the initial forces).
+    pub fn snapshot(&mut self) -> Result<WorldState, DemError> {
+        if !self.ready {
+            self.prepare()?;
+        }
+        let words = L::History::WORDS;
+        let mut pairs = Vec::new();
+        let mut pair_history = Vec::new();
+        let mut buffer = vec![0.0; words];
+        for (pair, history) in self.contacts.pairs.iter().zip(&self.contacts.history) {
+            if *history != L::History::default() {
+                pairs.push(*pair);
+                history.write_words(&mut buffer);
+                pair_history.extend_from_slice(&buffer);
+            }
+        }
+        let wall_slots = self.wall_slots.len();
+        let mut wall_history = vec![0.0; self.particles.len() * wall_slots * words];
+        let stride = wall_slots.max(1);
+        for p in 0..self.particles.len() {
+            for s in 0..wall_slots {
+                let at = (p * wall_slots + s) * words;
+                self.wall_history[p * stride + s].write_words(&mut wall_history[at..at + words]);
+            }
+        }
+        Ok(WorldState {
+            time: self.time,
+            step_count: self.step_count,
+            time_step: self.time_step,
+            gravity: self.settings.gravity,
+            particles: self.particles.clone(),
+            history_words: words,
+            pairs,
+            pair_history,
+            wall_slots,
+            wall_history,
+        })
+    }
+
+    /// Replaces the dynamic state with `state`, so that stepping on continues exactly as the
+    /// world it was taken from. The world must have the same walls, materials and law.
+    pub fn restore(&mut self, state: WorldState) -> Result<(), DemError> {
+        let words = L::History::WORDS;
+        let mismatch = |what: &str, value: usize, expected: usize| DemError::InvalidParameter {
+            name: format!("checkpoint.{what}"),
+            value: value as f64,
+            allowed: format!("{expected} (as in the scenario)"),
+        };
+        if state.history_words != words {
+            return Err(mismatch("history_words", state.history_words, words));
+        }
+        if state.wall_slots != self.wall_slots.len() {
+            return Err(mismatch(
+                "wall_slots",
+                state.wall_slots,
+                self.wall_slots.len(),
+            ));
+        }
+        let n = state.particles.len();
+        if state.wall_history.len() != n * state.wall_slots * words
+            || state.pair_history.len() != state.pairs.len() * words
+        {
+            return Err(mismatch(
+                "history length",
+                state.wall_history.len(),
+                n * state.wall_slots * words,
+            ));
+        }
+        if let Some(bad) = state.pairs.iter().find(|[i, j]| i >= j || *j as usize >= n) {
+            return Err(mismatch("pair", bad[1] as usize, n));
+        }
+        self.particles = state.particles;
+        self.time = state.time;
+        self.step_count = state.step_count;
+        self.settings.gravity = state.gravity;
+        self.settings.time_step = crate::timestep::TimeStepChoice::Fixed(state.time_step);
+        self.size_arrays();
+        self.time_step = state.time_step;
+        crate::pipeline::step::move_walls(&mut self.walls, self.time);
+        crate::pipeline::step::refresh_neighbours(
+            &mut self.neighbours,
+            &mut self.contacts,
+            &self.particles,
+            true,
+        );
+        let mut k = 0;
+        for (c, pair) in self.contacts.pairs.iter().enumerate() {
+            while k < state.pairs.len() && state.pairs[k] < *pair {
+                k += 1;
+            }
+            if k < state.pairs.len() && state.pairs[k] == *pair {
+                self.contacts.history[c] =
+                    L::History::read_words(&state.pair_history[k * words..(k + 1) * words]);
+            }
+        }
+        let stride = self.wall_slots.len().max(1);
+        for p in 0..n {
+            for s in 0..state.wall_slots {
+                let at = (p * state.wall_slots + s) * words;
+                self.wall_history[p * stride + s] =
+                    L::History::read_words(&state.wall_history[at..at + words]);
+            }
+        }
+        self.ready = true;
+        Ok(())
+    }
+}
