@@ -1,0 +1,210 @@
+//! The scenario as the program uses it: every value resolved to SI, every name to an index,
+//! every default filled in.
+
+use dustsim_core::material::{InteractionProperties, Material};
+use dustsim_core::math::DVec3;
+use dustsim_core::model::select::ContactModelChoice;
+use dustsim_core::timestep::TimeStepChoice;
+use dustsim_core::wall::Wall;
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Run settings.
+    pub simulation: Simulation,
+    /// Materials by name, in file order.
+    pub materials: Vec<(String, Material)>,
+    /// Interactions between materials (indices into `materials`).
+    pub interactions: Vec<(usize, usize, InteractionProperties)>,
+    /// Particle shapes by name.
+    pub shapes: Vec<(String, SphereShape)>,
+    /// Walls by name.
+    pub walls: Vec<(String, Wall)>,
+    /// How particles are created, in order.
+    pub fills: Vec<Fill>,
+    /// What is written and how often.
+    pub output: Output,
+}
+
+/// Run settings: `[simulation]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Simulation {
+    /// Simulated duration, s.
+    pub duration: f64,
+    /// Time step choice.
+    pub time_step: TimeStepChoice,
+    /// Gravity, m/s^2.
+    pub gravity: DVec3,
+    /// Contact model.
+    pub contact: ContactModelChoice,
+    /// Verlet skin, m (None: a quarter of the largest radius).
+    pub skin: Option<f64>,
+    /// Fastest impact speed expected, m/s.
+    pub expected_impact_speed: f64,
+    /// Seed of the random numbers (insertion positions, size distributions).
+    pub seed: u64,
+}
+
+/// A sphere shape: `[shapes.NAME]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SphereShape {
+    /// Mean radius, m.
+    pub radius: f64,
+    /// Relative half-width of the uniform radius distribution (0: all equal).
+    pub radius_spread: f64,
+    /// Material index.
+    pub material: usize,
+}
+
+impl SphereShape {
+    /// Mean volume of one sphere, m^3 (uniform radius distribution).
+    pub fn mean_volume(&self) -> f64 {
+        // E[r^3] for r uniform in [R(1 - s), R(1 + s)]: R^3 (1 + s^2).
+        4.0 / 3.0 * std::f64::consts::PI * self.radius.powi(3) * (1.0 + self.radius_spread.powi(2))
+    }
+
+    /// Smallest radius, m.
+    pub fn min_radius(&self) -> f64 {
+        self.radius * (1.0 - self.radius_spread)
+    }
+
+    /// Largest radius, m.
+    pub fn max_radius(&self) -> f64 {
+        self.radius * (1.0 + self.radius_spread)
+    }
+}
+
+/// How many particles a fill creates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Amount {
+    /// A number of particles.
+    Count(u64),
+    /// A total mass, kg.
+    Mass(f64),
+    /// A bulk volume (m^3) at a bulk density (kg/m^3).
+    BulkVolume {
+        /// Bulk volume, m^3.
+        volume: f64,
+        /// Loose bulk density, kg/m^3.
+        bulk_density: f64,
+    },
+}
+
+/// A region particles are placed in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Region {
+    /// An axis-aligned box.
+    Box {
+        /// Lower corner, m.
+        min: DVec3,
+        /// Upper corner, m.
+        max: DVec3,
+    },
+    /// A cylinder from `base` along unit `axis`.
+    Cylinder {
+        /// Centre of one end, m.
+        base: DVec3,
+        /// Unit axis.
+        axis: DVec3,
+        /// Radius, m.
+        radius: f64,
+        /// Length, m.
+        length: f64,
+    },
+}
+
+impl Region {
+    /// Volume, m^3.
+    pub fn volume(&self) -> f64 {
+        match *self {
+            Region::Box { min, max } => (max - min).element_product(),
+            Region::Cylinder { radius, length, .. } => {
+                std::f64::consts::PI * radius * radius * length
+            }
+        }
+    }
+
+    /// Points that outline the region (corners of the box; points around both ends of the
+    /// cylinder), for checking that it lies inside the geometry.
+    pub fn outline(&self) -> Vec<DVec3> {
+        match *self {
+            Region::Box { min, max } => (0..8)
+                .map(|k| {
+                    DVec3::new(
+                        if k & 1 == 0 { min.x } else { max.x },
+                        if k & 2 == 0 { min.y } else { max.y },
+                        if k & 4 == 0 { min.z } else { max.z },
+                    )
+                })
+                .collect(),
+            Region::Cylinder {
+                base,
+                axis,
+                radius,
+                length,
+            } => {
+                let u = axis.any_orthonormal_vector();
+                let v = axis.cross(u);
+                let mut out = Vec::new();
+                for end in [0.0, length] {
+                    for k in 0..16 {
+                        let a = k as f64 * std::f64::consts::TAU / 16.0;
+                        out.push(base + end * axis + radius * (a.cos() * u + a.sin() * v));
+                    }
+                }
+                out
+            }
+        }
+    }
+
+    /// A uniformly random point inside, kept `margin` (m) from the boundary, from two uniform
+    /// numbers in [0, 1) per axis supplied by `uniform`.
+    pub fn sample(&self, margin: f64, mut uniform: impl FnMut() -> f64) -> DVec3 {
+        match *self {
+            Region::Box { min, max } => {
+                let lo = min + DVec3::splat(margin);
+                let hi = max - DVec3::splat(margin);
+                lo + (hi - lo) * DVec3::new(uniform(), uniform(), uniform())
+            }
+            Region::Cylinder {
+                base,
+                axis,
+                radius,
+                length,
+            } => {
+                let u = axis.any_orthonormal_vector();
+                let v = axis.cross(u);
+                let r = (radius - margin).max(0.0) * uniform().sqrt();
+                let a = std::f64::consts::TAU * uniform();
+                let s = margin + (length - 2.0 * margin).max(0.0) * uniform();
+                base + s * axis + r * (a.cos() * u + a.sin() * v)
+            }
+        }
+    }
+}
+
+/// One `[[fill]]`: particles of one shape placed without overlap in a region.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fill {
+    /// Shape index.
+    pub shape: usize,
+    /// How many.
+    pub amount: Amount,
+    /// Where.
+    pub region: Region,
+    /// Initial velocity, m/s.
+    pub velocity: DVec3,
+    /// Seed of this fill's random numbers.
+    pub seed: u64,
+}
+
+/// What is written and how often: `[output]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Output {
+    /// Interval of ParaView files, s (None: none).
+    pub vtk_every: Option<f64>,
+    /// Interval of CSV rows, s.
+    pub csv_every: f64,
+    /// Interval of checkpoints, s (None: only at the end and when interrupted).
+    pub checkpoint_every: Option<f64>,
+}
