@@ -3,5 +3,7 @@
 //! binary renders them.
 
 pub mod build;
+pub mod checkpoint;
+pub mod csv;
 pub mod scenario;
 pub mod units;

@@ -8,6 +8,7 @@ pub mod diagnostics;
 pub mod model;
 pub mod parse;
 pub mod reader;
+pub mod write;
 
 pub use diagnostics::{Diagnostics, Problem, Severity};
 pub use model::{Amount, Fill, Output, Region, Scenario, Simulation, SphereShape};

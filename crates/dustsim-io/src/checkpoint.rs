@@ -1,0 +1,587 @@
+//! Checkpoint files: a [`WorldState`] and the scenario text it was run from, in a small binary
+//! format from which a run resumes bit for bit.
+//!
+//! Layout (all integers and floats little-endian; every `f64` stored by its exact bits):
+//!
+//! | bytes | content |
+//! |---|---|
+//! | 11 | [`MAGIC`], `b"DUSTSIMCKPT"` |
+//! | 4 | format version, `u32` ([`FORMAT_VERSION`]) |
+//! | 8 | payload length in bytes, `u64` |
+//! | payload | metadata, then the state (below) |
+//! | 4 | CRC-32 (IEEE) of every byte before it, `u32` |
+//!
+//! The payload, in order: the metadata (UTF-8 bytes with their length); `time`, `step_count`,
+//! `time_step`, `gravity`, `history_words`, `wall_slots`; the particle count, then each particle
+//! array with its own length (`id`, `position`, `velocity`, `angular_velocity`, `force`,
+//! `torque`, `radius`, `mass`, `inverse_mass`, `inverse_inertia`, `material`) and `next_id`;
+//! then `pairs`, `pair_history` and `wall_history`, each with its length. Lengths and counts are
+//! `u64`, a `DVec3` is three `f64`, a pair is two `u32`.
+//!
+//! [`write_checkpoint`] writes a temporary file beside the target, syncs it and renames it over
+//! the target, so a crash mid-write leaves the previous checkpoint in place.
+//! [`read_checkpoint`] checks the magic, version, length, checksum and the consistency of the
+//! arrays before it returns anything, and never panics, whatever the bytes.
+
+use dustsim_core::body::Particles;
+use dustsim_core::math::DVec3;
+use dustsim_core::pipeline::WorldState;
+use std::ffi::OsString;
+use std::fs::{self, File};
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+/// The first bytes of every checkpoint file.
+pub const MAGIC: &[u8; 11] = b"DUSTSIMCKPT";
+
+/// The format version this module writes, and the newest it reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Magic, version and payload length.
+const HEADER_LEN: usize = MAGIC.len() + 4 + 8;
+
+/// The trailing CRC-32.
+const CHECKSUM_LEN: usize = 4;
+
+/// Why a checkpoint could not be written or read. Every variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// The operating system refused an operation on the file.
+    #[error("checkpoint {}: could not {action}: {source}", path.display())]
+    Io {
+        /// The file (or temporary file, or directory) concerned.
+        path: PathBuf,
+        /// What was being done, e.g. "create the temporary file".
+        action: &'static str,
+        /// The underlying error.
+        #[source]
+        source: io::Error,
+    },
+    /// The file ends before the header says it should.
+    #[error("checkpoint {}: truncated: {found} bytes, expected {expected}", path.display())]
+    Truncated {
+        /// The file.
+        path: PathBuf,
+        /// The length needed (the header's length, or the minimum when the header is cut).
+        expected: u64,
+        /// The length found.
+        found: u64,
+    },
+    /// The file does not start with [`MAGIC`].
+    #[error("{}: not a dustsim checkpoint (wrong magic bytes)", path.display())]
+    NotACheckpoint {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The file's format version is not one this build reads.
+    #[error(
+        "checkpoint {}: format version {found} is not supported (this build reads version {supported})",
+        path.display()
+    )]
+    UnsupportedVersion {
+        /// The file.
+        path: PathBuf,
+        /// The version in the file.
+        found: u32,
+        /// The newest version this build reads.
+        supported: u32,
+    },
+    /// The file is longer than its header says.
+    #[error("checkpoint {}: {found} bytes, but the header says {expected}", path.display())]
+    TrailingBytes {
+        /// The file.
+        path: PathBuf,
+        /// The length the header gives.
+        expected: u64,
+        /// The length found.
+        found: u64,
+    },
+    /// The checksum does not match the contents.
+    #[error(
+        "checkpoint {}: corrupt: checksum {computed:#010x} does not match the stored {stored:#010x}",
+        path.display()
+    )]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// The checksum stored in the file.
+        stored: u32,
+        /// The checksum of the contents.
+        computed: u32,
+    },
+    /// The checksum matches but the payload cannot be decoded (a writer bug, not damage).
+    #[error("checkpoint {}: malformed payload: {reason}", path.display())]
+    Malformed {
+        /// The file.
+        path: PathBuf,
+        /// What could not be decoded.
+        reason: String,
+    },
+    /// The state's arrays disagree with each other (particle count, history sizes, pairs).
+    #[error("checkpoint {}: inconsistent state: {reason}", path.display())]
+    Inconsistent {
+        /// The file.
+        path: PathBuf,
+        /// Which arrays disagree.
+        reason: String,
+    },
+}
+
+impl CheckpointError {
+    /// The file the error concerns.
+    pub fn path(&self) -> &Path {
+        match self {
+            Self::Io { path, .. }
+            | Self::Truncated { path, .. }
+            | Self::NotACheckpoint { path }
+            | Self::UnsupportedVersion { path, .. }
+            | Self::TrailingBytes { path, .. }
+            | Self::Corrupt { path, .. }
+            | Self::Malformed { path, .. }
+            | Self::Inconsistent { path, .. } => path,
+        }
+    }
+}
+
+/// Writes `state` and `metadata` (the scenario text as run) to `path`, atomically: the bytes go
+/// to `<path>.tmp` in the same directory, which is synced and then renamed over `path`, and the
+/// directory is synced (on Unix) so that the rename is durable. On any error `path` is left as
+/// it was. A state whose arrays disagree is refused before anything is written.
+pub fn write_checkpoint(
+    path: &Path,
+    state: &WorldState,
+    metadata: &str,
+) -> Result<(), CheckpointError> {
+    check_consistency(state).map_err(|reason| CheckpointError::Inconsistent {
+        path: path.to_path_buf(),
+        reason,
+    })?;
+    let bytes = encode(state, metadata);
+    let temporary = temporary_path(path)?;
+    if let Err(error) = write_synced(&temporary, &bytes) {
+        // Best effort: the temporary file is useless now, and `path` is untouched either way.
+        let _ = fs::remove_file(&temporary);
+        return Err(error);
+    }
+    if let Err(source) = fs::rename(&temporary, path) {
+        let _ = fs::remove_file(&temporary);
+        return Err(io_error(path, "rename the temporary file over it", source));
+    }
+    sync_directory(path)
+}
+
+/// Reads a checkpoint written by [`write_checkpoint`]: the state and the metadata string.
+pub fn read_checkpoint(path: &Path) -> Result<(WorldState, String), CheckpointError> {
+    let bytes = fs::read(path).map_err(|source| io_error(path, "read it", source))?;
+    let payload = check_envelope(path, &bytes)?;
+    let (state, metadata) =
+        decode_payload(payload).map_err(|reason| CheckpointError::Malformed {
+            path: path.to_path_buf(),
+            reason,
+        })?;
+    check_consistency(&state).map_err(|reason| CheckpointError::Inconsistent {
+        path: path.to_path_buf(),
+        reason,
+    })?;
+    Ok((state, metadata))
+}
+
+fn io_error(path: &Path, action: &'static str, source: io::Error) -> CheckpointError {
+    CheckpointError::Io {
+        path: path.to_path_buf(),
+        action,
+        source,
+    }
+}
+
+/// `<path>.tmp`, beside `path`.
+fn temporary_path(path: &Path) -> Result<PathBuf, CheckpointError> {
+    let Some(name) = path.file_name() else {
+        let source = io::Error::new(io::ErrorKind::InvalidInput, "the path has no file name");
+        return Err(io_error(path, "name a temporary file", source));
+    };
+    let mut temporary: OsString = name.to_os_string();
+    temporary.push(".tmp");
+    Ok(path.with_file_name(temporary))
+}
+
+/// Creates (or truncates) `path`, writes `bytes` and syncs them to disk.
+fn write_synced(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
+    let mut file =
+        File::create(path).map_err(|e| io_error(path, "create the temporary file", e))?;
+    file.write_all(bytes)
+        .map_err(|e| io_error(path, "write the temporary file", e))?;
+    file.sync_all()
+        .map_err(|e| io_error(path, "sync the temporary file", e))
+}
+
+/// Syncs the directory holding `path`, so that a rename into it survives a crash.
+#[cfg(unix)]
+fn sync_directory(path: &Path) -> Result<(), CheckpointError> {
+    let directory = match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent,
+        _ => Path::new("."),
+    };
+    File::open(directory)
+        .and_then(|dir| dir.sync_all())
+        .map_err(|e| io_error(directory, "sync the directory", e))
+}
+
+/// Directories cannot be synced this way off Unix; the rename is still atomic.
+#[cfg(not(unix))]
+fn sync_directory(_path: &Path) -> Result<(), CheckpointError> {
+    Ok(())
+}
+
+/// Checks magic, version, length and checksum; returns the payload.
+fn check_envelope<'a>(path: &Path, bytes: &'a [u8]) -> Result<&'a [u8], CheckpointError> {
+    let path_buf = || path.to_path_buf();
+    let found = bytes.len() as u64;
+    let truncated = |expected: usize| CheckpointError::Truncated {
+        path: path_buf(),
+        expected: expected as u64,
+        found,
+    };
+    let magic_seen = bytes.len().min(MAGIC.len());
+    if bytes[..magic_seen] != MAGIC[..magic_seen] {
+        return Err(CheckpointError::NotACheckpoint { path: path_buf() });
+    }
+    let Some(header) = bytes.get(..HEADER_LEN) else {
+        return Err(truncated(HEADER_LEN + CHECKSUM_LEN));
+    };
+    let mut reader = Reader::new(&header[MAGIC.len()..]);
+    let (version, payload_len) = match (reader.u32(), reader.u64()) {
+        (Ok(version), Ok(payload_len)) => (version, payload_len),
+        _ => return Err(truncated(HEADER_LEN + CHECKSUM_LEN)),
+    };
+    if version == 0 || version > FORMAT_VERSION {
+        return Err(CheckpointError::UnsupportedVersion {
+            path: path_buf(),
+            found: version,
+            supported: FORMAT_VERSION,
+        });
+    }
+    let expected = payload_len.saturating_add((HEADER_LEN + CHECKSUM_LEN) as u64);
+    if found < expected {
+        return Err(CheckpointError::Truncated {
+            path: path_buf(),
+            expected,
+            found,
+        });
+    }
+    if found > expected {
+        return Err(CheckpointError::TrailingBytes {
+            path: path_buf(),
+            expected,
+            found,
+        });
+    }
+    let (covered, stored) = bytes.split_at(bytes.len() - CHECKSUM_LEN);
+    let stored = Reader::new(stored)
+        .u32()
+        .map_err(|_| truncated(HEADER_LEN))?;
+    let computed = crc32fast::hash(covered);
+    if stored != computed {
+        return Err(CheckpointError::Corrupt {
+            path: path_buf(),
+            stored,
+            computed,
+        });
+    }
+    Ok(&covered[HEADER_LEN..])
+}
+
+/// The whole file: header, payload, checksum.
+fn encode(state: &WorldState, metadata: &str) -> Vec<u8> {
+    let payload = encode_payload(state, metadata);
+    let mut out = Writer::default();
+    out.bytes(MAGIC);
+    out.u32(FORMAT_VERSION);
+    out.u64(payload.len() as u64);
+    out.bytes(&payload);
+    let checksum = crc32fast::hash(&out.0);
+    out.u32(checksum);
+    out.0
+}
+
+fn encode_payload(state: &WorldState, metadata: &str) -> Vec<u8> {
+    // Destructured, so that a field added to `WorldState` or `Particles` fails to compile here
+    // instead of being silently left out of the format.
+    let WorldState {
+        time,
+        step_count,
+        time_step,
+        gravity,
+        particles,
+        history_words,
+        pairs,
+        pair_history,
+        wall_slots,
+        wall_history,
+    } = state;
+    let Particles {
+        id,
+        position,
+        velocity,
+        angular_velocity,
+        force,
+        torque,
+        radius,
+        mass,
+        inverse_mass,
+        inverse_inertia,
+        material,
+        next_id,
+    } = particles;
+    let mut out = Writer::default();
+    out.len(metadata.len());
+    out.bytes(metadata.as_bytes());
+    out.f64(*time);
+    out.u64(*step_count);
+    out.f64(*time_step);
+    out.vec3(*gravity);
+    out.len(*history_words);
+    out.len(*wall_slots);
+    out.len(particles.len());
+    out.list(id, |o, x| o.u64(*x));
+    for vectors in [position, velocity, angular_velocity, force, torque] {
+        out.list(vectors, |o, v| o.vec3(*v));
+    }
+    for scalars in [radius, mass, inverse_mass, inverse_inertia] {
+        out.list(scalars, |o, x| o.f64(*x));
+    }
+    out.list(material, |o, m| o.u32(*m));
+    out.u64(*next_id);
+    out.list(pairs, |o, [i, j]| {
+        o.u32(*i);
+        o.u32(*j);
+    });
+    out.list(pair_history, |o, x| o.f64(*x));
+    out.list(wall_history, |o, x| o.f64(*x));
+    out.0
+}
+
+/// The inverse of [`encode_payload`]; the reason as text when the bytes do not decode.
+fn decode_payload(payload: &[u8]) -> Result<(WorldState, String), String> {
+    let mut r = Reader::new(payload);
+    let metadata_len = r.len(1)?;
+    let metadata = String::from_utf8(r.take(metadata_len)?.to_vec())
+        .map_err(|e| format!("metadata is not UTF-8: {e}"))?;
+    let time = r.f64()?;
+    let step_count = r.u64()?;
+    let time_step = r.f64()?;
+    let gravity = r.vec3()?;
+    let history_words = r.usize()?;
+    let wall_slots = r.usize()?;
+    let particle_count = r.usize()?;
+    let particles = Particles {
+        id: r.list(8, Reader::u64)?,
+        position: r.list(24, Reader::vec3)?,
+        velocity: r.list(24, Reader::vec3)?,
+        angular_velocity: r.list(24, Reader::vec3)?,
+        force: r.list(24, Reader::vec3)?,
+        torque: r.list(24, Reader::vec3)?,
+        radius: r.list(8, Reader::f64)?,
+        mass: r.list(8, Reader::f64)?,
+        inverse_mass: r.list(8, Reader::f64)?,
+        inverse_inertia: r.list(8, Reader::f64)?,
+        material: r.list(4, Reader::u32)?,
+        next_id: r.u64()?,
+    };
+    if particles.len() != particle_count {
+        return Err(format!(
+            "particle count {particle_count} but {} positions",
+            particles.len()
+        ));
+    }
+    let pairs = r.list(8, |r| Ok([r.u32()?, r.u32()?]))?;
+    let pair_history = r.list(8, Reader::f64)?;
+    let wall_history = r.list(8, Reader::f64)?;
+    if !r.rest().is_empty() {
+        return Err(format!("{} unread bytes after the state", r.rest().len()));
+    }
+    let state = WorldState {
+        time,
+        step_count,
+        time_step,
+        gravity,
+        particles,
+        history_words,
+        pairs,
+        pair_history,
+        wall_slots,
+        wall_history,
+    };
+    Ok((state, metadata))
+}
+
+/// Checks that every particle array has one entry per particle, that the histories have the
+/// sizes `history_words` and `wall_slots` give, and that the pairs are ascending with
+/// `i < j < n`; the reason as text otherwise.
+fn check_consistency(state: &WorldState) -> Result<(), String> {
+    let p = &state.particles;
+    let n = p.len();
+    let lengths = [
+        ("id", p.id.len()),
+        ("velocity", p.velocity.len()),
+        ("angular_velocity", p.angular_velocity.len()),
+        ("force", p.force.len()),
+        ("torque", p.torque.len()),
+        ("radius", p.radius.len()),
+        ("mass", p.mass.len()),
+        ("inverse_mass", p.inverse_mass.len()),
+        ("inverse_inertia", p.inverse_inertia.len()),
+        ("material", p.material.len()),
+    ];
+    if let Some((name, len)) = lengths.iter().find(|(_, len)| *len != n) {
+        return Err(format!("{name} has {len} entries for {n} particles"));
+    }
+    let words = state.history_words;
+    let expect_len = |name: &str, found: usize, factors: &[usize]| {
+        let expected = factors
+            .iter()
+            .try_fold(1usize, |acc, f| acc.checked_mul(*f))
+            .ok_or_else(|| format!("{name}: size overflows"))?;
+        if found == expected {
+            Ok(())
+        } else {
+            Err(format!("{name} has {found} words, expected {expected}"))
+        }
+    };
+    expect_len(
+        "pair_history",
+        state.pair_history.len(),
+        &[state.pairs.len(), words],
+    )?;
+    expect_len(
+        "wall_history",
+        state.wall_history.len(),
+        &[n, state.wall_slots, words],
+    )?;
+    if let Some([i, j]) = state.pairs.iter().find(|[i, j]| i >= j || *j as usize >= n) {
+        return Err(format!("pair ({i}, {j}) is not i < j < {n}"));
+    }
+    if let Some(w) = state.pairs.windows(2).find(|w| w[0] >= w[1]) {
+        return Err(format!("pairs {:?} and {:?} are not ascending", w[0], w[1]));
+    }
+    Ok(())
+}
+
+/// Appends little-endian values to a byte buffer.
+#[derive(Default)]
+struct Writer(Vec<u8>);
+
+impl Writer {
+    fn bytes(&mut self, bytes: &[u8]) {
+        self.0.extend_from_slice(bytes);
+    }
+
+    fn u32(&mut self, x: u32) {
+        self.bytes(&x.to_le_bytes());
+    }
+
+    fn u64(&mut self, x: u64) {
+        self.bytes(&x.to_le_bytes());
+    }
+
+    /// A length or count, as `u64`.
+    fn len(&mut self, n: usize) {
+        self.u64(n as u64);
+    }
+
+    fn f64(&mut self, x: f64) {
+        self.u64(x.to_bits());
+    }
+
+    fn vec3(&mut self, v: DVec3) {
+        self.f64(v.x);
+        self.f64(v.y);
+        self.f64(v.z);
+    }
+
+    /// The length, then each item.
+    fn list<T>(&mut self, items: &[T], mut item: impl FnMut(&mut Self, &T)) {
+        self.len(items.len());
+        for x in items {
+            item(self, x);
+        }
+    }
+}
+
+/// Reads little-endian values from a byte slice; every read checks the bytes are there.
+struct Reader<'a> {
+    bytes: &'a [u8],
+}
+
+impl<'a> Reader<'a> {
+    fn new(bytes: &'a [u8]) -> Self {
+        Self { bytes }
+    }
+
+    fn rest(&self) -> &'a [u8] {
+        self.bytes
+    }
+
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        if n > self.bytes.len() {
+            return Err(format!("needs {n} more bytes, {} left", self.bytes.len()));
+        }
+        let (head, tail) = self.bytes.split_at(n);
+        self.bytes = tail;
+        Ok(head)
+    }
+
+    fn array<const N: usize>(&mut self) -> Result<[u8; N], String> {
+        let mut out = [0; N];
+        out.copy_from_slice(self.take(N)?);
+        Ok(out)
+    }
+
+    fn u32(&mut self) -> Result<u32, String> {
+        self.array().map(u32::from_le_bytes)
+    }
+
+    fn u64(&mut self) -> Result<u64, String> {
+        self.array().map(u64::from_le_bytes)
+    }
+
+    fn usize(&mut self) -> Result<usize, String> {
+        let x = self.u64()?;
+        usize::try_from(x).map_err(|_| format!("{x} does not fit in usize"))
+    }
+
+    /// A list length, checked against the bytes left at `item_size` bytes per item, so that a
+    /// bad length never triggers a huge allocation.
+    fn len(&mut self, item_size: usize) -> Result<usize, String> {
+        let n = self.usize()?;
+        match n.checked_mul(item_size) {
+            Some(size) if size <= self.bytes.len() => Ok(n),
+            _ => Err(format!(
+                "a list of {n} items of {item_size} bytes, but only {} bytes left",
+                self.bytes.len()
+            )),
+        }
+    }
+
+    fn f64(&mut self) -> Result<f64, String> {
+        self.u64().map(f64::from_bits)
+    }
+
+    fn vec3(&mut self) -> Result<DVec3, String> {
+        Ok(DVec3::new(self.f64()?, self.f64()?, self.f64()?))
+    }
+
+    /// A length, then that many items of `item_size` bytes each.
+    fn list<T>(
+        &mut self,
+        item_size: usize,
+        mut item: impl FnMut(&mut Self) -> Result<T, String>,
+    ) -> Result<Vec<T>, String> {
+        let n = self.len(item_size)?;
+        let mut out = Vec::with_capacity(n);
+        for _ in 0..n {
+            out.push(item(self)?);
+        }
+        Ok(out)
+    }
+}

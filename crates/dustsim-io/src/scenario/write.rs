@@ -1,0 +1,231 @@
+//! The scenario as run: every value resolved to SI and every default filled in, as TOML.
+
+use std::fmt::Write as _;
+
+use dustsim_core::math::DVec3;
+use dustsim_core::model::select::{ContactLawChoice, RollingChoice};
+use dustsim_core::timestep::TimeStepChoice;
+use dustsim_core::wall::{Motion, WallShape};
+
+use super::model::{Amount, Region, Scenario};
+
+fn v(x: DVec3) -> String {
+    format!("[{:e}, {:e}, {:e}]", x.x, x.y, x.z)
+}
+
+fn time(t: f64) -> String {
+    format!("{t:e}")
+}
+
+impl Scenario {
+    /// The scenario in TOML with SI values (it parses back to the same scenario).
+    pub fn to_toml(&self) -> String {
+        let mut o =
+            String::from("# The scenario as run: SI units, defaults filled in.\n\n[simulation]\n");
+        let s = &self.simulation;
+        let _ = writeln!(o, "duration = {:e}", s.duration);
+        match s.time_step {
+            TimeStepChoice::Fixed(dt) => {
+                let _ = writeln!(o, "time_step = {dt:e}");
+            }
+            TimeStepChoice::RayleighFraction(f) => {
+                let _ = writeln!(o, "time_step = {{ rayleigh_fraction = {f} }}");
+            }
+        }
+        let _ = writeln!(o, "gravity = {}", v(s.gravity));
+        let rolling = match s.contact.rolling {
+            RollingChoice::None => "none",
+            RollingChoice::ConstantDirectionalTorque => "cdt",
+            RollingChoice::ElasticPlasticSpring => "epsd",
+        };
+        match s.contact.law {
+            ContactLawChoice::HertzMindlin => {
+                let _ = writeln!(
+                    o,
+                    "contact = {{ law = \"hertz-mindlin\", rolling = \"{rolling}\", clip_attractive = {} }}",
+                    s.contact.clip_attractive
+                );
+            }
+            ContactLawChoice::LinearSpringDashpot {
+                normal_stiffness,
+                tangential_stiffness_ratio,
+            } => {
+                let _ = writeln!(
+                    o,
+                    "contact = {{ law = \"linear\", rolling = \"{rolling}\", clip_attractive = {}, normal_stiffness = {normal_stiffness:e}, tangential_stiffness_ratio = {tangential_stiffness_ratio} }}",
+                    s.contact.clip_attractive
+                );
+            }
+        }
+        if let Some(skin) = s.skin {
+            let _ = writeln!(o, "skin = {skin:e}");
+        }
+        let _ = writeln!(
+            o,
+            "expected_impact_speed = {:e}\nseed = {}\n",
+            s.expected_impact_speed, s.seed
+        );
+        for (name, m) in &self.materials {
+            let _ = writeln!(
+                o,
+                "[materials.{name}]\ndensity = {:e}\npoisson_ratio = {}\nshear_modulus = {:e}\n",
+                m.density, m.poisson_ratio, m.shear_modulus
+            );
+        }
+        for &(a, b, p) in &self.interactions {
+            let _ = writeln!(
+                o,
+                "[[interactions]]\npair = [\"{}\", \"{}\"]\nrestitution = {}\nfriction = {}\nrolling_friction = {}\n",
+                self.materials[a].0,
+                self.materials[b].0,
+                p.restitution,
+                p.friction,
+                p.rolling_friction
+            );
+        }
+        for (name, sh) in &self.shapes {
+            let _ = writeln!(
+                o,
+                "[shapes.{name}]\nkind = \"sphere\"\nradius = {:e}\nradius_spread = {}\nmaterial = \"{}\"\n",
+                sh.radius, sh.radius_spread, self.materials[sh.material].0
+            );
+        }
+        for (name, wall) in &self.walls {
+            let _ = writeln!(o, "[geometry.{name}]");
+            match wall.shape {
+                WallShape::Plane { point, normal } => {
+                    let _ = writeln!(
+                        o,
+                        "kind = \"plane\"\npoint = {}\nnormal = {}",
+                        v(point),
+                        v(normal)
+                    );
+                }
+                WallShape::Cylinder {
+                    base,
+                    axis,
+                    radius,
+                    length,
+                    capped,
+                } => {
+                    let _ = writeln!(
+                        o,
+                        "kind = \"cylinder\"\nbase = {}\naxis = {}\nradius = {radius:e}\nlength = {length:e}\ncapped = {capped}",
+                        v(base),
+                        v(axis)
+                    );
+                }
+            }
+            let _ = writeln!(
+                o,
+                "material = \"{}\"",
+                self.materials[wall.material as usize].0
+            );
+            match wall.motion {
+                Motion::Fixed => {}
+                Motion::Rotate {
+                    pivot,
+                    axis,
+                    angular_speed,
+                    start,
+                    ramp,
+                } => {
+                    let _ = writeln!(
+                        o,
+                        "motion = {{ rotate = {{ axis = {}, pivot = {}, speed = {angular_speed:e}, start = {}, ramp = {ramp:e} }} }}",
+                        v(axis),
+                        v(pivot),
+                        time(start)
+                    );
+                }
+                Motion::Translate {
+                    velocity,
+                    start,
+                    stop,
+                } => {
+                    let stop = if stop.is_finite() {
+                        format!(", stop = {stop:e}")
+                    } else {
+                        String::new()
+                    };
+                    let _ = writeln!(
+                        o,
+                        "motion = {{ translate = {{ velocity = {}, start = {}{stop} }} }}",
+                        v(velocity),
+                        time(start)
+                    );
+                }
+                Motion::Tilt {
+                    pivot,
+                    axis,
+                    angular_speed,
+                    start,
+                    final_angle,
+                } => {
+                    let _ = writeln!(
+                        o,
+                        "motion = {{ tilt = {{ axis = {}, pivot = {}, rate = {angular_speed:e}, start = {}, final_angle = {final_angle:e} }} }}",
+                        v(axis),
+                        v(pivot),
+                        time(start)
+                    );
+                }
+            }
+            o.push('\n');
+        }
+        for f in &self.fills {
+            let _ = writeln!(o, "[[fill]]\nshape = \"{}\"", self.shapes[f.shape].0);
+            match f.amount {
+                Amount::Count(n) => {
+                    let _ = writeln!(o, "count = {n}");
+                }
+                Amount::Mass(m) => {
+                    let _ = writeln!(o, "mass = {m:e}");
+                }
+                Amount::BulkVolume {
+                    volume,
+                    bulk_density,
+                } => {
+                    let _ = writeln!(
+                        o,
+                        "bulk_volume = {volume:e}\nbulk_density = {bulk_density:e}"
+                    );
+                }
+            }
+            match f.region {
+                Region::Box { min, max } => {
+                    let _ = writeln!(
+                        o,
+                        "region = {{ box = {{ min = {}, max = {} }} }}",
+                        v(min),
+                        v(max)
+                    );
+                }
+                Region::Cylinder {
+                    base,
+                    axis,
+                    radius,
+                    length,
+                } => {
+                    let _ = writeln!(
+                        o,
+                        "region = {{ cylinder = {{ base = {}, axis = {}, radius = {radius:e}, length = {length:e} }} }}",
+                        v(base),
+                        v(axis)
+                    );
+                }
+            }
+            let _ = writeln!(o, "velocity = {}\nseed = {}\n", v(f.velocity), f.seed);
+        }
+        let out = &self.output;
+        let opt = |x: Option<f64>| x.map_or("false".to_string(), |t| format!("{t:e}"));
+        let _ = writeln!(
+            o,
+            "[output]\nvtk_every = {}\ncsv_every = {:e}\ncheckpoint_every = {}",
+            opt(out.vtk_every),
+            out.csv_every,
+            opt(out.checkpoint_every)
+        );
+        o
+    }
+}

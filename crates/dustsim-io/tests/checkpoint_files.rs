@@ -1,0 +1,496 @@
+//! Checkpoint files: bit-exact round trips, resuming from a file, and every kind of damaged file
+//! rejected with its own error and without a panic.
+
+use dustsim_core::body::{Particles, SphereSpec};
+use dustsim_core::math::DVec3;
+use dustsim_core::model::law::ContactLaw;
+use dustsim_core::model::normal::Hertz;
+use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
+use dustsim_core::model::tangential::Mindlin;
+use dustsim_core::pipeline::{World, WorldSettings, WorldState};
+use dustsim_core::scene::{PE, STEEL, SplitMix64, lattice, pellet_materials};
+use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_io::checkpoint::{
+    CheckpointError, FORMAT_VERSION, MAGIC, read_checkpoint, write_checkpoint,
+};
+use proptest::prelude::*;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+type Law = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
+
+/// Steps before the checkpoint: enough for pair and wall contacts to carry history.
+const SETTLING_STEPS: u64 = 3000;
+
+/// Steps after it.
+const MORE_STEPS: u64 = 2000;
+
+const SCENARIO: &str = "# drum, 4 rad/s\nwall cylinder r=0.03 m\nµ = 0.3 (UTF-8 kept)\n";
+
+fn empty_drum() -> World<Law> {
+    let mut world =
+        World::new(pellet_materials(), Law::default(), WorldSettings::default()).unwrap();
+    world
+        .add_wall(Wall::new(
+            WallShape::Cylinder {
+                base: DVec3::ZERO,
+                axis: DVec3::X,
+                radius: 0.03,
+                length: 0.03,
+                capped: true,
+            },
+            STEEL,
+            Motion::Rotate {
+                pivot: DVec3::ZERO,
+                axis: DVec3::X,
+                angular_speed: 4.0,
+                start: 0.0,
+                ramp: 0.01,
+            },
+        ))
+        .unwrap();
+    world
+}
+
+fn filled_drum() -> World<Law> {
+    let mut world = empty_drum();
+    let mut rng = SplitMix64::new(5);
+    let r = 1.9e-3;
+    for x in lattice(
+        DVec3::new(0.0, -0.02, -0.02),
+        DVec3::new(0.03, 0.02, 0.02),
+        2.1 * r,
+        300,
+    ) {
+        world
+            .add_sphere(SphereSpec::at_rest(r * rng.range(0.9, 1.0), PE, x))
+            .unwrap();
+    }
+    world
+}
+
+/// A fresh, empty directory for one test.
+fn scratch_dir(test: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("dustsim-checkpoint-{}-{test}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn bits3(v: &[DVec3]) -> Vec<u64> {
+    v.iter()
+        .flat_map(|x| x.to_array().map(f64::to_bits))
+        .collect()
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Every f64 of the state compared by its bits.
+fn assert_bitwise_equal(a: &WorldState, b: &WorldState) {
+    assert_eq!(a.time.to_bits(), b.time.to_bits());
+    assert_eq!(a.time_step.to_bits(), b.time_step.to_bits());
+    assert_eq!(bits3(&[a.gravity]), bits3(&[b.gravity]));
+    let (p, q) = (&a.particles, &b.particles);
+    assert_eq!(bits3(&p.position), bits3(&q.position));
+    assert_eq!(bits3(&p.velocity), bits3(&q.velocity));
+    assert_eq!(bits3(&p.angular_velocity), bits3(&q.angular_velocity));
+    assert_eq!(bits3(&p.force), bits3(&q.force));
+    assert_eq!(bits3(&p.torque), bits3(&q.torque));
+    assert_eq!(bits(&p.radius), bits(&q.radius));
+    assert_eq!(bits(&p.mass), bits(&q.mass));
+    assert_eq!(bits(&p.inverse_mass), bits(&q.inverse_mass));
+    assert_eq!(bits(&p.inverse_inertia), bits(&q.inverse_inertia));
+    assert_eq!(bits(&a.pair_history), bits(&b.pair_history));
+    assert_eq!(bits(&a.wall_history), bits(&b.wall_history));
+}
+
+/// A small hand-made state, exercising every field, for the byte-level tests.
+fn small_state() -> WorldState {
+    let v = |a: f64, b: f64, c: f64| DVec3::new(a, b, c);
+    WorldState {
+        time: 0.125,
+        step_count: 7,
+        time_step: 1e-6,
+        gravity: v(0.0, 0.0, -9.81),
+        particles: Particles {
+            id: vec![4, 9, 11],
+            position: vec![v(0.1, 0.2, 0.3), v(-0.0, 1e-300, 5.0), v(1.0, 2.0, 3.0)],
+            velocity: vec![v(1.0, -1.0, 0.5); 3],
+            angular_velocity: vec![v(f64::MIN_POSITIVE, 0.0, -2.0); 3],
+            force: vec![v(0.0, 0.0, -1e-3); 3],
+            torque: vec![v(1e-9, 2e-9, 3e-9); 3],
+            radius: vec![0.0012345, 0.0023456, 0.0019],
+            mass: vec![1e-5, 2e-5, 3e-5],
+            inverse_mass: vec![1e5, 5e4, 3.3e4],
+            inverse_inertia: vec![1e9, 2e9, 3e9],
+            material: vec![0, 1, 0],
+            next_id: 12,
+        },
+        history_words: 2,
+        pairs: vec![[0, 1], [1, 2]],
+        pair_history: vec![1e-7, -2e-7, f64::EPSILON, 0.0],
+        wall_slots: 1,
+        wall_history: vec![0.5, -0.5, 0.0, 0.0, 1e-6, 2e-6],
+    }
+}
+
+/// The bytes of a valid checkpoint of [`small_state`].
+fn small_file() -> &'static [u8] {
+    static BYTES: OnceLock<Vec<u8>> = OnceLock::new();
+    BYTES.get_or_init(|| {
+        let dir = scratch_dir("small-file");
+        let path = dir.join("small.ckpt");
+        write_checkpoint(&path, &small_state(), SCENARIO).unwrap();
+        let bytes = fs::read(&path).unwrap();
+        let _ = fs::remove_dir_all(&dir);
+        bytes
+    })
+}
+
+/// Writes `bytes` to a file in `dir` and reads it as a checkpoint.
+fn read_bytes(dir: &Path, bytes: &[u8]) -> Result<(WorldState, String), CheckpointError> {
+    let path = dir.join("input.ckpt");
+    fs::write(&path, bytes).unwrap();
+    read_checkpoint(&path)
+}
+
+/// Recomputes the trailing checksum of `bytes` (to build files that are wrong inside but
+/// undamaged).
+fn reseal(bytes: &mut [u8]) {
+    let at = bytes.len() - 4;
+    let checksum = crc32fast::hash(&bytes[..at]);
+    bytes[at..].copy_from_slice(&checksum.to_le_bytes());
+}
+
+#[test]
+fn a_real_state_round_trips_bit_for_bit() {
+    let dir = scratch_dir("round-trip");
+    let mut world = filled_drum();
+    // The pellets reach each other and the wall after some 2500 steps.
+    world.run_steps(SETTLING_STEPS).unwrap();
+    let state = world.snapshot().unwrap();
+    assert!(!state.pairs.is_empty(), "the state must hold pair history");
+    assert!(
+        state.wall_history.iter().any(|w| *w != 0.0),
+        "and wall history"
+    );
+
+    let path = dir.join("drum.ckpt");
+    write_checkpoint(&path, &state, SCENARIO).unwrap();
+    let (read, metadata) = read_checkpoint(&path).unwrap();
+    assert_eq!(read, state);
+    assert_bitwise_equal(&read, &state);
+    assert_eq!(metadata, SCENARIO);
+    assert!(
+        !path.with_file_name("drum.ckpt.tmp").exists(),
+        "no temporary file is left behind"
+    );
+
+    // Writing the read state again gives the same bytes.
+    let again = dir.join("again.ckpt");
+    write_checkpoint(&again, &read, &metadata).unwrap();
+    assert_eq!(fs::read(&path).unwrap(), fs::read(&again).unwrap());
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_world_resumed_from_a_file_continues_bit_for_bit() {
+    let dir = scratch_dir("resume");
+    let mut original = filled_drum();
+    original.run_steps(SETTLING_STEPS).unwrap();
+    let path = dir.join("drum.ckpt");
+    let state = original.snapshot().unwrap();
+    assert!(!state.pairs.is_empty(), "the state must hold pair history");
+    write_checkpoint(&path, &state, SCENARIO).unwrap();
+    original.run_steps(MORE_STEPS).unwrap();
+
+    let (state, _) = read_checkpoint(&path).unwrap();
+    let mut resumed = empty_drum();
+    resumed.restore(state).unwrap();
+    resumed.run_steps(MORE_STEPS).unwrap();
+
+    let (a, b) = (&original.particles, &resumed.particles);
+    assert_eq!(bits3(&a.position), bits3(&b.position));
+    assert_eq!(bits3(&a.velocity), bits3(&b.velocity));
+    assert_eq!(bits3(&a.angular_velocity), bits3(&b.angular_velocity));
+    assert_eq!(original.time().to_bits(), resumed.time().to_bits());
+    assert_eq!(original.step_count(), resumed.step_count());
+    assert_eq!(original.wall_loads(), resumed.wall_loads());
+    // The whole state, contact history included, byte for byte.
+    let (end_a, end_b) = (dir.join("a.ckpt"), dir.join("b.ckpt"));
+    write_checkpoint(&end_a, &original.snapshot().unwrap(), SCENARIO).unwrap();
+    write_checkpoint(&end_b, &resumed.snapshot().unwrap(), SCENARIO).unwrap();
+    assert_eq!(fs::read(&end_a).unwrap(), fs::read(&end_b).unwrap());
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_small_state_round_trips_bit_for_bit() {
+    let dir = scratch_dir("small-round-trip");
+    let (read, metadata) = read_bytes(&dir, small_file()).unwrap();
+    assert_eq!(read, small_state());
+    assert_bitwise_equal(&read, &small_state());
+    assert_eq!(metadata, SCENARIO);
+    // -0.0 == 0.0, so `==` alone would not see a lost sign.
+    assert!(read.particles.position[1].x.is_sign_negative());
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_flipped_byte_is_reported_as_corrupt() {
+    let dir = scratch_dir("flip");
+    let mut bytes = small_file().to_vec();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0x40;
+    let error = read_bytes(&dir, &bytes).unwrap_err();
+    assert!(
+        matches!(error, CheckpointError::Corrupt { .. }),
+        "{error:?}"
+    );
+    assert!(error.to_string().contains("corrupt"), "{error}");
+    assert!(error.to_string().contains("input.ckpt"), "{error}");
+    // Every byte, checksum included, is covered.
+    for at in 0..bytes.len() {
+        let mut flipped = small_file().to_vec();
+        flipped[at] ^= 0x01;
+        assert!(read_bytes(&dir, &flipped).is_err(), "byte {at}");
+    }
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_truncated_file_is_reported_as_truncated() {
+    let dir = scratch_dir("truncate");
+    let bytes = small_file();
+    for len in [0, 5, bytes.len() / 2, bytes.len() - 1] {
+        let error = read_bytes(&dir, &bytes[..len]).unwrap_err();
+        assert!(
+            matches!(error, CheckpointError::Truncated { found, .. } if found == len as u64),
+            "length {len}: {error:?}"
+        );
+        assert!(error.to_string().contains("truncated"), "{error}");
+    }
+    // Every other length is rejected too.
+    for len in 0..bytes.len() {
+        assert!(read_bytes(&dir, &bytes[..len]).is_err(), "length {len}");
+    }
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn wrong_magic_and_other_files_are_not_checkpoints() {
+    let dir = scratch_dir("magic");
+    let mut bytes = small_file().to_vec();
+    bytes[0] = b'X';
+    for input in [&bytes[..], b"{\"not\": \"a checkpoint\"}", b"X"] {
+        let error = read_bytes(&dir, input).unwrap_err();
+        assert!(
+            matches!(error, CheckpointError::NotACheckpoint { .. }),
+            "{error:?}"
+        );
+        assert!(error.to_string().contains("not a dustsim checkpoint"));
+    }
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_newer_version_names_both_versions() {
+    let dir = scratch_dir("version");
+    let mut bytes = small_file().to_vec();
+    let newer = FORMAT_VERSION + 1;
+    bytes[MAGIC.len()..MAGIC.len() + 4].copy_from_slice(&newer.to_le_bytes());
+    let error = read_bytes(&dir, &bytes).unwrap_err();
+    assert!(
+        matches!(error, CheckpointError::UnsupportedVersion { found, supported, .. }
+            if found == newer && supported == FORMAT_VERSION),
+        "{error:?}"
+    );
+    let message = error.to_string();
+    assert!(message.contains(&format!("version {newer}")), "{message}");
+    assert!(
+        message.contains(&format!("version {FORMAT_VERSION}")),
+        "{message}"
+    );
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn trailing_bytes_are_rejected() {
+    let dir = scratch_dir("trailing");
+    let mut bytes = small_file().to_vec();
+    bytes.push(0);
+    let error = read_bytes(&dir, &bytes).unwrap_err();
+    assert!(
+        matches!(error, CheckpointError::TrailingBytes { .. }),
+        "{error:?}"
+    );
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn arrays_that_disagree_with_the_particle_count_are_rejected() {
+    let dir = scratch_dir("inconsistent");
+    // Writing such a state is refused, and nothing is written.
+    let mut state = small_state();
+    state.particles.radius.pop();
+    let path = dir.join("bad.ckpt");
+    let error = write_checkpoint(&path, &state, "").unwrap_err();
+    assert!(
+        matches!(error, CheckpointError::Inconsistent { .. }),
+        "{error:?}"
+    );
+    assert!(!path.exists());
+
+    // A file with an intact checksum but one radius too few is refused on reading: drop the
+    // last radius, shorten its list and the payload by 8 bytes, and reseal.
+    let mut bytes = small_file().to_vec();
+    let radius = small_state().particles.radius;
+    let first = radius[0].to_bits().to_le_bytes();
+    let at = bytes
+        .windows(8)
+        .position(|w| w == first)
+        .expect("the first radius is in the file");
+    bytes[at - 8..at].copy_from_slice(&2u64.to_le_bytes());
+    bytes.drain(at + 16..at + 24);
+    let payload_at = MAGIC.len() + 4;
+    let payload_len = u64::from_le_bytes(bytes[payload_at..payload_at + 8].try_into().unwrap());
+    bytes[payload_at..payload_at + 8].copy_from_slice(&(payload_len - 8).to_le_bytes());
+    reseal(&mut bytes);
+    let error = read_bytes(&dir, &bytes).unwrap_err();
+    assert!(
+        matches!(&error, CheckpointError::Inconsistent { reason, .. } if reason.contains("radius")),
+        "{error:?}"
+    );
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_failed_write_leaves_good_checkpoints_alone() {
+    let dir = scratch_dir("failed-write");
+    let good = dir.join("good.ckpt");
+    write_checkpoint(&good, &small_state(), SCENARIO).unwrap();
+    let before = fs::read(&good).unwrap();
+
+    let missing = dir.join("no-such-directory").join("x.ckpt");
+    let error = write_checkpoint(&missing, &small_state(), SCENARIO).unwrap_err();
+    assert!(matches!(error, CheckpointError::Io { .. }), "{error:?}");
+    assert!(error.path().starts_with(dir.join("no-such-directory")));
+
+    // The rename fails when the target is a directory; the temporary file is cleaned up.
+    let occupied = dir.join("occupied.ckpt");
+    fs::create_dir(&occupied).unwrap();
+    let error = write_checkpoint(&occupied, &small_state(), SCENARIO).unwrap_err();
+    assert!(matches!(error, CheckpointError::Io { .. }), "{error:?}");
+    assert!(!dir.join("occupied.ckpt.tmp").exists());
+
+    assert_eq!(fs::read(&good).unwrap(), before);
+    assert_eq!(read_checkpoint(&good).unwrap().0, small_state());
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_stale_temporary_file_does_not_matter() {
+    // As if a previous write crashed after creating the temporary file.
+    let dir = scratch_dir("stale");
+    let path = dir.join("run.ckpt");
+    write_checkpoint(&path, &small_state(), "first").unwrap();
+    fs::write(dir.join("run.ckpt.tmp"), b"half a checkp").unwrap();
+    assert_eq!(read_checkpoint(&path).unwrap().1, "first");
+
+    let mut later = small_state();
+    later.step_count += 1;
+    write_checkpoint(&path, &later, "second").unwrap();
+    let (state, metadata) = read_checkpoint(&path).unwrap();
+    assert_eq!((state, metadata.as_str()), (later, "second"));
+    assert!(!dir.join("run.ckpt.tmp").exists());
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_missing_file_is_an_io_error_naming_it() {
+    let dir = scratch_dir("missing");
+    let path = dir.join("absent.ckpt");
+    let error = read_checkpoint(&path).unwrap_err();
+    assert!(matches!(error, CheckpointError::Io { .. }), "{error:?}");
+    assert_eq!(error.path(), path);
+    assert!(error.to_string().contains("absent.ckpt"));
+    let _ = fs::remove_dir_all(&dir);
+}
+
+/// A header claiming `payload.len()` bytes, the payload, and a correct checksum.
+fn sealed(payload: &[u8]) -> Vec<u8> {
+    let mut bytes = MAGIC.to_vec();
+    bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(payload);
+    bytes.extend_from_slice(&[0; 4]);
+    reseal(&mut bytes);
+    bytes
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
+        let dir = scratch_dir("random");
+        prop_assert!(read_bytes(&dir, &bytes).is_err());
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn random_bytes_after_a_valid_header_never_panic(
+        payload in proptest::collection::vec(any::<u8>(), 0..512),
+    ) {
+        let dir = scratch_dir("random-header");
+        let mut bytes = MAGIC.to_vec();
+        bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        bytes.extend_from_slice(&payload);
+        prop_assert!(read_bytes(&dir, &bytes).is_err());
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    /// Garbage with a valid envelope reaches the payload decoder, which must fail cleanly.
+    #[test]
+    fn random_sealed_payloads_never_panic(
+        payload in proptest::collection::vec(any::<u8>(), 0..512),
+    ) {
+        let dir = scratch_dir("random-sealed");
+        let _ = read_bytes(&dir, &sealed(&payload));
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    /// A valid payload with random bytes written over a stretch of it, then resealed.
+    #[test]
+    fn resealed_mutations_never_panic(
+        at in any::<prop::sample::Index>(),
+        patch in proptest::collection::vec(any::<u8>(), 1..16),
+    ) {
+        let dir = scratch_dir("resealed");
+        let file = small_file();
+        let mut payload = file[MAGIC.len() + 12..file.len() - 4].to_vec();
+        let start = at.index(payload.len());
+        let end = (start + patch.len()).min(payload.len());
+        payload[start..end].copy_from_slice(&patch[..end - start]);
+        let _ = read_bytes(&dir, &sealed(&payload));
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn any_single_byte_mutation_is_rejected(
+        at in any::<prop::sample::Index>(),
+        flip in 1u8..=255,
+    ) {
+        let dir = scratch_dir("mutation");
+        let mut bytes = small_file().to_vec();
+        let at = at.index(bytes.len());
+        bytes[at] ^= flip;
+        let result = read_bytes(&dir, &bytes);
+        prop_assert!(result.is_err(), "byte {} ^ {:#04x} was accepted", at, flip);
+        let _ = fs::remove_dir_all(&dir);
+    }
+}
