@@ -7,3 +7,8 @@ pub mod checkpoint;
 pub mod csv;
 pub mod scenario;
 pub mod units;
+
+/// The Hertz-Mindlin law without rolling resistance, for tests that build worlds from scenarios.
+pub fn validation_law() -> dustsim_core::validation::HertzMindlin {
+    dustsim_core::validation::hertz_mindlin(false)
+}

@@ -1,0 +1,190 @@
+//! Scenario files: every example validates and builds; the scenario as run parses back to the
+//! same scenario; bad files give every problem with its path, line and column and a hint; no
+//! input, however malformed, makes the parser panic (property test).
+
+use dustsim_io::build::build_world;
+use dustsim_io::scenario::{Diagnostics, Severity, parse};
+use dustsim_io::validation_law;
+use proptest::prelude::*;
+
+const EXAMPLES: [&str; 3] = [
+    include_str!("../../../examples/drop-test/scenario.toml"),
+    include_str!("../../../examples/poured-bed/scenario.toml"),
+    include_str!("../../../examples/rotating-drum/scenario.toml"),
+];
+
+fn problems(source: &str) -> Diagnostics {
+    parse(source).expect_err("the scenario must be refused")
+}
+
+fn rendered(source: &str) -> String {
+    problems(source).render("test.toml", source)
+}
+
+#[test]
+fn every_example_validates_and_builds() {
+    for source in EXAMPLES {
+        let (scenario, warnings) =
+            parse(source).unwrap_or_else(|d| panic!("{}", d.render("example", source)));
+        assert!(
+            warnings.problems.is_empty(),
+            "{}",
+            warnings.render("example", source)
+        );
+        let world = build_world(&scenario, validation_law()).expect("the example builds");
+        assert!(!world.particles.is_empty());
+    }
+}
+
+#[test]
+fn the_scenario_as_run_parses_back_to_the_same_scenario() {
+    for source in EXAMPLES {
+        let (scenario, _) = parse(source).unwrap();
+        let resolved = scenario.to_toml();
+        let (again, _) =
+            parse(&resolved).unwrap_or_else(|d| panic!("{}", d.render("resolved", &resolved)));
+        assert_eq!(scenario, again, "{resolved}");
+    }
+}
+
+#[test]
+fn rotating_drum_sample_is_35_cm3_at_560_kg_m3() {
+    let (scenario, _) = parse(EXAMPLES[2]).unwrap();
+    let world = build_world(&scenario, validation_law()).unwrap();
+    let mass: f64 = world.particles.mass.iter().sum();
+    assert!(
+        (mass / (35e-6 * 560.0) - 1.0).abs() < 0.01,
+        "sample mass {mass} kg"
+    );
+}
+
+const BAD: &str = r#"
+[simulation]
+duraton = "60 s"
+duration = "60 s"
+time_step = "1 ms"
+
+[materials.pe]
+density = "950 kg/m^3"
+poisson_ratio = 0.6
+shear_modulus = "1e7 rpm"
+
+[[interactions]]
+pair = ["pe", "pee"]
+restitution = 1.5
+friction = -0.2
+
+[shapes.pellet]
+radius = "1.9 mm"
+material = "pe"
+"#;
+
+#[test]
+fn every_problem_is_reported_with_path_line_and_hint() {
+    let text = rendered(BAD);
+    for expected in [
+        "test.toml:3:1: error: simulation.duraton: is not a known key",
+        "did you mean `duration`?",
+        "test.toml:9:17: error: materials.pe.poisson_ratio: = 0.6 is outside [0, 0.5)",
+        "materials.pe.shear_modulus: = \"1e7 rpm\": \"rpm\" is not a unit of a pressure or modulus",
+        "use one of: Pa, kPa, MPa, GPa",
+        "interactions[0].pair: names material \"pee\", which is not defined",
+        "did you mean \"pe\"?",
+        "interactions[0].restitution: = 1.5 is outside (0, 1]",
+        "interactions[0].friction: = -0.2 is negative",
+        "no interaction for the pair (\"pe\", \"pe\")",
+    ] {
+        assert!(text.contains(expected), "missing `{expected}` in:\n{text}");
+    }
+}
+
+#[test]
+fn a_time_step_above_the_rayleigh_time_is_an_error() {
+    let source = EXAMPLES[0].replace(
+        "time_step = { rayleigh_fraction = 0.2 }",
+        "time_step = \"1 ms\"",
+    );
+    let d = problems(&source);
+    let p = d
+        .problems
+        .iter()
+        .find(|p| p.path == "simulation.time_step")
+        .expect("a time-step problem");
+    assert_eq!(p.severity, Severity::Error);
+    assert!(p.message.contains("Rayleigh time"), "{}", p.message);
+    let source = EXAMPLES[0].replace(
+        "time_step = { rayleigh_fraction = 0.2 }",
+        "time_step = \"40 us\"",
+    );
+    let (_, warnings) = parse(&source).expect("a step of 65 % of T_R runs, with a warning");
+    assert!(
+        warnings
+            .problems
+            .iter()
+            .any(|p| p.severity == Severity::Warning)
+    );
+}
+
+#[test]
+fn a_region_outside_the_geometry_and_a_sample_that_does_not_fit_are_errors() {
+    let outside = EXAMPLES[2].replace("\"-120 mm\"], max", "\"-160 mm\"], max");
+    assert!(
+        rendered(&outside).contains("reaches outside geometry.drum"),
+        "{}",
+        rendered(&outside)
+    );
+    let crowded = EXAMPLES[2].replace("bulk_volume = \"35 cm^3\"", "bulk_volume = \"3500 cm^3\"");
+    assert!(
+        rendered(&crowded).contains("to be placed without overlap"),
+        "{}",
+        rendered(&crowded)
+    );
+}
+
+#[test]
+fn features_not_yet_available_are_refused_with_a_reason() {
+    let preset = EXAMPLES[2].replace(
+        "kind = \"cylinder\"\nbase",
+        "preset = \"en15051\"\nkind = \"cylinder\"\nbase",
+    );
+    assert!(
+        rendered(&preset).contains("triangle-mesh walls"),
+        "{}",
+        rendered(&preset)
+    );
+    let clump = EXAMPLES[2].replace(
+        "diameter = \"3.8 mm\"\nmaterial",
+        "template = \"pellet-4s\"\ndiameter = \"3.8 mm\"\nmaterial",
+    );
+    assert!(
+        rendered(&clump).contains("multi-sphere templates are not available yet"),
+        "{}",
+        rendered(&clump)
+    );
+}
+
+#[test]
+fn invalid_toml_names_its_line() {
+    let text = rendered("[simulation]\nduration = \n");
+    assert!(text.starts_with("test.toml:2:"), "{text}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+    #[test]
+    fn malformed_files_never_panic(source in "\\PC{0,400}") {
+        let _ = parse(&source);
+    }
+
+    #[test]
+    fn mutated_examples_never_panic(which in 0usize..3, at in 0usize..4000, insert in "[ =\\[\\]{}\",.a-z0-9#\n-]{0,12}", cut in 0usize..30) {
+        let source = EXAMPLES[which];
+        let at = source.floor_char_boundary(at.min(source.len()));
+        let end = source.floor_char_boundary((at + cut).min(source.len()));
+        let mutated = format!("{}{}{}", &source[..at], insert, &source[end..]);
+        if let Ok((scenario, _)) = parse(&mutated) {
+            // Whatever parses must also render back and build (or refuse) without a panic.
+            let _ = scenario.to_toml();
+        }
+    }
+}
