@@ -1,5 +1,5 @@
 //! dustsim-io: the files of dustsim. Scenario files (parse and validate), building a world from
-//! a scenario, and (in later modules) VTK output and checkpoints. Returns errors as values; the
+//! a scenario, the CSV time series, ParaView (VTK XML) output and checkpoints. Returns errors as values; the
 //! binary renders them.
 
 pub mod build;
@@ -7,6 +7,7 @@ pub mod checkpoint;
 pub mod csv;
 pub mod scenario;
 pub mod units;
+pub mod vtk;
 
 /// The Hertz-Mindlin law without rolling resistance, for tests that build worlds from scenarios.
 pub fn validation_law() -> dustsim_core::validation::HertzMindlin {

@@ -1,9 +1,12 @@
 //! dustsim: DEM simulation of rotating-drum dustiness testers and their calibration tests.
 //!
 //! The only crate that prints and owns `main`. Exit codes: 0 success, 1 a run failed,
-//! 2 bad input or usage (clap's own usage errors also exit with 2).
+//! 2 bad input or usage (clap's own usage errors also exit with 2), 130 a run interrupted by
+//! Ctrl-C or SIGTERM after writing its checkpoint.
 
 mod bench;
+mod new;
+mod run;
 mod validate;
 
 use std::process::ExitCode;
@@ -20,6 +23,31 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run a scenario file: progress on the terminal, ParaView files, CSV and checkpoints in the
+    /// output folder.
+    ///
+    /// Examples:
+    ///   dustsim run                                  (the built-in drop test)
+    ///   dustsim run examples/poured-bed/scenario.toml --out runs/bed
+    ///   dustsim run drum.toml --out runs/drum --force
+    Run(run::RunArgs),
+    /// Validate a scenario file and print the derived figures (particle count, time step,
+    /// Rayleigh time, steps, estimated run time from a short trial) without running it.
+    ///
+    /// Example:
+    ///   dustsim check examples/rotating-drum/scenario.toml
+    Check(run::CheckArgs),
+    /// Continue a stopped run from its last checkpoint.
+    ///
+    /// Example:
+    ///   dustsim resume runs/bed
+    Resume(run::ResumeArgs),
+    /// Write a commented scenario file to start from.
+    ///
+    /// Examples:
+    ///   dustsim new rotating-drum
+    ///   dustsim new poured-bed --out my-bed.toml
+    New(new::NewArgs),
     /// Measure throughput (particle-steps per second) of the engine's benchmark cases.
     ///
     /// Each case is a settled bed of polyethylene spheres (Hertz-Mindlin with constant
@@ -40,14 +68,22 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Bench(args) => bench::run(&args),
-        Command::Validate(args) => validate::run(&args),
+        Command::Run(args) => run::run(&args),
+        Command::Check(args) => run::check(&args),
+        Command::Resume(args) => run::resume(&args),
+        Command::New(args) => new::run(&args),
+        Command::Bench(args) => {
+            bench::run(&args).map_err(|message| run::Failure { code: 1, message })
+        }
+        Command::Validate(args) => {
+            validate::run(&args).map_err(|message| run::Failure { code: 1, message })
+        }
     };
     match result {
         Ok(code) => code,
-        Err(message) => {
-            eprintln!("error: {message}");
-            ExitCode::from(1)
+        Err(failure) => {
+            eprintln!("error: {}", failure.message);
+            ExitCode::from(failure.code)
         }
     }
 }

@@ -1,0 +1,79 @@
+//! `dustsim new`: writes a commented scenario file to start from.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, ValueEnum};
+
+use crate::run::{EXIT_BAD_INPUT, Failure};
+
+/// A scenario template.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Template {
+    /// Pellets dropped onto a steel plate (restitution).
+    DropTest,
+    /// Spheres poured into a cylinder (packing, bulk density).
+    PouredBed,
+    /// Spheres in a rotating drum (analytic cylinder, no vanes).
+    RotatingDrum,
+}
+
+impl Template {
+    /// The template's text.
+    pub fn text(self) -> &'static str {
+        match self {
+            Template::DropTest => include_str!("../../../examples/drop-test/scenario.toml"),
+            Template::PouredBed => include_str!("../../../examples/poured-bed/scenario.toml"),
+            Template::RotatingDrum => include_str!("../../../examples/rotating-drum/scenario.toml"),
+        }
+    }
+
+    fn file_name(self) -> &'static str {
+        match self {
+            Template::DropTest => "drop-test.toml",
+            Template::PouredBed => "poured-bed.toml",
+            Template::RotatingDrum => "rotating-drum.toml",
+        }
+    }
+}
+
+/// Options of `dustsim new`.
+#[derive(Debug, Args)]
+pub struct NewArgs {
+    /// Which template.
+    #[arg(value_enum)]
+    template: Template,
+    /// File to write (default: `<template>.toml` here).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Replace the file if it exists.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Writes the template.
+pub fn run(args: &NewArgs) -> Result<ExitCode, Failure> {
+    let path = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(args.template.file_name()));
+    if path.exists() && !args.force {
+        return Err(Failure {
+            code: EXIT_BAD_INPUT,
+            message: format!(
+                "{} exists; choose another --out or pass --force",
+                path.display()
+            ),
+        });
+    }
+    std::fs::write(&path, args.template.text()).map_err(|e| Failure {
+        code: 1,
+        message: format!("cannot write {}: {e}", path.display()),
+    })?;
+    println!(
+        "wrote {}; run it with: dustsim run {}",
+        path.display(),
+        path.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
