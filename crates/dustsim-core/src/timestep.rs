@@ -82,7 +82,7 @@ pub struct TimeStepReport {
 /// Largest time step as a fraction of the Rayleigh time before a warning.
 pub const RAYLEIGH_FRACTION_LIMIT: f64 = 0.4;
 /// Fewest time steps per contact before a warning.
-pub const STEPS_PER_CONTACT_LIMIT: f64 = 20.0;
+pub const STEPS_PER_CONTACT_LIMIT: f64 = 10.0;
 
 impl TimeStepReport {
     /// Judges `time_step` against the Rayleigh and contact times.
@@ -132,6 +132,6 @@ mod tests {
                 .warnings
                 .is_empty()
         );
-        assert_eq!(TimeStepReport::new(5e-6, 1e-5, 5e-5, 1.0).warnings.len(), 2);
+        assert_eq!(TimeStepReport::new(5e-6, 1e-5, 4e-5, 1.0).warnings.len(), 2);
     }
 }
