@@ -15,7 +15,8 @@
 //! `time_step`, `gravity`, `history_words`, `wall_slots`; the particle count, then each particle
 //! array with its own length (`id`, `position`, `velocity`, `angular_velocity`, `force`,
 //! `torque`, `radius`, `mass`, `inverse_mass`, `inverse_inertia`, `material`) and `next_id`;
-//! then `pairs`, `pair_history` and `wall_history`, each with its length. Lengths and counts are
+//! then `pairs`, `pair_history` and `wall_history`, each with its length, then `mesh_slots` and
+//! `mesh_memory`. Lengths and counts are
 //! `u64`, a `DVec3` is three `f64`, a pair is two `u32`.
 //!
 //! [`write_checkpoint`] writes a temporary file beside the target, syncs it and renames it over
@@ -318,6 +319,8 @@ fn encode_payload(state: &WorldState, metadata: &str) -> Vec<u8> {
         pair_history,
         wall_slots,
         wall_history,
+        mesh_slots,
+        mesh_memory,
     } = state;
     let Particles {
         id,
@@ -358,6 +361,8 @@ fn encode_payload(state: &WorldState, metadata: &str) -> Vec<u8> {
     });
     out.list(pair_history, |o, x| o.f64(*x));
     out.list(wall_history, |o, x| o.f64(*x));
+    out.len(*mesh_slots);
+    out.list(mesh_memory, |o, x| o.f64(*x));
     out.0
 }
 
@@ -397,6 +402,8 @@ fn decode_payload(payload: &[u8]) -> Result<(WorldState, String), String> {
     let pairs = r.list(8, |r| Ok([r.u32()?, r.u32()?]))?;
     let pair_history = r.list(8, Reader::f64)?;
     let wall_history = r.list(8, Reader::f64)?;
+    let mesh_slots = r.usize()?;
+    let mesh_memory = r.list(8, Reader::f64)?;
     if !r.rest().is_empty() {
         return Err(format!("{} unread bytes after the state", r.rest().len()));
     }
@@ -411,6 +418,8 @@ fn decode_payload(payload: &[u8]) -> Result<(WorldState, String), String> {
         pair_history,
         wall_slots,
         wall_history,
+        mesh_slots,
+        mesh_memory,
     };
     Ok((state, metadata))
 }
@@ -457,6 +466,11 @@ fn check_consistency(state: &WorldState) -> Result<(), String> {
         "wall_history",
         state.wall_history.len(),
         &[n, state.wall_slots, words],
+    )?;
+    expect_len(
+        "mesh_memory",
+        state.mesh_memory.len(),
+        &[n, state.mesh_slots, 4 + words],
     )?;
     if let Some([i, j]) = state.pairs.iter().find(|[i, j]| i >= j || *j as usize >= n) {
         return Err(format!("pair ({i}, {j}) is not i < j < {n}"));

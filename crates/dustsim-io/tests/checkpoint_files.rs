@@ -135,6 +135,27 @@ fn small_state() -> WorldState {
         pair_history: vec![1e-7, -2e-7, f64::EPSILON, 0.0],
         wall_slots: 1,
         wall_history: vec![0.5, -0.5, 0.0, 0.0, 1e-6, 2e-6],
+        mesh_slots: 1,
+        mesh_memory: vec![
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            1e-7,
+            2e-7, //
+            u32::MAX as f64,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0, //
+            0.0,
+            0.6,
+            0.8,
+            0.0,
+            -3e-7,
+            0.0,
+        ],
     }
 }
 

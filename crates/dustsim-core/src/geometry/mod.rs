@@ -2,5 +2,6 @@
 //! surfaces move relative to each other there.
 
 pub mod sphere_sphere;
+pub mod sphere_triangle;
 
 pub use sphere_sphere::ContactKinematics;

@@ -37,6 +37,11 @@ pub struct WorldState {
     pub wall_slots: usize,
     /// Wall history, `wall_slots * history_words` per particle, in particle order.
     pub wall_history: Vec<f64>,
+    /// Mesh contact memory slots per particle (0 without meshes).
+    pub mesh_slots: usize,
+    /// Mesh contact memory, `mesh_slots` per particle, each as the mesh index (u32::MAX when
+    /// free), the normal's three components, then `history_words` words.
+    pub mesh_memory: Vec<f64>,
 }
 
 impl<L: ForceLaw> World<L> {
@@ -66,6 +71,21 @@ impl<L: ForceLaw> World<L> {
                 self.wall_history[p * stride + s].write_words(&mut wall_history[at..at + words]);
             }
         }
+        let mesh_slots = if self.meshes.is_empty() {
+            0
+        } else {
+            crate::wall::MESH_SLOTS
+        };
+        let slot_words = 4 + words;
+        let mut mesh_memory = vec![0.0; self.particles.len() * mesh_slots * slot_words];
+        if mesh_slots > 0 {
+            for (k, slot) in self.mesh_slots.iter().enumerate() {
+                let w = &mut mesh_memory[k * slot_words..(k + 1) * slot_words];
+                w[0] = slot.mesh as f64;
+                w[1..4].copy_from_slice(&slot.normal.to_array());
+                slot.history.write_words(&mut w[4..]);
+            }
+        }
         Ok(WorldState {
             time: self.time,
             step_count: self.step_count,
@@ -77,6 +97,8 @@ impl<L: ForceLaw> World<L> {
             pair_history,
             wall_slots,
             wall_history,
+            mesh_slots,
+            mesh_memory,
         })
     }
 
@@ -119,7 +141,7 @@ impl<L: ForceLaw> World<L> {
         self.settings.time_step = crate::timestep::TimeStepChoice::Fixed(state.time_step);
         self.size_arrays();
         self.time_step = state.time_step;
-        crate::pipeline::step::move_walls(&mut self.walls, self.time);
+        crate::pipeline::step::move_walls(&mut self.walls, &mut self.meshes, self.time);
         crate::pipeline::step::refresh_neighbours(
             &mut self.neighbours,
             &mut self.contacts,
@@ -143,6 +165,30 @@ impl<L: ForceLaw> World<L> {
                 self.wall_history[p * stride + s] =
                     L::History::read_words(&state.wall_history[at..at + words]);
             }
+        }
+        let expected_slots = if self.meshes.is_empty() {
+            0
+        } else {
+            crate::wall::MESH_SLOTS
+        };
+        if state.mesh_slots != expected_slots
+            || state.mesh_memory.len() != n * state.mesh_slots * (4 + words)
+        {
+            return Err(mismatch("mesh_slots", state.mesh_slots, expected_slots));
+        }
+        let slot_words = 4 + words;
+        for (k, slot) in self
+            .mesh_slots
+            .iter_mut()
+            .enumerate()
+            .take(n * state.mesh_slots)
+        {
+            let w = &state.mesh_memory[k * slot_words..(k + 1) * slot_words];
+            *slot = crate::wall::MeshSlot {
+                mesh: w[0] as u32,
+                normal: DVec3::new(w[1], w[2], w[3]),
+                history: L::History::read_words(&w[4..]),
+            };
         }
         self.ready = true;
         Ok(())

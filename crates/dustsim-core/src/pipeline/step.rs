@@ -11,7 +11,8 @@ use crate::material::MaterialId;
 use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
 use crate::neighbour::VerletList;
-use crate::wall::{Wall, WallLoad};
+use crate::wall::mesh::{MAX_MESH_CONTACTS, MeshContact, sphere_mesh_contacts};
+use crate::wall::{MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad};
 
 /// Particles per chunk of the per-particle stage. Fixed, so that wall loads are summed in the
 /// same order whatever the number of threads.
@@ -81,10 +82,13 @@ impl<'a> BodyView<'a> {
     }
 }
 
-/// Stage 1: each wall's pose and surface velocity at time `t` (s).
-pub fn move_walls(walls: &mut [Wall], t: f64) {
+/// Stage 1: each wall's and mesh's pose and surface velocity at time `t` (s).
+pub fn move_walls(walls: &mut [Wall], meshes: &mut [MeshWall], t: f64) {
     for wall in walls {
         wall.move_to(t);
+    }
+    for mesh in meshes {
+        mesh.move_to(t);
     }
 }
 
@@ -241,7 +245,12 @@ pub struct WallContext<'a, L: ForceLaw> {
     pub slots: &'a [WallSlot],
     /// History per particle and slot (`slots.len().max(1)` entries per particle).
     pub history: &'a mut [L::History],
-    /// Loads per chunk and wall (`walls.len().max(1)` entries per chunk).
+    /// The mesh walls at their current pose.
+    pub meshes: &'a [MeshWall],
+    /// Mesh contact memory per particle (`MESH_SLOTS` per particle when there are meshes, else
+    /// one unused entry).
+    pub mesh_slots: &'a mut [MeshSlot<L::History>],
+    /// Loads per chunk and wall, analytic walls then meshes (at least one entry per chunk).
     pub chunk_loads: &'a mut [WallLoad],
 }
 
@@ -262,15 +271,26 @@ pub fn reduce_to_bodies<L: ForceLaw>(
     dt: f64,
 ) {
     let stride = walls.slots.len().max(1);
-    let wall_stride = walls.walls.len().max(1);
-    let (wall_list, slots) = (walls.walls, walls.slots);
+    let wall_stride = (walls.walls.len() + walls.meshes.len()).max(1);
+    let mesh_stride = if walls.meshes.is_empty() {
+        1
+    } else {
+        MESH_SLOTS
+    };
+    let (wall_list, slots, meshes) = (walls.walls, walls.slots, walls.meshes);
+    let n_walls = wall_list.len();
     force
         .par_chunks_mut(PARTICLE_CHUNK)
         .zip(torque.par_chunks_mut(PARTICLE_CHUNK))
         .zip(walls.history.par_chunks_mut(PARTICLE_CHUNK * stride))
+        .zip(
+            walls
+                .mesh_slots
+                .par_chunks_mut(PARTICLE_CHUNK * mesh_stride),
+        )
         .zip(walls.chunk_loads.par_chunks_mut(wall_stride))
         .enumerate()
-        .for_each(|(c, (((f_chunk, t_chunk), h_chunk), loads))| {
+        .for_each(|(c, ((((f_chunk, t_chunk), h_chunk), m_chunk), loads))| {
             loads.fill(WallLoad::default());
             for (k, (f_out, t_out)) in f_chunk.iter_mut().zip(t_chunk.iter_mut()).enumerate() {
                 let p = c * PARTICLE_CHUNK + k;
@@ -309,10 +329,107 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                     load.torque += lever.cross(-cf.force) - cf.rolling_torque;
                     load.contacts += 1;
                 }
+                if !meshes.is_empty() {
+                    let memory = &mut m_chunk[k * MESH_SLOTS..(k + 1) * MESH_SLOTS];
+                    let (f_m, t_m) = mesh_contacts(
+                        law,
+                        params,
+                        n_materials,
+                        bodies,
+                        p,
+                        meshes,
+                        memory,
+                        &mut loads[n_walls..],
+                        dt,
+                    );
+                    f += f_m;
+                    t += t_m;
+                }
                 *f_out = f;
                 *t_out = t;
             }
         });
+}
+
+/// The force and torque of particle `p`'s contacts with the meshes; carries each contact's
+/// history over from the remembered contact with the same mesh and the nearest normal (within
+/// 60 degrees), so that history survives the contact moving onto the next triangle.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn mesh_contacts<L: ForceLaw>(
+    law: &L,
+    params: &[L::Params],
+    n_materials: usize,
+    bodies: BodyView<'_>,
+    p: usize,
+    meshes: &[MeshWall],
+    memory: &mut [MeshSlot<L::History>],
+    loads: &mut [WallLoad],
+    dt: f64,
+) -> (DVec3, DVec3) {
+    let body = bodies.body(p);
+    let mut previous = [MeshSlot::<L::History>::default(); MESH_SLOTS];
+    previous.copy_from_slice(memory);
+    memory.fill(MeshSlot::default());
+    let mut used = 0;
+    let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
+    let mut found = [MeshContact {
+        point: DVec3::ZERO,
+        normal: DVec3::ZERO,
+        distance: 0.0,
+    }; MAX_MESH_CONTACTS];
+    for (m, wall) in meshes.iter().enumerate() {
+        let Some(grid) = &wall.grid else { continue };
+        let x = wall.to_mesh_frame(body.position);
+        let n = sphere_mesh_contacts(&wall.mesh, grid, x, body.radius, &mut found);
+        for contact in &found[..n] {
+            if used == MESH_SLOTS {
+                break;
+            }
+            let point = wall.pose.point(contact.point);
+            let normal = wall.pose.direction(contact.normal);
+            let Some((kin, arm)) = sphere_surface(
+                &body,
+                point,
+                normal,
+                wall.pose.velocity_at(point),
+                wall.pose.angular_velocity,
+            ) else {
+                continue;
+            };
+            let mut history = L::History::default();
+            let mut best = 0.5;
+            let mut best_slot = None;
+            for (s, old) in previous.iter().enumerate() {
+                let alignment = old.normal.dot(contact.normal);
+                if old.mesh == m as u32 && alignment > best {
+                    best = alignment;
+                    best_slot = Some(s);
+                }
+            }
+            if let Some(s) = best_slot {
+                history = previous[s].history;
+                previous[s].mesh = u32::MAX;
+            }
+            let params =
+                &params[bodies.material[p] as usize * n_materials + wall.material as usize];
+            let cf = law.evaluate(params, &kin, &mut history, dt);
+            f += cf.force;
+            t += arm.cross(cf.force) + cf.rolling_torque;
+            let lever = body.position + arm - wall.pose.current_pivot();
+            let load = &mut loads[m];
+            load.force -= cf.force;
+            load.torque += lever.cross(-cf.force) - cf.rolling_torque;
+            load.contacts += 1;
+            memory[used] = MeshSlot {
+                mesh: m as u32,
+                normal: contact.normal,
+                history,
+            };
+            used += 1;
+        }
+    }
+    (f, t)
 }
 
 /// Sums the per-chunk wall loads in chunk order into `loads`.

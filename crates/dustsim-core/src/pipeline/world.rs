@@ -11,7 +11,8 @@ use crate::neighbour::VerletList;
 use crate::pipeline::step::{self, BodyView, PARTICLE_CHUNK, WallContext, WallSlot};
 use crate::pipeline::timings::{StageTimings, lap};
 use crate::timestep::{self, TimeStepChoice, TimeStepReport};
-use crate::wall::{Wall, WallLoad, WallShape};
+use crate::wall::mesh::TriangleGrid;
+use crate::wall::{MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad, WallShape};
 use std::time::Instant;
 
 /// Settings of a world that are not particles, walls or materials.
@@ -44,6 +45,8 @@ pub struct World<L: ForceLaw> {
     /// The particles.
     pub particles: Particles,
     pub(crate) walls: Vec<Wall>,
+    pub(crate) meshes: Vec<MeshWall>,
+    pub(crate) mesh_slots: Vec<MeshSlot<L::History>>,
     pub(crate) materials: MaterialTable,
     pub(crate) law: L,
     pub(crate) pair_params: Vec<L::Params>,
@@ -89,6 +92,8 @@ impl<L: ForceLaw> World<L> {
         Ok(Self {
             particles: Particles::default(),
             walls: Vec::new(),
+            meshes: Vec::new(),
+            mesh_slots: Vec::new(),
             materials,
             law,
             pair_params,
@@ -154,6 +159,22 @@ impl<L: ForceLaw> World<L> {
         Ok(index)
     }
 
+    /// Adds a triangle-mesh wall; returns its index among the meshes. Its loads follow the
+    /// analytic walls' in [`World::wall_loads`].
+    pub fn add_mesh(&mut self, mut mesh: MeshWall) -> Result<usize, DemError> {
+        if mesh.material as usize >= self.materials.len() {
+            return Err(DemError::UnknownMaterial {
+                index: mesh.material as usize,
+                count: self.materials.len(),
+            });
+        }
+        mesh.move_to(self.time);
+        mesh.grid = None;
+        self.meshes.push(mesh);
+        self.ready = false;
+        Ok(self.meshes.len() - 1)
+    }
+
     /// Advances the world by one time step.
     pub fn step(&mut self) -> Result<(), DemError> {
         if !self.ready {
@@ -168,7 +189,7 @@ impl<L: ForceLaw> World<L> {
         if !finite {
             return Err(self.non_finite_error());
         }
-        step::move_walls(&mut self.walls, self.time);
+        step::move_walls(&mut self.walls, &mut self.meshes, self.time);
         lap(&mut mark, &mut self.timings.move_walls);
         step::refresh_neighbours(
             &mut self.neighbours,
@@ -218,7 +239,7 @@ impl<L: ForceLaw> World<L> {
     pub fn prepare(&mut self) -> Result<(), DemError> {
         self.time_step = self.resolve_time_step()?;
         self.size_arrays();
-        step::move_walls(&mut self.walls, self.time);
+        step::move_walls(&mut self.walls, &mut self.meshes, self.time);
         step::refresh_neighbours(
             &mut self.neighbours,
             &mut self.contacts,
@@ -239,12 +260,28 @@ impl<L: ForceLaw> World<L> {
             .unwrap_or(0.25 * self.particles.max_radius());
         let stride = self.wall_slots.len().max(1);
         self.wall_history.resize(n * stride, L::History::default());
-        self.wall_loads
-            .resize(self.walls.len(), WallLoad::default());
+        let mesh_stride = if self.meshes.is_empty() {
+            1
+        } else {
+            MESH_SLOTS
+        };
+        self.mesh_slots.resize(n * mesh_stride, MeshSlot::default());
+        let loads = self.walls.len() + self.meshes.len();
+        self.wall_loads.resize(loads, WallLoad::default());
         self.chunk_loads.resize(
-            n.div_ceil(PARTICLE_CHUNK) * self.walls.len().max(1),
+            n.div_ceil(PARTICLE_CHUNK) * loads.max(1),
             WallLoad::default(),
         );
+        let r_max = self.particles.max_radius();
+        for mesh in &mut self.meshes {
+            if mesh.grid.is_none() {
+                mesh.grid = Some(TriangleGrid::new(
+                    &mesh.mesh,
+                    (4.0 * r_max).max(1e-6),
+                    r_max,
+                ));
+            }
+        }
     }
 
     /// Stages 4-6: pair forces, then per-particle sums, gravity and wall contacts.
@@ -277,6 +314,8 @@ impl<L: ForceLaw> World<L> {
             walls: &self.walls,
             slots: &self.wall_slots,
             history: &mut self.wall_history,
+            meshes: &self.meshes,
+            mesh_slots: &mut self.mesh_slots,
             chunk_loads: &mut self.chunk_loads,
         };
         step::reduce_to_bodies(
@@ -410,9 +449,15 @@ impl<L: ForceLaw> World<L> {
         &self.walls
     }
 
-    /// Loads on each wall from the last force evaluation.
+    /// Loads on each wall from the last force evaluation: the analytic walls in order, then the
+    /// meshes in order.
     pub fn wall_loads(&self) -> &[WallLoad] {
         &self.wall_loads
+    }
+
+    /// The mesh walls at their current pose.
+    pub fn meshes(&self) -> &[MeshWall] {
+        &self.meshes
     }
 
     /// The materials.

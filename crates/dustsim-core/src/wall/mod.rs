@@ -1,6 +1,7 @@
 //! Walls: analytic shapes with a material and a prescribed motion, and the loads they carry.
 
 pub mod analytic;
+pub mod mesh;
 pub mod motion;
 
 pub use analytic::WallShape;
@@ -72,3 +73,74 @@ impl WallLoad {
         self.contacts += other.contacts;
     }
 }
+
+/// A triangle-mesh wall: a checked mesh in its reference frame, its material, its prescribed
+/// motion, its pose now, and the grid of its triangles (in the mesh frame, built once).
+#[derive(Debug, Clone)]
+pub struct MeshWall {
+    /// The mesh in its reference frame.
+    pub mesh: std::sync::Arc<mesh::TriangleMesh>,
+    /// Material index.
+    pub material: MaterialId,
+    /// Prescribed motion.
+    pub motion: Motion,
+    /// Pose at the current time.
+    pub pose: Pose,
+    /// Triangle grid; built by the world for its particle sizes.
+    pub grid: Option<mesh::TriangleGrid>,
+}
+
+impl MeshWall {
+    /// A mesh wall at its reference pose.
+    pub fn new(
+        mesh: std::sync::Arc<mesh::TriangleMesh>,
+        material: MaterialId,
+        motion: Motion,
+    ) -> Self {
+        Self {
+            mesh,
+            material,
+            motion,
+            pose: motion.pose_at(0.0),
+            grid: None,
+        }
+    }
+
+    /// Moves the mesh to its pose at time `t`, s.
+    pub fn move_to(&mut self, t: f64) {
+        self.pose = self.motion.pose_at(t);
+    }
+
+    /// A point of the world expressed in the mesh's reference frame.
+    #[inline]
+    pub fn to_mesh_frame(&self, x: DVec3) -> DVec3 {
+        self.pose.pivot
+            + self.pose.rotation.inverse() * (x - self.pose.pivot - self.pose.translation)
+    }
+}
+
+/// The memory of one sphere-mesh contact of a particle: which mesh, the contact normal in the
+/// mesh frame (to recognise the same contact next step, even on the next triangle), and the
+/// contact law's history.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshSlot<H> {
+    /// Mesh index, or `u32::MAX` when the slot is free.
+    pub mesh: u32,
+    /// Contact normal in the mesh frame.
+    pub normal: DVec3,
+    /// Contact history.
+    pub history: H,
+}
+
+impl<H: Default> Default for MeshSlot<H> {
+    fn default() -> Self {
+        Self {
+            mesh: u32::MAX,
+            normal: DVec3::ZERO,
+            history: H::default(),
+        }
+    }
+}
+
+/// Mesh contacts remembered per particle (over all meshes).
+pub const MESH_SLOTS: usize = 6;

@@ -1,0 +1,645 @@
+//! Triangle meshes as walls: the checked mesh (merged vertices, edge adjacency, orientation), a
+//! static grid of its triangles in the mesh's own frame, and sphere-mesh contact with exactly one
+//! contact per touched surface patch.
+//!
+//! Contact rule: for every triangle near the sphere, the closest point and its feature (face,
+//! edge, vertex) are found. A face contact always counts. An edge contact counts only when the
+//! triangle across that edge also finds its closest point on the same edge (the sphere is in the
+//! edge's own region: a convex edge), and then once; a vertex contact counts only when every
+//! triangle around the vertex finds its closest point at that vertex, and then once. So a sphere
+//! on coplanar triangles gets one contact wherever it sits (face, edge or vertex), a sphere on a
+//! convex edge or tip gets one, and a sphere in a concave corner gets one from each face.
+
+use std::collections::HashMap;
+
+use thiserror::Error;
+
+use crate::geometry::sphere_triangle::{Feature, closest_point_on_triangle};
+use crate::math::DVec3;
+
+/// No neighbour across an edge (an open edge).
+const NONE: u32 = u32::MAX;
+
+/// Why a mesh cannot be used as a wall.
+#[derive(Debug, Clone, Error, PartialEq)]
+pub enum MeshError {
+    /// No triangles.
+    #[error("the mesh has no triangles")]
+    Empty,
+    /// A vertex has a non-finite coordinate.
+    #[error("vertex {vertex} has a non-finite coordinate ({position})")]
+    NonFinite {
+        /// Vertex index (as given).
+        vertex: usize,
+        /// Its coordinates.
+        position: DVec3,
+    },
+    /// A triangle refers to a vertex that does not exist.
+    #[error("triangle {triangle} refers to vertex {index}, but there are {count} vertices")]
+    IndexOutOfRange {
+        /// Triangle index.
+        triangle: usize,
+        /// The bad vertex index.
+        index: u32,
+        /// Number of vertices.
+        count: usize,
+    },
+    /// Triangles with (nearly) zero area.
+    #[error("{} triangle(s) have zero area: {}", .triangles.len(), list(.triangles))]
+    Degenerate {
+        /// Their indices.
+        triangles: Vec<usize>,
+    },
+    /// An edge shared by more than two triangles.
+    #[error("the edge between vertices {} and {} is shared by {} triangles: {}", .edge.0, .edge.1, .triangles.len(), list(.triangles))]
+    NonManifold {
+        /// The edge's (merged) vertex indices.
+        edge: (u32, u32),
+        /// The triangles sharing it.
+        triangles: Vec<usize>,
+    },
+    /// Two neighbouring triangles run their shared edge the same way round (their normals point
+    /// to opposite sides).
+    #[error("triangles {} and {} are oriented inconsistently (their normals point to opposite sides)", .triangles.0, .triangles.1)]
+    InconsistentOrientation {
+        /// The two triangles.
+        triangles: (usize, usize),
+    },
+}
+
+fn list(triangles: &[usize]) -> String {
+    let shown: Vec<String> = triangles.iter().take(10).map(|t| t.to_string()).collect();
+    let more = if triangles.len() > 10 {
+        format!(" and {} more", triangles.len() - 10)
+    } else {
+        String::new()
+    };
+    format!("{}{more}", shown.join(", "))
+}
+
+/// What building a mesh noticed that is not an error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct MeshReport {
+    /// Duplicate vertices merged.
+    pub merged_vertices: usize,
+    /// Edges with one triangle only (the mesh is open there, as a plate is).
+    pub open_edges: usize,
+}
+
+/// A checked triangle mesh in its own (reference) frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TriangleMesh {
+    /// Vertex positions, m (duplicates merged).
+    pub vertices: Vec<DVec3>,
+    /// Triangles as vertex indices, counter-clockwise seen from the side the normal points to.
+    pub triangles: Vec<[u32; 3]>,
+    /// Unit normal of each triangle.
+    pub normals: Vec<DVec3>,
+    /// The triangle across edge k of each triangle, or `u32::MAX` at an open edge.
+    neighbours: Vec<[u32; 3]>,
+    /// Triangles around vertex v: `vertex_triangles[vertex_start[v]..vertex_start[v + 1]]`.
+    vertex_start: Vec<u32>,
+    vertex_triangles: Vec<u32>,
+}
+
+impl TriangleMesh {
+    /// Builds and checks a mesh: merges vertices closer than 1e-9 of the mesh's size, then
+    /// refuses non-finite coordinates, bad indices, zero-area triangles, edges shared by more than
+    /// two triangles and inconsistent orientation, naming the triangles.
+    pub fn new(
+        vertices: Vec<DVec3>,
+        triangles: Vec<[u32; 3]>,
+    ) -> Result<(Self, MeshReport), MeshError> {
+        if triangles.is_empty() {
+            return Err(MeshError::Empty);
+        }
+        if let Some((vertex, &position)) = vertices
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !crate::math::is_finite(**v))
+        {
+            return Err(MeshError::NonFinite { vertex, position });
+        }
+        for (triangle, t) in triangles.iter().enumerate() {
+            if let Some(&index) = t.iter().find(|&&i| i as usize >= vertices.len()) {
+                return Err(MeshError::IndexOutOfRange {
+                    triangle,
+                    index,
+                    count: vertices.len(),
+                });
+            }
+        }
+        let (vertices, remap) = merge_vertices(&vertices);
+        let merged_vertices = remap.len() - vertices.len();
+        let triangles: Vec<[u32; 3]> = triangles
+            .iter()
+            .map(|t| t.map(|i| remap[i as usize]))
+            .collect();
+        let size = bounding_box(&vertices)
+            .map_or(1.0, |(lo, hi)| (hi - lo).length().max(f64::MIN_POSITIVE));
+        let mut normals = Vec::with_capacity(triangles.len());
+        let mut degenerate = Vec::new();
+        for (k, t) in triangles.iter().enumerate() {
+            let [a, b, c] = t.map(|i| vertices[i as usize]);
+            let cross = (b - a).cross(c - a);
+            if cross.length() <= 1e-12 * size * size {
+                degenerate.push(k);
+            }
+            normals.push(cross.normalize_or_zero());
+        }
+        if !degenerate.is_empty() {
+            return Err(MeshError::Degenerate {
+                triangles: degenerate,
+            });
+        }
+        let (neighbours, open_edges) = edge_adjacency(&triangles)?;
+        let mut vertex_start = vec![0u32; vertices.len() + 1];
+        for t in &triangles {
+            for &v in t {
+                vertex_start[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..vertices.len() {
+            vertex_start[v + 1] += vertex_start[v];
+        }
+        let mut cursor = vertex_start.clone();
+        let mut vertex_triangles = vec![0u32; triangles.len() * 3];
+        for (k, t) in triangles.iter().enumerate() {
+            for &v in t {
+                vertex_triangles[cursor[v as usize] as usize] = k as u32;
+                cursor[v as usize] += 1;
+            }
+        }
+        let mesh = Self {
+            vertices,
+            triangles,
+            normals,
+            neighbours,
+            vertex_start,
+            vertex_triangles,
+        };
+        Ok((
+            mesh,
+            MeshReport {
+                merged_vertices,
+                open_edges,
+            },
+        ))
+    }
+
+    /// The three corners of triangle `t`, m.
+    #[inline]
+    pub fn corners(&self, t: usize) -> [DVec3; 3] {
+        self.triangles[t].map(|i| self.vertices[i as usize])
+    }
+
+    /// The triangle across edge `k` of triangle `t`, if the edge is not open.
+    #[inline]
+    pub fn neighbour(&self, t: usize, k: usize) -> Option<usize> {
+        let n = self.neighbours[t][k];
+        (n != NONE).then_some(n as usize)
+    }
+
+    /// The triangles around vertex `v`.
+    #[inline]
+    pub fn triangles_at(&self, v: u32) -> &[u32] {
+        &self.vertex_triangles
+            [self.vertex_start[v as usize] as usize..self.vertex_start[v as usize + 1] as usize]
+    }
+
+    /// Lower and upper corners of the mesh's bounding box, m.
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        bounding_box(&self.vertices).unwrap_or((DVec3::ZERO, DVec3::ZERO))
+    }
+
+    /// Total area, m^2.
+    pub fn area(&self) -> f64 {
+        (0..self.triangles.len())
+            .map(|t| {
+                let [a, b, c] = self.corners(t);
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .sum()
+    }
+}
+
+fn bounding_box(points: &[DVec3]) -> Option<(DVec3, DVec3)> {
+    let first = *points.first()?;
+    Some(
+        points
+            .iter()
+            .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))),
+    )
+}
+
+/// Merges vertices closer than 1e-9 of the bounding-box diagonal; returns the kept vertices and
+/// the new index of every old one.
+fn merge_vertices(vertices: &[DVec3]) -> (Vec<DVec3>, Vec<u32>) {
+    let size = bounding_box(vertices).map_or(1.0, |(lo, hi)| (hi - lo).length());
+    let tolerance = (1e-9 * size).max(f64::MIN_POSITIVE);
+    let key = |p: DVec3| (p / tolerance).round().as_i64vec3().to_array();
+    let mut cells: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    let mut kept: Vec<DVec3> = Vec::new();
+    let mut remap = Vec::with_capacity(vertices.len());
+    for &p in vertices {
+        let [x, y, z] = key(p);
+        let mut found = None;
+        'search: for dz in -1..=1 {
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    if let Some(list) = cells.get(&[x + dx, y + dy, z + dz])
+                        && let Some(&k) = list
+                            .iter()
+                            .find(|&&k| kept[k as usize].distance(p) <= tolerance)
+                    {
+                        found = Some(k);
+                        break 'search;
+                    }
+                }
+            }
+        }
+        let index = found.unwrap_or_else(|| {
+            kept.push(p);
+            let k = (kept.len() - 1) as u32;
+            cells.entry([x, y, z]).or_default().push(k);
+            k
+        });
+        remap.push(index);
+    }
+    (kept, remap)
+}
+
+/// The neighbour across each edge, and the number of open edges; refuses non-manifold edges and
+/// inconsistent orientation.
+fn edge_adjacency(triangles: &[[u32; 3]]) -> Result<(Vec<[u32; 3]>, usize), MeshError> {
+    // Per edge (lower vertex, higher vertex): (triangle, edge index, runs low to high).
+    type Sides = Vec<(usize, usize, bool)>;
+    let mut edges: HashMap<(u32, u32), Sides> = HashMap::new();
+    for (t, tri) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            edges
+                .entry((a.min(b), a.max(b)))
+                .or_default()
+                .push((t, k, a < b));
+        }
+    }
+    let mut neighbours = vec![[NONE; 3]; triangles.len()];
+    let mut open = 0;
+    let mut keys: Vec<_> = edges.keys().copied().collect();
+    keys.sort_unstable();
+    for key in keys {
+        let sides = &edges[&key];
+        match sides.as_slice() {
+            [_] => open += 1,
+            [(t1, k1, f1), (t2, k2, f2)] => {
+                if f1 == f2 {
+                    return Err(MeshError::InconsistentOrientation {
+                        triangles: (*t1.min(t2), *t1.max(t2)),
+                    });
+                }
+                neighbours[*t1][*k1] = *t2 as u32;
+                neighbours[*t2][*k2] = *t1 as u32;
+            }
+            _ => {
+                return Err(MeshError::NonManifold {
+                    edge: key,
+                    triangles: sides.iter().map(|s| s.0).collect(),
+                });
+            }
+        }
+    }
+    Ok((neighbours, open))
+}
+
+/// A uniform grid over the mesh's bounding box listing the triangles near each cell, in the
+/// mesh's own frame (the mesh moves rigidly, so the grid never needs rebuilding).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TriangleGrid {
+    origin: DVec3,
+    cell: f64,
+    dims: [usize; 3],
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+/// Most cells a triangle grid may have.
+const MAX_GRID_CELLS: f64 = 4.0e6;
+
+impl TriangleGrid {
+    /// A grid of cells at least `cell` (m) wide over the mesh's bounding box grown by `margin`
+    /// (m), each listing the triangles whose bounding box, grown by `margin`, overlaps it.
+    pub fn new(mesh: &TriangleMesh, cell: f64, margin: f64) -> Self {
+        let (lo, hi) = mesh.bounds();
+        let origin = lo - DVec3::splat(margin);
+        let extent = hi - lo + DVec3::splat(2.0 * margin);
+        let mut cell = cell.max(1e-9 * extent.max_element()).max(f64::MIN_POSITIVE);
+        let dims_for = |c: f64| {
+            (extent / c)
+                .ceil()
+                .max(DVec3::ONE)
+                .as_uvec3()
+                .to_array()
+                .map(|d| d as usize)
+        };
+        let mut dims = dims_for(cell);
+        while dims.iter().map(|&d| d as f64).product::<f64>() > MAX_GRID_CELLS {
+            cell *= 1.25;
+            dims = dims_for(cell);
+        }
+        let n_cells = dims[0] * dims[1] * dims[2];
+        let mut grid = Self {
+            origin,
+            cell,
+            dims,
+            start: vec![0; n_cells + 1],
+            items: Vec::new(),
+        };
+        let ranges: Vec<[std::ops::RangeInclusive<usize>; 3]> = (0..mesh.triangles.len())
+            .map(|t| {
+                let c = mesh.corners(t);
+                let tlo = c[0].min(c[1]).min(c[2]) - DVec3::splat(margin);
+                let thi = c[0].max(c[1]).max(c[2]) + DVec3::splat(margin);
+                grid.cell_range(tlo, thi)
+            })
+            .collect();
+        for r in &ranges {
+            for cell in cells_in(dims, r) {
+                grid.start[cell + 1] += 1;
+            }
+        }
+        for k in 0..n_cells {
+            grid.start[k + 1] += grid.start[k];
+        }
+        let mut cursor = grid.start.clone();
+        grid.items = vec![0; grid.start[n_cells] as usize];
+        for (t, r) in ranges.iter().enumerate() {
+            for cell in cells_in(dims, r) {
+                grid.items[cursor[cell] as usize] = t as u32;
+                cursor[cell] += 1;
+            }
+        }
+        grid
+    }
+
+    fn cell_range(&self, lo: DVec3, hi: DVec3) -> [std::ops::RangeInclusive<usize>; 3] {
+        let a = ((lo - self.origin) / self.cell).floor();
+        let b = ((hi - self.origin) / self.cell).floor();
+        let clamp = |v: f64, d: usize| (v.max(0.0) as usize).min(d - 1);
+        [0, 1, 2].map(|k| clamp(a[k], self.dims[k])..=clamp(b[k], self.dims[k]))
+    }
+
+    fn cells_in(
+        &self,
+        r: &[std::ops::RangeInclusive<usize>; 3],
+    ) -> impl Iterator<Item = usize> + use<> {
+        cells_in(self.dims, r)
+    }
+
+    /// Calls `visit(t)` for every triangle listed in the cells the box [lo, hi] overlaps (a
+    /// triangle may be visited more than once). Nothing when the box is outside the grid.
+    #[inline]
+    pub fn for_each_near(&self, lo: DVec3, hi: DVec3, mut visit: impl FnMut(u32)) {
+        let top = self.origin
+            + self.cell
+                * DVec3::new(
+                    self.dims[0] as f64,
+                    self.dims[1] as f64,
+                    self.dims[2] as f64,
+                );
+        if hi.cmplt(self.origin).any() || lo.cmpgt(top).any() {
+            return;
+        }
+        let r = self.cell_range(lo, hi);
+        for cell in self.cells_in(&r) {
+            for &t in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize] {
+                visit(t);
+            }
+        }
+    }
+}
+
+/// The linear indices of the cells in the index ranges `r` of a grid of `dims` cells.
+fn cells_in(
+    dims: [usize; 3],
+    r: &[std::ops::RangeInclusive<usize>; 3],
+) -> impl Iterator<Item = usize> + use<> {
+    let [rx, ry, rz] = r.clone();
+    rz.flat_map(move |z| {
+        let rx = rx.clone();
+        ry.clone()
+            .flat_map(move |y| rx.clone().map(move |x| (z * dims[1] + y) * dims[0] + x))
+    })
+}
+
+/// Most triangles considered around one sphere.
+pub const MAX_CANDIDATES: usize = 48;
+/// Most contacts one sphere can have with one mesh.
+pub const MAX_MESH_CONTACTS: usize = 4;
+
+/// One sphere-mesh contact, in the mesh's frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshContact {
+    /// The closest point on the mesh, m.
+    pub point: DVec3,
+    /// Unit normal from the mesh to the sphere's centre.
+    pub normal: DVec3,
+    /// Distance from the point to the sphere's centre, m.
+    pub distance: f64,
+}
+
+/// The contacts of a sphere at `x` (mesh frame) of `radius` with the mesh, by the rule in the
+/// module documentation; writes them into `out` and returns how many (at most
+/// `MAX_MESH_CONTACTS`).
+pub fn sphere_mesh_contacts(
+    mesh: &TriangleMesh,
+    grid: &TriangleGrid,
+    x: DVec3,
+    radius: f64,
+    out: &mut [MeshContact; MAX_MESH_CONTACTS],
+) -> usize {
+    let mut tris = [0u32; MAX_CANDIDATES];
+    let mut found = [(DVec3::ZERO, Feature::Face, 0.0f64); MAX_CANDIDATES];
+    let mut n = 0;
+    let r = DVec3::splat(radius);
+    grid.for_each_near(x - r, x + r, |t| {
+        if n < MAX_CANDIDATES && !tris[..n].contains(&t) {
+            let [a, b, c] = mesh.corners(t as usize);
+            let (point, feature) = closest_point_on_triangle(x, a, b, c);
+            let distance_sq = point.distance_squared(x);
+            if distance_sq < radius * radius {
+                tris[n] = t;
+                found[n] = (point, feature, distance_sq);
+                n += 1;
+            }
+        }
+    });
+    let feature_of = |t: usize| {
+        tris[..n]
+            .iter()
+            .position(|&u| u as usize == t)
+            .map(|k| found[k].1)
+    };
+    let mut count = 0;
+    for k in 0..n {
+        let t = tris[k] as usize;
+        let (point, feature, distance_sq) = found[k];
+        let accepted = match feature {
+            Feature::Face => true,
+            Feature::Edge(e) => match mesh.neighbour(t, e as usize) {
+                None => true,
+                Some(u) => {
+                    // The neighbour must find its closest point on the same edge; count it once,
+                    // from the triangle with the lower index.
+                    let shared = mesh.triangles[t][e as usize];
+                    let on_same_edge = match feature_of(u) {
+                        Some(Feature::Edge(f)) => {
+                            let ends = [
+                                mesh.triangles[u][f as usize],
+                                mesh.triangles[u][(f as usize + 1) % 3],
+                            ];
+                            ends.contains(&shared)
+                                && ends.contains(&mesh.triangles[t][(e as usize + 1) % 3])
+                        }
+                        _ => false,
+                    };
+                    on_same_edge && t < u
+                }
+            },
+            Feature::Vertex(v) => {
+                let vertex = mesh.triangles[t][v as usize];
+                let around = mesh.triangles_at(vertex);
+                let all_at_vertex = around.iter().all(|&u| match feature_of(u as usize) {
+                    Some(Feature::Vertex(w)) => mesh.triangles[u as usize][w as usize] == vertex,
+                    _ => false,
+                });
+                all_at_vertex && around.iter().all(|&u| u as usize >= t)
+            }
+        };
+        if accepted && count < MAX_MESH_CONTACTS {
+            let distance = distance_sq.sqrt();
+            let normal = if distance > 0.0 {
+                (x - point) * (1.0 / distance)
+            } else {
+                mesh.normals[t]
+            };
+            out[count] = MeshContact {
+                point,
+                normal,
+                distance,
+            };
+            count += 1;
+        }
+    }
+    count
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A square [0, side]^2 in the plane z = 0 split into `n` x `n` cells of two triangles each,
+    /// normal +z.
+    pub(crate) fn square(n: usize, side: f64) -> TriangleMesh {
+        let mut vertices = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                vertices.push(DVec3::new(
+                    side * i as f64 / n as f64,
+                    side * j as f64 / n as f64,
+                    0.0,
+                ));
+            }
+        }
+        let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        let mut triangles = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+                triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+            }
+        }
+        TriangleMesh::new(vertices, triangles).unwrap().0
+    }
+
+    fn contacts_at(mesh: &TriangleMesh, x: DVec3, r: f64) -> Vec<MeshContact> {
+        let grid = TriangleGrid::new(mesh, 2.0 * r, r);
+        let mut out = [MeshContact {
+            point: DVec3::ZERO,
+            normal: DVec3::ZERO,
+            distance: 0.0,
+        }; MAX_MESH_CONTACTS];
+        let n = sphere_mesh_contacts(mesh, &grid, x, r, &mut out);
+        out[..n].to_vec()
+    }
+
+    #[test]
+    fn one_contact_on_face_edge_and_vertex_of_coplanar_triangles() {
+        let mesh = square(4, 1.0);
+        for (x, y) in [
+            (0.3, 0.1),
+            (0.25, 0.1),
+            (0.25, 0.25),
+            (0.5, 0.5),
+            (0.1, 0.1),
+            (0.3, 0.3),
+        ] {
+            let c = contacts_at(&mesh, DVec3::new(x, y, 0.05), 0.06);
+            assert_eq!(c.len(), 1, "at ({x}, {y}): {c:?}");
+            assert!((c[0].normal - DVec3::Z).length() < 1e-12);
+            assert!((c[0].distance - 0.05).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn mesh_checks_name_the_triangles() {
+        let v = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(1.0, 1.0, 0.0)];
+        let flipped = TriangleMesh::new(v.clone(), vec![[0, 1, 2], [1, 2, 3]]);
+        assert_eq!(
+            flipped.unwrap_err(),
+            MeshError::InconsistentOrientation { triangles: (0, 1) }
+        );
+        let flat = TriangleMesh::new(v.clone(), vec![[0, 1, 1]]);
+        assert_eq!(
+            flat.unwrap_err(),
+            MeshError::Degenerate { triangles: vec![0] }
+        );
+        let nan = TriangleMesh::new(
+            vec![DVec3::splat(f64::NAN), DVec3::X, DVec3::Y],
+            vec![[0, 1, 2]],
+        );
+        assert!(matches!(
+            nan.unwrap_err(),
+            MeshError::NonFinite { vertex: 0, .. }
+        ));
+        let out = TriangleMesh::new(v.clone(), vec![[0, 1, 7]]);
+        assert!(matches!(
+            out.unwrap_err(),
+            MeshError::IndexOutOfRange {
+                triangle: 0,
+                index: 7,
+                ..
+            }
+        ));
+        let (ok, report) = TriangleMesh::new(
+            vec![
+                DVec3::ZERO,
+                DVec3::X,
+                DVec3::Y,
+                DVec3::X,
+                DVec3::new(1.0, 1.0, 0.0),
+                DVec3::Y,
+            ],
+            vec![[0, 1, 2], [3, 4, 5]],
+        )
+        .unwrap();
+        assert_eq!(
+            report,
+            MeshReport {
+                merged_vertices: 2,
+                open_edges: 4
+            }
+        );
+        assert_eq!(ok.neighbour(0, 1), Some(1));
+    }
+}
