@@ -1,0 +1,378 @@
+//! Parametric meshes. Every mesh is checked by `TriangleMesh::new`; its normals point to the side
+//! the particles are on (into a drum, a tube, a container or a hopper; up from a plate).
+
+use std::f64::consts::{PI, TAU};
+
+use dustsim_core::math::DVec3;
+use dustsim_core::wall::mesh::{MeshError, TriangleMesh};
+
+/// Vertices and triangles being assembled.
+#[derive(Debug, Default)]
+struct Builder {
+    vertices: Vec<DVec3>,
+    triangles: Vec<[u32; 3]>,
+}
+
+impl Builder {
+    fn vertex(&mut self, p: DVec3) -> u32 {
+        self.vertices.push(p);
+        (self.vertices.len() - 1) as u32
+    }
+
+    /// Adds a quad a-b-c-d (counter-clockwise seen from the side its normal points to).
+    fn quad(&mut self, a: DVec3, b: DVec3, c: DVec3, d: DVec3) {
+        let [ia, ib, ic, id] = [a, b, c, d].map(|p| self.vertex(p));
+        self.triangles.push([ia, ib, ic]);
+        self.triangles.push([ia, ic, id]);
+    }
+
+    fn build(self) -> Result<TriangleMesh, MeshError> {
+        TriangleMesh::new(self.vertices, self.triangles).map(|(mesh, _)| mesh)
+    }
+}
+
+/// An orthonormal pair (u, v) perpendicular to unit `axis`, with u x v = axis.
+fn frame(axis: DVec3) -> (DVec3, DVec3) {
+    let u = axis.any_orthonormal_vector();
+    (u, axis.cross(u))
+}
+
+/// A flat rectangle from `origin` spanned by `edge_u` and `edge_v`, split into `nu` x `nv` cells
+/// of two triangles; normal along edge_u x edge_v.
+pub fn plate(
+    origin: DVec3,
+    edge_u: DVec3,
+    edge_v: DVec3,
+    nu: usize,
+    nv: usize,
+) -> Result<TriangleMesh, MeshError> {
+    let (nu, nv) = (nu.max(1), nv.max(1));
+    let mut b = Builder::default();
+    let at = |i: usize, j: usize| {
+        origin + edge_u * (i as f64 / nu as f64) + edge_v * (j as f64 / nv as f64)
+    };
+    for j in 0..nv {
+        for i in 0..nu {
+            b.quad(at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+        }
+    }
+    b.build()
+}
+
+/// Ends of a drum.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DrumEnds {
+    /// Flat end discs.
+    Flat,
+    /// Conical ends narrowing to an axial opening.
+    Cone {
+        /// Half-angle of the cone measured from the axis, rad.
+        half_angle: f64,
+        /// Diameter of the opening at the tip, m.
+        opening_diameter: f64,
+    },
+}
+
+/// A drum with longitudinal lifters (vanes), its axis along +x from x = 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drum {
+    /// Inner diameter of the cylindrical part, m.
+    pub inner_diameter: f64,
+    /// Length of the cylindrical part, m.
+    pub length: f64,
+    /// Number of lifters, equally spaced, the first at the bottom (-z).
+    pub lifters: usize,
+    /// Radial height of a lifter, m.
+    pub lifter_height: f64,
+    /// Thickness of a lifter, m.
+    pub lifter_thickness: f64,
+    /// Length of a lifter along the axis, m (centred in the drum).
+    pub lifter_length: f64,
+    /// The ends.
+    pub ends: DrumEnds,
+    /// Segments around the circumference.
+    pub segments: usize,
+}
+
+impl Drum {
+    /// The EN 15051 rotating drum (testers.md section 1): 300 mm inner diameter, 230 mm
+    /// cylindrical length, eight 25 mm by 230 mm vanes, 2 mm thick (a default, the standard's
+    /// thickness is not stated in our sources), flat ends (the standard's conical ends are of
+    /// unknown size), 96 segments around.
+    pub fn en15051() -> Self {
+        Self {
+            inner_diameter: 0.3,
+            length: 0.23,
+            lifters: 8,
+            lifter_height: 0.025,
+            lifter_thickness: 0.002,
+            lifter_length: 0.23,
+            ends: DrumEnds::Flat,
+            segments: 96,
+        }
+    }
+
+    /// The drum's meshes: the shell with its ends (one closed mesh, normals inward), then one
+    /// mesh per lifter (an open box standing on the shell: two sides, the top and the two ends,
+    /// normals outward).
+    pub fn meshes(&self) -> Result<Vec<TriangleMesh>, MeshError> {
+        let mut out = vec![self.shell()?];
+        for k in 0..self.lifters {
+            out.push(self.lifter(k)?);
+        }
+        Ok(out)
+    }
+
+    /// Angular position of lifter k, rad, measured about +x from -z.
+    pub fn lifter_angle(&self, k: usize) -> f64 {
+        TAU * k as f64 / self.lifters.max(1) as f64
+    }
+
+    /// The point at angle `a` (about +x, from -z) and radius `r` at axial position `x`.
+    fn around(x: f64, r: f64, a: f64) -> DVec3 {
+        DVec3::new(x, r * a.sin(), -r * a.cos())
+    }
+
+    fn shell(&self) -> Result<TriangleMesh, MeshError> {
+        let r = 0.5 * self.inner_diameter;
+        let n = self.segments.max(8);
+        let angle = |i: usize| TAU * i as f64 / n as f64;
+        let mut b = Builder::default();
+        for i in 0..n {
+            let (a0, a1) = (angle(i), angle(i + 1));
+            // Inward normals: counter-clockwise seen from the axis.
+            b.quad(
+                Self::around(0.0, r, a0),
+                Self::around(self.length, r, a0),
+                Self::around(self.length, r, a1),
+                Self::around(0.0, r, a1),
+            );
+        }
+        for (x, outward) in [(0.0, -1.0), (self.length, 1.0)] {
+            match self.ends {
+                DrumEnds::Flat => {
+                    let centre = DVec3::new(x, 0.0, 0.0);
+                    for i in 0..n {
+                        let (p0, p1) = (
+                            Self::around(x, r, angle(i)),
+                            Self::around(x, r, angle(i + 1)),
+                        );
+                        let (ic, i0, i1) = (b.vertex(centre), b.vertex(p0), b.vertex(p1));
+                        b.triangles.push(if outward > 0.0 {
+                            [ic, i1, i0]
+                        } else {
+                            [ic, i0, i1]
+                        });
+                    }
+                }
+                DrumEnds::Cone {
+                    half_angle,
+                    opening_diameter,
+                } => {
+                    let ro = 0.5 * opening_diameter;
+                    let depth = (r - ro) / half_angle.tan();
+                    let xo = x + outward * depth;
+                    for i in 0..n {
+                        let (a0, a1) = (angle(i), angle(i + 1));
+                        let quad = [
+                            Self::around(x, r, a0),
+                            Self::around(xo, ro, a0),
+                            Self::around(xo, ro, a1),
+                            Self::around(x, r, a1),
+                        ];
+                        if outward > 0.0 {
+                            b.quad(quad[0], quad[1], quad[2], quad[3]);
+                        } else {
+                            b.quad(quad[3], quad[2], quad[1], quad[0]);
+                        }
+                    }
+                }
+            }
+        }
+        b.build()
+    }
+
+    fn lifter(&self, k: usize) -> Result<TriangleMesh, MeshError> {
+        let r = 0.5 * self.inner_diameter;
+        let a = self.lifter_angle(k);
+        let radial = Self::around(0.0, 1.0, a);
+        let tangent = DVec3::new(0.0, a.cos(), a.sin());
+        let half = 0.5 * self.lifter_thickness;
+        // The base sinks slightly below the shell so that no gap opens at the root.
+        let root = (r * r - half * half).sqrt() - 1e-3 * self.lifter_height;
+        let tip = r - self.lifter_height;
+        let x0 = 0.5 * (self.length - self.lifter_length);
+        let x1 = x0 + self.lifter_length;
+        let p = |x: f64, depth: f64, side: f64| {
+            DVec3::new(x, 0.0, 0.0) + radial * depth + tangent * (side * half)
+        };
+        let mut b = Builder::default();
+        // Sides (normals along -tangent and +tangent), top (towards the axis), ends (along -x, +x).
+        b.quad(
+            p(x0, root, -1.0),
+            p(x0, tip, -1.0),
+            p(x1, tip, -1.0),
+            p(x1, root, -1.0),
+        );
+        b.quad(
+            p(x1, root, 1.0),
+            p(x1, tip, 1.0),
+            p(x0, tip, 1.0),
+            p(x0, root, 1.0),
+        );
+        b.quad(
+            p(x0, tip, -1.0),
+            p(x0, tip, 1.0),
+            p(x1, tip, 1.0),
+            p(x1, tip, -1.0),
+        );
+        b.quad(
+            p(x0, root, 1.0),
+            p(x0, tip, 1.0),
+            p(x0, tip, -1.0),
+            p(x0, root, -1.0),
+        );
+        b.quad(
+            p(x1, root, -1.0),
+            p(x1, tip, -1.0),
+            p(x1, tip, 1.0),
+            p(x1, root, 1.0),
+        );
+        b.build()
+    }
+}
+
+/// An open tube (both ends open) of `inner_diameter` and `height`, standing on z = 0 around the
+/// z axis, normals inward, `segments` around.
+pub fn tube(inner_diameter: f64, height: f64, segments: usize) -> Result<TriangleMesh, MeshError> {
+    let r = 0.5 * inner_diameter;
+    let n = segments.max(8);
+    let mut b = Builder::default();
+    let at = |i: usize, z: f64| {
+        let a = TAU * i as f64 / n as f64;
+        DVec3::new(r * a.cos(), r * a.sin(), z)
+    };
+    for i in 0..n {
+        b.quad(at(i, 0.0), at(i, height), at(i + 1, height), at(i + 1, 0.0));
+    }
+    b.build()
+}
+
+/// A cylindrical container with a floor (open at the top), standing on z = 0 around the z axis,
+/// normals inward.
+pub fn container(
+    inner_diameter: f64,
+    height: f64,
+    segments: usize,
+) -> Result<TriangleMesh, MeshError> {
+    let r = 0.5 * inner_diameter;
+    let n = segments.max(8);
+    let mut b = Builder::default();
+    let at = |i: usize, z: f64| {
+        let a = TAU * i as f64 / n as f64;
+        DVec3::new(r * a.cos(), r * a.sin(), z)
+    };
+    for i in 0..n {
+        b.quad(at(i, 0.0), at(i, height), at(i + 1, height), at(i + 1, 0.0));
+        let (c, p0, p1) = (
+            b.vertex(DVec3::ZERO),
+            b.vertex(at(i, 0.0)),
+            b.vertex(at(i + 1, 0.0)),
+        );
+        b.triangles.push([c, p0, p1]);
+    }
+    b.build()
+}
+
+/// A conical hopper around the z axis: `top_diameter` at z = `height`, narrowing to an outlet of
+/// `outlet_diameter` at z = 0, normals inward.
+pub fn hopper(
+    top_diameter: f64,
+    outlet_diameter: f64,
+    height: f64,
+    segments: usize,
+) -> Result<TriangleMesh, MeshError> {
+    let (rt, ro) = (0.5 * top_diameter, 0.5 * outlet_diameter);
+    let n = segments.max(8);
+    let mut b = Builder::default();
+    let at = |i: usize, r: f64, z: f64| {
+        let a = TAU * i as f64 / n as f64;
+        DVec3::new(r * a.cos(), r * a.sin(), z)
+    };
+    for i in 0..n {
+        b.quad(
+            at(i, ro, 0.0),
+            at(i, rt, height),
+            at(i + 1, rt, height),
+            at(i + 1, ro, 0.0),
+        );
+    }
+    b.build()
+}
+
+/// Half-angle of a cone from the axis, rad, for ends given as `degrees`.
+pub fn degrees(deg: f64) -> f64 {
+    deg * PI / 180.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn en15051_drum_meshes_are_valid_and_sized() {
+        let drum = Drum::en15051();
+        let meshes = drum.meshes().unwrap();
+        assert_eq!(meshes.len(), 9);
+        let shell_area = meshes[0].area();
+        let expected = PI * 0.3 * 0.23 + 2.0 * PI * 0.15 * 0.15;
+        assert!(
+            (shell_area / expected - 1.0).abs() < 0.002,
+            "{shell_area} vs {expected}"
+        );
+        let (lo, hi) = meshes[1].bounds();
+        assert!((hi.x - lo.x - 0.23).abs() < 1e-12);
+        assert!(lo.z < -0.15 + 0.0251 && hi.z > -0.1251 - 1e-9, "{lo} {hi}");
+        let cone = Drum {
+            ends: DrumEnds::Cone {
+                half_angle: degrees(45.0),
+                opening_diameter: 0.05,
+            },
+            ..drum
+        };
+        assert!(cone.meshes().is_ok());
+    }
+
+    #[test]
+    fn shell_normals_point_to_the_axis_and_plate_normal_is_up() {
+        let shell = &Drum::en15051().meshes().unwrap()[0];
+        for t in 0..96 {
+            let [a, b, c] = shell.corners(t);
+            let centre = (a + b + c) / 3.0;
+            let towards_axis = DVec3::new(0.0, -centre.y, -centre.z);
+            assert!(shell.normals[t].dot(towards_axis) > 0.0);
+        }
+        let p = plate(DVec3::ZERO, DVec3::X, DVec3::Y, 3, 2).unwrap();
+        assert_eq!(p.triangles.len(), 12);
+        assert!(p.normals.iter().all(|n| (*n - DVec3::Z).length() < 1e-12));
+        for mesh in [
+            tube(0.06, 0.2, 64).unwrap(),
+            container(0.1, 0.13, 64).unwrap(),
+            hopper(0.2, 0.03, 0.15, 64).unwrap(),
+        ] {
+            for t in 0..mesh.triangles.len() {
+                let [a, b, c] = mesh.corners(t);
+                let centre = (a + b + c) / 3.0;
+                let n = mesh.normals[t];
+                if n.z.abs() > 0.99 {
+                    assert!(n.z > 0.0, "the floor faces up: triangle {t}");
+                } else {
+                    assert!(
+                        n.dot(DVec3::new(-centre.x, -centre.y, 0.0)) > 0.0,
+                        "triangle {t}"
+                    );
+                }
+            }
+        }
+    }
+}
