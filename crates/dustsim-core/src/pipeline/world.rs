@@ -274,7 +274,9 @@ impl<L: ForceLaw> World<L> {
         );
         let r_max = self.particles.max_radius();
         for mesh in &mut self.meshes {
-            if mesh.grid.is_none() {
+            // Cells twice the largest diameter; triangles listed with a margin of the largest
+            // radius, so a sphere finds all its triangles in the cell of its centre.
+            if mesh.grid.as_ref().is_none_or(|g| g.margin() < r_max) {
                 mesh.grid = Some(TriangleGrid::new(
                     &mesh.mesh,
                     (4.0 * r_max).max(1e-6),

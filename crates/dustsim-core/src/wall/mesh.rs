@@ -318,6 +318,7 @@ fn edge_adjacency(triangles: &[[u32; 3]]) -> Result<(Vec<[u32; 3]>, usize), Mesh
 pub struct TriangleGrid {
     origin: DVec3,
     cell: f64,
+    margin: f64,
     dims: [usize; 3],
     start: Vec<u32>,
     items: Vec<u32>,
@@ -330,6 +331,7 @@ impl TriangleGrid {
     /// A grid of cells at least `cell` (m) wide over the mesh's bounding box grown by `margin`
     /// (m), each listing the triangles whose bounding box, grown by `margin`, overlaps it.
     pub fn new(mesh: &TriangleMesh, cell: f64, margin: f64) -> Self {
+        let margin = margin.max(0.0);
         let (lo, hi) = mesh.bounds();
         let origin = lo - DVec3::splat(margin);
         let extent = hi - lo + DVec3::splat(2.0 * margin);
@@ -351,6 +353,7 @@ impl TriangleGrid {
         let mut grid = Self {
             origin,
             cell,
+            margin,
             dims,
             start: vec![0; n_cells + 1],
             items: Vec::new(),
@@ -396,26 +399,27 @@ impl TriangleGrid {
         cells_in(self.dims, r)
     }
 
-    /// Calls `visit(t)` for every triangle listed in the cells the box [lo, hi] overlaps (a
-    /// triangle may be visited more than once). Nothing when the box is outside the grid.
+    /// The triangles listed in the cell of `x`: every triangle whose bounding box, grown by the
+    /// grid's margin, contains `x`, so every triangle closer to `x` than the margin (each once).
+    /// Empty when `x` is outside the grid.
     #[inline]
-    pub fn for_each_near(&self, lo: DVec3, hi: DVec3, mut visit: impl FnMut(u32)) {
-        let top = self.origin
-            + self.cell
-                * DVec3::new(
-                    self.dims[0] as f64,
-                    self.dims[1] as f64,
-                    self.dims[2] as f64,
-                );
-        if hi.cmplt(self.origin).any() || lo.cmpgt(top).any() {
-            return;
+    pub fn near(&self, x: DVec3) -> &[u32] {
+        let c = ((x - self.origin) / self.cell).floor();
+        if c.cmplt(DVec3::ZERO).any() {
+            return &[];
         }
-        let r = self.cell_range(lo, hi);
-        for cell in self.cells_in(&r) {
-            for &t in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize] {
-                visit(t);
-            }
+        let [i, j, k] = [c.x as usize, c.y as usize, c.z as usize];
+        if i >= self.dims[0] || j >= self.dims[1] || k >= self.dims[2] {
+            return &[];
         }
+        let cell = (k * self.dims[1] + j) * self.dims[0] + i;
+        &self.items[self.start[cell] as usize..self.start[cell + 1] as usize]
+    }
+
+    /// The margin triangles were grown by when listed, m: the largest sphere radius the grid
+    /// finds every contact for.
+    pub fn margin(&self) -> f64 {
+        self.margin
     }
 }
 
@@ -432,7 +436,7 @@ fn cells_in(
     })
 }
 
-/// Most triangles considered around one sphere.
+/// Most triangles one sphere can touch at once (more are ignored).
 pub const MAX_CANDIDATES: usize = 48;
 /// Most contacts one sphere can have with one mesh.
 pub const MAX_MESH_CONTACTS: usize = 4;
@@ -461,19 +465,20 @@ pub fn sphere_mesh_contacts(
     let mut tris = [0u32; MAX_CANDIDATES];
     let mut found = [(DVec3::ZERO, Feature::Face, 0.0f64); MAX_CANDIDATES];
     let mut n = 0;
-    let r = DVec3::splat(radius);
-    grid.for_each_near(x - r, x + r, |t| {
-        if n < MAX_CANDIDATES && !tris[..n].contains(&t) {
-            let [a, b, c] = mesh.corners(t as usize);
-            let (point, feature) = closest_point_on_triangle(x, a, b, c);
-            let distance_sq = point.distance_squared(x);
-            if distance_sq < radius * radius {
-                tris[n] = t;
-                found[n] = (point, feature, distance_sq);
-                n += 1;
-            }
+    debug_assert!(
+        radius <= grid.margin() * (1.0 + 1e-12),
+        "the grid's margin must cover the radius"
+    );
+    for &t in grid.near(x) {
+        let [a, b, c] = mesh.corners(t as usize);
+        let (point, feature) = closest_point_on_triangle(x, a, b, c);
+        let distance_sq = point.distance_squared(x);
+        if distance_sq < radius * radius && n < MAX_CANDIDATES {
+            tris[n] = t;
+            found[n] = (point, feature, distance_sq);
+            n += 1;
         }
-    });
+    }
     let feature_of = |t: usize| {
         tris[..n]
             .iter()

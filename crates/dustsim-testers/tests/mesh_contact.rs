@@ -1,0 +1,392 @@
+//! Contact with triangle-mesh walls, against the analytic walls.
+//! 1. A sphere pressed onto a flat square of 2 and of 2 000 triangles feels the same force as on
+//!    the analytic plane (relative difference below 1e-9), on a face, an edge or a vertex.
+//! 2. A sphere rolling and one sliding across many triangle edges follow the analytic-plane
+//!    trajectory within 1e-6 relative (no impulses at edges).
+//! 3. A sphere in the concave corner between the floor and a vane is pushed by both faces; a
+//!    sphere on a vane's convex top edge gets one contact.
+//! 4. A sphere rolling in a rotating mesh drum, without slip: its contact point moves with the
+//!    wall's surface velocity (1 %).
+//! 5. The same drum as an analytic cylinder and as a fine mesh: 200 spheres give the same bed
+//!    motion (centre-of-mass angle averaged over the second revolution within 2 degrees).
+
+use std::sync::Arc;
+
+use dustsim_core::body::SphereSpec;
+use dustsim_core::material::{InteractionProperties, MaterialTable};
+use dustsim_core::math::DVec3;
+use dustsim_core::model::law::{ContactLaw, ForceLaw};
+use dustsim_core::model::normal::Hertz;
+use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
+use dustsim_core::model::tangential::Mindlin;
+use dustsim_core::pipeline::{World, WorldSettings};
+use dustsim_core::scene::{POLYETHYLENE, SplitMix64, lattice};
+use dustsim_core::timestep::TimeStepChoice;
+use dustsim_core::validation::hertz_mindlin;
+use dustsim_core::wall::mesh::TriangleMesh;
+use dustsim_core::wall::{MeshWall, Motion, Wall, WallShape};
+use dustsim_testers::geometry::{Drum, DrumEnds, plate};
+
+const R: f64 = 1.9e-3;
+
+fn materials(friction: f64, rolling_friction: f64) -> MaterialTable {
+    let i = InteractionProperties {
+        restitution: 0.5,
+        friction,
+        rolling_friction,
+    };
+    MaterialTable::new(vec![POLYETHYLENE], &[(0, 0, i)]).unwrap()
+}
+
+fn settings(gravity: DVec3) -> WorldSettings {
+    WorldSettings {
+        gravity,
+        time_step: TimeStepChoice::RayleighFraction(0.1),
+        skin: None,
+        expected_impact_speed: 0.5,
+    }
+}
+
+fn floor_plane() -> Wall {
+    Wall::new(
+        WallShape::Plane {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+        },
+        0,
+        Motion::Fixed,
+    )
+}
+
+/// A square of side 0.1 m centred on the origin in z = 0 with `nu` x `nv` cells.
+fn floor_mesh(nu: usize, nv: usize) -> MeshWall {
+    let mesh = plate(
+        DVec3::new(-0.05, -0.05, 0.0),
+        DVec3::X * 0.1,
+        DVec3::Y * 0.1,
+        nu,
+        nv,
+    )
+    .unwrap();
+    MeshWall::new(Arc::new(mesh), 0, Motion::Fixed)
+}
+
+fn world_with<L: ForceLaw>(
+    law: L,
+    friction: f64,
+    gravity: DVec3,
+    floor: Option<MeshWall>,
+) -> World<L> {
+    let mut world = World::new(materials(friction, 0.0), law, settings(gravity)).unwrap();
+    match floor {
+        Some(mesh) => {
+            world.add_mesh(mesh).unwrap();
+        }
+        None => {
+            world.add_wall(floor_plane()).unwrap();
+        }
+    }
+    world
+}
+
+#[test]
+fn pressed_sphere_feels_the_plane_force_on_face_edge_and_vertex() {
+    // Positions over a 2 x 1 grid cell (2 triangles) and over a 50 x 20 grid (2 000 triangles):
+    // inside a face, on an edge, on a vertex, on the diagonal.
+    let spots = [
+        (0.013, 0.021),
+        (0.0, 0.017),
+        (0.0, 0.0),
+        (0.01, 0.01),
+        (0.002, 0.005),
+        (-0.05 + 1e-3, 0.0),
+    ];
+    for (nu, nv) in [(1, 1), (50, 20)] {
+        for &(x, y) in &spots {
+            let position = DVec3::new(x, y, R * 0.999);
+            let mut spec = SphereSpec::at_rest(R, 0, position);
+            spec.velocity = DVec3::new(0.01, -0.02, -0.003);
+            spec.angular_velocity = DVec3::new(1.0, 2.0, 3.0);
+            let mut plane = world_with(hertz_mindlin(false), 0.3, DVec3::ZERO, None);
+            let mut mesh = world_with(
+                hertz_mindlin(false),
+                0.3,
+                DVec3::ZERO,
+                Some(floor_mesh(nu, nv)),
+            );
+            plane.add_sphere(spec).unwrap();
+            mesh.add_sphere(spec).unwrap();
+            plane.prepare().unwrap();
+            mesh.prepare().unwrap();
+            let (fp, fm) = (plane.particles.force[0], mesh.particles.force[0]);
+            let (tp, tm) = (plane.particles.torque[0], mesh.particles.torque[0]);
+            assert!(fp.length() > 0.0);
+            assert!(
+                (fp - fm).length() <= 1e-9 * fp.length(),
+                "{nu}x{nv} at ({x}, {y}): {fp} vs {fm}"
+            );
+            assert!(
+                (tp - tm).length() <= 1e-9 * tp.length(),
+                "{nu}x{nv} at ({x}, {y}): {tp} vs {tm}"
+            );
+            assert_eq!(mesh.wall_contact_count(), 1);
+        }
+    }
+}
+
+fn trajectory<L: ForceLaw>(world: &mut World<L>, spin: bool) -> Vec<DVec3> {
+    let g = 9.81;
+    let m = POLYETHYLENE.density * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3);
+    let e_star = world.materials().pair(0, 0).effective_youngs_modulus;
+    let overlap = (m * g / (4.0 / 3.0 * e_star * R.sqrt())).powf(2.0 / 3.0);
+    let mut spec = SphereSpec::at_rest(R, 0, DVec3::new(-0.04, -0.013, R - overlap));
+    spec.velocity = DVec3::new(0.3, 0.1, 0.0);
+    if spin {
+        spec.angular_velocity = DVec3::new(-0.1, 0.3, 0.0) / (R - overlap);
+    }
+    world.add_sphere(spec).unwrap();
+    let mut out = Vec::new();
+    for _ in 0..200 {
+        world.run_steps(100).unwrap();
+        out.push(world.particles.position[0]);
+    }
+    out
+}
+
+#[test]
+fn rolling_and_sliding_across_edges_follow_the_plane() {
+    for spin in [true, false] {
+        let g = DVec3::new(0.0, 0.0, -9.81);
+        let plane = trajectory(&mut world_with(hertz_mindlin(false), 0.3, g, None), spin);
+        let mut mesh_world = world_with(hertz_mindlin(false), 0.3, g, Some(floor_mesh(50, 20)));
+        let mesh = trajectory(&mut mesh_world, spin);
+        let travelled = (plane[plane.len() - 1] - plane[0]).length();
+        // The triangles are 2 mm by 5 mm: 29 mm of travel crosses more than 15 edges.
+        assert!(
+            travelled > 0.02,
+            "the sphere must cross many triangles: {travelled} m"
+        );
+        let worst = plane
+            .iter()
+            .zip(&mesh)
+            .map(|(a, b)| (*a - *b).length())
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= 1e-6 * travelled,
+            "spin {spin}: deviates by {worst:e} m over {travelled} m"
+        );
+    }
+}
+
+/// A floor (a plate) and one vane standing on it along y at x = 0: a drum lifter laid flat.
+fn floor_and_vane() -> Vec<MeshWall> {
+    let floor = plate(
+        DVec3::new(-0.05, -0.05, 0.0),
+        DVec3::X * 0.1,
+        DVec3::Y * 0.1,
+        10,
+        10,
+    )
+    .unwrap();
+    // The lifter of a drum of radius 1 km is, near the bottom, a vane on a flat floor.
+    let drum = Drum {
+        inner_diameter: 2000.0,
+        length: 0.1,
+        lifters: 1,
+        lifter_height: 0.025,
+        lifter_thickness: 0.002,
+        lifter_length: 0.1,
+        ends: DrumEnds::Flat,
+        segments: 8,
+    };
+    let vane = drum.meshes().unwrap().remove(1);
+    // Move it from (x along the axis, bottom at z = -1000) to standing on z = 0 along y.
+    let moved: Vec<DVec3> = vane
+        .vertices
+        .iter()
+        .map(|v| DVec3::new(v.y, v.x - 0.05, v.z + 1000.0))
+        .collect();
+    let vane = TriangleMesh::new(
+        moved,
+        vane.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect(),
+    )
+    .unwrap()
+    .0;
+    vec![
+        MeshWall::new(Arc::new(floor), 0, Motion::Fixed),
+        MeshWall::new(Arc::new(vane), 0, Motion::Fixed),
+    ]
+}
+
+#[test]
+fn concave_corner_pushes_from_both_faces_and_convex_tip_gives_one_contact() {
+    let make = |position: DVec3| {
+        let mut world = World::new(
+            materials(0.3, 0.0),
+            hertz_mindlin(false),
+            settings(DVec3::ZERO),
+        )
+        .unwrap();
+        for mesh in floor_and_vane() {
+            world.add_mesh(mesh).unwrap();
+        }
+        world
+            .add_sphere(SphereSpec::at_rest(R, 0, position))
+            .unwrap();
+        world.prepare().unwrap();
+        world
+    };
+    // In the corner: touching the floor and the vane's side face (at x = +1 mm).
+    let corner = make(DVec3::new(0.001 + 0.999 * R, 0.0, 0.999 * R));
+    assert_eq!(corner.wall_contact_count(), 2);
+    let f = corner.particles.force[0];
+    assert!(
+        f.x > 0.0 && f.z > 0.0 && (f.x / f.z - 1.0).abs() < 1e-9,
+        "pushed out of the corner along (1, 0, 1): {f}"
+    );
+    // On the vane's convex top edge (z = 25 mm, x = +1 mm), the centre beyond both faces.
+    let tip = DVec3::new(0.001, 0.0, 0.025) + DVec3::new(1.0, 0.0, 1.0).normalize() * 0.999 * R;
+    let edge = make(tip);
+    assert_eq!(edge.wall_contact_count(), 1);
+    let f = edge.particles.force[0];
+    assert!(
+        (f.normalize() - DVec3::new(1.0, 0.0, 1.0).normalize()).length() < 1e-9,
+        "{f}"
+    );
+}
+
+type EpsdLaw = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
+
+fn drum_motion(speed: f64) -> Motion {
+    Motion::Rotate {
+        pivot: DVec3::ZERO,
+        axis: DVec3::X,
+        angular_speed: speed,
+        start: 0.0,
+        ramp: 0.05,
+    }
+}
+
+/// A drum of 80 mm diameter and 20 mm length along +x from x = 0, without lifters.
+fn small_drum(segments: usize) -> Vec<TriangleMesh> {
+    Drum {
+        inner_diameter: 0.08,
+        length: 0.02,
+        lifters: 0,
+        lifter_height: 0.0,
+        lifter_thickness: 0.0,
+        lifter_length: 0.0,
+        ends: DrumEnds::Flat,
+        segments,
+    }
+    .meshes()
+    .unwrap()
+}
+
+#[test]
+fn sphere_rolling_in_a_rotating_mesh_drum_does_not_slip() {
+    let speed = 2.0;
+    let mut world = World::new(
+        materials(0.8, 0.0),
+        EpsdLaw::default(),
+        settings(DVec3::new(0.0, 0.0, -9.81)),
+    )
+    .unwrap();
+    for mesh in small_drum(256) {
+        world
+            .add_mesh(MeshWall::new(Arc::new(mesh), 0, drum_motion(speed)))
+            .unwrap();
+    }
+    world
+        .add_sphere(SphereSpec::at_rest(R, 0, DVec3::new(0.01, 0.0, -0.04 + R)))
+        .unwrap();
+    world.run_for(0.5).unwrap();
+    let p = &world.particles;
+    let x = p.position[0];
+    // The contact point is on the shell, radially outward from the sphere's centre.
+    let outward = DVec3::new(0.0, x.y, x.z).normalize();
+    let arm = outward * R;
+    let contact_velocity = p.velocity[0] + p.angular_velocity[0].cross(arm);
+    let wall_velocity = (DVec3::X * speed).cross(x + arm);
+    assert!(
+        (contact_velocity - wall_velocity).length() < 0.01 * wall_velocity.length(),
+        "contact point {contact_velocity} vs wall {wall_velocity}"
+    );
+}
+
+/// Centre-of-mass angle of the bed about +x, rad from -z towards +y, averaged over the second
+/// revolution.
+fn bed_angle<L: ForceLaw>(mut world: World<L>, speed: f64) -> f64 {
+    let period = std::f64::consts::TAU / speed;
+    world.run_for(period).unwrap();
+    let (mut sum, mut n) = (0.0, 0.0);
+    let end = world.time() + period;
+    while world.time() < end {
+        world.run_steps(20).unwrap();
+        let p = &world.particles;
+        let com = p.position.iter().fold(DVec3::ZERO, |a, x| a + *x) / p.len() as f64;
+        sum += com.y.atan2(-com.z);
+        n += 1.0;
+    }
+    sum / n
+}
+
+fn fill<L: ForceLaw>(world: &mut World<L>) {
+    let mut rng = SplitMix64::new(9);
+    let points: Vec<DVec3> = lattice(
+        DVec3::new(0.0, -0.04, -0.04),
+        DVec3::new(0.02, 0.04, 0.04),
+        2.2 * R,
+        usize::MAX,
+    )
+    .into_iter()
+    .filter(|x| x.y.hypot(x.z) < 0.04 - 1.5 * R && x.z < 0.0)
+    .take(200)
+    .collect();
+    assert_eq!(points.len(), 200);
+    for x in points {
+        world
+            .add_sphere(SphereSpec::at_rest(R * rng.range(0.95, 1.0), 0, x))
+            .unwrap();
+    }
+}
+
+#[test]
+fn mesh_drum_moves_the_bed_as_the_analytic_drum() {
+    let speed = std::f64::consts::TAU; // one revolution per second
+    let gravity = DVec3::new(0.0, 0.0, -9.81);
+    let mut analytic =
+        World::new(materials(0.5, 0.05), EpsdLaw::default(), settings(gravity)).unwrap();
+    analytic
+        .add_wall(Wall::new(
+            WallShape::Cylinder {
+                base: DVec3::ZERO,
+                axis: DVec3::X,
+                radius: 0.04,
+                length: 0.02,
+                capped: true,
+            },
+            0,
+            drum_motion(speed),
+        ))
+        .unwrap();
+    fill(&mut analytic);
+    let mut mesh = World::new(materials(0.5, 0.05), EpsdLaw::default(), settings(gravity)).unwrap();
+    for m in small_drum(256) {
+        mesh.add_mesh(MeshWall::new(Arc::new(m), 0, drum_motion(speed)))
+            .unwrap();
+    }
+    fill(&mut mesh);
+    let (a, m) = (bed_angle(analytic, speed), bed_angle(mesh, speed));
+    assert!(
+        a.to_degrees() > 5.0,
+        "the bed is lifted: {} deg",
+        a.to_degrees()
+    );
+    assert!(
+        (a - m).abs().to_degrees() < 2.0,
+        "analytic {} deg, mesh {} deg",
+        a.to_degrees(),
+        m.to_degrees()
+    );
+}
