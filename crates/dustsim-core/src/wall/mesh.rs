@@ -392,13 +392,6 @@ impl TriangleGrid {
         [0, 1, 2].map(|k| clamp(a[k], self.dims[k])..=clamp(b[k], self.dims[k]))
     }
 
-    fn cells_in(
-        &self,
-        r: &[std::ops::RangeInclusive<usize>; 3],
-    ) -> impl Iterator<Item = usize> + use<> {
-        cells_in(self.dims, r)
-    }
-
     /// The triangles listed in the cell of `x`: every triangle whose bounding box, grown by the
     /// grid's margin, contains `x`, so every triangle closer to `x` than the margin (each once).
     /// Empty when `x` is outside the grid.
