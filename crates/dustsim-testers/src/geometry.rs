@@ -31,12 +31,6 @@ impl Builder {
     }
 }
 
-/// An orthonormal pair (u, v) perpendicular to unit `axis`, with u x v = axis.
-fn frame(axis: DVec3) -> (DVec3, DVec3) {
-    let u = axis.any_orthonormal_vector();
-    (u, axis.cross(u))
-}
-
 /// A flat rectangle from `origin` spanned by `edge_u` and `edge_v`, split into `nu` x `nv` cells
 /// of two triangles; normal along edge_u x edge_v.
 pub fn plate(
