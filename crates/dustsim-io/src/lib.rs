@@ -6,6 +6,7 @@ pub mod build;
 pub mod checkpoint;
 pub mod csv;
 pub mod scenario;
+pub mod stl;
 pub mod units;
 pub mod vtk;
 

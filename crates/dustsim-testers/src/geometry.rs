@@ -117,6 +117,19 @@ impl Drum {
         Ok(out)
     }
 
+    /// The drum as one mesh: the shell with its ends and the lifters as separate components (they
+    /// share no edges), so that one load (the drive torque) covers all of it.
+    pub fn mesh(&self) -> Result<TriangleMesh, MeshError> {
+        let mut vertices = Vec::new();
+        let mut triangles = Vec::new();
+        for part in self.meshes()? {
+            let offset = vertices.len() as u32;
+            vertices.extend_from_slice(&part.vertices);
+            triangles.extend(part.triangles.iter().map(|t| t.map(|i| i + offset)));
+        }
+        TriangleMesh::new(vertices, triangles).map(|(mesh, _)| mesh)
+    }
+
     /// Angular position of lifter k, rad, measured about +x from -z.
     pub fn lifter_angle(&self, k: usize) -> f64 {
         TAU * k as f64 / self.lifters.max(1) as f64
