@@ -10,6 +10,10 @@ use dustsim_core::math::DVec3;
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::scene::SplitMix64;
+use dustsim_core::wall::MeshWall;
+use dustsim_core::wall::mesh::{
+    MAX_MESH_CONTACTS, MeshContact, TriangleGrid, sphere_mesh_contacts,
+};
 use thiserror::Error;
 
 use crate::scenario::parse::particle_count;
@@ -65,6 +69,13 @@ pub fn empty_world<L: ForceLaw>(s: &Scenario, law: L) -> Result<World<L>, BuildE
     for (_, wall) in &s.walls {
         world.add_wall(*wall)?;
     }
+    for (_, m) in &s.meshes {
+        world.add_mesh(MeshWall::new(
+            m.mesh.clone(),
+            m.material as MaterialId,
+            m.motion,
+        ))?;
+    }
     Ok(world)
 }
 
@@ -77,8 +88,13 @@ pub fn build_world<L: ForceLaw>(s: &Scenario, law: L) -> Result<World<L>, BuildE
         .map(|(_, sh)| sh.max_radius())
         .fold(0.0, f64::max);
     let mut grid = InsertionGrid::new(2.0 * max_radius.max(1e-12));
+    let mesh_grids: Vec<TriangleGrid> = world
+        .meshes()
+        .iter()
+        .map(|m| TriangleGrid::new(&m.mesh, 4.0 * max_radius.max(1e-9), max_radius))
+        .collect();
     for (k, fill) in s.fills.iter().enumerate() {
-        place_fill(&mut world, &mut grid, s, k, fill)?;
+        place_fill(&mut world, &mut grid, &mesh_grids, s, k, fill)?;
     }
     Ok(world)
 }
@@ -86,6 +102,7 @@ pub fn build_world<L: ForceLaw>(s: &Scenario, law: L) -> Result<World<L>, BuildE
 fn place_fill<L: ForceLaw>(
     world: &mut World<L>,
     grid: &mut InsertionGrid,
+    mesh_grids: &[TriangleGrid],
     s: &Scenario,
     index: usize,
     fill: &Fill,
@@ -106,7 +123,7 @@ fn place_fill<L: ForceLaw>(
         attempts += 1;
         let radius = shape.radius * (1.0 + shape.radius_spread * (2.0 * rng.uniform() - 1.0));
         let x = fill.region.sample(radius, || rng.uniform());
-        if touches_a_wall(world, x, radius) || grid.overlaps(world, x, radius) {
+        if touches_a_wall(world, mesh_grids, x, radius) || grid.overlaps(world, x, radius) {
             continue;
         }
         let mut spec = SphereSpec::at_rest(radius, shape.material as MaterialId, x);
@@ -118,11 +135,26 @@ fn place_fill<L: ForceLaw>(
     Ok(())
 }
 
-fn touches_a_wall<L: ForceLaw>(world: &World<L>, x: DVec3, radius: f64) -> bool {
-    world.walls().iter().any(|wall| {
+/// Whether a sphere at `x` of `radius` would touch an analytic wall or a mesh.
+fn touches_a_wall<L: ForceLaw>(
+    world: &World<L>,
+    mesh_grids: &[TriangleGrid],
+    x: DVec3,
+    radius: f64,
+) -> bool {
+    let analytic = world.walls().iter().any(|wall| {
         (0..wall.current.surface_count())
             .any(|surface| wall.current.nearest(surface, x, radius).is_some())
-    })
+    });
+    let mut found = [MeshContact {
+        point: DVec3::ZERO,
+        normal: DVec3::ZERO,
+        distance: 0.0,
+    }; MAX_MESH_CONTACTS];
+    analytic
+        || world.meshes().iter().zip(mesh_grids).any(|(m, g)| {
+            sphere_mesh_contacts(&m.mesh, g, m.to_mesh_frame(x), radius, &mut found) > 0
+        })
 }
 
 /// A hash grid of the particles placed so far, for overlap tests during insertion.

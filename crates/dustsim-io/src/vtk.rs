@@ -105,6 +105,29 @@ pub fn write_particles(
     })
 }
 
+/// Writes a triangle-mesh wall at `pose` (its current pose) as a `.vtu` surface of VTK_TRIANGLE
+/// cells.
+pub fn write_mesh(
+    path: &Path,
+    mesh: &dustsim_core::wall::mesh::TriangleMesh,
+    pose: &dustsim_core::wall::Pose,
+) -> Result<(), VtkError> {
+    let points: Vec<DVec3> = mesh.vertices.iter().map(|v| pose.point(*v)).collect();
+    let connectivity: Vec<usize> = mesh
+        .triangles
+        .iter()
+        .flat_map(|t| t.map(|i| i as usize))
+        .collect();
+    let cells = Cells {
+        vtk_type: VTK_TRIANGLE,
+        size: 3,
+        connectivity: &connectivity,
+    };
+    write_atomically(path, |out| {
+        write_unstructured_grid(out, &points, cells, |_| Ok(()))
+    })
+}
+
 /// Writes a wall at the pose its `shape` describes (pass `Wall::current` for the current pose)
 /// as a `.vtu` surface of VTK_TRIANGLE cells. An infinite plane is drawn as a square patch of
 /// side `extent` (m) centred on its point; a cylinder as its inner surface of
@@ -443,18 +466,19 @@ fn write_data_array<T: AsciiValue>(
     writeln!(out, "\n</DataArray>")
 }
 
-/// A surface of triangles, each a triple of indices into `points`.
-struct TriangleMesh {
+/// A surface of triangles, each a triple of indices into `points` (a drawing of an analytic
+/// wall).
+struct Surface {
     points: Vec<DVec3>,
     triangles: Vec<[usize; 3]>,
 }
 
 /// The square of side `extent` (m) centred on `point` in the plane of unit `normal`, as two
 /// triangles whose normals point along `normal`.
-fn plane_patch(point: DVec3, normal: DVec3, extent: f64) -> TriangleMesh {
+fn plane_patch(point: DVec3, normal: DVec3, extent: f64) -> Surface {
     let half_side = 0.5 * extent * normal.any_orthonormal_vector();
     let other_half_side = normal.cross(half_side);
-    TriangleMesh {
+    Surface {
         points: vec![
             point - half_side - other_half_side,
             point + half_side - other_half_side,
@@ -467,13 +491,7 @@ fn plane_patch(point: DVec3, normal: DVec3, extent: f64) -> TriangleMesh {
 
 /// The inner surface of the cylinder from `base` along unit `axis` for `length` m, of `radius`
 /// m, with its end discs when `capped`; normals point inwards, to the particles.
-fn cylinder_surface(
-    base: DVec3,
-    axis: DVec3,
-    radius: f64,
-    length: f64,
-    capped: bool,
-) -> TriangleMesh {
+fn cylinder_surface(base: DVec3, axis: DVec3, radius: f64, length: f64, capped: bool) -> Surface {
     let n = CYLINDER_SEGMENTS;
     let first = axis.any_orthonormal_vector();
     let second = axis.cross(first);
@@ -502,7 +520,7 @@ fn cylinder_surface(
             triangles.push([top_centre, n + next, n + k]);
         }
     }
-    TriangleMesh { points, triangles }
+    Surface { points, triangles }
 }
 
 #[cfg(test)]
@@ -517,7 +535,7 @@ mod tests {
         dir
     }
 
-    fn unit_normal(mesh: &TriangleMesh, [a, b, c]: [usize; 3]) -> DVec3 {
+    fn unit_normal(mesh: &Surface, [a, b, c]: [usize; 3]) -> DVec3 {
         let p = &mesh.points;
         (p[b] - p[a]).cross(p[c] - p[a]).normalize()
     }

@@ -7,10 +7,11 @@ use dustsim_io::scenario::{Diagnostics, Severity, parse};
 use dustsim_io::validation_law;
 use proptest::prelude::*;
 
-const EXAMPLES: [&str; 3] = [
+const EXAMPLES: [&str; 4] = [
     include_str!("../../../examples/drop-test/scenario.toml"),
     include_str!("../../../examples/poured-bed/scenario.toml"),
     include_str!("../../../examples/rotating-drum/scenario.toml"),
+    include_str!("../../../examples/en15051-drum/scenario.toml"),
 ];
 
 fn problems(source: &str) -> Diagnostics {
@@ -143,15 +144,6 @@ fn a_region_outside_the_geometry_and_a_sample_that_does_not_fit_are_errors() {
 
 #[test]
 fn features_not_yet_available_are_refused_with_a_reason() {
-    let preset = EXAMPLES[2].replace(
-        "kind = \"cylinder\"\nbase",
-        "preset = \"en15051\"\nkind = \"cylinder\"\nbase",
-    );
-    assert!(
-        rendered(&preset).contains("triangle-mesh walls"),
-        "{}",
-        rendered(&preset)
-    );
     let clump = EXAMPLES[2].replace(
         "diameter = \"3.8 mm\"\nmaterial",
         "template = \"pellet-4s\"\ndiameter = \"3.8 mm\"\nmaterial",
@@ -160,6 +152,46 @@ fn features_not_yet_available_are_refused_with_a_reason() {
         rendered(&clump).contains("multi-sphere templates are not available yet"),
         "{}",
         rendered(&clump)
+    );
+}
+
+#[test]
+fn the_en15051_preset_is_the_standard_drum_with_eight_vanes() {
+    let (scenario, _) = parse(EXAMPLES[3]).unwrap();
+    assert_eq!(scenario.meshes.len(), 1);
+    let (lo, hi) = scenario.meshes[0].1.mesh.bounds();
+    assert!(
+        (hi.x - lo.x - 0.23).abs() < 1e-9 && (hi.y - lo.y - 0.3).abs() < 1e-3,
+        "{lo} {hi}"
+    );
+    let world = build_world(&scenario, validation_law()).unwrap();
+    let mass: f64 = world.particles.mass.iter().sum();
+    assert!((mass / (35e-6 * 560.0) - 1.0).abs() < 0.01);
+    let without_vanes =
+        EXAMPLES[3].replace("preset = \"en15051\"", "preset = \"en15051\"\nlifters = 0");
+    let (plain, _) = parse(&without_vanes).unwrap();
+    assert!(plain.meshes[0].1.mesh.triangles.len() < scenario.meshes[0].1.mesh.triangles.len());
+}
+
+#[test]
+fn a_missing_or_broken_mesh_file_is_reported_at_its_key() {
+    let source = EXAMPLES[3].replace(
+        "preset = \"en15051\"",
+        "kind = \"mesh\"\nfile = \"no-such-drum.stl\"\nscale = 0.001",
+    );
+    let text = rendered(&source);
+    assert!(
+        text.contains("geometry.drum.file: = \"no-such-drum.stl\": cannot read STL file"),
+        "{text}"
+    );
+    let source = EXAMPLES[3].replace(
+        "preset = \"en15051\"",
+        "preset = \"en15051\"\nlifter_height = \"200 mm\"",
+    );
+    assert!(
+        rendered(&source).contains("do not fit a drum"),
+        "{}",
+        rendered(&source)
     );
 }
 
@@ -177,7 +209,7 @@ proptest! {
     }
 
     #[test]
-    fn mutated_examples_never_panic(which in 0usize..3, at in 0usize..4000, insert in "[ =\\[\\]{}\",.a-z0-9#\n-]{0,12}", cut in 0usize..30) {
+    fn mutated_examples_never_panic(which in 0usize..4, at in 0usize..4000, insert in "[ =\\[\\]{}\",.a-z0-9#\n-]{0,12}", cut in 0usize..30) {
         let source = EXAMPLES[which];
         let at = source.floor_char_boundary(at.min(source.len()));
         let end = source.floor_char_boundary((at + cut).min(source.len()));

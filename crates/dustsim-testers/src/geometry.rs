@@ -158,18 +158,35 @@ impl Drum {
         for (x, outward) in [(0.0, -1.0), (self.length, 1.0)] {
             match self.ends {
                 DrumEnds::Flat => {
-                    let centre = DVec3::new(x, 0.0, 0.0);
+                    // Rings of cells about as wide as they are long, so that no sliver triangle
+                    // spans the disc (a sliver's bounding box fills many cells of the contact
+                    // grid).
+                    let width = TAU * r / n as f64;
+                    let rings = ((r / width).round() as usize).max(1);
+                    let ring = |k: usize| r * k as f64 / rings as f64;
                     for i in 0..n {
-                        let (p0, p1) = (
-                            Self::around(x, r, angle(i)),
-                            Self::around(x, r, angle(i + 1)),
-                        );
-                        let (ic, i0, i1) = (b.vertex(centre), b.vertex(p0), b.vertex(p1));
+                        let (a0, a1) = (angle(i), angle(i + 1));
+                        let c = DVec3::new(x, 0.0, 0.0);
+                        let (p0, p1) = (Self::around(x, ring(1), a0), Self::around(x, ring(1), a1));
+                        let (ic, i0, i1) = (b.vertex(c), b.vertex(p0), b.vertex(p1));
                         b.triangles.push(if outward > 0.0 {
                             [ic, i1, i0]
                         } else {
                             [ic, i0, i1]
                         });
+                        for k in 1..rings {
+                            let q = [
+                                Self::around(x, ring(k), a0),
+                                Self::around(x, ring(k + 1), a0),
+                                Self::around(x, ring(k + 1), a1),
+                                Self::around(x, ring(k), a1),
+                            ];
+                            if outward > 0.0 {
+                                b.quad(q[3], q[2], q[1], q[0]);
+                            } else {
+                                b.quad(q[0], q[1], q[2], q[3]);
+                            }
+                        }
                     }
                 }
                 DrumEnds::Cone {

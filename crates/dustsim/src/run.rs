@@ -15,8 +15,8 @@ use dustsim_core::pipeline::{World, WorldState};
 use dustsim_io::build::{build_world, empty_world};
 use dustsim_io::checkpoint::{read_checkpoint, write_checkpoint};
 use dustsim_io::csv::TimeSeries;
-use dustsim_io::scenario::{Scenario, parse};
-use dustsim_io::vtk::{PvdIndex, write_particles, write_wall};
+use dustsim_io::scenario::{Scenario, parse_in};
+use dustsim_io::vtk::{PvdIndex, write_mesh, write_particles, write_wall};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// The scenario run when `dustsim run` is given no file.
@@ -82,8 +82,8 @@ impl Failure {
 }
 
 /// Reads and validates a scenario, printing its warnings; the errors become the failure.
-pub fn load(name: &str, source: &str) -> Result<Scenario, Failure> {
-    match parse(source) {
+pub fn load(name: &str, source: &str, base_dir: &Path) -> Result<Scenario, Failure> {
+    match parse_in(source, base_dir) {
         Ok((scenario, warnings)) => {
             eprint!("{}", warnings.render(name, source));
             Ok(scenario)
@@ -121,7 +121,12 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
             )
         }
     };
-    let scenario = load(&name, &source)?;
+    let base_dir = args
+        .file
+        .as_ref()
+        .and_then(|p| p.parent())
+        .map_or(PathBuf::from("."), Path::to_path_buf);
+    let scenario = load(&name, &source, &base_dir)?;
     let stem = args
         .file
         .as_ref()
@@ -133,12 +138,15 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         .unwrap_or_else(|| PathBuf::from("runs").join(stem));
     prepare_output_dir(&out, args.force)?;
     std::fs::write(out.join("scenario.toml"), &source).map_err(|e| io_failure(&out, e))?;
-    std::fs::write(out.join("scenario.resolved.toml"), scenario.to_toml())
+    // NOTE: checkpoints store the resolved scenario (absolute file names, every default), so
+    // that a resume rebuilds the same world wherever it is started from.
+    let resolved = scenario.to_toml();
+    std::fs::write(out.join("scenario.resolved.toml"), &resolved)
         .map_err(|e| io_failure(&out, e))?;
     let contact = scenario.simulation.contact;
     contact.visit(Runner {
         scenario,
-        source,
+        source: resolved,
         out,
         resume: None,
         stop_after: args.stop_after_steps,
@@ -152,6 +160,7 @@ pub fn resume(args: &ResumeArgs) -> Result<ExitCode, Failure> {
     let scenario = load(
         &format!("{} (scenario stored in the checkpoint)", path.display()),
         &source,
+        Path::new("."),
     )?;
     eprintln!(
         "resuming {} at t = {:.6} s (step {})",
@@ -172,7 +181,11 @@ pub fn resume(args: &ResumeArgs) -> Result<ExitCode, Failure> {
 /// `dustsim check`.
 pub fn check(args: &CheckArgs) -> Result<ExitCode, Failure> {
     let source = read_file(&args.file)?;
-    let scenario = load(&args.file.display().to_string(), &source)?;
+    let base_dir = args
+        .file
+        .parent()
+        .map_or(PathBuf::from("."), Path::to_path_buf);
+    let scenario = load(&args.file.display().to_string(), &source, &base_dir)?;
     let contact = scenario.simulation.contact;
     contact.visit(Checker { scenario })
 }
@@ -227,7 +240,12 @@ impl LawVisitor for Checker {
             .map_err(|e| Failure::run(e.to_string()))?;
         let per_step = start.elapsed().as_secs_f64() / trial.max(1) as f64;
         println!("particles:        {}", world.particles.len());
-        println!("walls:            {}", world.walls().len());
+        let triangles: usize = world.meshes().iter().map(|m| m.mesh.triangles.len()).sum();
+        println!(
+            "walls:            {} analytic, {} meshes ({triangles} triangles)",
+            world.walls().len(),
+            world.meshes().len()
+        );
         println!(
             "time step:        {:.4e} s ({:.1} % of the Rayleigh time)",
             report.time_step,
@@ -356,7 +374,12 @@ impl LawVisitor for Runner {
             eprintln!("warning: {w}");
         }
 
-        let wall_names: Vec<String> = scenario.walls.iter().map(|(n, _)| n.clone()).collect();
+        let wall_names: Vec<String> = scenario
+            .walls
+            .iter()
+            .map(|(n, _)| n.clone())
+            .chain(scenario.meshes.iter().map(|(n, _)| n.clone()))
+            .collect();
         let csv_path = out.join("timeseries.csv");
         let mut csv = if resumed {
             TimeSeries::resume(&csv_path, world.time())
@@ -398,11 +421,18 @@ impl LawVisitor for Runner {
                 particles_pvd
                     .add(t, &file)
                     .map_err(|e| Failure::run(e.to_string()))?;
-                for ((name, pvd), wall) in wall_names.iter().zip(&mut wall_pvds).zip(world.walls())
-                {
+                let n_walls = world.walls().len();
+                for (k, (name, pvd)) in wall_names.iter().zip(&mut wall_pvds).enumerate() {
                     let file = format!("wall-{name}-{frame:010}.vtu");
-                    write_wall(&vtk_dir.join(&file), &wall.current, extent)
-                        .map_err(|e| Failure::run(e.to_string()))?;
+                    let path = vtk_dir.join(&file);
+                    let written = match world.walls().get(k) {
+                        Some(wall) => write_wall(&path, &wall.current, extent),
+                        None => {
+                            let mesh = &world.meshes()[k - n_walls];
+                            write_mesh(&path, &mesh.mesh, &mesh.pose)
+                        }
+                    };
+                    written.map_err(|e| Failure::run(e.to_string()))?;
                     pvd.add(t, &file).map_err(|e| Failure::run(e.to_string()))?;
                 }
             }
@@ -493,6 +523,10 @@ fn extent_of(s: &Scenario) -> f64 {
         if let dustsim_core::wall::WallShape::Cylinder { radius, length, .. } = w.shape {
             extent = extent.max(2.0 * radius.max(length));
         }
+    }
+    for (_, m) in &s.meshes {
+        let (lo, hi) = m.mesh.bounds();
+        extent = extent.max(2.0 * lo.abs().max(hi.abs()).max_element());
     }
     extent
 }

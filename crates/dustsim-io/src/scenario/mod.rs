@@ -11,5 +11,7 @@ pub mod reader;
 pub mod write;
 
 pub use diagnostics::{Diagnostics, Problem, Severity};
-pub use model::{Amount, Fill, Output, Region, Scenario, Simulation, SphereShape};
-pub use parse::parse;
+pub use model::{
+    Amount, Fill, MeshGeometry, MeshSource, Output, Region, Scenario, Simulation, SphereShape,
+};
+pub use parse::{parse, parse_in};

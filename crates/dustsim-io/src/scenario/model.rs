@@ -5,7 +5,43 @@ use dustsim_core::material::{InteractionProperties, Material};
 use dustsim_core::math::DVec3;
 use dustsim_core::model::select::ContactModelChoice;
 use dustsim_core::timestep::TimeStepChoice;
-use dustsim_core::wall::Wall;
+use dustsim_core::wall::mesh::TriangleMesh;
+use dustsim_core::wall::{Motion, Wall};
+use dustsim_testers::geometry::Drum;
+
+use crate::stl::Placement;
+
+/// Where a mesh wall comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MeshSource {
+    /// An STL file (absolute path) and its placement.
+    File {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Scale and translation applied to the file's coordinates.
+        placement: Placement,
+    },
+    /// A generated drum with lifters, its axis along +x from `base`.
+    Drum {
+        /// The drum's dimensions.
+        drum: Drum,
+        /// Centre of its front end, m.
+        base: DVec3,
+    },
+}
+
+/// A triangle-mesh wall of a scenario: its source, material, motion and the mesh itself.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshGeometry {
+    /// Where the mesh comes from.
+    pub source: MeshSource,
+    /// Material index.
+    pub material: usize,
+    /// Prescribed motion.
+    pub motion: Motion,
+    /// The checked mesh, in place.
+    pub mesh: std::sync::Arc<TriangleMesh>,
+}
 
 /// A validated scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,8 +54,10 @@ pub struct Scenario {
     pub interactions: Vec<(usize, usize, InteractionProperties)>,
     /// Particle shapes by name.
     pub shapes: Vec<(String, SphereShape)>,
-    /// Walls by name.
+    /// Analytic walls by name.
     pub walls: Vec<(String, Wall)>,
+    /// Triangle-mesh walls by name (their loads follow the analytic walls').
+    pub meshes: Vec<(String, MeshGeometry)>,
     /// How particles are created, in order.
     pub fills: Vec<Fill>,
     /// What is written and how often.

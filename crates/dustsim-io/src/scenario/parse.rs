@@ -9,12 +9,25 @@ use dustsim_core::wall::{Motion, Wall, WallShape};
 use toml_edit::Document;
 
 use super::diagnostics::{Diagnostics, closest};
-use super::model::{Amount, Fill, Output, Region, Scenario, Simulation, SphereShape};
+use super::model::{
+    Amount, Fill, MeshGeometry, MeshSource, Output, Region, Scenario, Simulation, SphereShape,
+};
 use super::reader::Node;
+use crate::stl::{Placement, read_stl};
 use crate::units::Dimension::*;
+use dustsim_core::wall::mesh::TriangleMesh;
+use dustsim_testers::geometry::{Drum, DrumEnds};
+use std::path::Path;
+use std::sync::Arc;
 
-/// Parses and validates a scenario. Returns the scenario and its warnings, or every problem.
+/// Parses and validates a scenario whose relative file names (meshes) are relative to the
+/// current folder. Returns the scenario and its warnings, or every problem.
 pub fn parse(source: &str) -> Result<(Scenario, Diagnostics), Diagnostics> {
+    parse_in(source, Path::new("."))
+}
+
+/// Parses and validates a scenario whose relative file names are relative to `base_dir`.
+pub fn parse_in(source: &str, base_dir: &Path) -> Result<(Scenario, Diagnostics), Diagnostics> {
     let mut d = Diagnostics::default();
     let document = match Document::parse(source) {
         Ok(doc) => doc,
@@ -30,7 +43,7 @@ pub fn parse(source: &str) -> Result<(Scenario, Diagnostics), Diagnostics> {
         }
     };
     let root = Node::root(document.as_table());
-    let scenario = read(&root, &mut d);
+    let scenario = read(&root, &mut d, base_dir);
     root.finish(
         &mut d,
         &[
@@ -49,12 +62,12 @@ pub fn parse(source: &str) -> Result<(Scenario, Diagnostics), Diagnostics> {
     }
 }
 
-fn read(root: &Node<'_>, d: &mut Diagnostics) -> Option<Scenario> {
+fn read(root: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Option<Scenario> {
     let materials = read_materials(root, d);
     let names: Vec<&str> = materials.iter().map(|(n, _)| n.as_str()).collect();
     let interactions = read_interactions(root, d, &names);
     let shapes = read_shapes(root, d, &names);
-    let walls = read_geometry(root, d, &names);
+    let (walls, meshes) = read_geometry(root, d, &names, base_dir);
     let simulation = read_simulation(root, d);
     let shape_names: Vec<&str> = shapes.iter().map(|(n, _)| n.as_str()).collect();
     let fills = read_fills(
@@ -64,7 +77,7 @@ fn read(root: &Node<'_>, d: &mut Diagnostics) -> Option<Scenario> {
         simulation.as_ref().map_or(1, |s| s.seed),
     );
     let output = read_output(root, d, simulation.as_ref().map_or(1.0, |s| s.duration));
-    check_fills(root, d, &fills, &shapes, &materials, &walls);
+    check_fills(root, d, &fills, &shapes, &materials, &walls, &meshes);
     if let Some(sim) = &simulation {
         check_time_step(root, d, sim, &shapes, &materials);
     }
@@ -74,6 +87,7 @@ fn read(root: &Node<'_>, d: &mut Diagnostics) -> Option<Scenario> {
         interactions,
         shapes,
         walls,
+        meshes,
         fills,
         output: output?,
     };
@@ -573,34 +587,39 @@ fn unit_vector(
     Some(n)
 }
 
-fn read_geometry(root: &Node<'_>, d: &mut Diagnostics, materials: &[&str]) -> Vec<(String, Wall)> {
+/// The walls of `[geometry.*]`: analytic walls, and meshes (from STL files or generated drums).
+fn read_geometry(
+    root: &Node<'_>,
+    d: &mut Diagnostics,
+    materials: &[&str],
+    base_dir: &Path,
+) -> (NamedWalls, NamedMeshes) {
     let Some(section) = root.child(d, "geometry") else {
-        return Vec::new();
+        return (Vec::new(), Vec::new());
     };
-    let mut out = Vec::new();
+    let mut walls = Vec::new();
+    let mut meshes = Vec::new();
     for (name, node) in section.named_children(d) {
-        if node.has("preset") {
-            let found = node.value("preset");
-            d.error(
-                &node.path_of("preset"),
-                found.and_then(|f| f.span),
-                "tester presets (en15051) need triangle-mesh walls, which are not available yet",
-                Some("describe the drum as kind = \"cylinder\" for now (no vanes)".into()),
-            );
-            node.finish(d, &["preset", "material", "motion"]);
-            continue;
+        let preset = node.choice(d, "preset", &["en15051"]);
+        let kind = if preset.is_some() && !node.has("kind") {
+            Some("drum".to_string())
+        } else {
+            node.choice(d, "kind", &["plane", "cylinder", "mesh", "drum"])
+        };
+        if kind.is_none() && !node.has("kind") && !node.has("preset") {
+            node.missing(d, "kind", "add kind = \"plane\", \"cylinder\", \"mesh\" or \"drum\" (or preset = \"en15051\")");
         }
-        let kind = node.choice(d, "kind", &["plane", "cylinder"]);
-        if kind.is_none() && !node.has("kind") {
-            node.missing(d, "kind", "add kind = \"plane\" or kind = \"cylinder\"");
-        }
+        let material = material_index(&node, d, materials);
+        let mut allowed: Vec<&str> = vec!["kind", "material", "motion", "preset"];
         let shape = match kind.as_deref() {
             Some("plane") => {
+                allowed.extend(["point", "normal"]);
                 let point = node.vector(d, "point", Length).unwrap_or(DVec3::ZERO);
                 let normal = unit_vector(&node, d, "normal", None);
-                normal.map(|normal| WallShape::Plane { point, normal })
+                normal.map(|normal| Geometry::Analytic(WallShape::Plane { point, normal }))
             }
             Some("cylinder") => {
+                allowed.extend(["base", "axis", "radius", "diameter", "length", "capped"]);
                 let base = node.vector(d, "base", Length).unwrap_or(DVec3::ZERO);
                 let axis = unit_vector(&node, d, "axis", None);
                 let radius = radius_of(&node, d, "\"150 mm\"");
@@ -611,40 +630,231 @@ fn read_geometry(root: &Node<'_>, d: &mut Diagnostics, materials: &[&str]) -> Ve
                 let capped = node.boolean(d, "capped").unwrap_or(true);
                 match (axis, radius, length) {
                     (Some(axis), Some(radius), Some(length)) if length > 0.0 => {
-                        Some(WallShape::Cylinder {
+                        Some(Geometry::Analytic(WallShape::Cylinder {
                             base,
                             axis,
                             radius,
                             length,
                             capped,
-                        })
+                        }))
                     }
                     _ => None,
                 }
             }
+            Some("mesh") => {
+                allowed.extend(["file", "scale", "translate"]);
+                read_mesh_file(&node, d, base_dir)
+            }
+            Some("drum") => {
+                allowed.extend(DRUM_KEYS);
+                read_drum(&node, d, preset.is_some())
+            }
             _ => None,
         };
-        let material = material_index(&node, d, materials);
-        let default_pivot = match shape {
-            Some(WallShape::Cylinder { base, .. }) => base,
-            Some(WallShape::Plane { point, .. }) => point,
-            None => DVec3::ZERO,
+        let default_pivot = match &shape {
+            Some(Geometry::Analytic(WallShape::Cylinder { base, .. })) => *base,
+            Some(Geometry::Analytic(WallShape::Plane { point, .. })) => *point,
+            Some(Geometry::Mesh(MeshSource::Drum { base, .. }, _)) => *base,
+            _ => DVec3::ZERO,
         };
         let motion = read_motion(&node, d, default_pivot);
-        let allowed: &[&str] = match kind.as_deref() {
-            Some("plane") => &["kind", "point", "normal", "material", "motion"],
-            Some("cylinder") => &[
-                "kind", "base", "axis", "radius", "diameter", "length", "capped", "material",
-                "motion",
-            ],
-            _ => &["kind", "material", "motion", "preset"],
-        };
-        node.finish(d, allowed);
-        if let (Some(shape), Some(material), Some(motion)) = (shape, material, motion) {
-            out.push((name, Wall::new(shape, material as u32, motion)));
+        node.finish(d, &allowed);
+        match (shape, material, motion) {
+            (Some(Geometry::Analytic(shape)), Some(material), Some(motion)) => {
+                walls.push((name, Wall::new(shape, material as u32, motion)))
+            }
+            (Some(Geometry::Mesh(source, mesh)), Some(material), Some(motion)) => meshes.push((
+                name,
+                MeshGeometry {
+                    source,
+                    material,
+                    motion,
+                    mesh: Arc::new(mesh),
+                },
+            )),
+            _ => {}
         }
     }
-    out
+    (walls, meshes)
+}
+
+/// Analytic walls by name.
+type NamedWalls = Vec<(String, Wall)>;
+/// Mesh walls by name.
+type NamedMeshes = Vec<(String, MeshGeometry)>;
+
+/// A wall being read: analytic, or a mesh with its source.
+enum Geometry {
+    Analytic(WallShape),
+    Mesh(MeshSource, TriangleMesh),
+}
+
+/// The keys of a generated drum.
+const DRUM_KEYS: [&str; 10] = [
+    "diameter",
+    "length",
+    "lifters",
+    "lifter_height",
+    "lifter_thickness",
+    "lifter_length",
+    "ends",
+    "segments",
+    "base",
+    "radius",
+];
+
+fn read_mesh_file(node: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Option<Geometry> {
+    if !node.has("file") {
+        node.missing(
+            d,
+            "file",
+            "add file = \"drum.stl\" (relative to the scenario file)",
+        );
+        return None;
+    }
+    let file = node.string(d, "file")?;
+    let scale = node.quantity(d, "scale", Dimensionless).unwrap_or(1.0);
+    let translation = node.vector(d, "translate", Length).unwrap_or(DVec3::ZERO);
+    if scale <= 0.0 {
+        d.error(
+            &node.path_of("scale"),
+            node.value("scale").and_then(|f| f.span),
+            format!("= {scale} is not positive"),
+            Some("the factor from the file's units to metres, e.g. 0.001 for millimetres".into()),
+        );
+        return None;
+    }
+    let path = base_dir.join(&file);
+    let placement = Placement {
+        scale,
+        translation,
+        ..Placement::default()
+    };
+    match read_stl(&path, &placement) {
+        Ok((mesh, _)) => {
+            let path = path.canonicalize().unwrap_or(path);
+            Some(Geometry::Mesh(MeshSource::File { path, placement }, mesh))
+        }
+        Err(e) => {
+            d.error(
+                &node.path_of("file"),
+                node.value("file").and_then(|f| f.span),
+                format!("= \"{file}\": {e}"),
+                None,
+            );
+            None
+        }
+    }
+}
+
+fn read_drum(node: &Node<'_>, d: &mut Diagnostics, preset: bool) -> Option<Geometry> {
+    let default = Drum::en15051();
+    let diameter = if node.has("diameter") || node.has("radius") || !preset {
+        radius_of(node, d, "\"150 mm\"").map(|r| 2.0 * r)
+    } else {
+        Some(default.inner_diameter)
+    };
+    let length = if preset {
+        node.quantity(d, "length", Length).or(Some(default.length))
+    } else {
+        node.required_quantity(d, "length", Length, "\"230 mm\"")
+    };
+    let lifters =
+        node.count(d, "lifters")
+            .unwrap_or(if preset { default.lifters as u64 } else { 0 }) as usize;
+    let lifter_height = node
+        .quantity(d, "lifter_height", Length)
+        .unwrap_or(if preset { default.lifter_height } else { 0.0 });
+    let lifter_thickness = node
+        .quantity(d, "lifter_thickness", Length)
+        .unwrap_or(default.lifter_thickness);
+    let segments = node.count(d, "segments").unwrap_or(default.segments as u64) as usize;
+    let base = node.vector(d, "base", Length).unwrap_or(DVec3::ZERO);
+    let ends = if node.has("ends") {
+        let found = node.value("ends")?;
+        if found.item.as_str() == Some("flat") {
+            Some(DrumEnds::Flat)
+        } else if let Some(cone) = node.child(d, "ends").and_then(|e| {
+            let c = e.child(d, "cone");
+            e.finish(d, &["cone"]);
+            c
+        }) {
+            let half_angle = cone.required_quantity(d, "half_angle", Angle, "\"45 deg\"");
+            let opening = cone.required_quantity(d, "opening_diameter", Length, "\"40 mm\"");
+            cone.finish(d, &["half_angle", "opening_diameter"]);
+            half_angle
+                .zip(opening)
+                .map(|(half_angle, opening_diameter)| DrumEnds::Cone {
+                    half_angle,
+                    opening_diameter,
+                })
+        } else {
+            d.error(
+                &found.path,
+                found.span.clone(),
+                format!(
+                    "= {} is neither \"flat\" nor {{ cone = {{ half_angle, opening_diameter }} }}",
+                    found.text()
+                ),
+                None,
+            );
+            None
+        }
+    } else {
+        Some(DrumEnds::Flat)
+    };
+    let (diameter, length, ends) = (diameter?, length?, ends?);
+    let lifter_length = node.quantity(d, "lifter_length", Length).unwrap_or(length);
+    let drum = Drum {
+        inner_diameter: diameter,
+        length,
+        lifters,
+        lifter_height,
+        lifter_thickness,
+        lifter_length,
+        ends,
+        segments,
+    };
+    if lifters > 0
+        && !(lifter_height > 0.0
+            && lifter_height < 0.5 * diameter
+            && lifter_thickness > 0.0
+            && lifter_length > 0.0
+            && lifter_length <= length)
+    {
+        d.error(&node.path, node.span.clone(), format!("lifters of height {lifter_height} m, thickness {lifter_thickness} m and length {lifter_length} m do not fit a drum of {diameter} m by {length} m"), Some("give lifter_height (below the radius), lifter_thickness and lifter_length (at most the length)".into()));
+        return None;
+    }
+    match drum.mesh() {
+        Ok(mesh) => {
+            let moved = TriangleMesh::new(
+                mesh.vertices.iter().map(|v| *v + base).collect(),
+                mesh.triangles.clone(),
+            )
+            .map(|(m, _)| m);
+            match moved {
+                Ok(mesh) => Some(Geometry::Mesh(MeshSource::Drum { drum, base }, mesh)),
+                Err(e) => {
+                    d.error(
+                        &node.path,
+                        node.span.clone(),
+                        format!("the drum's mesh is invalid: {e}"),
+                        None,
+                    );
+                    None
+                }
+            }
+        }
+        Err(e) => {
+            d.error(
+                &node.path,
+                node.span.clone(),
+                format!("the drum's mesh is invalid: {e}"),
+                Some("check the dimensions and segments".into()),
+            );
+            None
+        }
+    }
 }
 
 fn read_motion(wall: &Node<'_>, d: &mut Diagnostics, default_pivot: DVec3) -> Option<Motion> {
@@ -1011,6 +1221,7 @@ fn check_fills(
     shapes: &[(String, SphereShape)],
     materials: &[(String, Material)],
     walls: &[(String, Wall)],
+    meshes: &[(String, MeshGeometry)],
 ) {
     let fill_nodes = root.children(&mut Diagnostics::default(), "fill");
     for (k, fill) in fills.iter().enumerate() {
@@ -1028,6 +1239,32 @@ fn check_fills(
         let needed = count as f64 * shape.mean_volume() / 0.3;
         if needed > fill.region.volume() {
             d.error(&format!("{path}.region"), span.clone(), format!("holds {:.3e} m^3, but {count} particles need about {needed:.3e} m^3 to be placed without overlap (a third of the region solid)", fill.region.volume()), Some("enlarge the region (they settle afterwards), or reduce the amount".into()));
+        }
+        for (name, mesh) in meshes {
+            // A drum is a closed cylinder: the region must lie inside it. (A mesh from a file is
+            // not checked: its inside is not known.)
+            if let MeshSource::Drum { drum, base } = &mesh.source {
+                let shape = WallShape::Cylinder {
+                    base: *base,
+                    axis: DVec3::X,
+                    radius: 0.5 * drum.inner_diameter,
+                    length: drum.length,
+                    capped: true,
+                };
+                if let Some(point) = fill
+                    .region
+                    .outline()
+                    .into_iter()
+                    .find(|x| !inside(&shape, *x))
+                {
+                    d.error(
+                        &format!("{path}.region"),
+                        span.clone(),
+                        format!("reaches outside geometry.{name} (at {point} m)"),
+                        Some(format!("keep the region inside geometry.{name}")),
+                    );
+                }
+            }
         }
         for (name, wall) in walls {
             if let Some(point) = fill

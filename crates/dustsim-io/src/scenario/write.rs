@@ -7,7 +7,62 @@ use dustsim_core::model::select::{ContactLawChoice, RollingChoice};
 use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::{Motion, WallShape};
 
-use super::model::{Amount, Region, Scenario};
+use super::model::{Amount, MeshSource, Region, Scenario};
+use dustsim_testers::geometry::DrumEnds;
+
+/// Appends a wall's `motion = ...` line (nothing for a fixed wall).
+fn write_motion(o: &mut String, motion: &Motion) {
+    match *motion {
+        Motion::Fixed => {}
+        Motion::Rotate {
+            pivot,
+            axis,
+            angular_speed,
+            start,
+            ramp,
+        } => {
+            let _ = writeln!(
+                o,
+                "motion = {{ rotate = {{ axis = {}, pivot = {}, speed = {angular_speed:e}, start = {}, ramp = {ramp:e} }} }}",
+                v(axis),
+                v(pivot),
+                time(start)
+            );
+        }
+        Motion::Translate {
+            velocity,
+            start,
+            stop,
+        } => {
+            let stop = if stop.is_finite() {
+                format!(", stop = {stop:e}")
+            } else {
+                String::new()
+            };
+            let _ = writeln!(
+                o,
+                "motion = {{ translate = {{ velocity = {}, start = {}{stop} }} }}",
+                v(velocity),
+                time(start)
+            );
+        }
+        Motion::Tilt {
+            pivot,
+            axis,
+            angular_speed,
+            start,
+            final_angle,
+        } => {
+            let _ = writeln!(
+                o,
+                "motion = {{ tilt = {{ axis = {}, pivot = {}, rate = {angular_speed:e}, start = {}, final_angle = {final_angle:e} }} }}",
+                v(axis),
+                v(pivot),
+                time(start)
+            );
+        }
+    }
+}
 
 fn v(x: DVec3) -> String {
     format!("[{:e}, {:e}, {:e}]", x.x, x.y, x.z)
@@ -121,56 +176,52 @@ impl Scenario {
                 "material = \"{}\"",
                 self.materials[wall.material as usize].0
             );
-            match wall.motion {
-                Motion::Fixed => {}
-                Motion::Rotate {
-                    pivot,
-                    axis,
-                    angular_speed,
-                    start,
-                    ramp,
-                } => {
+            write_motion(&mut o, &wall.motion);
+            o.push('\n');
+        }
+        for (name, m) in &self.meshes {
+            let _ = writeln!(o, "[geometry.{name}]");
+            match &m.source {
+                MeshSource::File { path, placement } => {
                     let _ = writeln!(
                         o,
-                        "motion = {{ rotate = {{ axis = {}, pivot = {}, speed = {angular_speed:e}, start = {}, ramp = {ramp:e} }} }}",
-                        v(axis),
-                        v(pivot),
-                        time(start)
+                        "kind = \"mesh\"\nfile = {:?}\nscale = {:e}\ntranslate = {}",
+                        path.display().to_string(),
+                        placement.scale,
+                        v(placement.translation)
                     );
                 }
-                Motion::Translate {
-                    velocity,
-                    start,
-                    stop,
-                } => {
-                    let stop = if stop.is_finite() {
-                        format!(", stop = {stop:e}")
-                    } else {
-                        String::new()
-                    };
+                MeshSource::Drum { drum, base } => {
                     let _ = writeln!(
                         o,
-                        "motion = {{ translate = {{ velocity = {}, start = {}{stop} }} }}",
-                        v(velocity),
-                        time(start)
+                        "kind = \"drum\"\ndiameter = {:e}\nlength = {:e}\nlifters = {}\nlifter_height = {:e}\nlifter_thickness = {:e}\nlifter_length = {:e}\nsegments = {}\nbase = {}",
+                        drum.inner_diameter,
+                        drum.length,
+                        drum.lifters,
+                        drum.lifter_height,
+                        drum.lifter_thickness,
+                        drum.lifter_length,
+                        drum.segments,
+                        v(*base)
                     );
-                }
-                Motion::Tilt {
-                    pivot,
-                    axis,
-                    angular_speed,
-                    start,
-                    final_angle,
-                } => {
-                    let _ = writeln!(
-                        o,
-                        "motion = {{ tilt = {{ axis = {}, pivot = {}, rate = {angular_speed:e}, start = {}, final_angle = {final_angle:e} }} }}",
-                        v(axis),
-                        v(pivot),
-                        time(start)
-                    );
+                    match drum.ends {
+                        DrumEnds::Flat => {
+                            let _ = writeln!(o, "ends = \"flat\"");
+                        }
+                        DrumEnds::Cone {
+                            half_angle,
+                            opening_diameter,
+                        } => {
+                            let _ = writeln!(
+                                o,
+                                "ends = {{ cone = {{ half_angle = {half_angle:e}, opening_diameter = {opening_diameter:e} }} }}"
+                            );
+                        }
+                    }
                 }
             }
+            let _ = writeln!(o, "material = \"{}\"", self.materials[m.material].0);
+            write_motion(&mut o, &m.motion);
             o.push('\n');
         }
         for f in &self.fills {
