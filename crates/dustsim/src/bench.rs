@@ -37,6 +37,13 @@ enum Case {
     /// Settled bed of 100 000 spheres.
     #[value(name = "bed-100k")]
     Bed100k,
+    /// The EN 15051 mesh drum (with vanes) and the analytic cylinder of the same size, 2 000
+    /// spheres, turning at 4 rpm.
+    #[value(name = "drum-2k")]
+    Drum2k,
+    /// As drum-2k with 50 000 spheres.
+    #[value(name = "drum-50k")]
+    Drum50k,
 }
 
 impl Case {
@@ -44,6 +51,8 @@ impl Case {
         match self {
             Case::Bed10k => "bed-10k",
             Case::Bed100k => "bed-100k",
+            Case::Drum2k => "drum-2k",
+            Case::Drum50k => "drum-50k",
         }
     }
 
@@ -51,6 +60,8 @@ impl Case {
         match self {
             Case::Bed10k => 10_000,
             Case::Bed100k => 100_000,
+            Case::Drum2k => 2_000,
+            Case::Drum50k => 50_000,
         }
     }
 
@@ -59,8 +70,117 @@ impl Case {
         match self {
             Case::Bed10k => 2000,
             Case::Bed100k => 200,
+            Case::Drum2k => 5000,
+            Case::Drum50k => 200,
         }
     }
+
+    /// Simulated time the drum cases run before timing, s (the spheres are inserted loose in
+    /// the lower half and fall onto the shell and vanes).
+    fn settle_time(self) -> f64 {
+        match self {
+            Case::Drum50k => 0.03,
+            _ => 0.5,
+        }
+    }
+}
+
+/// The scenario of a drum case: the EN 15051 drum as a mesh, or as an analytic cylinder of the
+/// same size, `count` polyethylene spheres of 3.8 mm in its lower half, turning at 4 rpm.
+fn drum_scenario(count: usize, mesh: bool) -> String {
+    let geometry = if mesh {
+        "preset = \"en15051\""
+    } else {
+        "kind = \"cylinder\"\naxis = [1, 0, 0]\ndiameter = \"300 mm\"\nlength = \"230 mm\""
+    };
+    format!(
+        r#"[simulation]
+duration = "1 s"
+contact = {{ law = "hertz-mindlin", rolling = "cdt" }}
+[materials.pe]
+density = "950 kg/m^3"
+poisson_ratio = 0.4
+shear_modulus = "1e7 Pa"
+[materials.steel]
+density = "7800 kg/m^3"
+poisson_ratio = 0.3
+shear_modulus = "70 GPa"
+[[interactions]]
+pair = ["pe", "pe"]
+restitution = 0.5
+friction = 0.2
+rolling_friction = 0.05
+[[interactions]]
+pair = ["pe", "steel"]
+restitution = 0.6
+friction = 0.3
+rolling_friction = 0.05
+[[interactions]]
+pair = ["steel", "steel"]
+restitution = 0.6
+friction = 0.3
+[shapes.pellet]
+diameter = "3.8 mm"
+material = "pe"
+[geometry.drum]
+{geometry}
+material = "steel"
+motion = {{ rotate = {{ axis = [1, 0, 0], speed = "4 rpm" }} }}
+[[fill]]
+shape = "pellet"
+count = {count}
+region = {{ box = {{ min = ["3 mm", "-100 mm", "-110 mm"], max = ["227 mm", "100 mm", "0 mm"] }} }}
+"#
+    )
+}
+
+/// The world of a drum case, run for its settling time.
+fn drum_world(case: Case, mesh: bool, threads: usize) -> Result<World<BenchLaw>, String> {
+    let text = drum_scenario(case.count(), mesh);
+    let (scenario, _) =
+        dustsim_io::scenario::parse(&text).map_err(|d| d.render("drum case", &text))?;
+    pool(threads)?.install(|| {
+        let mut world = dustsim_io::build::build_world(&scenario, BenchLaw::default())
+            .map_err(|e| e.to_string())?;
+        world
+            .run_for(case.settle_time())
+            .map_err(|e| e.to_string())?;
+        Ok(world)
+    })
+}
+
+/// Measures a drum case: mesh and analytic drum, on 1 thread and on `threads`.
+fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> {
+    let steps = ((case.steps() as f64 * steps_scale).round() as u64).max(1);
+    let mut rates = Vec::new();
+    for mesh in [true, false] {
+        let world = drum_world(case, mesh, threads)?;
+        let label = format!("{}-{}", case.name(), if mesh { "mesh" } else { "analytic" });
+        eprintln!(
+            "# {label}: {} spheres, {} pair and {} wall contacts after {} s",
+            world.particles.len(),
+            world.pair_contact_count(),
+            world.wall_contact_count(),
+            case.settle_time()
+        );
+        for t in [1, threads].into_iter().filter(|&t| t == 1 || threads > 1) {
+            let (rate, shares) = throughput(&world, t, steps)?;
+            println!(
+                "{label}/{t}-thread{}: {rate:.3e} particle-steps/s",
+                if t == 1 { "" } else { "s" }
+            );
+            eprintln!("#   stages: {shares}");
+            if t == threads {
+                rates.push(rate);
+            }
+        }
+    }
+    println!(
+        "{}/mesh-slowdown: {:.2} (analytic rate / mesh rate on {threads} threads)",
+        case.name(),
+        rates[1] / rates[0]
+    );
+    Ok(())
 }
 
 /// Simulated settling time before timing, s: the bed starts on a loose lattice 2.2 diameters
@@ -108,11 +228,15 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, String> {
         .unwrap_or(1);
     let threads = args.threads.unwrap_or(all).max(1);
     let cases = if args.cases.is_empty() {
-        vec![Case::Bed10k, Case::Bed100k]
+        vec![Case::Bed10k, Case::Bed100k, Case::Drum2k, Case::Drum50k]
     } else {
         args.cases.clone()
     };
     for case in cases {
+        if matches!(case, Case::Drum2k | Case::Drum50k) {
+            run_drum(case, threads, args.steps_scale)?;
+            continue;
+        }
         let world = pool(threads)?.install(|| {
             settled_bed(
                 BenchLaw::default(),

@@ -368,9 +368,14 @@ fn mesh_contacts<L: ForceLaw>(
     dt: f64,
 ) -> (DVec3, DVec3) {
     let body = bodies.body(p);
+    // NOTE: most particles touch no mesh and remembered none: they cost one lookup per mesh and
+    // no memory traffic.
+    let remembered = memory[0].mesh != u32::MAX;
     let mut previous = [MeshSlot::<L::History>::default(); MESH_SLOTS];
-    previous.copy_from_slice(memory);
-    memory.fill(MeshSlot::default());
+    if remembered {
+        previous.copy_from_slice(memory);
+        memory.fill(MeshSlot::default());
+    }
     let mut used = 0;
     let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
     let mut found = [MeshContact {

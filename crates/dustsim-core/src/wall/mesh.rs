@@ -95,6 +95,8 @@ pub struct TriangleMesh {
     pub triangles: Vec<[u32; 3]>,
     /// Unit normal of each triangle.
     pub normals: Vec<DVec3>,
+    /// The corners of each triangle, stored with it (the contact loop reads them per triangle).
+    corner_points: Vec<[DVec3; 3]>,
     /// The triangle across edge k of each triangle, or `u32::MAX` at an open edge.
     neighbours: Vec<[u32; 3]>,
     /// Triangles around vertex v: `vertex_triangles[vertex_start[v]..vertex_start[v + 1]]`.
@@ -170,10 +172,15 @@ impl TriangleMesh {
                 cursor[v as usize] += 1;
             }
         }
+        let corner_points = triangles
+            .iter()
+            .map(|t| t.map(|i| vertices[i as usize]))
+            .collect();
         let mesh = Self {
             vertices,
             triangles,
             normals,
+            corner_points,
             neighbours,
             vertex_start,
             vertex_triangles,
@@ -190,7 +197,7 @@ impl TriangleMesh {
     /// The three corners of triangle `t`, m.
     #[inline]
     pub fn corners(&self, t: usize) -> [DVec3; 3] {
-        self.triangles[t].map(|i| self.vertices[i as usize])
+        self.corner_points[t]
     }
 
     /// The triangle across edge `k` of triangle `t`, if the edge is not open.
@@ -464,6 +471,10 @@ pub fn sphere_mesh_contacts(
     );
     for &t in grid.near(x) {
         let [a, b, c] = mesh.corners(t as usize);
+        // A triangle whose plane is a radius away or more cannot touch the sphere.
+        if (x - a).dot(mesh.normals[t as usize]).abs() >= radius {
+            continue;
+        }
         let (point, feature) = closest_point_on_triangle(x, a, b, c);
         let distance_sq = point.distance_squared(x);
         if distance_sq < radius * radius && n < MAX_CANDIDATES {
