@@ -4,6 +4,8 @@
 //! stable [`ParticleId`] for output and checkpoints. Solid spheres: mass m = rho (4/3) pi r^3,
 //! moment of inertia I = (2/5) m r^2.
 
+pub mod clump;
+
 use crate::material::{MaterialId, MaterialTable};
 use crate::math::DVec3;
 
