@@ -7,8 +7,10 @@ use std::path::{Path, PathBuf};
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::pipeline::World;
 
-/// Writes `timeseries.csv`: time, kinetic energies, particle and contact counts, and the force
-/// and torque on every wall (torque about the wall's motion pivot).
+/// Writes `timeseries.csv`: time, kinetic energies, particle and contact counts, and for every
+/// wall (analytic walls, then meshes) the force and torque on it (torque about its motion pivot)
+/// and the power its drive delivers to the particles, W (minus the torque times the wall's
+/// angular velocity, minus the force times its velocity).
 pub struct TimeSeries {
     path: PathBuf,
     out: BufWriter<File>,
@@ -77,10 +79,17 @@ impl TimeSeries {
             world.pair_contact_count(),
             world.wall_contact_count()
         );
-        for load in world.wall_loads() {
+        let poses = world
+            .walls()
+            .iter()
+            .map(|w| w.pose)
+            .chain(world.meshes().iter().map(|m| m.pose));
+        for (load, pose) in world.wall_loads().iter().zip(poses) {
             for v in [load.force, load.torque] {
                 row.push_str(&format!(",{:.9e},{:.9e},{:.9e}", v.x, v.y, v.z));
             }
+            let power = -(load.torque.dot(pose.angular_velocity) + load.force.dot(pose.velocity));
+            row.push_str(&format!(",{power:.9e}"));
         }
         writeln!(self.out, "{row}")
     }

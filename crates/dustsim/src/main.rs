@@ -5,6 +5,7 @@
 //! Ctrl-C or SIGTERM after writing its checkpoint.
 
 mod bench;
+mod export;
 mod new;
 mod run;
 mod validate;
@@ -42,6 +43,11 @@ enum Command {
     /// Example:
     ///   dustsim resume runs/bed
     Resume(run::ResumeArgs),
+    /// Write a scenario's mesh walls (generated drums, meshes from files) as STL files.
+    ///
+    /// Example:
+    ///   dustsim export examples/en15051-drum/scenario.toml --out geometry
+    Export(export::ExportArgs),
     /// Write a commented scenario file to start from.
     ///
     /// Examples:
@@ -72,6 +78,7 @@ fn main() -> ExitCode {
         Command::Check(args) => run::check(&args),
         Command::Resume(args) => run::resume(&args),
         Command::New(args) => new::run(&args),
+        Command::Export(args) => export::run(&args),
         Command::Bench(args) => {
             bench::run(&args).map_err(|message| run::Failure { code: 1, message })
         }

@@ -16,6 +16,8 @@ pub enum Template {
     PouredBed,
     /// Spheres in a rotating drum (analytic cylinder, no vanes).
     RotatingDrum,
+    /// The EN 15051 drum with its eight vanes (a generated mesh).
+    En15051Drum,
 }
 
 impl Template {
@@ -25,6 +27,7 @@ impl Template {
             Template::DropTest => include_str!("../../../examples/drop-test/scenario.toml"),
             Template::PouredBed => include_str!("../../../examples/poured-bed/scenario.toml"),
             Template::RotatingDrum => include_str!("../../../examples/rotating-drum/scenario.toml"),
+            Template::En15051Drum => include_str!("../../../examples/en15051-drum/scenario.toml"),
         }
     }
 
@@ -33,6 +36,7 @@ impl Template {
             Template::DropTest => "drop-test.toml",
             Template::PouredBed => "poured-bed.toml",
             Template::RotatingDrum => "rotating-drum.toml",
+            Template::En15051Drum => "en15051-drum.toml",
         }
     }
 }

@@ -251,3 +251,24 @@ fn new_writes_a_template_that_checks() {
     let o = dustsim(&["new", "poured-bed"], &dir);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn export_writes_the_en15051_drum_as_stl() {
+    let dir = scratch("export");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let scenario = root.join("examples/en15051-drum/scenario.toml");
+    let o = dustsim(
+        &[
+            "export",
+            scenario.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bytes = std::fs::read(dir.join("drum.stl")).unwrap();
+    let triangles = u32::from_le_bytes(bytes[80..84].try_into().unwrap()) as usize;
+    assert_eq!(bytes.len(), 84 + 50 * triangles);
+    assert!(triangles > 1000);
+}
