@@ -96,6 +96,7 @@ pub fn build_world<L: ForceLaw>(s: &Scenario, law: L) -> Result<World<L>, BuildE
     for (k, fill) in s.fills.iter().enumerate() {
         place_fill(&mut world, &mut grid, &mesh_grids, s, k, fill)?;
     }
+    world.sort_particles_spatially()?;
     Ok(world)
 }
 

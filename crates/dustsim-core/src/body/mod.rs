@@ -101,6 +101,26 @@ impl Particles {
         id
     }
 
+    /// Reorders every array by `order` (particle `order[k]` becomes particle k); ids stay with
+    /// their particles.
+    pub fn permute(&mut self, order: &[usize]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[usize]) {
+            let reordered: Vec<T> = order.iter().map(|&k| v[k]).collect();
+            *v = reordered;
+        }
+        apply(&mut self.id, order);
+        apply(&mut self.position, order);
+        apply(&mut self.velocity, order);
+        apply(&mut self.angular_velocity, order);
+        apply(&mut self.force, order);
+        apply(&mut self.torque, order);
+        apply(&mut self.radius, order);
+        apply(&mut self.mass, order);
+        apply(&mut self.inverse_mass, order);
+        apply(&mut self.inverse_inertia, order);
+        apply(&mut self.material, order);
+    }
+
     /// Largest radius, m (0 when empty).
     pub fn max_radius(&self) -> f64 {
         self.radius.iter().copied().fold(0.0, f64::max)
