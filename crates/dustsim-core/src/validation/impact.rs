@@ -12,7 +12,6 @@ use crate::model::law::ForceLaw;
 use crate::pipeline::{World, WorldSettings};
 use crate::scene::POLYETHYLENE;
 use crate::timestep::{TimeStepChoice, hertz_contact_time, hertz_max_force, hertz_max_overlap};
-use crate::wall::{Motion, Wall, WallShape};
 
 /// Elastic, frictionless interaction.
 const ELASTIC: InteractionProperties = InteractionProperties {
@@ -54,16 +53,7 @@ pub fn normal_impact<L: ForceLaw>(
     let mut world = World::new(materials, law, settings).expect("valid settings");
     let gap = 1e-3 * radius;
     if against_wall {
-        world
-            .add_wall(Wall::new(
-                WallShape::Plane {
-                    point: DVec3::ZERO,
-                    normal: DVec3::X,
-                },
-                1,
-                Motion::Fixed,
-            ))
-            .expect("valid wall");
+        world.add_wall(super::floor(DVec3::X)).expect("valid wall");
         let mut s = SphereSpec::at_rest(radius, 0, DVec3::new(radius + gap, 0.0, 0.0));
         s.velocity = DVec3::new(-speed, 0.0, 0.0);
         world.add_sphere(s).expect("valid sphere");

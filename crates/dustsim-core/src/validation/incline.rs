@@ -9,7 +9,6 @@ use crate::math::DVec3;
 use crate::pipeline::{World, WorldSettings};
 use crate::scene::POLYETHYLENE;
 use crate::timestep::TimeStepChoice;
-use crate::wall::{Motion, Wall, WallShape};
 
 const G: f64 = 9.81;
 const RADIUS: f64 = 1.9e-3;
@@ -35,16 +34,7 @@ pub fn incline_acceleration(angle: f64) -> f64 {
         expected_impact_speed: 0.1,
     };
     let mut world = World::new(materials, hertz_mindlin(false), settings).expect("valid");
-    world
-        .add_wall(Wall::new(
-            WallShape::Plane {
-                point: DVec3::ZERO,
-                normal: DVec3::Z,
-            },
-            1,
-            Motion::Fixed,
-        ))
-        .expect("valid wall");
+    world.add_wall(super::floor(DVec3::Z)).expect("valid wall");
     let mass = POLYETHYLENE.density * 4.0 / 3.0 * std::f64::consts::PI * RADIUS.powi(3);
     // Static Hertz overlap under the normal load m g cos(t).
     let load = mass * G * angle.cos();

@@ -184,6 +184,19 @@ pub fn two_materials(
     .expect("validation materials are valid")
 }
 
+/// A fixed plane wall of material 1 through the origin with unit `normal`.
+pub fn floor(normal: crate::math::DVec3) -> crate::wall::Wall {
+    use crate::wall::{Motion, Wall, WallShape};
+    Wall::new(
+        WallShape::Plane {
+            point: crate::math::DVec3::ZERO,
+            normal,
+        },
+        1,
+        Motion::Fixed,
+    )
+}
+
 /// Every validation case with its default parameters, in report order.
 pub fn all_cases() -> Vec<CaseReport> {
     let mut out = vec![impact::hertz_impact(false), impact::hertz_impact(true)];

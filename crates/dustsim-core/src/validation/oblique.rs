@@ -17,7 +17,6 @@ use crate::material::{InteractionProperties, MaterialTable};
 use crate::math::DVec3;
 use crate::pipeline::{World, WorldSettings};
 use crate::timestep::{TimeStepChoice, hertz_contact_time};
-use crate::wall::{Motion, Wall, WallShape};
 
 /// Radius of the alumina sphere, m.
 pub const RADIUS: f64 = 2.5e-3;
@@ -66,16 +65,7 @@ pub fn oblique_impact(angle: f64) -> ObliqueRebound {
         expected_impact_speed: SPEED,
     };
     let mut world = World::new(table, hertz_mindlin(false), settings).expect("valid");
-    world
-        .add_wall(Wall::new(
-            WallShape::Plane {
-                point: DVec3::ZERO,
-                normal: DVec3::Z,
-            },
-            1,
-            Motion::Fixed,
-        ))
-        .expect("valid wall");
+    world.add_wall(super::floor(DVec3::Z)).expect("valid wall");
     let mut s = SphereSpec::at_rest(RADIUS, 0, DVec3::new(0.0, 0.0, RADIUS * 1.0001));
     s.velocity = DVec3::new(vt, 0.0, -vn);
     world.add_sphere(s).expect("valid sphere");

@@ -14,7 +14,6 @@ use crate::model::tangential::Mindlin;
 use crate::pipeline::{World, WorldSettings};
 use crate::scene::POLYETHYLENE;
 use crate::timestep::TimeStepChoice;
-use crate::wall::{Motion, Wall, WallShape};
 
 const G: f64 = 9.81;
 const RADIUS: f64 = 1.9e-3;
@@ -41,16 +40,7 @@ pub fn stopping_distance<L: ForceLaw>(law: L) -> f64 {
         expected_impact_speed: 0.1,
     };
     let mut world = World::new(materials, law, settings).expect("valid");
-    world
-        .add_wall(Wall::new(
-            WallShape::Plane {
-                point: DVec3::ZERO,
-                normal: DVec3::Z,
-            },
-            1,
-            Motion::Fixed,
-        ))
-        .expect("valid wall");
+    world.add_wall(super::floor(DVec3::Z)).expect("valid wall");
     let mass = POLYETHYLENE.density * 4.0 / 3.0 * std::f64::consts::PI * RADIUS.powi(3);
     let overlap = (mass * G / (4.0 / 3.0 * e_star * RADIUS.sqrt())).powf(2.0 / 3.0);
     let mut s = SphereSpec::at_rest(RADIUS, 0, DVec3::new(0.0, 0.0, RADIUS - overlap));

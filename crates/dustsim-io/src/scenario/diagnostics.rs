@@ -43,13 +43,7 @@ impl Diagnostics {
         message: impl Into<String>,
         hint: Option<String>,
     ) {
-        self.problems.push(Problem {
-            severity: Severity::Error,
-            path: path.to_string(),
-            span,
-            message: message.into(),
-            hint,
-        });
+        self.push(Severity::Error, path, span, message.into(), hint);
     }
 
     /// Records a warning.
@@ -60,11 +54,22 @@ impl Diagnostics {
         message: impl Into<String>,
         hint: Option<String>,
     ) {
+        self.push(Severity::Warning, path, span, message.into(), hint);
+    }
+
+    fn push(
+        &mut self,
+        severity: Severity,
+        path: &str,
+        span: Option<Range<usize>>,
+        message: String,
+        hint: Option<String>,
+    ) {
         self.problems.push(Problem {
-            severity: Severity::Warning,
+            severity,
             path: path.to_string(),
             span,
-            message: message.into(),
+            message,
             hint,
         });
     }
