@@ -87,11 +87,13 @@ impl Case {
 
 /// The scenario of a drum case: the EN 15051 drum as a mesh, or as an analytic cylinder of the
 /// same size, `count` polyethylene spheres of 3.8 mm in its lower half, turning at 4 rpm.
-fn drum_scenario(count: usize, mesh: bool) -> String {
-    let geometry = if mesh {
-        "preset = \"en15051\""
-    } else {
-        "kind = \"cylinder\"\naxis = [1, 0, 0]\ndiameter = \"300 mm\"\nlength = \"230 mm\""
+fn drum_scenario(count: usize, walls: DrumWalls) -> String {
+    let geometry = match walls {
+        DrumWalls::MeshWithVanes => "preset = \"en15051\"",
+        DrumWalls::MeshWithoutVanes => "preset = \"en15051\"\nlifters = 0",
+        DrumWalls::Analytic => {
+            "kind = \"cylinder\"\naxis = [1, 0, 0]\ndiameter = \"300 mm\"\nlength = \"230 mm\""
+        }
     };
     format!(
         r#"[simulation]
@@ -134,9 +136,30 @@ region = {{ box = {{ min = ["3 mm", "-100 mm", "-110 mm"], max = ["227 mm", "100
     )
 }
 
+/// The walls of a drum case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum DrumWalls {
+    /// The EN 15051 mesh with its eight vanes.
+    MeshWithVanes,
+    /// The same mesh without vanes: the cost of mesh contact alone.
+    MeshWithoutVanes,
+    /// The analytic cylinder of the same size.
+    Analytic,
+}
+
+impl DrumWalls {
+    fn label(self) -> &'static str {
+        match self {
+            DrumWalls::MeshWithVanes => "mesh",
+            DrumWalls::MeshWithoutVanes => "mesh-no-vanes",
+            DrumWalls::Analytic => "analytic",
+        }
+    }
+}
+
 /// The world of a drum case, run for its settling time.
-fn drum_world(case: Case, mesh: bool, threads: usize) -> Result<World<BenchLaw>, String> {
-    let text = drum_scenario(case.count(), mesh);
+fn drum_world(case: Case, walls: DrumWalls, threads: usize) -> Result<World<BenchLaw>, String> {
+    let text = drum_scenario(case.count(), walls);
     let (scenario, _) =
         dustsim_io::scenario::parse(&text).map_err(|d| d.render("drum case", &text))?;
     pool(threads)?.install(|| {
@@ -153,9 +176,13 @@ fn drum_world(case: Case, mesh: bool, threads: usize) -> Result<World<BenchLaw>,
 fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> {
     let steps = ((case.steps() as f64 * steps_scale).round() as u64).max(1);
     let mut rates = Vec::new();
-    for mesh in [true, false] {
-        let world = drum_world(case, mesh, threads)?;
-        let label = format!("{}-{}", case.name(), if mesh { "mesh" } else { "analytic" });
+    for walls in [
+        DrumWalls::MeshWithVanes,
+        DrumWalls::MeshWithoutVanes,
+        DrumWalls::Analytic,
+    ] {
+        let world = drum_world(case, walls, threads)?;
+        let label = format!("{}-{}", case.name(), walls.label());
         eprintln!(
             "# {label}: {} spheres, {} pair and {} wall contacts after {} s",
             world.particles.len(),
@@ -176,9 +203,10 @@ fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> 
         }
     }
     println!(
-        "{}/mesh-slowdown: {:.2} (analytic rate / mesh rate on {threads} threads)",
+        "{}/mesh-slowdown: {:.2} with vanes, {:.2} without (analytic rate / mesh rate on {threads} threads)",
         case.name(),
-        rates[1] / rates[0]
+        rates[2] / rates[0],
+        rates[2] / rates[1]
     );
     Ok(())
 }

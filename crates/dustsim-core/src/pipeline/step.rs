@@ -16,7 +16,7 @@ use crate::wall::{MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad};
 
 /// Particles per chunk of the per-particle stage. Fixed, so that wall loads are summed in the
 /// same order whatever the number of threads.
-pub const PARTICLE_CHUNK: usize = 1024;
+pub const PARTICLE_CHUNK: usize = 256;
 
 /// One surface of one wall that a sphere can touch once.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -404,7 +404,9 @@ impl TriangleGrid {
     /// Empty when `x` is outside the grid.
     #[inline]
     pub fn near(&self, x: DVec3) -> &[u32] {
-        let c = ((x - self.origin) / self.cell).floor();
+        // Truncation is the floor for the non-negative coordinates that remain (and NaN gives
+        // zero, a valid cell: a non-finite state is reported by the step anyway).
+        let c = (x - self.origin) / self.cell;
         if c.cmplt(DVec3::ZERO).any() {
             return &[];
         }
