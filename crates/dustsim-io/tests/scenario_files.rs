@@ -158,19 +158,26 @@ fn features_not_yet_available_are_refused_with_a_reason() {
 #[test]
 fn the_en15051_preset_is_the_standard_drum_with_eight_vanes() {
     let (scenario, _) = parse(EXAMPLES[3]).unwrap();
-    assert_eq!(scenario.meshes.len(), 1);
+    let names: Vec<&str> = scenario.meshes.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        ["drum", "drum-vanes"],
+        "the vanes' load is reported apart"
+    );
     let (lo, hi) = scenario.meshes[0].1.mesh.bounds();
     assert!(
         (hi.x - lo.x - 0.23).abs() < 1e-9 && (hi.y - lo.y - 0.3).abs() < 1e-3,
         "{lo} {hi}"
     );
+    let (vlo, vhi) = scenario.meshes[1].1.mesh.bounds();
+    assert!((vhi.x - vlo.x - 0.23).abs() < 1e-9 && vhi.z < 0.15 && vlo.z > -0.15 - 1e-9);
     let world = build_world(&scenario, validation_law()).unwrap();
     let mass: f64 = world.particles.mass.iter().sum();
     assert!((mass / (35e-6 * 560.0) - 1.0).abs() < 0.01);
     let without_vanes =
         EXAMPLES[3].replace("preset = \"en15051\"", "preset = \"en15051\"\nlifters = 0");
     let (plain, _) = parse(&without_vanes).unwrap();
-    assert!(plain.meshes[0].1.mesh.triangles.len() < scenario.meshes[0].1.mesh.triangles.len());
+    assert_eq!(plain.meshes.len(), 1);
 }
 
 #[test]

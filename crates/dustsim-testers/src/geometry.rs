@@ -120,14 +120,24 @@ impl Drum {
     /// The drum as one mesh: the shell with its ends and the lifters as separate components (they
     /// share no edges), so that one load (the drive torque) covers all of it.
     pub fn mesh(&self) -> Result<TriangleMesh, MeshError> {
-        let mut vertices = Vec::new();
-        let mut triangles = Vec::new();
-        for part in self.meshes()? {
-            let offset = vertices.len() as u32;
-            vertices.extend_from_slice(&part.vertices);
-            triangles.extend(part.triangles.iter().map(|t| t.map(|i| i + offset)));
+        combine(&self.meshes()?)
+    }
+
+    /// The shell with its ends, without lifters.
+    pub fn shell_mesh(&self) -> Result<TriangleMesh, MeshError> {
+        self.shell()
+    }
+
+    /// All lifters as one mesh (None without lifters), so that the load on the vanes is reported
+    /// apart from the shell's.
+    pub fn lifters_mesh(&self) -> Result<Option<TriangleMesh>, MeshError> {
+        if self.lifters == 0 {
+            return Ok(None);
         }
-        TriangleMesh::new(vertices, triangles).map(|(mesh, _)| mesh)
+        let lifters: Vec<TriangleMesh> = (0..self.lifters)
+            .map(|k| self.lifter(k))
+            .collect::<Result<_, _>>()?;
+        combine(&lifters).map(Some)
     }
 
     /// Angular position of lifter k, rad, measured about +x from -z.
@@ -264,6 +274,18 @@ impl Drum {
         );
         b.build()
     }
+}
+
+/// Meshes joined into one (as separate components).
+fn combine(parts: &[TriangleMesh]) -> Result<TriangleMesh, MeshError> {
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for part in parts {
+        let offset = vertices.len() as u32;
+        vertices.extend_from_slice(&part.vertices);
+        triangles.extend(part.triangles.iter().map(|t| t.map(|i| i + offset)));
+    }
+    TriangleMesh::new(vertices, triangles).map(|(mesh, _)| mesh)
 }
 
 /// An open tube (both ends open) of `inner_diameter` and `height`, standing on z = 0 around the

@@ -267,6 +267,7 @@ fn export_writes_the_en15051_drum_as_stl() {
         &dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("drum-vanes.stl").exists());
     let bytes = std::fs::read(dir.join("drum.stl")).unwrap();
     let triangles = u32::from_le_bytes(bytes[80..84].try_into().unwrap()) as usize;
     assert_eq!(bytes.len(), 84 + 50 * triangles);

@@ -30,11 +30,24 @@ pub enum MeshSource {
     },
 }
 
+/// Which part of its source a mesh wall is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeshPart {
+    /// All of it (a file).
+    Whole,
+    /// A drum's shell with its ends.
+    DrumShell,
+    /// A drum's lifters, reported apart as `<name>-vanes`.
+    DrumLifters,
+}
+
 /// A triangle-mesh wall of a scenario: its source, material, motion and the mesh itself.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshGeometry {
     /// Where the mesh comes from.
     pub source: MeshSource,
+    /// Which part of the source this wall is.
+    pub part: MeshPart,
     /// Material index.
     pub material: usize,
     /// Prescribed motion.

@@ -9,6 +9,7 @@ use dustsim_core::wall::{Motion, Wall, WallShape};
 use toml_edit::Document;
 
 use super::diagnostics::{Diagnostics, closest};
+use super::model::MeshPart;
 use super::model::{
     Amount, Fill, MeshGeometry, MeshSource, Output, Region, Scenario, Simulation, SphereShape,
 };
@@ -663,15 +664,25 @@ fn read_geometry(
             (Some(Geometry::Analytic(shape)), Some(material), Some(motion)) => {
                 walls.push((name, Wall::new(shape, material as u32, motion)))
             }
-            (Some(Geometry::Mesh(source, mesh)), Some(material), Some(motion)) => meshes.push((
-                name,
-                MeshGeometry {
-                    source,
-                    material,
-                    motion,
-                    mesh: Arc::new(mesh),
-                },
-            )),
+            (Some(Geometry::Mesh(source, parts)), Some(material), Some(motion)) => {
+                for (part, mesh) in parts {
+                    let wall_name = if part == MeshPart::DrumLifters {
+                        format!("{name}-vanes")
+                    } else {
+                        name.clone()
+                    };
+                    meshes.push((
+                        wall_name,
+                        MeshGeometry {
+                            source: source.clone(),
+                            part,
+                            material,
+                            motion,
+                            mesh: Arc::new(mesh),
+                        },
+                    ));
+                }
+            }
             _ => {}
         }
     }
@@ -686,7 +697,7 @@ type NamedMeshes = Vec<(String, MeshGeometry)>;
 /// A wall being read: analytic, or a mesh with its source.
 enum Geometry {
     Analytic(WallShape),
-    Mesh(MeshSource, TriangleMesh),
+    Mesh(MeshSource, Vec<(MeshPart, TriangleMesh)>),
 }
 
 /// The keys of a generated drum.
@@ -733,7 +744,10 @@ fn read_mesh_file(node: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Opti
     match read_stl(&path, &placement) {
         Ok((mesh, _)) => {
             let path = path.canonicalize().unwrap_or(path);
-            Some(Geometry::Mesh(MeshSource::File { path, placement }, mesh))
+            Some(Geometry::Mesh(
+                MeshSource::File { path, placement },
+                vec![(MeshPart::Whole, mesh)],
+            ))
         }
         Err(e) => {
             d.error(
@@ -825,26 +839,22 @@ fn read_drum(node: &Node<'_>, d: &mut Diagnostics, preset: bool) -> Option<Geome
         d.error(&node.path, node.span.clone(), format!("lifters of height {lifter_height} m, thickness {lifter_thickness} m and length {lifter_length} m do not fit a drum of {diameter} m by {length} m"), Some("give lifter_height (below the radius), lifter_thickness and lifter_length (at most the length)".into()));
         return None;
     }
-    match drum.mesh() {
-        Ok(mesh) => {
-            let moved = TriangleMesh::new(
-                mesh.vertices.iter().map(|v| *v + base).collect(),
-                mesh.triangles.clone(),
-            )
-            .map(|(m, _)| m);
-            match moved {
-                Ok(mesh) => Some(Geometry::Mesh(MeshSource::Drum { drum, base }, mesh)),
-                Err(e) => {
-                    d.error(
-                        &node.path,
-                        node.span.clone(),
-                        format!("the drum's mesh is invalid: {e}"),
-                        None,
-                    );
-                    None
-                }
-            }
+    let moved = |mesh: TriangleMesh| {
+        TriangleMesh::new(
+            mesh.vertices.iter().map(|v| *v + base).collect(),
+            mesh.triangles.clone(),
+        )
+        .map(|(m, _)| m)
+    };
+    let parts = drum.shell_mesh().and_then(moved).and_then(|shell| {
+        let mut parts = vec![(MeshPart::DrumShell, shell)];
+        if let Some(lifters) = drum.lifters_mesh()? {
+            parts.push((MeshPart::DrumLifters, moved(lifters)?));
         }
+        Ok(parts)
+    });
+    match parts {
+        Ok(parts) => Some(Geometry::Mesh(MeshSource::Drum { drum, base }, parts)),
         Err(e) => {
             d.error(
                 &node.path,
@@ -1243,7 +1253,9 @@ fn check_fills(
         for (name, mesh) in meshes {
             // A drum is a closed cylinder: the region must lie inside it. (A mesh from a file is
             // not checked: its inside is not known.)
-            if let MeshSource::Drum { drum, base } = &mesh.source {
+            if let (MeshSource::Drum { drum, base }, MeshPart::DrumShell) =
+                (&mesh.source, mesh.part)
+            {
                 let shape = WallShape::Cylinder {
                     base: *base,
                     axis: DVec3::X,

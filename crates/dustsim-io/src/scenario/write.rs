@@ -7,7 +7,7 @@ use dustsim_core::model::select::{ContactLawChoice, RollingChoice};
 use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::{Motion, WallShape};
 
-use super::model::{Amount, MeshSource, Region, Scenario};
+use super::model::{Amount, MeshPart, MeshSource, Region, Scenario};
 use dustsim_testers::geometry::DrumEnds;
 
 /// Appends a wall's `motion = ...` line (nothing for a fixed wall).
@@ -179,7 +179,11 @@ impl Scenario {
             write_motion(&mut o, &wall.motion);
             o.push('\n');
         }
-        for (name, m) in &self.meshes {
+        for (name, m) in self
+            .meshes
+            .iter()
+            .filter(|(_, m)| m.part != MeshPart::DrumLifters)
+        {
             let _ = writeln!(o, "[geometry.{name}]");
             match &m.source {
                 MeshSource::File { path, placement } => {
