@@ -190,3 +190,45 @@ pub fn settled_bed<L: ForceLaw>(
     world.run_for(settle_time)?;
     Ok(world)
 }
+
+/// A small steel drum: a capped cylinder of radius 30 mm and length 30 mm along +x from the
+/// origin, turning at 4 rad/s from time zero (10 ms ramp), without particles; the seed's
+/// materials. Used by the snapshot and checkpoint tests.
+pub fn small_drum<L: ForceLaw>(law: L) -> Result<World<L>, DemError> {
+    let mut world = World::new(pellet_materials(), law, WorldSettings::default())?;
+    world.add_wall(Wall::new(
+        WallShape::Cylinder {
+            base: DVec3::ZERO,
+            axis: DVec3::X,
+            radius: 0.03,
+            length: 0.03,
+            capped: true,
+        },
+        STEEL,
+        Motion::Rotate {
+            pivot: DVec3::ZERO,
+            axis: DVec3::X,
+            angular_speed: 4.0,
+            start: 0.0,
+            ramp: 0.01,
+        },
+    ))?;
+    Ok(world)
+}
+
+/// [`small_drum`] with 300 polyethylene spheres (radius 1.71-1.9 mm, seeded) on a lattice 2.1
+/// radii apart.
+pub fn small_filled_drum<L: ForceLaw>(law: L) -> Result<World<L>, DemError> {
+    let mut world = small_drum(law)?;
+    let mut rng = SplitMix64::new(5);
+    let r = BED_RADIUS;
+    for x in lattice(
+        DVec3::new(0.0, -0.02, -0.02),
+        DVec3::new(0.03, 0.02, 0.02),
+        2.1 * r,
+        300,
+    ) {
+        world.add_sphere(SphereSpec::at_rest(r * rng.range(0.9, 1.0), PE, x))?;
+    }
+    Ok(world)
+}

@@ -1,58 +1,22 @@
 //! A world restored from a snapshot continues bit for bit like the world it was taken from,
 //! contact history (tangential springs, rolling springs, wall contacts) included.
 
-use dustsim_core::body::SphereSpec;
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::ContactLaw;
 use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
 use dustsim_core::model::tangential::Mindlin;
-use dustsim_core::pipeline::{World, WorldSettings};
-use dustsim_core::scene::{PE, STEEL, SplitMix64, lattice, pellet_materials};
-use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_core::pipeline::World;
+use dustsim_core::scene::{small_drum, small_filled_drum};
 
 type Law = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
 
 fn empty_drum() -> World<Law> {
-    let mut world =
-        World::new(pellet_materials(), Law::default(), WorldSettings::default()).unwrap();
-    world
-        .add_wall(Wall::new(
-            WallShape::Cylinder {
-                base: DVec3::ZERO,
-                axis: DVec3::X,
-                radius: 0.03,
-                length: 0.03,
-                capped: true,
-            },
-            STEEL,
-            Motion::Rotate {
-                pivot: DVec3::ZERO,
-                axis: DVec3::X,
-                angular_speed: 4.0,
-                start: 0.0,
-                ramp: 0.01,
-            },
-        ))
-        .unwrap();
-    world
+    small_drum(Law::default()).unwrap()
 }
 
 fn filled_drum() -> World<Law> {
-    let mut world = empty_drum();
-    let mut rng = SplitMix64::new(5);
-    let r = 1.9e-3;
-    for x in lattice(
-        DVec3::new(0.0, -0.02, -0.02),
-        DVec3::new(0.03, 0.02, 0.02),
-        2.1 * r,
-        300,
-    ) {
-        world
-            .add_sphere(SphereSpec::at_rest(r * rng.range(0.9, 1.0), PE, x))
-            .unwrap();
-    }
-    world
+    small_filled_drum(Law::default()).unwrap()
 }
 
 #[test]

@@ -1,15 +1,14 @@
 //! Checkpoint files: bit-exact round trips, resuming from a file, and every kind of damaged file
 //! rejected with its own error and without a panic.
 
-use dustsim_core::body::{Particles, SphereSpec};
+use dustsim_core::body::Particles;
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::ContactLaw;
 use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
 use dustsim_core::model::tangential::Mindlin;
-use dustsim_core::pipeline::{World, WorldSettings, WorldState};
-use dustsim_core::scene::{PE, STEEL, SplitMix64, lattice, pellet_materials};
-use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_core::pipeline::{World, WorldState};
+use dustsim_core::scene::{small_drum, small_filled_drum};
 use dustsim_io::checkpoint::{
     CheckpointError, FORMAT_VERSION, MAGIC, read_checkpoint, write_checkpoint,
 };
@@ -29,45 +28,11 @@ const MORE_STEPS: u64 = 2000;
 const SCENARIO: &str = "# drum, 4 rad/s\nwall cylinder r=0.03 m\nµ = 0.3 (UTF-8 kept)\n";
 
 fn empty_drum() -> World<Law> {
-    let mut world =
-        World::new(pellet_materials(), Law::default(), WorldSettings::default()).unwrap();
-    world
-        .add_wall(Wall::new(
-            WallShape::Cylinder {
-                base: DVec3::ZERO,
-                axis: DVec3::X,
-                radius: 0.03,
-                length: 0.03,
-                capped: true,
-            },
-            STEEL,
-            Motion::Rotate {
-                pivot: DVec3::ZERO,
-                axis: DVec3::X,
-                angular_speed: 4.0,
-                start: 0.0,
-                ramp: 0.01,
-            },
-        ))
-        .unwrap();
-    world
+    small_drum(Law::default()).unwrap()
 }
 
 fn filled_drum() -> World<Law> {
-    let mut world = empty_drum();
-    let mut rng = SplitMix64::new(5);
-    let r = 1.9e-3;
-    for x in lattice(
-        DVec3::new(0.0, -0.02, -0.02),
-        DVec3::new(0.03, 0.02, 0.02),
-        2.1 * r,
-        300,
-    ) {
-        world
-            .add_sphere(SphereSpec::at_rest(r * rng.range(0.9, 1.0), PE, x))
-            .unwrap();
-    }
-    world
+    small_filled_drum(Law::default()).unwrap()
 }
 
 /// A fresh, empty directory for one test.
