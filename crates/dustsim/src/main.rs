@@ -31,28 +31,33 @@ enum Command {
     ///   dustsim run                                  (the built-in drop test)
     ///   dustsim run examples/poured-bed/scenario.toml --out runs/bed
     ///   dustsim run drum.toml --out runs/drum --force
+    #[command(verbatim_doc_comment)]
     Run(run::RunArgs),
     /// Validate a scenario file and print the derived figures (particle count, time step,
     /// Rayleigh time, steps, estimated run time from a short trial) without running it.
     ///
     /// Example:
     ///   dustsim check examples/rotating-drum/scenario.toml
+    #[command(verbatim_doc_comment)]
     Check(run::CheckArgs),
     /// Continue a stopped run from its last checkpoint.
     ///
     /// Example:
     ///   dustsim resume runs/bed
+    #[command(verbatim_doc_comment)]
     Resume(run::ResumeArgs),
     /// Write a scenario's mesh walls (generated drums, meshes from files) as STL files.
     ///
     /// Example:
     ///   dustsim export examples/en15051-drum/scenario.toml --out geometry
+    #[command(verbatim_doc_comment)]
     Export(export::ExportArgs),
     /// Write a commented scenario file to start from.
     ///
     /// Examples:
     ///   dustsim new rotating-drum
     ///   dustsim new poured-bed --out my-bed.toml
+    #[command(verbatim_doc_comment)]
     New(new::NewArgs),
     /// Measure throughput (particle-steps per second) of the engine's benchmark cases.
     ///
@@ -62,12 +67,14 @@ enum Command {
     /// Examples:
     ///   dustsim bench
     ///   dustsim bench --threads 2 --case bed-10k
+    #[command(verbatim_doc_comment)]
     Bench(bench::BenchArgs),
     /// Run the validation cases and compare each with its analytic or published answer.
     ///
     /// Examples:
     ///   dustsim validate
     ///   dustsim validate --write docs/validation.md
+    #[command(verbatim_doc_comment)]
     Validate(validate::ValidateArgs),
 }
 
