@@ -227,3 +227,30 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn an_open_mesh_file_is_accepted_with_a_warning_naming_its_triangles() {
+    let dir = std::env::temp_dir().join(format!("dustsim-open-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plate = dustsim_testers::geometry::plate(
+        dustsim_core::math::DVec3::new(-0.1, -0.1, 0.0),
+        dustsim_core::math::DVec3::X * 0.2,
+        dustsim_core::math::DVec3::Y * 0.2,
+        2,
+        2,
+    )
+    .unwrap();
+    dustsim_io::stl::write_stl(&dir.join("plate.stl"), &plate).unwrap();
+    let source = EXAMPLES[0].replace(
+        "kind = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]",
+        "kind = \"mesh\"\nfile = \"plate.stl\"",
+    );
+    let (scenario, warnings) = dustsim_io::scenario::parse_in(&source, &dir)
+        .unwrap_or_else(|d| panic!("{}", d.render("t", &source)));
+    assert_eq!(scenario.meshes.len(), 1);
+    let text = warnings.render("t", &source);
+    assert!(
+        text.contains("open mesh: 8 edges") && text.contains("triangles 0, 1, 2"),
+        "{text}"
+    );
+}

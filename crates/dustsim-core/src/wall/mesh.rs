@@ -78,12 +78,21 @@ fn list(triangles: &[usize]) -> String {
 }
 
 /// What building a mesh noticed that is not an error.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct MeshReport {
     /// Duplicate vertices merged.
     pub merged_vertices: usize,
     /// Edges with one triangle only (the mesh is open there, as a plate is).
     pub open_edges: usize,
+    /// The triangles with an open edge, ascending.
+    pub open_edge_triangles: Vec<usize>,
+}
+
+impl MeshReport {
+    /// The triangles with an open edge, as a short list for messages.
+    pub fn open_edge_list(&self) -> String {
+        list(&self.open_edge_triangles)
+    }
 }
 
 /// A checked triangle mesh in its own (reference) frame.
@@ -189,7 +198,13 @@ impl TriangleMesh {
             mesh,
             MeshReport {
                 merged_vertices,
-                open_edges,
+                open_edges: open_edges.len(),
+                open_edge_triangles: {
+                    let mut t = open_edges;
+                    t.sort_unstable();
+                    t.dedup();
+                    t
+                },
             },
         ))
     }
@@ -278,7 +293,7 @@ fn merge_vertices(vertices: &[DVec3]) -> (Vec<DVec3>, Vec<u32>) {
 
 /// The neighbour across each edge, and the number of open edges; refuses non-manifold edges and
 /// inconsistent orientation.
-fn edge_adjacency(triangles: &[[u32; 3]]) -> Result<(Vec<[u32; 3]>, usize), MeshError> {
+fn edge_adjacency(triangles: &[[u32; 3]]) -> Result<(Vec<[u32; 3]>, Vec<usize>), MeshError> {
     // Per edge (lower vertex, higher vertex): (triangle, edge index, runs low to high).
     type Sides = Vec<(usize, usize, bool)>;
     let mut edges: HashMap<(u32, u32), Sides> = HashMap::new();
@@ -292,13 +307,13 @@ fn edge_adjacency(triangles: &[[u32; 3]]) -> Result<(Vec<[u32; 3]>, usize), Mesh
         }
     }
     let mut neighbours = vec![[NONE; 3]; triangles.len()];
-    let mut open = 0;
+    let mut open = Vec::new();
     let mut keys: Vec<_> = edges.keys().copied().collect();
     keys.sort_unstable();
     for key in keys {
         let sides = &edges[&key];
         match sides.as_slice() {
-            [_] => open += 1,
+            [(t, _, _)] => open.push(*t),
             [(t1, k1, f1), (t2, k2, f2)] => {
                 if f1 == f2 {
                     return Err(MeshError::InconsistentOrientation {
@@ -648,7 +663,8 @@ mod tests {
             report,
             MeshReport {
                 merged_vertices: 2,
-                open_edges: 4
+                open_edges: 4,
+                open_edge_triangles: vec![0, 1],
             }
         );
         assert_eq!(ok.neighbour(0, 1), Some(1));

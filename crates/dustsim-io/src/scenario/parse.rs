@@ -742,7 +742,15 @@ fn read_mesh_file(node: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Opti
         ..Placement::default()
     };
     match read_stl(&path, &placement) {
-        Ok((mesh, _)) => {
+        Ok((mesh, report)) => {
+            if report.open_edges > 0 {
+                d.warning(
+                    &node.path_of("file"),
+                    node.value("file").and_then(|f| f.span),
+                    format!("= \"{file}\" is an open mesh: {} edges belong to one triangle only (triangles {})", report.open_edges, report.open_edge_list()),
+                    Some("fine for a plate or an open drum end; a closed wall with open edges lets particles escape".into()),
+                );
+            }
             let path = path.canonicalize().unwrap_or(path);
             Some(Geometry::Mesh(
                 MeshSource::File { path, placement },
