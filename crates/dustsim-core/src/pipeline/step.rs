@@ -391,8 +391,10 @@ fn mesh_contacts<L: ForceLaw>(
             if used == MESH_SLOTS {
                 break;
             }
-            let point = wall.pose.point(contact.point);
+            // The contact point is the sphere's centre less the distance along the normal: one
+            // rotation (of the normal) brings both to the world frame.
             let normal = wall.pose.direction(contact.normal);
+            let point = body.position - contact.distance * normal;
             let Some((kin, arm)) = sphere_surface(
                 &body,
                 point,

@@ -340,6 +340,7 @@ fn edge_adjacency(triangles: &[[u32; 3]]) -> Result<(Vec<[u32; 3]>, Vec<usize>),
 pub struct TriangleGrid {
     origin: DVec3,
     cell: f64,
+    inverse_cell: f64,
     margin: f64,
     dims: [usize; 3],
     start: Vec<u32>,
@@ -375,6 +376,7 @@ impl TriangleGrid {
         let mut grid = Self {
             origin,
             cell,
+            inverse_cell: 1.0 / cell,
             margin,
             dims,
             start: vec![0; n_cells + 1],
@@ -421,7 +423,7 @@ impl TriangleGrid {
     pub fn near(&self, x: DVec3) -> &[u32] {
         // Truncation is the floor for the non-negative coordinates that remain (and NaN gives
         // zero, a valid cell: a non-finite state is reported by the step anyway).
-        let c = (x - self.origin) / self.cell;
+        let c = (x - self.origin) * self.inverse_cell;
         if c.cmplt(DVec3::ZERO).any() {
             return &[];
         }
