@@ -17,7 +17,7 @@ use dustsim_core::wall::mesh::{
 use thiserror::Error;
 
 use crate::scenario::parse::particle_count;
-use crate::scenario::{Fill, Scenario};
+use crate::scenario::{Arrangement, Fill, Scenario};
 
 /// Attempts per particle before a fill gives up.
 const ATTEMPTS_PER_PARTICLE: usize = 2000;
@@ -111,6 +111,11 @@ fn place_fill<L: ForceLaw>(
     let shape = s.shapes[fill.shape].1;
     let wanted = particle_count(fill, &shape, &s.materials[shape.material].1);
     let mut rng = SplitMix64::new(fill.seed);
+    if fill.arrangement == Arrangement::Lattice {
+        return place_on_lattice(
+            world, grid, mesh_grids, &shape, index, fill, wanted, &mut rng,
+        );
+    }
     let mut placed = 0;
     let mut attempts = 0;
     while placed < wanted {
@@ -132,6 +137,72 @@ fn place_fill<L: ForceLaw>(
         world.add_sphere(spec)?;
         grid.insert(x, world.particles.len() - 1);
         placed += 1;
+    }
+    Ok(())
+}
+
+/// Places a fill's particles on staggered layers (each sphere above the hollow of four below,
+/// 2.3 largest radii apart) through the region's bounding box from the lowest layer up, skipping
+/// points outside the region or touching a wall, a mesh or a particle already placed.
+#[allow(clippy::too_many_arguments)]
+fn place_on_lattice<L: ForceLaw>(
+    world: &mut World<L>,
+    grid: &mut InsertionGrid,
+    mesh_grids: &[TriangleGrid],
+    shape: &crate::scenario::SphereShape,
+    index: usize,
+    fill: &Fill,
+    wanted: u64,
+    rng: &mut SplitMix64,
+) -> Result<(), BuildError> {
+    let r_max = shape.max_radius();
+    let spacing = 2.3 * r_max;
+    let layer_height = ((2.0 * 1.06 * r_max).powi(2) - 0.5 * spacing * spacing).sqrt();
+    let outline = fill.region.outline();
+    let lo = outline
+        .iter()
+        .fold(DVec3::splat(f64::INFINITY), |a, x| a.min(*x))
+        + DVec3::splat(r_max);
+    let hi = outline
+        .iter()
+        .fold(DVec3::splat(f64::NEG_INFINITY), |a, x| a.max(*x))
+        - DVec3::splat(r_max);
+    let mut placed = 0;
+    let mut z = lo.z;
+    let mut layer = 0;
+    while placed < wanted && z <= hi.z {
+        let shift = if layer % 2 == 1 { 0.5 * spacing } else { 0.0 };
+        let mut y = lo.y + shift;
+        while placed < wanted && y <= hi.y {
+            let mut x = lo.x + shift;
+            while placed < wanted && x <= hi.x {
+                let p = DVec3::new(x, y, z);
+                x += spacing;
+                let radius =
+                    shape.radius * (1.0 + shape.radius_spread * (2.0 * rng.uniform() - 1.0));
+                if !fill.region.contains(p, radius)
+                    || touches_a_wall(world, mesh_grids, p, radius)
+                    || grid.overlaps(world, p, radius)
+                {
+                    continue;
+                }
+                let mut spec = SphereSpec::at_rest(radius, shape.material as MaterialId, p);
+                spec.velocity = fill.velocity;
+                world.add_sphere(spec)?;
+                grid.insert(p, world.particles.len() - 1);
+                placed += 1;
+            }
+            y += spacing;
+        }
+        z += layer_height;
+        layer += 1;
+    }
+    if placed < wanted {
+        return Err(BuildError::FillFailed {
+            fill: index,
+            placed,
+            wanted,
+        });
     }
     Ok(())
 }

@@ -254,3 +254,35 @@ fn an_open_mesh_file_is_accepted_with_a_warning_naming_its_triangles() {
         "{text}"
     );
 }
+
+#[test]
+fn a_lattice_fill_is_dense_starts_from_the_bottom_and_avoids_the_vanes() {
+    let source = EXAMPLES[3]
+        .replace("bulk_volume = \"35 cm^3\"", "count = 3000\narrangement = \"lattice\"")
+        .replace("bulk_density = \"560 kg/m^3\"\n", "")
+        .replace(
+            "region = { box = { min = [\"5 mm\", \"-50 mm\", \"-135 mm\"], max = [\"225 mm\", \"50 mm\", \"-90 mm\"] } }",
+            "region = { cylinder = { base = [\"3 mm\", 0, 0], axis = [1, 0, 0], radius = \"146 mm\", length = \"224 mm\" } }",
+        );
+    let (scenario, _) = parse(&source).unwrap_or_else(|d| panic!("{}", d.render("t", &source)));
+    let world = build_world(&scenario, validation_law()).unwrap();
+    let p = &world.particles;
+    assert_eq!(p.len(), 3000);
+    let top = p
+        .position
+        .iter()
+        .map(|x| x.z)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        top < -0.1,
+        "filled from the bottom up: highest centre at z = {top}"
+    );
+    // No sphere overlaps another (the vanes and the shell are checked by the build as well).
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            assert!(p.position[i].distance(p.position[j]) >= p.radius[i] + p.radius[j]);
+        }
+    }
+    let (again, _) = parse(&scenario.to_toml()).unwrap();
+    assert_eq!(scenario, again);
+}

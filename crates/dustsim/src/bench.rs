@@ -75,12 +75,12 @@ impl Case {
         }
     }
 
-    /// Simulated time the drum cases run before timing, s (the spheres are inserted loose in
-    /// the lower half and fall onto the shell and vanes).
+    /// Simulated time the drum cases run before timing, s (the spheres start in dense layers
+    /// from the bottom and settle onto the shell and vanes).
     fn settle_time(self) -> f64 {
         match self {
-            Case::Drum50k => 0.03,
-            _ => 0.5,
+            Case::Drum50k => 0.1,
+            _ => 0.3,
         }
     }
 }
@@ -88,6 +88,7 @@ impl Case {
 /// The scenario of a drum case: the EN 15051 drum as a mesh, or as an analytic cylinder of the
 /// same size, `count` polyethylene spheres of 3.8 mm in its lower half, turning at 4 rpm.
 fn drum_scenario(count: usize, walls: DrumWalls) -> String {
+    // Dense staggered layers from the bottom: the bed settles within the settling time.
     let geometry = match walls {
         DrumWalls::MeshWithVanes => "preset = \"en15051\"",
         DrumWalls::MeshWithoutVanes => "preset = \"en15051\"\nlifters = 0",
@@ -131,7 +132,8 @@ motion = {{ rotate = {{ axis = [1, 0, 0], speed = "4 rpm" }} }}
 [[fill]]
 shape = "pellet"
 count = {count}
-region = {{ box = {{ min = ["3 mm", "-100 mm", "-110 mm"], max = ["227 mm", "100 mm", "0 mm"] }} }}
+arrangement = "lattice"
+region = {{ cylinder = {{ base = ["3 mm", 0, 0], axis = [1, 0, 0], radius = "146 mm", length = "224 mm" }} }}
 "#
     )
 }

@@ -12,6 +12,7 @@ pub mod write;
 
 pub use diagnostics::{Diagnostics, Problem, Severity};
 pub use model::{
-    Amount, Fill, MeshGeometry, MeshSource, Output, Region, Scenario, Simulation, SphereShape,
+    Amount, Arrangement, Fill, MeshGeometry, MeshPart, MeshSource, Output, Region, Scenario,
+    Simulation, SphereShape,
 };
 pub use parse::{parse, parse_in};

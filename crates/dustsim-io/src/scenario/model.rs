@@ -208,6 +208,26 @@ impl Region {
         }
     }
 
+    /// Whether a sphere at `x` of `radius` (m) lies wholly inside the region.
+    pub fn contains(&self, x: DVec3, radius: f64) -> bool {
+        match *self {
+            Region::Box { min, max } => {
+                (x - min).cmpge(DVec3::splat(radius)).all()
+                    && (max - x).cmpge(DVec3::splat(radius)).all()
+            }
+            Region::Cylinder {
+                base,
+                axis,
+                radius: r,
+                length,
+            } => {
+                let s = (x - base).dot(axis);
+                let rho = (x - base - s * axis).length();
+                s >= radius && s <= length - radius && rho <= r - radius
+            }
+        }
+    }
+
     /// A uniformly random point inside, kept `margin` (m) from the boundary, from two uniform
     /// numbers in [0, 1) per axis supplied by `uniform`.
     pub fn sample(&self, margin: f64, mut uniform: impl FnMut() -> f64) -> DVec3 {
@@ -247,6 +267,20 @@ pub struct Fill {
     pub velocity: DVec3,
     /// Seed of this fill's random numbers.
     pub seed: u64,
+    /// How the particles are arranged in the region.
+    pub arrangement: Arrangement,
+}
+
+/// How a fill places its particles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Arrangement {
+    /// At random positions without overlap (a loose cloud, about a third of the region solid at
+    /// most), to be poured.
+    Random,
+    /// On staggered layers 2.3 largest radii apart, each sphere in the hollow of four below,
+    /// filled from the lowest layer (z) up (about half the region solid): a dense start that
+    /// settles quickly.
+    Lattice,
 }
 
 /// What is written and how often: `[output]`.

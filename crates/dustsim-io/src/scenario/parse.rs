@@ -9,10 +9,10 @@ use dustsim_core::wall::{Motion, Wall, WallShape};
 use toml_edit::Document;
 
 use super::diagnostics::{Diagnostics, closest};
-use super::model::MeshPart;
 use super::model::{
     Amount, Fill, MeshGeometry, MeshSource, Output, Region, Scenario, Simulation, SphereShape,
 };
+use super::model::{Arrangement, MeshPart};
 use super::reader::Node;
 use crate::stl::{Placement, read_stl};
 use crate::units::Dimension::*;
@@ -982,6 +982,13 @@ fn read_fills(root: &Node<'_>, d: &mut Diagnostics, shapes: &[&str], seed: u64) 
         let fill_seed = node
             .count(d, "seed")
             .unwrap_or(seed.wrapping_add(k as u64 * 7919));
+        let arrangement = match node
+            .choice(d, "arrangement", &["random", "lattice"])
+            .as_deref()
+        {
+            Some("lattice") => Arrangement::Lattice,
+            _ => Arrangement::Random,
+        };
         node.finish(
             d,
             &[
@@ -993,6 +1000,7 @@ fn read_fills(root: &Node<'_>, d: &mut Diagnostics, shapes: &[&str], seed: u64) 
                 "region",
                 "velocity",
                 "seed",
+                "arrangement",
             ],
         );
         if let (Some(shape), Some(amount), Some(region)) = (shape, amount, region) {
@@ -1002,6 +1010,7 @@ fn read_fills(root: &Node<'_>, d: &mut Diagnostics, shapes: &[&str], seed: u64) 
                 region,
                 velocity,
                 seed: fill_seed,
+                arrangement,
             });
         }
     }
@@ -1254,9 +1263,13 @@ fn check_fills(
         };
         let count = particle_count(fill, shape, material);
         // Random insertion without overlap fills at most about a third of a region's volume.
-        let needed = count as f64 * shape.mean_volume() / 0.3;
+        let solid = match fill.arrangement {
+            Arrangement::Random => 0.3,
+            Arrangement::Lattice => 0.5,
+        };
+        let needed = count as f64 * shape.mean_volume() / solid;
         if needed > fill.region.volume() {
-            d.error(&format!("{path}.region"), span.clone(), format!("holds {:.3e} m^3, but {count} particles need about {needed:.3e} m^3 to be placed without overlap (a third of the region solid)", fill.region.volume()), Some("enlarge the region (they settle afterwards), or reduce the amount".into()));
+            d.error(&format!("{path}.region"), span.clone(), format!("holds {:.3e} m^3, but {count} particles need about {needed:.3e} m^3 to be placed without overlap ({:.0} % of the region solid)", fill.region.volume(), 100.0 * solid), Some("enlarge the region (they settle afterwards), use arrangement = \"lattice\", or reduce the amount".into()));
         }
         for (name, mesh) in meshes {
             // A drum is a closed cylinder: the region must lie inside it. (A mesh from a file is

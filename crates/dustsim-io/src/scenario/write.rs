@@ -7,7 +7,7 @@ use dustsim_core::model::select::{ContactLawChoice, RollingChoice};
 use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::{Motion, WallShape};
 
-use super::model::{Amount, MeshPart, MeshSource, Region, Scenario};
+use super::model::{Amount, Arrangement, MeshPart, MeshSource, Region, Scenario};
 use dustsim_testers::geometry::DrumEnds;
 
 /// Appends a wall's `motion = ...` line (nothing for a fixed wall).
@@ -270,7 +270,16 @@ impl Scenario {
                     );
                 }
             }
-            let _ = writeln!(o, "velocity = {}\nseed = {}\n", v(f.velocity), f.seed);
+            let arrangement = match f.arrangement {
+                Arrangement::Random => "random",
+                Arrangement::Lattice => "lattice",
+            };
+            let _ = writeln!(
+                o,
+                "velocity = {}\nseed = {}\narrangement = \"{arrangement}\"\n",
+                v(f.velocity),
+                f.seed
+            );
         }
         let out = &self.output;
         let opt = |x: Option<f64>| x.map_or("false".to_string(), |t| format!("{t:e}"));
