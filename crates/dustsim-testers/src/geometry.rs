@@ -288,24 +288,39 @@ fn combine(parts: &[TriangleMesh]) -> Result<TriangleMesh, MeshError> {
     TriangleMesh::new(vertices, triangles).map(|(mesh, _)| mesh)
 }
 
-/// An open tube (both ends open) of `inner_diameter` and `height`, standing on z = 0 around the
-/// z axis, normals inward, `segments` around.
-pub fn tube(inner_diameter: f64, height: f64, segments: usize) -> Result<TriangleMesh, MeshError> {
-    let r = 0.5 * inner_diameter;
-    let n = segments.max(8);
-    let mut b = Builder::default();
-    let at = |i: usize, z: f64| {
+/// Adds the inner wall of a cone frustum around the z axis, radius `r_bottom` at z = 0 and
+/// `r_top` at z = `height`, `n` segments around, normals towards the axis.
+fn frustum_wall(b: &mut Builder, n: usize, r_bottom: f64, r_top: f64, height: f64) {
+    let at = |i: usize, r: f64, z: f64| {
         let a = TAU * i as f64 / n as f64;
         DVec3::new(r * a.cos(), r * a.sin(), z)
     };
     for i in 0..n {
-        b.quad(at(i, 0.0), at(i, height), at(i + 1, height), at(i + 1, 0.0));
+        b.quad(
+            at(i, r_bottom, 0.0),
+            at(i, r_top, height),
+            at(i + 1, r_top, height),
+            at(i + 1, r_bottom, 0.0),
+        );
     }
+}
+
+/// An open tube (both ends open) of `inner_diameter` and `height`, standing on z = 0 around the
+/// z axis, normals inward, `segments` around.
+pub fn tube(inner_diameter: f64, height: f64, segments: usize) -> Result<TriangleMesh, MeshError> {
+    let mut b = Builder::default();
+    frustum_wall(
+        &mut b,
+        segments.max(8),
+        0.5 * inner_diameter,
+        0.5 * inner_diameter,
+        height,
+    );
     b.build()
 }
 
 /// A cylindrical container with a floor (open at the top), standing on z = 0 around the z axis,
-/// normals inward.
+/// normals inward (the floor a fan of `segments` triangles, normal up).
 pub fn container(
     inner_diameter: f64,
     height: f64,
@@ -314,16 +329,13 @@ pub fn container(
     let r = 0.5 * inner_diameter;
     let n = segments.max(8);
     let mut b = Builder::default();
-    let at = |i: usize, z: f64| {
-        let a = TAU * i as f64 / n as f64;
-        DVec3::new(r * a.cos(), r * a.sin(), z)
-    };
+    frustum_wall(&mut b, n, r, r, height);
     for i in 0..n {
-        b.quad(at(i, 0.0), at(i, height), at(i + 1, height), at(i + 1, 0.0));
+        let (a0, a1) = (TAU * i as f64 / n as f64, TAU * (i + 1) as f64 / n as f64);
         let (c, p0, p1) = (
             b.vertex(DVec3::ZERO),
-            b.vertex(at(i, 0.0)),
-            b.vertex(at(i + 1, 0.0)),
+            b.vertex(DVec3::new(r * a0.cos(), r * a0.sin(), 0.0)),
+            b.vertex(DVec3::new(r * a1.cos(), r * a1.sin(), 0.0)),
         );
         b.triangles.push([c, p0, p1]);
     }
@@ -338,21 +350,14 @@ pub fn hopper(
     height: f64,
     segments: usize,
 ) -> Result<TriangleMesh, MeshError> {
-    let (rt, ro) = (0.5 * top_diameter, 0.5 * outlet_diameter);
-    let n = segments.max(8);
     let mut b = Builder::default();
-    let at = |i: usize, r: f64, z: f64| {
-        let a = TAU * i as f64 / n as f64;
-        DVec3::new(r * a.cos(), r * a.sin(), z)
-    };
-    for i in 0..n {
-        b.quad(
-            at(i, ro, 0.0),
-            at(i, rt, height),
-            at(i + 1, rt, height),
-            at(i + 1, ro, 0.0),
-        );
-    }
+    frustum_wall(
+        &mut b,
+        segments.max(8),
+        0.5 * outlet_diameter,
+        0.5 * top_diameter,
+        height,
+    );
     b.build()
 }
 

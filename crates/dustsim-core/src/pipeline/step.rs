@@ -136,9 +136,11 @@ pub fn compute_pair_forces<L: ForceLaw>(
         history,
         output,
     } = contacts.split_for_update();
-    if i_start.len() != n + 1 {
-        return;
-    }
+    debug_assert_eq!(
+        i_start.len(),
+        n + 1,
+        "the pair index is built for these particles"
+    );
     let ctx = PairContext {
         law,
         params,
