@@ -28,6 +28,7 @@ fn bed_step(c: &mut Criterion) {
             list.rebuild(
                 &world.particles.position,
                 &world.particles.radius,
+                &world.particles.clump,
                 &mut pairs,
             )
         })

@@ -3,9 +3,11 @@
 //! spheres, closed boxes and settled beds.
 
 use crate::body::SphereSpec;
+use crate::body::clump::{ClumpTemplate, DensityConvention, PELLET_MASS};
+use crate::body::clumps::ClumpSpec;
 use crate::error::DemError;
 use crate::material::{InteractionProperties, Material, MaterialId, MaterialTable};
-use crate::math::DVec3;
+use crate::math::{DQuat, DVec3};
 use crate::model::law::ForceLaw;
 use crate::pipeline::{World, WorldSettings};
 use crate::wall::{Motion, Wall, WallShape};
@@ -216,19 +218,47 @@ pub fn small_drum<L: ForceLaw>(law: L) -> Result<World<L>, DemError> {
     Ok(world)
 }
 
-/// [`small_drum`] with 300 polyethylene spheres (radius 1.71-1.9 mm, seeded) on a lattice 2.1
-/// radii apart.
+/// [`small_drum`] with 120 polyethylene spheres (radius 1.71-1.9 mm) and 120 `pellet-4s`
+/// clumps (mass 47 mg, random orientations) alternating on a lattice 5.4 mm apart, seeded.
 pub fn small_filled_drum<L: ForceLaw>(law: L) -> Result<World<L>, DemError> {
     let mut world = small_drum(law)?;
     let mut rng = SplitMix64::new(5);
     let r = BED_RADIUS;
-    for x in lattice(
+    let pellet = ClumpTemplate::named("pellet-4s").expect("built-in template");
+    for (k, x) in lattice(
         DVec3::new(0.0, -0.02, -0.02),
         DVec3::new(0.03, 0.02, 0.02),
-        2.1 * r,
-        300,
-    ) {
-        world.add_sphere(SphereSpec::at_rest(r * rng.range(0.9, 1.0), PE, x))?;
+        5.4e-3,
+        240,
+    )
+    .into_iter()
+    .enumerate()
+    {
+        if k % 2 == 0 {
+            world.add_sphere(SphereSpec::at_rest(r * rng.range(0.9, 1.0), PE, x))?;
+        } else {
+            let spec = ClumpSpec::at_rest(
+                PE,
+                DensityConvention::ParticleMass(PELLET_MASS),
+                x,
+                random_orientation(&mut rng),
+            );
+            world.add_clump(&pellet, spec)?;
+        }
     }
     Ok(world)
+}
+
+/// A uniformly distributed random rotation (Shoemake 1992: a unit quaternion from three
+/// uniform numbers).
+pub fn random_orientation(rng: &mut SplitMix64) -> DQuat {
+    let (u1, u2, u3) = (rng.uniform(), rng.uniform(), rng.uniform());
+    let tau = 2.0 * std::f64::consts::PI;
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    DQuat::from_xyzw(
+        a * (tau * u2).sin(),
+        a * (tau * u2).cos(),
+        b * (tau * u3).sin(),
+        b * (tau * u3).cos(),
+    )
 }

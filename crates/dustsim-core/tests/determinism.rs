@@ -1,16 +1,18 @@
-//! Determinism across thread counts: the same input gives bitwise the same particle state, wall
-//! loads and contact count after N steps on 1, 2 and 4 threads. The scene pours 1 500 spheres
-//! into a rotating drum, so the neighbour list is rebuilt many times and contact history is
+//! Determinism across thread counts: the same input gives bitwise the same particle and clump
+//! state, wall loads and contact count after N steps on 1, 2 and 4 threads. The scene pours
+//! 1 000 spheres and 500 two-sphere clumps into a rotating drum, so the neighbour list is rebuilt many times and contact history is
 //! carried across rebuilds.
 
 use dustsim_core::body::SphereSpec;
+use dustsim_core::body::clump::{ClumpTemplate, DensityConvention};
+use dustsim_core::body::clumps::ClumpSpec;
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::ContactLaw;
 use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
-use dustsim_core::scene::{PE, STEEL, SplitMix64, lattice, pellet_materials};
+use dustsim_core::scene::{PE, STEEL, SplitMix64, lattice, pellet_materials, random_orientation};
 use dustsim_core::wall::{Motion, Wall, WallShape};
 
 type Law = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
@@ -42,19 +44,33 @@ fn drum_world() -> World<Law> {
     let points = lattice(
         DVec3::new(0.0, -0.035, -0.035),
         DVec3::new(0.06, 0.035, 0.035),
-        2.05 * r,
+        4.4e-3,
         1500,
     );
     assert_eq!(points.len(), 1500);
-    for x in points {
-        let mut s = SphereSpec::at_rest(r * rng.range(0.9, 1.0), PE, x);
-        s.velocity = DVec3::new(
+    let pellet = ClumpTemplate::named("pellet-2s").unwrap();
+    for (k, x) in points.into_iter().enumerate() {
+        let velocity = DVec3::new(
             rng.range(-0.1, 0.1),
             rng.range(-0.1, 0.1),
             rng.range(-0.1, 0.1),
         );
-        world.add_sphere(s).unwrap();
+        if k % 3 == 2 {
+            let mut spec = ClumpSpec::at_rest(
+                PE,
+                DensityConvention::Material,
+                x,
+                random_orientation(&mut rng),
+            );
+            spec.velocity = velocity;
+            world.add_clump(&pellet, spec).unwrap();
+        } else {
+            let mut s = SphereSpec::at_rest(r * rng.range(0.9, 1.0), PE, x);
+            s.velocity = velocity;
+            world.add_sphere(s).unwrap();
+        }
     }
+    world.sort_particles_spatially().unwrap();
     world
 }
 
@@ -72,14 +88,14 @@ fn run_on(threads: usize, steps: u64) -> World<Law> {
 
 #[test]
 fn state_is_bitwise_identical_for_1_2_and_4_threads() {
-    let steps = 5000;
+    let steps = 8000;
     let reference = run_on(1, steps);
     assert!(
         reference.neighbour_rebuilds() > 5,
         "the scene must rebuild the list"
     );
     assert!(
-        reference.pair_contact_count() > 500,
+        reference.pair_contact_count() > 300,
         "the scene must have many contacts"
     );
     for threads in [2, 4] {
@@ -111,5 +127,10 @@ fn state_is_bitwise_identical_for_1_2_and_4_threads() {
             "wall loads differ on {threads} threads"
         );
         assert_eq!(reference.pair_contact_count(), other.pair_contact_count());
+        assert_eq!(
+            reference.clumps(),
+            other.clumps(),
+            "clumps differ on {threads} threads"
+        );
     }
 }

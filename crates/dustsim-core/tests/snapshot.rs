@@ -1,5 +1,5 @@
 //! A world restored from a snapshot continues bit for bit like the world it was taken from,
-//! contact history (tangential springs, rolling springs, wall contacts) included.
+//! contact history (tangential springs, rolling springs, wall contacts) and clumps included.
 
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::ContactLaw;
@@ -22,7 +22,7 @@ fn filled_drum() -> World<Law> {
 #[test]
 fn restored_world_continues_bit_for_bit() {
     let mut original = filled_drum();
-    original.run_steps(3000).unwrap();
+    original.run_steps(6000).unwrap();
     let state = original.snapshot().unwrap();
     assert!(
         !state.pairs.is_empty(),
@@ -49,4 +49,6 @@ fn restored_world_continues_bit_for_bit() {
     assert_eq!(bits(&a.angular_velocity), bits(&b.angular_velocity));
     assert_eq!(original.time().to_bits(), resumed.time().to_bits());
     assert_eq!(original.wall_loads(), resumed.wall_loads());
+    assert!(!original.clumps().is_empty(), "the drum holds clumps");
+    assert_eq!(original.clumps(), resumed.clumps());
 }

@@ -1,15 +1,17 @@
 //! Building a world from a validated scenario: materials, walls, and the fills, whose particles
-//! are placed at seeded random positions without overlapping each other or the walls.
+//! (spheres, or clumps at uniformly random orientations) are placed at seeded random positions
+//! or on a lattice without overlapping each other or the walls.
 
 use std::collections::HashMap;
 
 use dustsim_core::DemError;
 use dustsim_core::body::SphereSpec;
+use dustsim_core::body::clumps::ClumpSpec;
 use dustsim_core::material::{MaterialId, MaterialTable};
-use dustsim_core::math::DVec3;
+use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::pipeline::{World, WorldSettings};
-use dustsim_core::scene::SplitMix64;
+use dustsim_core::scene::{SplitMix64, random_orientation};
 use dustsim_core::wall::MeshWall;
 use dustsim_core::wall::mesh::{
     MAX_MESH_CONTACTS, MeshContact, TriangleGrid, sphere_mesh_contacts,
@@ -17,7 +19,7 @@ use dustsim_core::wall::mesh::{
 use thiserror::Error;
 
 use crate::scenario::parse::particle_count;
-use crate::scenario::{Arrangement, Fill, Scenario};
+use crate::scenario::{Arrangement, Fill, Scenario, Shape, ShapeKind};
 
 /// Attempts per particle before a fill gives up.
 const ATTEMPTS_PER_PARTICLE: usize = 2000;
@@ -108,95 +110,21 @@ fn place_fill<L: ForceLaw>(
     index: usize,
     fill: &Fill,
 ) -> Result<(), BuildError> {
-    let shape = s.shapes[fill.shape].1;
-    let wanted = particle_count(fill, &shape, &s.materials[shape.material].1);
+    let shape = &s.shapes[fill.shape].1;
+    let wanted = particle_count(fill, shape, &s.materials[shape.material].1);
     let mut rng = SplitMix64::new(fill.seed);
-    if fill.arrangement == Arrangement::Lattice {
-        return place_on_lattice(
-            world, grid, mesh_grids, &shape, index, fill, wanted, &mut rng,
-        );
-    }
-    let mut placed = 0;
-    let mut attempts = 0;
-    while placed < wanted {
-        if attempts >= ATTEMPTS_PER_PARTICLE * (wanted as usize).max(1) {
-            return Err(BuildError::FillFailed {
-                fill: index,
-                placed,
-                wanted,
-            });
-        }
-        attempts += 1;
-        let radius = shape.radius * (1.0 + shape.radius_spread * (2.0 * rng.uniform() - 1.0));
-        let x = fill.region.sample(radius, || rng.uniform());
-        if touches_a_wall(world, mesh_grids, x, radius) || grid.overlaps(world, x, radius) {
-            continue;
-        }
-        let mut spec = SphereSpec::at_rest(radius, shape.material as MaterialId, x);
-        spec.velocity = fill.velocity;
-        world.add_sphere(spec)?;
-        grid.insert(x, world.particles.len() - 1);
-        placed += 1;
-    }
-    Ok(())
-}
-
-/// Places a fill's particles on staggered layers (each sphere above the hollow of four below,
-/// 2.3 largest radii apart) through the region's bounding box from the lowest layer up, skipping
-/// points outside the region or touching a wall, a mesh or a particle already placed.
-#[allow(clippy::too_many_arguments)]
-fn place_on_lattice<L: ForceLaw>(
-    world: &mut World<L>,
-    grid: &mut InsertionGrid,
-    mesh_grids: &[TriangleGrid],
-    shape: &crate::scenario::SphereShape,
-    index: usize,
-    fill: &Fill,
-    wanted: u64,
-    rng: &mut SplitMix64,
-) -> Result<(), BuildError> {
-    let r_max = shape.max_radius();
-    let spacing = 2.3 * r_max;
-    let layer_height = ((2.0 * 1.06 * r_max).powi(2) - 0.5 * spacing * spacing).sqrt();
-    let outline = fill.region.outline();
-    let lo = outline
-        .iter()
-        .fold(DVec3::splat(f64::INFINITY), |a, x| a.min(*x))
-        + DVec3::splat(r_max);
-    let hi = outline
-        .iter()
-        .fold(DVec3::splat(f64::NEG_INFINITY), |a, x| a.max(*x))
-        - DVec3::splat(r_max);
-    let mut placed = 0;
-    let mut z = lo.z;
-    let mut layer = 0;
-    while placed < wanted && z <= hi.z {
-        let shift = if layer % 2 == 1 { 0.5 * spacing } else { 0.0 };
-        let mut y = lo.y + shift;
-        while placed < wanted && y <= hi.y {
-            let mut x = lo.x + shift;
-            while placed < wanted && x <= hi.x {
-                let p = DVec3::new(x, y, z);
-                x += spacing;
-                let radius =
-                    shape.radius * (1.0 + shape.radius_spread * (2.0 * rng.uniform() - 1.0));
-                if !fill.region.contains(p, radius)
-                    || touches_a_wall(world, mesh_grids, p, radius)
-                    || grid.overlaps(world, p, radius)
-                {
-                    continue;
-                }
-                let mut spec = SphereSpec::at_rest(radius, shape.material as MaterialId, p);
-                spec.velocity = fill.velocity;
-                world.add_sphere(spec)?;
-                grid.insert(p, world.particles.len() - 1);
-                placed += 1;
-            }
-            y += spacing;
-        }
-        z += layer_height;
-        layer += 1;
-    }
+    let mut placer = Placer {
+        world,
+        grid,
+        mesh_grids,
+        shape,
+        velocity: fill.velocity,
+        spheres: Vec::new(),
+    };
+    let placed = match fill.arrangement {
+        Arrangement::Lattice => placer.on_lattice(fill, wanted, &mut rng)?,
+        Arrangement::Random => placer.at_random(fill, wanted, &mut rng)?,
+    };
     if placed < wanted {
         return Err(BuildError::FillFailed {
             fill: index,
@@ -205,6 +133,153 @@ fn place_on_lattice<L: ForceLaw>(
         });
     }
     Ok(())
+}
+
+/// What one drawn particle is: a sphere's radius, or a clump's orientation.
+#[derive(Debug, Clone, Copy)]
+enum Draw {
+    Sphere(f64),
+    Clump(DQuat),
+}
+
+/// Places the particles of one fill, each without touching a wall, a mesh or a particle
+/// placed before.
+struct Placer<'a, L: ForceLaw> {
+    world: &'a mut World<L>,
+    grid: &'a mut InsertionGrid,
+    mesh_grids: &'a [TriangleGrid],
+    shape: &'a Shape,
+    velocity: DVec3,
+    /// The spheres (centre, radius) of the candidate particle.
+    spheres: Vec<(DVec3, f64)>,
+}
+
+impl<L: ForceLaw> Placer<'_, L> {
+    /// A random size (spheres) or a uniformly random orientation (clumps).
+    fn draw(&self, rng: &mut SplitMix64) -> Draw {
+        match &self.shape.kind {
+            ShapeKind::Sphere {
+                radius,
+                radius_spread,
+            } => Draw::Sphere(radius * (1.0 + radius_spread * (2.0 * rng.uniform() - 1.0))),
+            ShapeKind::Clump(_) => Draw::Clump(random_orientation(rng)),
+        }
+    }
+
+    /// Radius of the sphere about the particle's centre that holds it, m.
+    fn reach(&self, draw: Draw) -> f64 {
+        match draw {
+            Draw::Sphere(r) => r,
+            Draw::Clump(_) => self.shape.bounding_radius(),
+        }
+    }
+
+    /// Adds the particle `draw` centred at `x` when none of its spheres touches anything;
+    /// returns whether it did.
+    fn try_place(&mut self, draw: Draw, x: DVec3) -> Result<bool, BuildError> {
+        self.spheres.clear();
+        match (draw, &self.shape.kind) {
+            (Draw::Clump(q), ShapeKind::Clump(c)) => self.spheres.extend(
+                c.template
+                    .members()
+                    .iter()
+                    .map(|m| (x + q * m.centre, m.radius)),
+            ),
+            (Draw::Sphere(r), _) => self.spheres.push((x, r)),
+            (Draw::Clump(_), ShapeKind::Sphere { radius, .. }) => self.spheres.push((x, *radius)),
+        }
+        let blocked = self.spheres.iter().any(|&(y, r)| {
+            touches_a_wall(self.world, self.mesh_grids, y, r)
+                || self.grid.overlaps(self.world, y, r)
+        });
+        if blocked {
+            return Ok(false);
+        }
+        let material = self.shape.material as MaterialId;
+        let first = self.world.particles.len();
+        match (draw, &self.shape.kind) {
+            (Draw::Clump(q), ShapeKind::Clump(c)) => {
+                let mut spec = ClumpSpec::at_rest(material, c.density, x, q);
+                spec.velocity = self.velocity;
+                self.world.add_clump(&c.template, spec)?;
+            }
+            _ => {
+                let mut spec = SphereSpec::at_rest(self.spheres[0].1, material, x);
+                spec.velocity = self.velocity;
+                self.world.add_sphere(spec)?;
+            }
+        }
+        for (k, &(y, _)) in self.spheres.iter().enumerate() {
+            self.grid.insert(y, first + k);
+        }
+        Ok(true)
+    }
+
+    /// Particles at random positions of the region; returns how many were placed.
+    fn at_random(
+        &mut self,
+        fill: &Fill,
+        wanted: u64,
+        rng: &mut SplitMix64,
+    ) -> Result<u64, BuildError> {
+        let mut placed = 0;
+        let mut attempts = 0;
+        while placed < wanted && attempts < ATTEMPTS_PER_PARTICLE * (wanted as usize).max(1) {
+            attempts += 1;
+            let draw = self.draw(rng);
+            let x = fill.region.sample(self.reach(draw), || rng.uniform());
+            if self.try_place(draw, x)? {
+                placed += 1;
+            }
+        }
+        Ok(placed)
+    }
+
+    /// Particles on staggered layers (each above the hollow of four below, 2.3 bounding radii
+    /// apart) through the region's bounding box from the lowest layer up, skipping points
+    /// outside the region or touching a wall, a mesh or a particle already placed; returns how
+    /// many were placed.
+    fn on_lattice(
+        &mut self,
+        fill: &Fill,
+        wanted: u64,
+        rng: &mut SplitMix64,
+    ) -> Result<u64, BuildError> {
+        let r_max = self.shape.bounding_radius();
+        let spacing = 2.3 * r_max;
+        let layer_height = ((2.0 * 1.06 * r_max).powi(2) - 0.5 * spacing * spacing).sqrt();
+        let outline = fill.region.outline();
+        let lo = outline
+            .iter()
+            .fold(DVec3::splat(f64::INFINITY), |a, x| a.min(*x))
+            + DVec3::splat(r_max);
+        let hi = outline
+            .iter()
+            .fold(DVec3::splat(f64::NEG_INFINITY), |a, x| a.max(*x))
+            - DVec3::splat(r_max);
+        let mut placed = 0;
+        let mut z = lo.z;
+        let mut layer = 0;
+        while placed < wanted && z <= hi.z {
+            let shift = if layer % 2 == 1 { 0.5 * spacing } else { 0.0 };
+            let mut y = lo.y + shift;
+            while placed < wanted && y <= hi.y {
+                let mut x = lo.x + shift;
+                while placed < wanted && x <= hi.x {
+                    let p = DVec3::new(x, y, z);
+                    x += spacing;
+                    let draw = self.draw(rng);
+                    if fill.region.contains(p, self.reach(draw)) && self.try_place(draw, p)? {
+                        placed += 1;
+                    }
+                }
+                y += spacing;
+            }
+            z += layer_height;
+            layer += 1;
+        }
+        Ok(placed)
+    }
 }
 
 /// Whether a sphere at `x` of `radius` would touch an analytic wall or a mesh.

@@ -14,18 +14,23 @@
 //! The payload, in order: the metadata (UTF-8 bytes with their length); `time`, `step_count`,
 //! `time_step`, `gravity`, `history_words`, `wall_slots`; the particle count, then each particle
 //! array with its own length (`id`, `position`, `velocity`, `angular_velocity`, `force`,
-//! `torque`, `radius`, `mass`, `inverse_mass`, `inverse_inertia`, `material`) and `next_id`;
-//! then `pairs`, `pair_history` and `wall_history`, each with its length, then `mesh_slots` and
-//! `mesh_memory`. Lengths and counts are
-//! `u64`, a `DVec3` is three `f64`, a pair is two `u32`.
+//! `torque`, `radius`, `mass`, `inverse_mass`, `inverse_inertia`, `material`, and from
+//! version 2 `clump`, `clump_offset`) and `next_id`; then `pairs`, `pair_history` and
+//! `wall_history`, each with its length, then `mesh_slots` and `mesh_memory`; from version 2
+//! the clump arrays (`position`, `velocity`, `orientation`, `angular_momentum`,
+//! `angular_velocity`, `inertia`, `mass`, `density`, `force`, `torque`, `member_start`,
+//! `members`). Lengths and counts are `u64`, a `DVec3` is three `f64`, a quaternion four
+//! (x, y, z, w), a pair is two `u32`. Version 1 files (written before clumps existed) are
+//! read as worlds without clumps.
 //!
 //! [`write_checkpoint`] writes a temporary file beside the target, syncs it and renames it over
 //! the target, so a crash mid-write leaves the previous checkpoint in place.
 //! [`read_checkpoint`] checks the magic, version, length, checksum and the consistency of the
 //! arrays before it returns anything, and never panics, whatever the bytes.
 
-use dustsim_core::body::Particles;
-use dustsim_core::math::DVec3;
+use dustsim_core::body::clumps::Clumps;
+use dustsim_core::body::{NO_CLUMP, Particles};
+use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::pipeline::WorldState;
 use std::ffi::OsString;
 use std::fs::{self, File};
@@ -36,7 +41,7 @@ use std::path::{Path, PathBuf};
 pub const MAGIC: &[u8; 11] = b"DUSTSIMCKPT";
 
 /// The format version this module writes, and the newest it reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Magic, version and payload length.
 const HEADER_LEN: usize = MAGIC.len() + 4 + 8;
@@ -174,9 +179,9 @@ pub fn write_checkpoint(
 /// Reads a checkpoint written by [`write_checkpoint`]: the state and the metadata string.
 pub fn read_checkpoint(path: &Path) -> Result<(WorldState, String), CheckpointError> {
     let bytes = fs::read(path).map_err(|source| io_error(path, "read it", source))?;
-    let payload = check_envelope(path, &bytes)?;
+    let (version, payload) = check_envelope(path, &bytes)?;
     let (state, metadata) =
-        decode_payload(payload).map_err(|reason| CheckpointError::Malformed {
+        decode_payload(payload, version).map_err(|reason| CheckpointError::Malformed {
             path: path.to_path_buf(),
             reason,
         })?;
@@ -234,8 +239,8 @@ fn sync_directory(_path: &Path) -> Result<(), CheckpointError> {
     Ok(())
 }
 
-/// Checks magic, version, length and checksum; returns the payload.
-fn check_envelope<'a>(path: &Path, bytes: &'a [u8]) -> Result<&'a [u8], CheckpointError> {
+/// Checks magic, version, length and checksum; returns the version and the payload.
+fn check_envelope<'a>(path: &Path, bytes: &'a [u8]) -> Result<(u32, &'a [u8]), CheckpointError> {
     let path_buf = || path.to_path_buf();
     let found = bytes.len() as u64;
     let truncated = |expected: usize| CheckpointError::Truncated {
@@ -289,7 +294,7 @@ fn check_envelope<'a>(path: &Path, bytes: &'a [u8]) -> Result<&'a [u8], Checkpoi
             computed,
         });
     }
-    Ok(&covered[HEADER_LEN..])
+    Ok((version, &covered[HEADER_LEN..]))
 }
 
 /// The whole file: header, payload, checksum.
@@ -314,6 +319,7 @@ fn encode_payload(state: &WorldState, metadata: &str) -> Vec<u8> {
         time_step,
         gravity,
         particles,
+        clumps,
         history_words,
         pairs,
         pair_history,
@@ -334,8 +340,24 @@ fn encode_payload(state: &WorldState, metadata: &str) -> Vec<u8> {
         inverse_mass,
         inverse_inertia,
         material,
+        clump,
+        clump_offset,
         next_id,
     } = particles;
+    let Clumps {
+        position: clump_position,
+        velocity: clump_velocity,
+        orientation,
+        angular_momentum,
+        angular_velocity: clump_angular_velocity,
+        inertia,
+        mass: clump_mass,
+        density,
+        force: clump_force,
+        torque: clump_torque,
+        member_start,
+        members,
+    } = clumps;
     let mut out = Writer::default();
     out.len(metadata.len());
     out.bytes(metadata.as_bytes());
@@ -354,6 +376,8 @@ fn encode_payload(state: &WorldState, metadata: &str) -> Vec<u8> {
         out.list(scalars, |o, x| o.f64(*x));
     }
     out.list(material, |o, m| o.u32(*m));
+    out.list(clump, |o, c| o.u32(*c));
+    out.list(clump_offset, |o, v| o.vec3(*v));
     out.u64(*next_id);
     out.list(pairs, |o, [i, j]| {
         o.u32(*i);
@@ -363,11 +387,31 @@ fn encode_payload(state: &WorldState, metadata: &str) -> Vec<u8> {
     out.list(wall_history, |o, x| o.f64(*x));
     out.len(*mesh_slots);
     out.list(mesh_memory, |o, x| o.f64(*x));
+    for vectors in [clump_position, clump_velocity] {
+        out.list(vectors, |o, v| o.vec3(*v));
+    }
+    out.list(orientation, |o, q| {
+        for x in q.to_array() {
+            o.f64(x);
+        }
+    });
+    for vectors in [angular_momentum, clump_angular_velocity, inertia] {
+        out.list(vectors, |o, v| o.vec3(*v));
+    }
+    for scalars in [clump_mass, density] {
+        out.list(scalars, |o, x| o.f64(*x));
+    }
+    for vectors in [clump_force, clump_torque] {
+        out.list(vectors, |o, v| o.vec3(*v));
+    }
+    out.list(member_start, |o, k| o.u32(*k));
+    out.list(members, |o, k| o.u32(*k));
     out.0
 }
 
-/// The inverse of [`encode_payload`]; the reason as text when the bytes do not decode.
-fn decode_payload(payload: &[u8]) -> Result<(WorldState, String), String> {
+/// The inverse of [`encode_payload`] for format `version`; the reason as text when the bytes
+/// do not decode.
+fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, String), String> {
     let mut r = Reader::new(payload);
     let metadata_len = r.len(1)?;
     let metadata = String::from_utf8(r.take(metadata_len)?.to_vec())
@@ -379,7 +423,8 @@ fn decode_payload(payload: &[u8]) -> Result<(WorldState, String), String> {
     let history_words = r.usize()?;
     let wall_slots = r.usize()?;
     let particle_count = r.usize()?;
-    let particles = Particles {
+    let with_clumps = version >= 2;
+    let mut particles = Particles {
         id: r.list(8, Reader::u64)?,
         position: r.list(24, Reader::vec3)?,
         velocity: r.list(24, Reader::vec3)?,
@@ -391,8 +436,22 @@ fn decode_payload(payload: &[u8]) -> Result<(WorldState, String), String> {
         inverse_mass: r.list(8, Reader::f64)?,
         inverse_inertia: r.list(8, Reader::f64)?,
         material: r.list(4, Reader::u32)?,
+        clump: if with_clumps {
+            r.list(4, Reader::u32)?
+        } else {
+            Vec::new()
+        },
+        clump_offset: if with_clumps {
+            r.list(24, Reader::vec3)?
+        } else {
+            Vec::new()
+        },
         next_id: r.u64()?,
     };
+    if !with_clumps {
+        particles.clump = vec![NO_CLUMP; particles.len()];
+        particles.clump_offset = vec![DVec3::ZERO; particles.len()];
+    }
     if particles.len() != particle_count {
         return Err(format!(
             "particle count {particle_count} but {} positions",
@@ -404,6 +463,26 @@ fn decode_payload(payload: &[u8]) -> Result<(WorldState, String), String> {
     let wall_history = r.list(8, Reader::f64)?;
     let mesh_slots = r.usize()?;
     let mesh_memory = r.list(8, Reader::f64)?;
+    let clumps = if with_clumps {
+        Clumps {
+            position: r.list(24, Reader::vec3)?,
+            velocity: r.list(24, Reader::vec3)?,
+            orientation: r.list(32, |r| {
+                Ok(DQuat::from_xyzw(r.f64()?, r.f64()?, r.f64()?, r.f64()?))
+            })?,
+            angular_momentum: r.list(24, Reader::vec3)?,
+            angular_velocity: r.list(24, Reader::vec3)?,
+            inertia: r.list(24, Reader::vec3)?,
+            mass: r.list(8, Reader::f64)?,
+            density: r.list(8, Reader::f64)?,
+            force: r.list(24, Reader::vec3)?,
+            torque: r.list(24, Reader::vec3)?,
+            member_start: r.list(4, Reader::u32)?,
+            members: r.list(4, Reader::u32)?,
+        }
+    } else {
+        Clumps::default()
+    };
     if !r.rest().is_empty() {
         return Err(format!("{} unread bytes after the state", r.rest().len()));
     }
@@ -413,6 +492,7 @@ fn decode_payload(payload: &[u8]) -> Result<(WorldState, String), String> {
         time_step,
         gravity,
         particles,
+        clumps,
         history_words,
         pairs,
         pair_history,
@@ -441,9 +521,46 @@ fn check_consistency(state: &WorldState) -> Result<(), String> {
         ("inverse_mass", p.inverse_mass.len()),
         ("inverse_inertia", p.inverse_inertia.len()),
         ("material", p.material.len()),
+        ("clump", p.clump.len()),
+        ("clump_offset", p.clump_offset.len()),
     ];
     if let Some((name, len)) = lengths.iter().find(|(_, len)| *len != n) {
         return Err(format!("{name} has {len} entries for {n} particles"));
+    }
+    let c = &state.clumps;
+    let n_clumps = c.position.len();
+    let clump_lengths = [
+        ("clump velocity", c.velocity.len()),
+        ("clump orientation", c.orientation.len()),
+        ("clump angular_momentum", c.angular_momentum.len()),
+        ("clump angular_velocity", c.angular_velocity.len()),
+        ("clump inertia", c.inertia.len()),
+        ("clump mass", c.mass.len()),
+        ("clump density", c.density.len()),
+        ("clump force", c.force.len()),
+        ("clump torque", c.torque.len()),
+        ("clump member_start", c.member_start.len().saturating_sub(1)),
+    ];
+    if let Some((name, len)) = clump_lengths.iter().find(|(_, len)| *len != n_clumps) {
+        return Err(format!("{name} has {len} entries for {n_clumps} clumps"));
+    }
+    if c.member_start.first() != Some(&0)
+        || c.member_start.windows(2).any(|w| w[0] > w[1])
+        || c.member_start.last().map(|&k| k as usize) != Some(c.members.len())
+    {
+        return Err("clump member_start is not an ascending index of the members".into());
+    }
+    if let Some(k) = c.members.iter().find(|&&k| k as usize >= n) {
+        return Err(format!("clump member {k} is not a particle (< {n})"));
+    }
+    if let Some(k) = p
+        .clump
+        .iter()
+        .find(|&&k| k != NO_CLUMP && k as usize >= n_clumps)
+    {
+        return Err(format!(
+            "particle clump index {k} is not a clump (< {n_clumps})"
+        ));
     }
     let words = state.history_words;
     let expect_len = |name: &str, found: usize, factors: &[usize]| {

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::pipeline::World;
 
-/// Writes `timeseries.csv`: time, kinetic energies, particle and contact counts, and for every
+/// Writes `timeseries.csv`: time, kinetic energies (free spheres and clumps), the number of
+/// particles (free spheres plus clumps: a clump counts once), contact counts, and for every
 /// wall (analytic walls, then meshes) the force and torque on it (torque about its motion pivot)
 /// and the power its drive delivers to the particles, W (minus the torque times the wall's
 /// angular velocity, minus the force times its velocity).
@@ -69,13 +70,12 @@ impl TimeSeries {
 
     /// Appends the row of the world's current state.
     pub fn row<L: ForceLaw>(&mut self, world: &World<L>) -> std::io::Result<()> {
-        let p = &world.particles;
         let mut row = format!(
             "{:.9e},{:.9e},{:.9e},{},{},{}",
             world.time(),
-            p.translational_kinetic_energy(),
-            p.rotational_kinetic_energy(),
-            p.len(),
+            world.translational_kinetic_energy(),
+            world.rotational_kinetic_energy(),
+            world.body_count(),
             world.pair_contact_count(),
             world.wall_contact_count()
         );

@@ -11,7 +11,8 @@ use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use dustsim_core::body::Particles;
+use dustsim_core::body::clumps::Clumps;
+use dustsim_core::body::{NO_CLUMP, Particles};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::wall::WallShape;
 use thiserror::Error;
@@ -53,27 +54,37 @@ fn format_error(path: &Path, reason: impl Into<String>) -> VtkError {
     }
 }
 
-/// Writes the particles as a `.vtu` file: one VTK_VERTEX cell per particle at its centre, with
-/// the point data `velocity` (m/s), `angular_velocity` (rad/s), `radius` (m), `particle_id`,
-/// `material`, `clump_id` (-1 when `clump_id` is `None`), `orientation` (unit quaternion
-/// w, x, y, z; the identity when `orientation` is `None`) and `speed` (m/s).
+/// Writes the particles as a `.vtu` file: one VTK_VERTEX cell per sphere (free spheres and the
+/// member spheres of clumps) at its centre, with the point data `velocity` (m/s),
+/// `angular_velocity` (rad/s), `radius` (m), `particle_id`, `material`, `clump_id` (the index
+/// of the sphere's clump, -1 for a free sphere), `orientation` (the clump's orientation as a
+/// unit quaternion w, x, y, z; the identity for a free sphere), `axis` (the clump's first
+/// principal axis, that of the smallest moment: the long axis of a pellet; zero for a free
+/// sphere) and `speed` (m/s).
 ///
-/// `clump_id` and `orientation`, when given, hold one entry per particle, in the particles'
-/// order; a length mismatch, or a clump id or material index too large for VTK's signed
-/// integers, is a [`VtkError::Format`] and no file is written.
+/// A clump index or material index too large for VTK's signed integers, or a clump index
+/// that `clumps` does not hold, is a [`VtkError::Format`] and no file is written.
 pub fn write_particles(
     path: &Path,
     particles: &Particles,
-    clump_id: Option<&[u64]>,
-    orientation: Option<&[DQuat]>,
+    clumps: &Clumps,
 ) -> Result<(), VtkError> {
     let n = particles.len();
-    check_length(path, "clump_id", clump_id.map(<[u64]>::len), n)?;
-    check_length(path, "orientation", orientation.map(<[DQuat]>::len), n)?;
     let material: Vec<i32> = to_signed(path, "material", &particles.material)?;
-    let clump_id: Option<Vec<i64>> = clump_id
-        .map(|ids| to_signed(path, "clump_id", ids))
-        .transpose()?;
+    if let Some(c) = particles
+        .clump
+        .iter()
+        .find(|&&c| c != NO_CLUMP && c as usize >= clumps.len())
+    {
+        return Err(format_error(
+            path,
+            format!("clump_id {c} is not one of the {} clumps", clumps.len()),
+        ));
+    }
+    let clump = |k: usize| match particles.clump[k] {
+        NO_CLUMP => None,
+        c => Some(c as usize),
+    };
     let vertices: Vec<usize> = (0..n).collect();
     let cells = Cells {
         vtk_type: VTK_VERTEX,
@@ -92,13 +103,19 @@ pub fn write_particles(
             write_data_array(out, "radius", 1, particles.radius.iter().copied())?;
             write_data_array(out, "particle_id", 1, particles.id.iter().copied())?;
             write_data_array(out, "material", 1, material.iter().copied())?;
-            let clump = |k: usize| clump_id.as_ref().map_or(-1, |ids| ids[k]);
-            write_data_array(out, "clump_id", 1, (0..n).map(clump))?;
+            let clump_id = |k: usize| clump(k).map_or(-1, |c| c as i64);
+            write_data_array(out, "clump_id", 1, (0..n).map(clump_id))?;
             let quaternion = |k: usize| {
-                let q = orientation.map_or(DQuat::IDENTITY, |q| q[k]);
+                let q = clump(k).map_or(DQuat::IDENTITY, |c| clumps.orientation[c]);
                 [q.w, q.x, q.y, q.z]
             };
             write_data_array(out, "orientation", 4, (0..n).flat_map(quaternion))?;
+            let axis = |k: usize| {
+                clump(k)
+                    .map_or(DVec3::ZERO, |c| clumps.orientation[c] * DVec3::X)
+                    .to_array()
+            };
+            write_data_array(out, "axis", 3, (0..n).flat_map(axis))?;
             let speed = particles.velocity.iter().map(|v| v.length());
             write_data_array(out, "speed", 1, speed)
         })
@@ -304,21 +321,6 @@ fn unescape_xml(text: &str) -> String {
         .replace("&quot;", "\"")
         .replace("&apos;", "'")
         .replace("&amp;", "&")
-}
-
-fn check_length(
-    path: &Path,
-    name: &str,
-    length: Option<usize>,
-    particles: usize,
-) -> Result<(), VtkError> {
-    match length {
-        Some(length) if length != particles => Err(format_error(
-            path,
-            format!("{name} has {length} entries for {particles} particles"),
-        )),
-        _ => Ok(()),
-    }
 }
 
 /// `values` converted to the signed integer type VTK (and ParaView) expect.
@@ -621,13 +623,14 @@ mod tests {
     }
 
     #[test]
-    fn mismatched_orientations_are_an_error_and_write_nothing() {
+    fn a_sphere_of_a_missing_clump_is_an_error_and_writes_nothing() {
         let materials = pellet_materials();
         let mut particles = Particles::default();
         particles.add_sphere(SphereSpec::at_rest(0.002, PE, DVec3::ZERO), &materials);
+        particles.clump[0] = 0;
         let dir = scratch_dir("mismatch");
         let path = dir.join("particles.vtu");
-        let written = write_particles(&path, &particles, None, Some(&[]));
+        let written = write_particles(&path, &particles, &Clumps::default());
         assert!(matches!(written, Err(VtkError::Format { .. })));
         assert!(!path.exists());
         let _ = fs::remove_dir_all(dir);
@@ -637,7 +640,7 @@ mod tests {
     fn writing_into_a_missing_directory_is_an_io_error_naming_the_file() {
         let dir = scratch_dir("missing");
         let path = dir.join("no-such-dir").join("particles.vtu");
-        match write_particles(&path, &Particles::default(), None, None) {
+        match write_particles(&path, &Particles::default(), &Clumps::default()) {
             Err(VtkError::Io { path: reported, .. }) => assert_eq!(reported, path),
             other => panic!("expected an I/O error, got {other:?}"),
         }

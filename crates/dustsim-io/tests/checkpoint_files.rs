@@ -1,8 +1,9 @@
 //! Checkpoint files: bit-exact round trips, resuming from a file, and every kind of damaged file
 //! rejected with its own error and without a panic.
 
-use dustsim_core::body::Particles;
-use dustsim_core::math::DVec3;
+use dustsim_core::body::clumps::Clumps;
+use dustsim_core::body::{NO_CLUMP, Particles};
+use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::model::law::ContactLaw;
 use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
@@ -20,7 +21,7 @@ use std::sync::OnceLock;
 type Law = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
 
 /// Steps before the checkpoint: enough for pair and wall contacts to carry history.
-const SETTLING_STEPS: u64 = 3000;
+const SETTLING_STEPS: u64 = 6000;
 
 /// Steps after it.
 const MORE_STEPS: u64 = 2000;
@@ -71,6 +72,18 @@ fn assert_bitwise_equal(a: &WorldState, b: &WorldState) {
     assert_eq!(bits(&p.inverse_inertia), bits(&q.inverse_inertia));
     assert_eq!(bits(&a.pair_history), bits(&b.pair_history));
     assert_eq!(bits(&a.wall_history), bits(&b.wall_history));
+    assert_eq!(p.clump, q.clump);
+    assert_eq!(bits3(&p.clump_offset), bits3(&q.clump_offset));
+    let (c, d) = (&a.clumps, &b.clumps);
+    assert_eq!(bits3(&c.position), bits3(&d.position));
+    assert_eq!(bits3(&c.angular_momentum), bits3(&d.angular_momentum));
+    let quat_bits = |q: &[DQuat]| -> Vec<u64> {
+        q.iter()
+            .flat_map(|x| x.to_array().map(f64::to_bits))
+            .collect()
+    };
+    assert_eq!(quat_bits(&c.orientation), quat_bits(&d.orientation));
+    assert_eq!(c, d);
 }
 
 /// A small hand-made state, exercising every field, for the byte-level tests.
@@ -92,8 +105,24 @@ fn small_state() -> WorldState {
             mass: vec![1e-5, 2e-5, 3e-5],
             inverse_mass: vec![1e5, 5e4, 3.3e4],
             inverse_inertia: vec![1e9, 2e9, 3e9],
-            material: vec![0, 1, 0],
+            material: vec![0, 1, 1],
+            clump: vec![NO_CLUMP, 0, 0],
+            clump_offset: vec![v(0.0, 0.0, 0.0), v(-1e-3, 0.0, 0.0), v(1e-3, 0.0, 0.0)],
             next_id: 12,
+        },
+        clumps: Clumps {
+            position: vec![v(1.0, 2.0, 3.0)],
+            velocity: vec![v(0.1, 0.0, -0.2)],
+            orientation: vec![DQuat::from_xyzw(0.0, 0.6, 0.0, 0.8)],
+            angular_momentum: vec![v(1e-9, -2e-9, 3e-9)],
+            angular_velocity: vec![v(1.0, -2.0, 0.5)],
+            inertia: vec![v(1e-10, 2e-10, 2e-10)],
+            mass: vec![5e-5],
+            density: vec![950.0],
+            force: vec![v(0.0, 0.0, -5e-4)],
+            torque: vec![v(1e-8, 0.0, 0.0)],
+            member_start: vec![0, 2],
+            members: vec![1, 2],
         },
         history_words: 2,
         pairs: vec![[0, 1], [1, 2]],
@@ -156,7 +185,7 @@ fn reseal(bytes: &mut [u8]) {
 fn a_real_state_round_trips_bit_for_bit() {
     let dir = scratch_dir("round-trip");
     let mut world = filled_drum();
-    // The pellets reach each other and the wall after some 2500 steps.
+    // The pellets reach each other and the wall after some 5000 steps.
     world.run_steps(SETTLING_STEPS).unwrap();
     let state = world.snapshot().unwrap();
     assert!(!state.pairs.is_empty(), "the state must hold pair history");
@@ -301,6 +330,63 @@ fn a_newer_version_names_both_versions() {
         message.contains(&format!("version {FORMAT_VERSION}")),
         "{message}"
     );
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_version_1_file_reads_as_a_world_without_clumps() {
+    // Version 1 is version 2 without the particles' `clump` and `clump_offset` lists and
+    // without the clump section: cut them out of a clump-free state's version 2 file.
+    let dir = scratch_dir("version-1");
+    let mut state = small_state();
+    let n = state.particles.len();
+    state.particles.clump = vec![NO_CLUMP; n];
+    state.particles.clump_offset = vec![DVec3::ZERO; n];
+    state.clumps = Clumps::default();
+    let path = dir.join("v2.ckpt");
+    write_checkpoint(&path, &state, SCENARIO).unwrap();
+    let v2 = fs::read(&path).unwrap();
+    let payload = &v2[MAGIC.len() + 12..v2.len() - 4];
+    // metadata, 6 scalars and the count, id, 5 vector lists, 4 scalar lists, material.
+    let clump_lists = 8
+        + SCENARIO.len()
+        + 64
+        + 8
+        + (8 + 8 * n)
+        + 5 * (8 + 24 * n)
+        + 4 * (8 + 8 * n)
+        + (8 + 4 * n);
+    let clump_lists_end = clump_lists + (8 + 4 * n) + (8 + 24 * n);
+    // 11 empty clump lists and member_start = [0].
+    let clump_section = 11 * 8 + 8 + 4;
+    let mut v1_payload = payload[..clump_lists].to_vec();
+    v1_payload.extend_from_slice(&payload[clump_lists_end..payload.len() - clump_section]);
+    let mut v1 = MAGIC.to_vec();
+    v1.extend_from_slice(&1u32.to_le_bytes());
+    v1.extend_from_slice(&(v1_payload.len() as u64).to_le_bytes());
+    v1.extend_from_slice(&v1_payload);
+    v1.extend_from_slice(&[0; 4]);
+    reseal(&mut v1);
+    let (read, metadata) = read_bytes(&dir, &v1).unwrap();
+    assert_eq!(read, state);
+    assert_eq!(metadata, SCENARIO);
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_clump_member_that_is_not_a_particle_is_rejected() {
+    let dir = scratch_dir("bad-member");
+    // The last clump member is the last u32 before the checksum.
+    let mut bytes = small_file().to_vec();
+    let at = bytes.len() - 8;
+    bytes[at..at + 4].copy_from_slice(&7u32.to_le_bytes());
+    reseal(&mut bytes);
+    let error = read_bytes(&dir, &bytes).unwrap_err();
+    assert!(
+        matches!(error, CheckpointError::Inconsistent { .. }),
+        "{error:?}"
+    );
+    assert!(error.to_string().contains("clump member 7"), "{error}");
     let _ = fs::remove_dir_all(&dir);
 }
 

@@ -142,17 +142,129 @@ fn a_region_outside_the_geometry_and_a_sample_that_does_not_fit_are_errors() {
     );
 }
 
+/// The rotating-drum example with its pellets as clumps: `shape` replaces the sphere shape.
+fn with_clump_shape(shape: &str) -> String {
+    EXAMPLES[2].replace(
+        "diameter = \"3.8 mm\"\nmaterial = \"pe\"",
+        &format!("{shape}\nmaterial = \"pe\""),
+    )
+}
+
 #[test]
-fn features_not_yet_available_are_refused_with_a_reason() {
-    let clump = EXAMPLES[2].replace(
-        "diameter = \"3.8 mm\"\nmaterial",
-        "template = \"pellet-4s\"\ndiameter = \"3.8 mm\"\nmaterial",
-    );
+fn clump_shapes_build_as_rigid_pellets_at_random_orientations() {
+    let source =
+        with_clump_shape("kind = \"clump\"\ntemplate = \"pellet-4s\"\nparticle_mass = \"47 mg\"");
+    let (scenario, warnings) =
+        parse(&source).unwrap_or_else(|d| panic!("{}", d.render("clump", &source)));
     assert!(
-        rendered(&clump).contains("multi-sphere templates are not available yet"),
+        warnings.problems.is_empty(),
         "{}",
-        rendered(&clump)
+        warnings.render("clump", &source)
     );
+    let mut world = build_world(&scenario, validation_law()).expect("the clumps build");
+    // 35 cm^3 at 560 kg/m^3 of 47 mg pellets.
+    let expected = (35e-6f64 * 560.0 / 47e-6).round() as usize;
+    let clumps = world.clumps();
+    assert_eq!(clumps.len(), expected);
+    assert_eq!(world.particles.len(), 4 * expected);
+    assert!(clumps.mass.iter().all(|m| (m - 47e-6).abs() < 1e-12));
+    // Orientations differ: the long axes point every way.
+    let axes: Vec<_> = clumps
+        .orientation
+        .iter()
+        .map(|q| *q * dustsim_core::math::DVec3::X)
+        .collect();
+    let mean = axes.iter().map(|a| a.z.abs()).sum::<f64>() / axes.len() as f64;
+    assert!(
+        (mean - 0.5).abs() < 0.05,
+        "mean |cos| of the axes to z = {mean} (uniform: 0.5)"
+    );
+    // No two clumps overlap, and members of one clump are not pairs.
+    world.prepare().unwrap();
+    assert_eq!(world.pair_contact_count(), 0);
+    // The scenario as run parses back to the same scenario.
+    let again = parse(&scenario.to_toml()).unwrap().0;
+    assert_eq!(again, scenario);
+}
+
+#[test]
+fn clump_templates_from_a_cylinder_and_from_a_file() {
+    let source =
+        with_clump_shape("cylinder = { diameter = \"3.7 mm\", length = \"4.54 mm\", spheres = 3 }");
+    let (scenario, _) = parse(&source).unwrap_or_else(|d| panic!("{}", d.render("cyl", &source)));
+    let shape = &scenario.shapes[0].1;
+    assert!((shape.bounding_radius() - 0.5 * 4.54e-3).abs() < 1e-12);
+    let again = parse(&scenario.to_toml()).unwrap().0;
+    assert_eq!(again, scenario);
+
+    let dir = std::env::temp_dir().join(format!("dustsim-template-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("pair.txt"),
+        "# two spheres\n-0.001 0 0 0.0015\n0.001 0 0 0.0015\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("broken.txt"), "0 0 0 0.001\n0 0 x 0.001\n").unwrap();
+    let from_file = with_clump_shape("template_file = \"pair.txt\"");
+    let (scenario, _) = dustsim_io::scenario::parse_in(&from_file, &dir)
+        .unwrap_or_else(|d| panic!("{}", d.render("file", &from_file)));
+    assert_eq!(scenario.shapes[0].1.max_radius(), 0.0015);
+    let again = parse(&scenario.to_toml()).unwrap().0;
+    assert_eq!(again, scenario, "the file is named by its absolute path");
+    let broken = with_clump_shape("template_file = \"broken.txt\"");
+    let message = dustsim_io::scenario::parse_in(&broken, &dir)
+        .unwrap_err()
+        .render("broken", &broken);
+    assert!(
+        message.contains("shapes.pellet.template_file") && message.contains("line 2"),
+        "{message}"
+    );
+    let absent = with_clump_shape("template_file = \"absent.txt\"");
+    let message = dustsim_io::scenario::parse_in(&absent, &dir)
+        .unwrap_err()
+        .render("absent", &absent);
+    assert!(message.contains("cannot be read"), "{message}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_clump_shapes_are_refused_with_the_fix() {
+    for (shape, expected) in [
+        ("template = \"pellet-5s\"", "did you mean \"pellet-"),
+        ("kind = \"clump\"", "add template = \"pellet-4s\""),
+        (
+            "template = \"pellet-4s\"\ncylinder = { diameter = \"3 mm\", length = \"5 mm\", spheres = 2 }",
+            "a clump has one template",
+        ),
+        (
+            "template = \"pellet-4s\"\ndiameter = \"3 mm\"",
+            "applies to spheres only",
+        ),
+        (
+            "diameter = \"3 mm\"\nparticle_mass = \"47 mg\"",
+            "applies to clumps only",
+        ),
+        (
+            "kind = \"sphere\"\ntemplate = \"pellet-4s\"",
+            "belongs to a clump shape",
+        ),
+        (
+            "template = \"pellet-4s\"\nparticle_mass = \"-1 mg\"",
+            "is not positive",
+        ),
+        (
+            "cylinder = { diameter = \"5 mm\", length = \"3 mm\", spheres = 2 }",
+            "cannot be fitted",
+        ),
+        (
+            "cylinder = { diameter = \"5 mm\", length = \"6 mm\" }",
+            "add spheres = 4",
+        ),
+    ] {
+        let message = rendered(&with_clump_shape(shape));
+        assert!(message.contains(expected), "{shape}: {message}");
+        assert!(message.contains("shapes.pellet"), "{shape}: {message}");
+    }
 }
 
 #[test]

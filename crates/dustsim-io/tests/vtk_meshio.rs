@@ -5,6 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use dustsim_core::body::NO_CLUMP;
+use dustsim_core::body::clumps::Clumps;
 use dustsim_core::body::{Particles, SphereSpec};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::scene::{PE, STEEL, pellet_materials};
@@ -132,14 +134,23 @@ fn particles_read_back_by_meshio_are_exact() {
     let dir = scratch_dir("particles");
     let plain = dir.join("plain.vtu");
     let clumped = dir.join("clumped.vtu");
-    let orientation = [
-        DQuat::IDENTITY,
-        DQuat::from_axis_angle(DVec3::Z, 0.7),
-        DQuat::from_axis_angle(DVec3::new(0.6, 0.0, 0.8), -2.0),
-    ];
-    write_particles(&plain, &particles, None, None).expect("write without clumps");
-    write_particles(&clumped, &particles, Some(&[4, 4, 9]), Some(&orientation))
-        .expect("write with clumps");
+    let clumps = Clumps {
+        position: vec![DVec3::ZERO; 2],
+        orientation: vec![
+            DQuat::from_axis_angle(DVec3::Z, 0.7),
+            DQuat::from_axis_angle(DVec3::new(0.6, 0.0, 0.8), -2.0),
+        ],
+        ..Clumps::default()
+    };
+    write_particles(&plain, &particles, &Clumps::default()).expect("write without clumps");
+    let mut members = particles.clone();
+    members.clump = vec![NO_CLUMP, 1, 0];
+    write_particles(&clumped, &members, &clumps).expect("write with clumps");
+    members.clump[0] = 2;
+    assert!(
+        write_particles(&dir.join("bad.vtu"), &members, &clumps).is_err(),
+        "a clump index beyond the clumps is refused"
+    );
 
     let meshes = python_json(READ_WITH_MESHIO, &[&plain, &clumped]);
     for mesh in meshes.as_array().expect("one mesh per file") {
@@ -171,12 +182,26 @@ fn particles_read_back_by_meshio_are_exact() {
         numbers(&plain["orientation"]),
         [1.0, 0.0, 0.0, 0.0].repeat(3)
     );
-    assert_eq!(integers(&clumped["clump_id"]), [4, 4, 9]);
-    let wxyz: Vec<f64> = orientation
+    assert_eq!(integers(&clumped["clump_id"]), [-1, 1, 0]);
+    let per_sphere = [
+        DQuat::IDENTITY,
+        clumps.orientation[1],
+        clumps.orientation[0],
+    ];
+    let wxyz: Vec<f64> = per_sphere
         .iter()
         .flat_map(|q| [q.w, q.x, q.y, q.z])
         .collect();
     assert_eq!(numbers(&clumped["orientation"]), wxyz);
+    let axes: Vec<f64> = [
+        DVec3::ZERO,
+        clumps.orientation[1] * DVec3::X,
+        clumps.orientation[0] * DVec3::X,
+    ]
+    .iter()
+    .flat_map(|a| a.to_array())
+    .collect();
+    assert_eq!(numbers(&clumped["axis"]), axes);
     let _ = std::fs::remove_dir_all(dir);
 }
 

@@ -416,7 +416,7 @@ impl LawVisitor for Runner {
             if vtk_due.due(t, dt) {
                 let frame = world.step_count();
                 let file = format!("particles-{frame:010}.vtu");
-                write_particles(&vtk_dir.join(&file), &world.particles, None, None)
+                write_particles(&vtk_dir.join(&file), &world.particles, world.clumps())
                     .map_err(|e| Failure::run(e.to_string()))?;
                 particles_pvd
                     .add(t, &file)

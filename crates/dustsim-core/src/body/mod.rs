@@ -1,16 +1,24 @@
 //! Particles in structure-of-arrays form.
 //!
 //! One `Vec` per quantity; the dense index (`usize` / `u32`) is used in the hot path and the
-//! stable [`ParticleId`] for output and checkpoints. Solid spheres: mass m = rho (4/3) pi r^3,
-//! moment of inertia I = (2/5) m r^2.
+//! stable [`ParticleId`] for output and checkpoints. Free spheres: mass m = rho (4/3) pi r^3,
+//! moment of inertia I = (2/5) m r^2. A member sphere of a clump ([`clumps::Clumps`]) is a
+//! particle too (it has contacts like any sphere), but its motion is the clump's: its
+//! inverse mass and inertia are zero, its `mass` is the clump's (the mass a contact sees), and
+//! `clump` / `clump_offset` say which clump it belongs to and where it sits in the clump's
+//! body frame.
 
 pub mod clump;
+pub mod clumps;
 
 use crate::material::{MaterialId, MaterialTable};
 use crate::math::DVec3;
 
 /// Stable identity of a particle, unchanged by reordering.
 pub type ParticleId = u64;
+
+/// The `clump` entry of a free sphere (one that belongs to no clump).
+pub const NO_CLUMP: u32 = u32::MAX;
 
 /// A sphere to add: its radius, material and initial state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,6 +73,11 @@ pub struct Particles {
     pub inverse_inertia: Vec<f64>,
     /// Material indices.
     pub material: Vec<MaterialId>,
+    /// Index of the clump a member sphere belongs to, [`NO_CLUMP`] for a free sphere.
+    pub clump: Vec<u32>,
+    /// Centre of a member sphere in its clump's body (principal) frame relative to the centre
+    /// of mass, m (zero for a free sphere).
+    pub clump_offset: Vec<DVec3>,
     /// The id the next added particle will get.
     pub next_id: ParticleId,
 }
@@ -98,7 +111,43 @@ impl Particles {
         self.inverse_mass.push(1.0 / mass);
         self.inverse_inertia.push(1.0 / inertia);
         self.material.push(spec.material);
+        self.clump.push(NO_CLUMP);
+        self.clump_offset.push(DVec3::ZERO);
         id
+    }
+
+    /// Adds a member sphere of clump `clump`, of `clump_mass` (kg, the mass its contacts see),
+    /// centred at `offset` (m) in the clump's body frame, with its current world `spec` (which
+    /// the clump overwrites before every force evaluation); returns its id.
+    pub(crate) fn add_member(
+        &mut self,
+        spec: SphereSpec,
+        clump: u32,
+        clump_mass: f64,
+        offset: DVec3,
+    ) -> ParticleId {
+        let id = self.next_id;
+        self.next_id += 1;
+        self.id.push(id);
+        self.position.push(spec.position);
+        self.velocity.push(spec.velocity);
+        self.angular_velocity.push(spec.angular_velocity);
+        self.force.push(DVec3::ZERO);
+        self.torque.push(DVec3::ZERO);
+        self.radius.push(spec.radius);
+        self.mass.push(clump_mass);
+        self.inverse_mass.push(0.0);
+        self.inverse_inertia.push(0.0);
+        self.material.push(spec.material);
+        self.clump.push(clump);
+        self.clump_offset.push(offset);
+        id
+    }
+
+    /// True when particle `k` is a free sphere (no clump member).
+    #[inline]
+    pub fn is_free(&self, k: usize) -> bool {
+        self.clump[k] == NO_CLUMP
     }
 
     /// Reorders every array by `order` (particle `order[k]` becomes particle k); ids stay with
@@ -119,6 +168,8 @@ impl Particles {
         apply(&mut self.inverse_mass, order);
         apply(&mut self.inverse_inertia, order);
         apply(&mut self.material, order);
+        apply(&mut self.clump, order);
+        apply(&mut self.clump_offset, order);
     }
 
     /// Largest radius, m (0 when empty).
@@ -131,30 +182,27 @@ impl Particles {
         self.radius.iter().copied().fold(f64::INFINITY, f64::min)
     }
 
-    /// Translational kinetic energy, J.
+    /// Translational kinetic energy of the free spheres, J (clumps: [`clumps::Clumps`]).
     pub fn translational_kinetic_energy(&self) -> f64 {
-        self.mass
-            .iter()
-            .zip(&self.velocity)
-            .map(|(m, v)| 0.5 * m * v.length_squared())
+        (0..self.len())
+            .filter(|&k| self.is_free(k))
+            .map(|k| 0.5 * self.mass[k] * self.velocity[k].length_squared())
             .sum()
     }
 
-    /// Rotational kinetic energy, J.
+    /// Rotational kinetic energy of the free spheres, J.
     pub fn rotational_kinetic_energy(&self) -> f64 {
-        self.inverse_inertia
-            .iter()
-            .zip(&self.angular_velocity)
-            .map(|(inv_i, w)| 0.5 * w.length_squared() / inv_i)
+        (0..self.len())
+            .filter(|&k| self.is_free(k))
+            .map(|k| 0.5 * self.angular_velocity[k].length_squared() / self.inverse_inertia[k])
             .sum()
     }
 
-    /// Gravitational potential energy -m g.x summed over particles, J (zero at the origin).
+    /// Gravitational potential energy -m g.x of the free spheres, J (zero at the origin).
     pub fn potential_energy(&self, gravity: DVec3) -> f64 {
-        self.mass
-            .iter()
-            .zip(&self.position)
-            .map(|(m, x)| -m * gravity.dot(*x))
+        (0..self.len())
+            .filter(|&k| self.is_free(k))
+            .map(|k| -self.mass[k] * gravity.dot(self.position[k]))
             .sum()
     }
 }

@@ -6,6 +6,7 @@
 //! rebuilt only then. The rebuild is O(N): cells at least (2 r_max + skin) wide.
 
 use super::cell_grid::CellGrid;
+use crate::body::NO_CLUMP;
 use crate::math::DVec3;
 use rayon::prelude::*;
 
@@ -47,8 +48,16 @@ impl VerletList {
             .any(|(x, x0)| x.distance_squared(*x0) > limit_sq)
     }
 
-    /// Rebuilds the pair list into `pairs` (cleared first), sorted by (i, j).
-    pub fn rebuild(&mut self, positions: &[DVec3], radii: &[f64], pairs: &mut Vec<[u32; 2]>) {
+    /// Rebuilds the pair list into `pairs` (cleared first), sorted by (i, j). Two particles
+    /// with the same `group` entry other than [`NO_CLUMP`] (members of one rigid clump) are
+    /// never paired; `group` is empty (no groups) or holds one entry per particle.
+    pub fn rebuild(
+        &mut self,
+        positions: &[DVec3],
+        radii: &[f64],
+        group: &[u32],
+        pairs: &mut Vec<[u32; 2]>,
+    ) {
         let n = positions.len();
         let r_max = radii.iter().copied().fold(0.0, f64::max);
         let skin = self.skin;
@@ -66,9 +75,10 @@ impl VerletList {
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     let start = buf.len();
                     let (xi, ri) = (positions[i], radii[i]);
+                    let gi = group.get(i).copied().unwrap_or(NO_CLUMP);
                     grid.for_each_near(xi, |j| {
                         let j = j as usize;
-                        if j > i {
+                        if j > i && (gi == NO_CLUMP || group[j] != gi) {
                             let reach = ri + radii[j] + skin;
                             if xi.distance_squared(positions[j]) < reach * reach {
                                 buf.push([i as u32, j as u32]);
@@ -104,7 +114,7 @@ mod tests {
             let radii: Vec<f64> = spheres.iter().map(|(_, r)| *r).collect();
             let mut list = VerletList::new(skin);
             let mut pairs = Vec::new();
-            list.rebuild(&positions, &radii, &mut pairs);
+            list.rebuild(&positions, &radii, &[], &mut pairs);
             prop_assert_eq!(pairs, pairs_within(&positions, &radii, skin));
         }
     }
@@ -118,8 +128,21 @@ mod tests {
         let radii = vec![0.001; positions.len()];
         let mut list = VerletList::new(0.0005);
         let mut pairs = Vec::new();
-        list.rebuild(&positions, &radii, &mut pairs);
+        list.rebuild(&positions, &radii, &[], &mut pairs);
         assert_eq!(pairs, pairs_within(&positions, &radii, 0.0005));
+    }
+
+    #[test]
+    fn members_of_one_clump_are_never_paired() {
+        let positions: Vec<DVec3> = (0..6)
+            .map(|k| DVec3::new(k as f64 * 0.0015, 0.0, 0.0))
+            .collect();
+        let radii = vec![0.001; 6];
+        let group = [0, 0, 0, NO_CLUMP, 1, 1];
+        let mut list = VerletList::new(0.0);
+        let mut pairs = Vec::new();
+        list.rebuild(&positions, &radii, &group, &mut pairs);
+        assert_eq!(pairs, vec![[2, 3], [3, 4]]);
     }
 
     #[test]
@@ -128,7 +151,7 @@ mod tests {
         let radii = vec![0.1, 0.1];
         let mut list = VerletList::new(0.1);
         let mut pairs = Vec::new();
-        list.rebuild(&positions, &radii, &mut pairs);
+        list.rebuild(&positions, &radii, &[], &mut pairs);
         assert!(!list.needs_rebuild(&positions));
         positions[1].x += 0.049;
         assert!(!list.needs_rebuild(&positions));

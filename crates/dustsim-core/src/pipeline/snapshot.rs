@@ -7,7 +7,8 @@
 //! snapshot (the next half-kick needs them) and does not evaluate them again, which would advance
 //! the contact history twice.
 
-use crate::body::Particles;
+use crate::body::clumps::Clumps;
+use crate::body::{NO_CLUMP, Particles};
 use crate::contact::history::HistoryWords;
 use crate::error::DemError;
 use crate::math::DVec3;
@@ -27,6 +28,8 @@ pub struct WorldState {
     pub gravity: DVec3,
     /// All particle arrays, including the forces and torques of the last evaluation.
     pub particles: Particles,
+    /// All clump arrays, including the forces and torques of the last evaluation.
+    pub clumps: Clumps,
     /// f64 words per contact history.
     pub history_words: usize,
     /// The touching pairs (i < j, sorted).
@@ -92,6 +95,7 @@ impl<L: ForceLaw> World<L> {
             time_step: self.time_step,
             gravity: self.settings.gravity,
             particles: self.particles.clone(),
+            clumps: self.clumps.clone(),
             history_words: words,
             pairs,
             pair_history,
@@ -134,7 +138,25 @@ impl<L: ForceLaw> World<L> {
         if let Some(bad) = state.pairs.iter().find(|[i, j]| i >= j || *j as usize >= n) {
             return Err(mismatch("pair", bad[1] as usize, n));
         }
+        let clumps = state.clumps.len();
+        if let Some(&bad) = state
+            .particles
+            .clump
+            .iter()
+            .find(|&&c| c != NO_CLUMP && c as usize >= clumps)
+        {
+            return Err(mismatch("clump index", bad as usize, clumps));
+        }
+        let mut members = state.clumps.clone();
+        members.rebuild_members(&state.particles.clump);
+        if members.member_start != state.clumps.member_start
+            || members.members != state.clumps.members
+            || state.particles.clump_offset.len() != n
+        {
+            return Err(mismatch("clump members", state.clumps.members.len(), n));
+        }
         self.particles = state.particles;
+        self.clumps = state.clumps;
         self.time = state.time;
         self.step_count = state.step_count;
         self.settings.gravity = state.gravity;

@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use crate::body::Particles;
+use crate::body::{NO_CLUMP, Particles};
 use crate::contact::{PairContacts, PairOutput, PairUpdate};
 use crate::error::DemError;
 use crate::geometry::sphere_sphere::{BodyAtContact, sphere_sphere, sphere_surface};
@@ -36,6 +36,7 @@ pub struct BodyView<'a> {
     radius: &'a [f64],
     mass: &'a [f64],
     material: &'a [MaterialId],
+    clump: &'a [u32],
 }
 
 impl<'a> BodyView<'a> {
@@ -48,10 +49,12 @@ impl<'a> BodyView<'a> {
             &p.radius,
             &p.mass,
             &p.material,
+            &p.clump,
         )
     }
 
-    /// A view built from the individual particle arrays.
+    /// A view built from the individual particle arrays (`clump`: each particle's clump, or
+    /// [`NO_CLUMP`] for a free sphere).
     pub fn new(
         position: &'a [DVec3],
         velocity: &'a [DVec3],
@@ -59,6 +62,7 @@ impl<'a> BodyView<'a> {
         radius: &'a [f64],
         mass: &'a [f64],
         material: &'a [MaterialId],
+        clump: &'a [u32],
     ) -> Self {
         Self {
             position,
@@ -67,6 +71,7 @@ impl<'a> BodyView<'a> {
             radius,
             mass,
             material,
+            clump,
         }
     }
 
@@ -104,7 +109,12 @@ pub fn refresh_neighbours<H: Copy + Default + PartialEq>(
         return false;
     }
     let buffer = contacts.begin_rebuild();
-    neighbours.rebuild(&particles.position, &particles.radius, buffer);
+    neighbours.rebuild(
+        &particles.position,
+        &particles.radius,
+        &particles.clump,
+        buffer,
+    );
     contacts.finish_rebuild(particles.len());
     true
 }
@@ -257,7 +267,8 @@ pub struct WallContext<'a, L: ForceLaw> {
 }
 
 /// Stages 4-6 for each particle: adds to its own pair sums (in `force` and `torque`, from
-/// [`compute_pair_forces`]) the shares stored for it as the j of its pairs, gravity, and its
+/// [`compute_pair_forces`]) the shares stored for it as the j of its pairs, gravity (free
+/// spheres only: a clump's weight is added to the clump), and its
 /// contacts with the walls (whose loads are accumulated per chunk), in a fixed order.
 #[allow(clippy::too_many_arguments)]
 pub fn reduce_to_bodies<L: ForceLaw>(
@@ -297,7 +308,13 @@ pub fn reduce_to_bodies<L: ForceLaw>(
             for (k, (f_out, t_out)) in f_chunk.iter_mut().zip(t_chunk.iter_mut()).enumerate() {
                 let p = c * PARTICLE_CHUNK + k;
                 let (f_j, t_j) = contacts.gather_j(p);
-                let mut f = *f_out + f_j + bodies.mass[p] * gravity;
+                // Gravity acts on a clump as a whole (its members carry the clump's mass).
+                let weight = if bodies.clump[p] == NO_CLUMP {
+                    bodies.mass[p] * gravity
+                } else {
+                    DVec3::ZERO
+                };
+                let mut f = *f_out + f_j + weight;
                 let mut t = *t_out + t_j;
                 let body = bodies.body(p);
                 for (s, slot) in slots.iter().enumerate() {

@@ -1,7 +1,9 @@
 //! The simulation world: particles, walls, materials, the contact law and the neighbour
 //! structures, advanced one time step at a time by [`World::step`].
 
-use crate::body::{ParticleId, Particles, SphereSpec};
+use crate::body::clump::ClumpTemplate;
+use crate::body::clumps::{ClumpSpec, ClumpState, Clumps};
+use crate::body::{NO_CLUMP, ParticleId, Particles, SphereSpec};
 use crate::contact::PairContacts;
 use crate::error::DemError;
 use crate::material::MaterialTable;
@@ -39,11 +41,12 @@ impl Default for WorldSettings {
     }
 }
 
-/// A DEM simulation of spheres and analytic walls under the contact law `L`.
+/// A DEM simulation of spheres, rigid clumps of spheres and walls under the contact law `L`.
 #[derive(Debug, Clone)]
 pub struct World<L: ForceLaw> {
-    /// The particles.
+    /// The particles: free spheres and the member spheres of the clumps.
     pub particles: Particles,
+    pub(crate) clumps: Clumps,
     pub(crate) walls: Vec<Wall>,
     pub(crate) meshes: Vec<MeshWall>,
     pub(crate) mesh_slots: Vec<MeshSlot<L::History>>,
@@ -91,6 +94,7 @@ impl<L: ForceLaw> World<L> {
         let pair_params = materials.pairs().iter().map(|c| law.params(c)).collect();
         Ok(Self {
             particles: Particles::default(),
+            clumps: Clumps::default(),
             walls: Vec::new(),
             meshes: Vec::new(),
             mesh_slots: Vec::new(),
@@ -135,6 +139,74 @@ impl<L: ForceLaw> World<L> {
         }
         self.ready = false;
         Ok(self.particles.add_sphere(spec, &self.materials))
+    }
+
+    /// Adds a rigid clump of `template`'s spheres (in its principal frame) with the state
+    /// `spec`; returns the clump's index. The members become particles (ids in the template's
+    /// order) with the clump's mass as the mass their contacts see.
+    pub fn add_clump(
+        &mut self,
+        template: &ClumpTemplate,
+        spec: ClumpSpec,
+    ) -> Result<usize, DemError> {
+        if spec.material as usize >= self.materials.len() {
+            return Err(DemError::UnknownMaterial {
+                index: spec.material as usize,
+                count: self.materials.len(),
+            });
+        }
+        if !(is_finite(spec.position)
+            && is_finite(spec.velocity)
+            && is_finite(spec.angular_velocity))
+        {
+            return Err(invalid(
+                "clump.position/velocity",
+                f64::NAN,
+                "finite components",
+            ));
+        }
+        let q = spec.orientation;
+        if !(q.is_finite() && (q.length() - 1.0).abs() < 1e-6) {
+            return Err(invalid(
+                "clump.orientation (length)",
+                q.length(),
+                "a unit quaternion",
+            ));
+        }
+        let material_density = self.materials.material(spec.material).density;
+        let density = spec.density.density(template, material_density)?;
+        let state = ClumpState {
+            position: spec.position,
+            velocity: spec.velocity,
+            orientation: q.normalize(),
+            angular_velocity: spec.angular_velocity,
+            mass: template.mass(density),
+            inertia: template.principal_moments(density),
+            density,
+        };
+        let index = self.clumps.len() as u32;
+        let first = self.particles.len() as u32;
+        let members: Vec<u32> = (first..first + template.members().len() as u32).collect();
+        for member in template.members() {
+            let arm = state.orientation * member.centre;
+            let sphere = SphereSpec {
+                radius: member.radius,
+                material: spec.material,
+                position: spec.position + arm,
+                velocity: spec.velocity + spec.angular_velocity.cross(arm),
+                angular_velocity: spec.angular_velocity,
+            };
+            self.particles
+                .add_member(sphere, index, state.mass, member.centre);
+        }
+        self.clumps.push(state, &members);
+        self.ready = false;
+        Ok(index as usize)
+    }
+
+    /// The clumps.
+    pub fn clumps(&self) -> &Clumps {
+        &self.clumps
     }
 
     /// Adds a wall; returns its index.
@@ -204,9 +276,16 @@ impl<L: ForceLaw> World<L> {
                 .min(DVec3::splat(2_097_151.0));
             morton(c.x as u64) | (morton(c.y as u64) << 1) | (morton(c.z as u64) << 2)
         };
+        // Members of a clump are sorted by their clump's centre and stay together.
+        let clumps = &self.clumps;
+        let centre = |k: usize| match p.clump[k] {
+            NO_CLUMP => p.position[k],
+            c => clumps.position[c as usize],
+        };
         let mut order: Vec<usize> = (0..p.len()).collect();
-        order.sort_by_key(|&k| (key(p.position[k]), k));
+        order.sort_by_key(|&k| (key(centre(k)), p.clump[k], k));
         self.particles.permute(&order);
+        self.clumps.rebuild_members(&self.particles.clump);
         self.ready = false;
         Ok(())
     }
@@ -218,7 +297,11 @@ impl<L: ForceLaw> World<L> {
         }
         let dt = self.time_step;
         let mut mark = Instant::now();
-        let finite = crate::integrate::kick_drift(&mut self.particles, dt);
+        let mut finite = crate::integrate::kick_drift(&mut self.particles, dt);
+        if !self.clumps.is_empty() {
+            finite &= self.clumps.kick_drift(dt);
+            self.clumps.place_members(&mut self.particles, true);
+        }
         self.time += dt;
         self.step_count += 1;
         lap(&mut mark, &mut self.timings.kick_drift);
@@ -235,7 +318,11 @@ impl<L: ForceLaw> World<L> {
         );
         lap(&mut mark, &mut self.timings.refresh_neighbours);
         self.compute_forces(&mut mark);
-        let finite = crate::integrate::kick(&mut self.particles, dt);
+        let mut finite = crate::integrate::kick(&mut self.particles, dt);
+        if !self.clumps.is_empty() {
+            finite &= self.clumps.kick(dt);
+            self.clumps.place_members(&mut self.particles, false);
+        }
         lap(&mut mark, &mut self.timings.kick);
         if !finite {
             return Err(self.non_finite_error());
@@ -332,11 +419,20 @@ impl<L: ForceLaw> World<L> {
             radius,
             mass,
             material,
+            clump,
             force,
             torque,
             ..
         } = &mut self.particles;
-        let bodies = BodyView::new(position, velocity, angular_velocity, radius, mass, material);
+        let bodies = BodyView::new(
+            position,
+            velocity,
+            angular_velocity,
+            radius,
+            mass,
+            material,
+            clump,
+        );
         step::compute_pair_forces(
             &self.law,
             &self.pair_params,
@@ -369,6 +465,10 @@ impl<L: ForceLaw> World<L> {
             self.time_step,
         );
         step::sum_wall_loads(&self.chunk_loads, &mut self.wall_loads);
+        if !self.clumps.is_empty() {
+            self.clumps
+                .gather_forces(&self.particles, self.settings.gravity);
+        }
         lap(mark, &mut self.timings.reduce_to_bodies);
     }
 
@@ -426,7 +526,11 @@ impl<L: ForceLaw> World<L> {
         let t = (0..p.len())
             .map(|k| {
                 let m = self.materials.material(p.material[k]);
-                timestep::rayleigh_time(p.radius[k], m.density, m.shear_modulus, m.poisson_ratio)
+                let density = match p.clump[k] {
+                    NO_CLUMP => m.density,
+                    c => self.clumps.density[c as usize],
+                };
+                timestep::rayleigh_time(p.radius[k], density, m.shear_modulus, m.poisson_ratio)
             })
             .fold(f64::INFINITY, f64::min);
         if t.is_finite() {
@@ -533,9 +637,36 @@ impl<L: ForceLaw> World<L> {
         self.neighbours.rebuilds
     }
 
-    /// Total kinetic energy (translational plus rotational), J.
+    /// Total kinetic energy (translational plus rotational, free spheres and clumps), J.
     pub fn kinetic_energy(&self) -> f64 {
-        self.particles.translational_kinetic_energy() + self.particles.rotational_kinetic_energy()
+        self.translational_kinetic_energy() + self.rotational_kinetic_energy()
+    }
+
+    /// Translational kinetic energy of the free spheres and the clumps, J.
+    pub fn translational_kinetic_energy(&self) -> f64 {
+        self.particles.translational_kinetic_energy() + self.clumps.translational_kinetic_energy()
+    }
+
+    /// Rotational kinetic energy of the free spheres and the clumps, J.
+    pub fn rotational_kinetic_energy(&self) -> f64 {
+        self.particles.rotational_kinetic_energy() + self.clumps.rotational_kinetic_energy()
+    }
+
+    /// Gravitational potential energy of the free spheres and the clumps in the current
+    /// gravity, J (zero at the origin).
+    pub fn potential_energy(&self) -> f64 {
+        let g = self.settings.gravity;
+        self.particles.potential_energy(g) + self.clumps.potential_energy(g)
+    }
+
+    /// Number of rigid bodies: free spheres plus clumps.
+    pub fn body_count(&self) -> usize {
+        self.particles
+            .clump
+            .iter()
+            .filter(|&&c| c == NO_CLUMP)
+            .count()
+            + self.clumps.len()
     }
 }
 

@@ -12,7 +12,7 @@ pub mod write;
 
 pub use diagnostics::{Diagnostics, Problem, Severity};
 pub use model::{
-    Amount, Arrangement, Fill, MeshGeometry, MeshPart, MeshSource, Output, Region, Scenario,
-    Simulation, SphereShape,
+    Amount, Arrangement, ClumpShape, Fill, MeshGeometry, MeshPart, MeshSource, Output, Region,
+    Scenario, Shape, ShapeKind, Simulation, TemplateSource,
 };
 pub use parse::{parse, parse_in};

@@ -1,6 +1,7 @@
 //! The scenario as the program uses it: every value resolved to SI, every name to an index,
 //! every default filled in.
 
+use dustsim_core::body::clump::{ClumpTemplate, DensityConvention};
 use dustsim_core::material::{InteractionProperties, Material};
 use dustsim_core::math::DVec3;
 use dustsim_core::model::select::ContactModelChoice;
@@ -66,7 +67,7 @@ pub struct Scenario {
     /// Interactions between materials (indices into `materials`).
     pub interactions: Vec<(usize, usize, InteractionProperties)>,
     /// Particle shapes by name.
-    pub shapes: Vec<(String, SphereShape)>,
+    pub shapes: Vec<(String, Shape)>,
     /// Analytic walls by name.
     pub walls: Vec<(String, Wall)>,
     /// Triangle-mesh walls by name (their loads follow the analytic walls').
@@ -96,32 +97,127 @@ pub struct Simulation {
     pub seed: u64,
 }
 
-/// A sphere shape: `[shapes.NAME]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SphereShape {
-    /// Mean radius, m.
-    pub radius: f64,
-    /// Relative half-width of the uniform radius distribution (0: all equal).
-    pub radius_spread: f64,
-    /// Material index.
+/// A particle shape: `[shapes.NAME]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shape {
+    /// Material index (of every sphere of the particle).
     pub material: usize,
+    /// A sphere or a rigid clump of spheres.
+    pub kind: ShapeKind,
 }
 
-impl SphereShape {
-    /// Mean volume of one sphere, m^3 (uniform radius distribution).
+/// What a particle is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ShapeKind {
+    /// A sphere, radius uniform in `radius` (1 +- `radius_spread`).
+    Sphere {
+        /// Mean radius, m.
+        radius: f64,
+        /// Relative half-width of the uniform radius distribution (0: all equal).
+        radius_spread: f64,
+    },
+    /// A rigid clump of spheres.
+    Clump(Box<ClumpShape>),
+}
+
+/// A rigid clump shape: its template, where the template comes from, and how its mass follows
+/// from the material.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClumpShape {
+    /// The template (members in the principal frame, mass properties).
+    pub template: ClumpTemplate,
+    /// Where the template comes from (written back into the scenario as run).
+    pub source: TemplateSource,
+    /// Material density, or the density that gives a stated particle mass.
+    pub density: DensityConvention,
+}
+
+/// Where a clump template comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TemplateSource {
+    /// A named template (`pellet-1s` ... `pellet-4s`).
+    Named(String),
+    /// A sphere-list file (absolute path): one `x y z r` line per sphere, m.
+    File(std::path::PathBuf),
+    /// N equal spheres fitted along the axis of a cylinder.
+    Cylinder {
+        /// Cylinder diameter, m.
+        diameter: f64,
+        /// Cylinder length, m.
+        length: f64,
+        /// Number of spheres.
+        spheres: usize,
+    },
+}
+
+impl Shape {
+    /// Mean volume of one particle, m^3 (spheres: uniform radius distribution; clumps: the
+    /// union of the member spheres).
     pub fn mean_volume(&self) -> f64 {
-        // E[r^3] for r uniform in [R(1 - s), R(1 + s)]: R^3 (1 + s^2).
-        4.0 / 3.0 * std::f64::consts::PI * self.radius.powi(3) * (1.0 + self.radius_spread.powi(2))
+        match &self.kind {
+            // E[r^3] for r uniform in [R(1 - s), R(1 + s)]: R^3 (1 + s^2).
+            ShapeKind::Sphere {
+                radius,
+                radius_spread,
+            } => 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) * (1.0 + radius_spread.powi(2)),
+            ShapeKind::Clump(c) => c.template.volume(),
+        }
     }
 
-    /// Smallest radius, m.
+    /// Density of the particle for a material of `material_density` (kg/m^3), kg/m^3.
+    pub fn density(&self, material_density: f64) -> f64 {
+        match &self.kind {
+            ShapeKind::Sphere { .. } => material_density,
+            ShapeKind::Clump(c) => c
+                .density
+                .density(&c.template, material_density)
+                .unwrap_or(material_density),
+        }
+    }
+
+    /// Mean mass of one particle for a material of `material_density` (kg/m^3), kg.
+    pub fn mean_mass(&self, material_density: f64) -> f64 {
+        self.density(material_density) * self.mean_volume()
+    }
+
+    /// Smallest sphere radius (members of a clump included), m.
     pub fn min_radius(&self) -> f64 {
-        self.radius * (1.0 - self.radius_spread)
+        match &self.kind {
+            ShapeKind::Sphere {
+                radius,
+                radius_spread,
+            } => radius * (1.0 - radius_spread),
+            ShapeKind::Clump(c) => c
+                .template
+                .members()
+                .iter()
+                .map(|m| m.radius)
+                .fold(f64::INFINITY, f64::min),
+        }
     }
 
-    /// Largest radius, m.
+    /// Largest sphere radius (members of a clump included), m.
     pub fn max_radius(&self) -> f64 {
-        self.radius * (1.0 + self.radius_spread)
+        match &self.kind {
+            ShapeKind::Sphere {
+                radius,
+                radius_spread,
+            } => radius * (1.0 + radius_spread),
+            ShapeKind::Clump(c) => c
+                .template
+                .members()
+                .iter()
+                .map(|m| m.radius)
+                .fold(0.0, f64::max),
+        }
+    }
+
+    /// Radius of the smallest sphere about the particle's centre (of mass) that holds it, m.
+    pub fn bounding_radius(&self) -> f64 {
+        match &self.kind {
+            ShapeKind::Sphere { .. } => self.max_radius(),
+            ShapeKind::Clump(c) => c.template.bounding_radius(),
+        }
     }
 }
 

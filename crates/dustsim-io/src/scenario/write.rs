@@ -7,7 +7,10 @@ use dustsim_core::model::select::{ContactLawChoice, RollingChoice};
 use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::{Motion, WallShape};
 
-use super::model::{Amount, Arrangement, MeshPart, MeshSource, Region, Scenario};
+use super::model::{
+    Amount, Arrangement, MeshPart, MeshSource, Region, Scenario, ShapeKind, TemplateSource,
+};
+use dustsim_core::body::clump::DensityConvention;
 use dustsim_testers::geometry::DrumEnds;
 
 /// Appends a wall's `motion = ...` line (nothing for a fixed wall).
@@ -139,11 +142,39 @@ impl Scenario {
             );
         }
         for (name, sh) in &self.shapes {
-            let _ = writeln!(
-                o,
-                "[shapes.{name}]\nkind = \"sphere\"\nradius = {:e}\nradius_spread = {}\nmaterial = \"{}\"\n",
-                sh.radius, sh.radius_spread, self.materials[sh.material].0
-            );
+            let material = &self.materials[sh.material].0;
+            match &sh.kind {
+                ShapeKind::Sphere {
+                    radius,
+                    radius_spread,
+                } => {
+                    let _ = writeln!(
+                        o,
+                        "[shapes.{name}]\nkind = \"sphere\"\nradius = {radius:e}\nradius_spread = {radius_spread}\nmaterial = \"{material}\"\n",
+                    );
+                }
+                ShapeKind::Clump(c) => {
+                    let _ = writeln!(o, "[shapes.{name}]\nkind = \"clump\"");
+                    let _ = match &c.source {
+                        TemplateSource::Named(t) => writeln!(o, "template = \"{t}\""),
+                        TemplateSource::File(path) => {
+                            writeln!(o, "template_file = {:?}", path.display().to_string())
+                        }
+                        TemplateSource::Cylinder {
+                            diameter,
+                            length,
+                            spheres,
+                        } => writeln!(
+                            o,
+                            "cylinder = {{ diameter = {diameter:e}, length = {length:e}, spheres = {spheres} }}"
+                        ),
+                    };
+                    if let DensityConvention::ParticleMass(m) = c.density {
+                        let _ = writeln!(o, "particle_mass = {m:e}");
+                    }
+                    let _ = writeln!(o, "material = \"{material}\"\n");
+                }
+            }
         }
         for (name, wall) in &self.walls {
             let _ = writeln!(o, "[geometry.{name}]");
