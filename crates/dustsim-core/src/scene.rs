@@ -193,6 +193,43 @@ pub fn settled_bed<L: ForceLaw>(
     Ok(world)
 }
 
+/// A bed of `count` rigid `pellet-4s` clumps (the seed's polyethylene at its material density,
+/// random orientations, seeded) in a steel box open at the top, with a square floor sized for a
+/// bed about 20 pellet layers deep. The pellets start in staggered layers whose bounding spheres
+/// are 2.05 bounding radii apart and settle under gravity for `settle_time` s.
+pub fn settled_pellet_bed<L: ForceLaw>(
+    law: L,
+    count: usize,
+    settings: WorldSettings,
+    settle_time: f64,
+    seed: u64,
+) -> Result<World<L>, DemError> {
+    let pellet = ClumpTemplate::named("pellet-4s").expect("built-in template");
+    let bound = pellet.bounding_radius();
+    let spacing = 2.05 * bound;
+    let layer_height = ((2.0 * 1.03 * bound).powi(2) - 0.5 * spacing * spacing).sqrt();
+    let per_layer = (count as f64 / 20.0).ceil();
+    let side = (per_layer.sqrt().ceil() + 1.0) * spacing;
+    let layers = (count as f64 / ((side / spacing - 0.5).floor().powi(2))).ceil();
+    let lo = DVec3::ZERO;
+    let hi = DVec3::new(side, side, (layers + 2.0) * layer_height + spacing);
+    let mut world = World::new(pellet_materials(), law, settings)?;
+    for wall in box_walls(lo, hi, STEEL).into_iter().take(5) {
+        world.add_wall(wall)?;
+    }
+    let mut rng = SplitMix64::new(seed);
+    for x in staggered_layers(lo, hi, spacing, layer_height, count) {
+        let q = random_orientation(&mut rng);
+        world.add_clump(
+            &pellet,
+            ClumpSpec::at_rest(PE, DensityConvention::Material, x, q),
+        )?;
+    }
+    world.sort_particles_spatially()?;
+    world.run_for(settle_time)?;
+    Ok(world)
+}
+
 /// A small steel drum: a capped cylinder of radius 30 mm and length 30 mm along +x from the
 /// origin, turning at 4 rad/s from time zero (10 ms ramp), without particles; the seed's
 /// materials. Used by the snapshot and checkpoint tests.

@@ -9,7 +9,7 @@ use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::ConstantDirectionalTorque;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
-use dustsim_core::scene::settled_bed;
+use dustsim_core::scene::{settled_bed, settled_pellet_bed};
 
 /// The law of the benchmark beds.
 type BenchLaw = ContactLaw<Hertz, Mindlin, ConstantDirectionalTorque>;
@@ -44,6 +44,10 @@ enum Case {
     /// As drum-2k with 50 000 spheres.
     #[value(name = "drum-50k")]
     Drum50k,
+    /// Settled bed of 20 000 rigid pellet-4s clumps (80 000 spheres), beside a settled bed of
+    /// 80 000 spheres.
+    #[value(name = "pellets-20k")]
+    Pellets20k,
 }
 
 impl Case {
@@ -53,6 +57,7 @@ impl Case {
             Case::Bed100k => "bed-100k",
             Case::Drum2k => "drum-2k",
             Case::Drum50k => "drum-50k",
+            Case::Pellets20k => "pellets-20k",
         }
     }
 
@@ -62,6 +67,7 @@ impl Case {
             Case::Bed100k => 100_000,
             Case::Drum2k => 2_000,
             Case::Drum50k => 50_000,
+            Case::Pellets20k => 20_000,
         }
     }
 
@@ -72,6 +78,7 @@ impl Case {
             Case::Bed100k => 200,
             Case::Drum2k => 5000,
             Case::Drum50k => 200,
+            Case::Pellets20k => 250,
         }
     }
 
@@ -217,6 +224,72 @@ fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> 
 /// apart and falls about 10 % of its height, so its contacts form.
 const SETTLE_TIME: f64 = 0.08;
 
+/// Simulated settling time of the pellet bed before timing, s: its pellets start with their
+/// bounding spheres apart (a loose start, about 40 % of a bed's density) and need longer than
+/// the spheres to form their contacts (0.8 per sphere after 0.15 s; 0.25 after 0.05 s).
+const PELLET_SETTLE_TIME: f64 = 0.15;
+
+/// Measures the pellet case: 20 000 pellet-4s clumps and, for comparison, 80 000 spheres, each
+/// settled, on 1 thread and on `threads`; prints sphere-steps per second and the ratio.
+fn run_pellets(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> {
+    let steps = ((case.steps() as f64 * steps_scale).round() as u64).max(1);
+    let pellets = pool(threads)?.install(|| {
+        settled_pellet_bed(
+            BenchLaw::default(),
+            case.count(),
+            WorldSettings::default(),
+            PELLET_SETTLE_TIME,
+            1,
+        )
+        .map_err(|e| e.to_string())
+    })?;
+    let spheres = pool(threads)?.install(|| {
+        settled_bed(
+            BenchLaw::default(),
+            pellets.particles.len(),
+            WorldSettings::default(),
+            SETTLE_TIME,
+            1,
+        )
+        .map_err(|e| e.to_string())
+    })?;
+    let mut rates = Vec::new();
+    for (label, world) in [("clumps", &pellets), ("spheres", &spheres)] {
+        let contacts = world.pair_contact_count() + world.wall_contact_count();
+        eprintln!(
+            "# {}-{label}: {} bodies, {} spheres, {contacts} contacts ({:.2} per sphere), {} candidate pairs, dt = {:.3e} s",
+            case.name(),
+            world.body_count(),
+            world.particles.len(),
+            contacts as f64 / world.particles.len() as f64,
+            world.candidate_pairs().len(),
+            world.time_step()
+        );
+        for t in [1, threads].into_iter().filter(|&t| t == 1 || threads > 1) {
+            let (rate, shares) = throughput(world, t, steps)?;
+            println!(
+                "{}-{label}/{t}-thread{}: {rate:.3e} sphere-steps/s",
+                case.name(),
+                if t == 1 { "" } else { "s" }
+            );
+            eprintln!("#   stages: {shares}");
+            rates.push(rate);
+        }
+    }
+    let half = rates.len() / 2;
+    println!(
+        "{}/clump-ratio: {:.2} on 1 thread{} (clump sphere-steps/s over sphere sphere-steps/s)",
+        case.name(),
+        rates[0] / rates[half],
+        if threads > 1 {
+            format!(", {:.2} on {threads} threads", rates[1] / rates[half + 1])
+        } else {
+            String::new()
+        }
+    );
+    Ok(())
+}
+
 fn pool(threads: usize) -> Result<rayon::ThreadPool, String> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -258,13 +331,23 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, String> {
         .unwrap_or(1);
     let threads = args.threads.unwrap_or(all).max(1);
     let cases = if args.cases.is_empty() {
-        vec![Case::Bed10k, Case::Bed100k, Case::Drum2k, Case::Drum50k]
+        vec![
+            Case::Bed10k,
+            Case::Bed100k,
+            Case::Drum2k,
+            Case::Drum50k,
+            Case::Pellets20k,
+        ]
     } else {
         args.cases.clone()
     };
     for case in cases {
         if matches!(case, Case::Drum2k | Case::Drum50k) {
             run_drum(case, threads, args.steps_scale)?;
+            continue;
+        }
+        if case == Case::Pellets20k {
+            run_pellets(case, threads, args.steps_scale)?;
             continue;
         }
         let world = pool(threads)?.install(|| {

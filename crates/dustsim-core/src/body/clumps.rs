@@ -217,8 +217,9 @@ impl Clumps {
                 *v += (half / *m) * *f;
                 rigid::half_kick(*q, pi, *t, dt);
                 *x += dt * *v;
-                rigid::free_rotation(q, pi, *inertia, dt);
-                *w = rigid::angular_velocity_world(*q, *pi, *inertia);
+                let rate = inertia.recip();
+                rigid::free_rotation_with_rates(q, pi, rate, dt);
+                *w = *q * (*pi * rate);
                 is_finite(*x) && is_finite(*v) && is_finite(*w)
             })
             .reduce(|| true, |a, b| a && b)
@@ -269,10 +270,15 @@ impl Clumps {
                     return;
                 }
                 let c = c as usize;
-                let arm = self.orientation[c] * *offset;
-                if positions {
+                // After the drift the member moves to its new place; after the kick it is
+                // already there, and its arm is the difference (no rotation needed).
+                let arm = if positions {
+                    let arm = self.orientation[c] * *offset;
                     *x = self.position[c] + arm;
-                }
+                    arm
+                } else {
+                    *x - self.position[c]
+                };
                 let omega = self.angular_velocity[c];
                 *v = self.velocity[c] + omega.cross(arm);
                 *w = omega;

@@ -62,29 +62,93 @@ pub fn free_rotation(
     inertia: DVec3,
     dt: f64,
 ) {
+    free_rotation_with_rates(orientation, angular_momentum_body, inertia.recip(), dt);
+}
+
+/// [`free_rotation`] given the reciprocal principal moments `rate` = 1 / I (1/(kg m^2)), for a
+/// caller that needs them again (the angular velocity w_b = pi * rate).
+#[inline]
+pub fn free_rotation_with_rates(
+    orientation: &mut DQuat,
+    angular_momentum_body: &mut DVec3,
+    rate: DVec3,
+    dt: f64,
+) {
     let half = 0.5 * dt;
     let mut q = *orientation;
     let pi = angular_momentum_body;
-    for (axis, h) in [(0, half), (1, half), (2, dt), (1, half), (0, half)] {
-        rotate_about_body_axis(&mut q, pi, axis, h * pi[axis] / inertia[axis]);
-    }
+    // NOTE: unrolled with the axis as a constant, so that each sub-rotation touches only the
+    // components it changes (a loop over a run-time axis costs twice as much).
+    rotate_about_body_axis::<0>(&mut q, pi, half * pi.x * rate.x);
+    rotate_about_body_axis::<1>(&mut q, pi, half * pi.y * rate.y);
+    rotate_about_body_axis::<2>(&mut q, pi, dt * pi.z * rate.z);
+    rotate_about_body_axis::<1>(&mut q, pi, half * pi.y * rate.y);
+    rotate_about_body_axis::<0>(&mut q, pi, half * pi.x * rate.x);
     *orientation = q.normalize();
 }
 
 /// The exact flow of H_k = pi_k^2 / (2 I_k): turn the body by `angle` (rad) about its own axis
-/// `axis` (0, 1, 2), so that the body-frame angular momentum turns by -angle.
-#[inline]
-fn rotate_about_body_axis(q: &mut DQuat, pi: &mut DVec3, axis: usize, angle: f64) {
-    let (sh, ch) = (0.5 * angle).sin_cos();
+/// `AXIS` (0, 1, 2), so that the body-frame angular momentum turns by -angle.
+#[inline(always)]
+fn rotate_about_body_axis<const AXIS: usize>(q: &mut DQuat, pi: &mut DVec3, angle: f64) {
+    let (sh, ch) = sin_cos(0.5 * angle);
     // Full-angle cosine and sine from the half angle, so that q and pi turn by the same angle.
     let (c, s) = (ch * ch - sh * sh, 2.0 * sh * ch);
-    let (i, j) = ((axis + 1) % 3, (axis + 2) % 3);
-    let (a, b) = (pi[i], pi[j]);
-    pi[i] = c * a + s * b;
-    pi[j] = -s * a + c * b;
-    let mut v = [0.0; 3];
-    v[axis] = sh;
-    *q *= DQuat::from_xyzw(v[0], v[1], v[2], ch);
+    let [x, y, z, w] = q.to_array();
+    // pi turns by -angle about the axis; q <- q (cos(angle/2), sin(angle/2) e_AXIS).
+    match AXIS {
+        0 => {
+            let (a, b) = (pi.y, pi.z);
+            pi.y = c * a + s * b;
+            pi.z = -s * a + c * b;
+            *q = DQuat::from_xyzw(
+                w * sh + x * ch,
+                y * ch + z * sh,
+                z * ch - y * sh,
+                w * ch - x * sh,
+            );
+        }
+        1 => {
+            let (a, b) = (pi.z, pi.x);
+            pi.z = c * a + s * b;
+            pi.x = -s * a + c * b;
+            *q = DQuat::from_xyzw(
+                x * ch - z * sh,
+                w * sh + y * ch,
+                z * ch + x * sh,
+                w * ch - y * sh,
+            );
+        }
+        _ => {
+            let (a, b) = (pi.x, pi.y);
+            pi.x = c * a + s * b;
+            pi.y = -s * a + c * b;
+            *q = DQuat::from_xyzw(
+                x * ch + y * sh,
+                y * ch - x * sh,
+                w * sh + z * ch,
+                w * ch - z * sh,
+            );
+        }
+    }
+}
+
+/// sin x and cos x: by their Taylor series through x^9 and x^10 when |x| < 0.1 (the next terms
+/// are below 1e-18 relative, so the result is the correctly rounded value up to an ulp; one
+/// step of a DEM clump turns by far less than 0.1 rad), by the library otherwise.
+#[inline]
+fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() >= 0.1 {
+        return x.sin_cos();
+    }
+    // Horner form with the reciprocals as constants (multiplications, not divisions).
+    const S: [f64; 4] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0, 1.0 / 72.0];
+    const C: [f64; 5] = [1.0 / 2.0, 1.0 / 12.0, 1.0 / 30.0, 1.0 / 56.0, 1.0 / 90.0];
+    let x2 = x * x;
+    let sin = x * (1.0 - x2 * S[0] * (1.0 - x2 * S[1] * (1.0 - x2 * S[2] * (1.0 - x2 * S[3]))));
+    let cos = 1.0
+        - x2 * C[0] * (1.0 - x2 * C[1] * (1.0 - x2 * C[2] * (1.0 - x2 * C[3] * (1.0 - x2 * C[4]))));
+    (sin, cos)
 }
 
 /// One velocity-Verlet rotation step of `dt` (s) for a world-frame torque `torque_world`
@@ -141,4 +205,23 @@ pub fn angular_momentum_body_from_world_velocity(
 #[inline]
 pub fn kinetic_energy(angular_momentum_body: DVec3, inertia: DVec3) -> f64 {
     0.5 * (angular_momentum_body * angular_momentum_body / inertia).element_sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sin_cos;
+
+    #[test]
+    fn small_angle_series_matches_the_library() {
+        for k in -1000..=1000 {
+            let x = k as f64 * 1e-4 * std::f64::consts::PI / 3.0;
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            assert!(
+                (s - s0).abs() <= 2.0 * f64::EPSILON * s0.abs(),
+                "sin {x}: {s} vs {s0}"
+            );
+            assert!((c - c0).abs() <= 2.0 * f64::EPSILON, "cos {x}: {c} vs {c0}");
+        }
+    }
 }

@@ -7,6 +7,7 @@ pub mod impact;
 pub mod incline;
 pub mod oblique;
 pub mod poured_bed;
+pub mod poured_pellets;
 pub mod rolling;
 
 use crate::material::{InteractionProperties, Material, MaterialTable};
@@ -206,5 +207,6 @@ pub fn all_cases() -> Vec<CaseReport> {
     out.push(rolling::rolling_friction_stop());
     out.push(energy::elastic_gas());
     out.push(poured_bed::poured_bed(2000, 1));
+    out.push(poured_pellets::poured_pellets(2000, 1));
     out
 }
