@@ -7,11 +7,12 @@ use dustsim_io::scenario::{Diagnostics, Severity, parse};
 use dustsim_io::validation_law;
 use proptest::prelude::*;
 
-const EXAMPLES: [&str; 4] = [
+const EXAMPLES: [&str; 5] = [
     include_str!("../../../examples/drop-test/scenario.toml"),
     include_str!("../../../examples/poured-bed/scenario.toml"),
     include_str!("../../../examples/rotating-drum/scenario.toml"),
     include_str!("../../../examples/en15051-drum/scenario.toml"),
+    include_str!("../../../examples/en15051-pellets/scenario.toml"),
 ];
 
 fn problems(source: &str) -> Diagnostics {

@@ -18,6 +18,8 @@ pub enum Template {
     RotatingDrum,
     /// The EN 15051 drum with its eight vanes (a generated mesh).
     En15051Drum,
+    /// The EN 15051 drum with the sample as 4-sphere pellets (rigid clumps).
+    En15051Pellets,
 }
 
 impl Template {
@@ -28,6 +30,9 @@ impl Template {
             Template::PouredBed => include_str!("../../../examples/poured-bed/scenario.toml"),
             Template::RotatingDrum => include_str!("../../../examples/rotating-drum/scenario.toml"),
             Template::En15051Drum => include_str!("../../../examples/en15051-drum/scenario.toml"),
+            Template::En15051Pellets => {
+                include_str!("../../../examples/en15051-pellets/scenario.toml")
+            }
         }
     }
 
@@ -37,6 +42,7 @@ impl Template {
             Template::PouredBed => "poured-bed.toml",
             Template::RotatingDrum => "rotating-drum.toml",
             Template::En15051Drum => "en15051-drum.toml",
+            Template::En15051Pellets => "en15051-pellets.toml",
         }
     }
 }

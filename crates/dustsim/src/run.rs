@@ -239,7 +239,7 @@ impl LawVisitor for Checker {
             .run_steps(trial)
             .map_err(|e| Failure::run(e.to_string()))?;
         let per_step = start.elapsed().as_secs_f64() / trial.max(1) as f64;
-        println!("particles:        {}", world.particles.len());
+        println!("particles:        {}", particle_summary(&world));
         let triangles: usize = world.meshes().iter().map(|m| m.mesh.triangles.len()).sum();
         println!(
             "walls:            {} analytic, {} meshes ({triangles} triangles)",
@@ -362,9 +362,9 @@ impl LawVisitor for Runner {
         let dt = world.time_step();
         let total_steps = (duration / dt - 1e-9).ceil() as u64;
         eprintln!(
-            "{} particles, {} walls; time step {:.4e} s ({:.1} % of the Rayleigh time {:.4e} s), {} steps to {duration} s",
-            world.particles.len(),
-            world.walls().len(),
+            "{}, {} walls; time step {:.4e} s ({:.1} % of the Rayleigh time {:.4e} s), {} steps to {duration} s",
+            particle_summary(&world),
+            world.walls().len() + world.meshes().len(),
             dt,
             100.0 * dt / report.rayleigh_time,
             report.rayleigh_time,
@@ -449,12 +449,12 @@ impl LawVisitor for Runner {
                 let wall = start.elapsed().as_secs_f64();
                 let rate = world.particles.len() as f64 * steps as f64 / wall.max(1e-9);
                 let log = format!(
-                    "dustsim {}\nscenario: {}\ntime step: {dt:e} s\nsteps: {steps} (to step {}, t = {} s)\nwall time: {wall:.3} s\nparticles: {}\nparticle-steps per second: {rate:.4e}\nthreads: {}\nstatus: {}\n",
+                    "dustsim {}\nscenario: {}\ntime step: {dt:e} s\nsteps: {steps} (to step {}, t = {} s)\nwall time: {wall:.3} s\nparticles: {}\nsphere-steps per second: {rate:.4e}\nthreads: {}\nstatus: {}\n",
                     env!("CARGO_PKG_VERSION"),
                     out.join("scenario.toml").display(),
                     world.step_count(),
                     world.time(),
-                    world.particles.len(),
+                    particle_summary(&world),
                     rayon::current_num_threads(),
                     if finished {
                         "finished"
@@ -603,4 +603,19 @@ impl Progress {
             bar.finish_and_clear();
         }
     }
+}
+
+/// The particles of `world` in words: "720 spheres", or "420 clumps of 1680 spheres and 0 free
+/// spheres".
+fn particle_summary<L: ForceLaw>(world: &World<L>) -> String {
+    let spheres = world.particles.len();
+    let clumps = world.clumps().len();
+    if clumps == 0 {
+        return format!("{spheres} spheres");
+    }
+    let free = world.body_count() - clumps;
+    format!(
+        "{clumps} clumps of {} spheres and {free} free spheres",
+        spheres - free
+    )
 }
