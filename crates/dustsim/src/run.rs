@@ -449,7 +449,7 @@ impl LawVisitor for Runner {
                 let wall = start.elapsed().as_secs_f64();
                 let rate = world.particles.len() as f64 * steps as f64 / wall.max(1e-9);
                 let log = format!(
-                    "dustsim {}\nscenario: {}\ntime step: {dt:e} s\nsteps: {steps} (to step {}, t = {} s)\nwall time: {wall:.3} s\nparticles: {}\nsphere-steps per second: {rate:.4e}\nthreads: {}\nstatus: {}\n",
+                    "dustsim {}\nscenario: {}\ntime step: {dt:e} s\nsteps: {steps} (to step {}, t = {} s)\nwall time: {wall:.3} s\nparticles: {}\nparticle-steps per second: {rate:.4e}\nthreads: {}\nstatus: {}\n",
                     env!("CARGO_PKG_VERSION"),
                     out.join("scenario.toml").display(),
                     world.step_count(),
