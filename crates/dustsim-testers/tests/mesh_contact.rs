@@ -13,6 +13,7 @@
 use std::sync::Arc;
 
 use dustsim_core::body::SphereSpec;
+use dustsim_core::geometry::sphere_triangle::closest_point_on_triangle;
 use dustsim_core::material::{InteractionProperties, MaterialTable};
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
@@ -388,5 +389,65 @@ fn mesh_drum_moves_the_bed_as_the_analytic_drum() {
         "analytic {} deg, mesh {} deg",
         a.to_degrees(),
         m.to_degrees()
+    );
+}
+
+#[test]
+fn particles_skip_only_meshes_they_cannot_touch() {
+    // A fast drum with four lifters (20 rad/s: the lifters sweep through the bed), 200 spheres;
+    // every few steps, each particle whose proximity bit for a mesh is clear must be farther
+    // from every triangle of it than its radius (brute force over all triangles).
+    let mut world = World::new(
+        materials(0.5, 0.0),
+        EpsdLaw::default(),
+        settings(DVec3::new(0.0, 0.0, -9.81)),
+    )
+    .unwrap();
+    let drum = Drum {
+        inner_diameter: 0.08,
+        length: 0.02,
+        lifters: 4,
+        lifter_height: 0.01,
+        lifter_thickness: 0.002,
+        lifter_length: 0.02,
+        ends: DrumEnds::Flat,
+        segments: 64,
+    };
+    for mesh in drum.meshes().unwrap() {
+        world
+            .add_mesh(MeshWall::new(Arc::new(mesh), 0, drum_motion(20.0)))
+            .unwrap();
+    }
+    fill(&mut world);
+    let (mut checked, mut skipped) = (0usize, 0usize);
+    for _ in 0..400 {
+        world.run_steps(5).unwrap();
+        let p = &world.particles;
+        for (k, bits) in world.mesh_proximity().iter().enumerate() {
+            for (m, wall) in world.meshes().iter().enumerate() {
+                checked += 1;
+                if bits & (1 << m) != 0 {
+                    continue;
+                }
+                skipped += 1;
+                let y = wall.to_mesh_frame(p.position[k]);
+                let nearest = (0..wall.mesh.triangles.len())
+                    .map(|t| {
+                        let [a, b, c] = wall.mesh.corners(t);
+                        closest_point_on_triangle(y, a, b, c).0.distance(y)
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    nearest > p.radius[k],
+                    "particle {k} skips mesh {m} at {nearest} m (radius {})",
+                    p.radius[k]
+                );
+            }
+        }
+    }
+    println!("{skipped} of {checked} particle-mesh checks skipped");
+    assert!(
+        skipped > checked / 4,
+        "the skip must matter: {skipped} of {checked}"
     );
 }

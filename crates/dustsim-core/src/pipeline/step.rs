@@ -7,6 +7,7 @@ use crate::body::{NO_CLUMP, Particles};
 use crate::contact::{PairContacts, PairOutput, PairUpdate};
 use crate::error::DemError;
 use crate::geometry::sphere_sphere::{BodyAtContact, sphere_sphere, sphere_surface};
+use crate::geometry::sphere_triangle::closest_point_on_triangle;
 use crate::material::MaterialId;
 use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
@@ -262,6 +263,9 @@ pub struct WallContext<'a, L: ForceLaw> {
     /// Mesh contact memory per particle (`MESH_SLOTS` per particle when there are meshes, else
     /// one unused entry).
     pub mesh_slots: &'a mut [MeshSlot<L::History>],
+    /// Per particle, bit m set when mesh m (m < 32) may be within reach ([`mesh_proximity`]);
+    /// meshes 32 and beyond are always tested.
+    pub mesh_near: &'a [u32],
     /// Loads per chunk and wall, analytic walls then meshes (at least one entry per chunk).
     pub chunk_loads: &'a mut [WallLoad],
 }
@@ -291,6 +295,7 @@ pub fn reduce_to_bodies<L: ForceLaw>(
         MESH_SLOTS
     };
     let (wall_list, slots, meshes) = (walls.walls, walls.slots, walls.meshes);
+    let mesh_near = walls.mesh_near;
     let n_walls = wall_list.len();
     force
         .par_chunks_mut(PARTICLE_CHUNK)
@@ -348,8 +353,11 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                     load.torque += lever.cross(-cf.force) - cf.rolling_torque;
                     load.contacts += 1;
                 }
-                if !meshes.is_empty() {
-                    let memory = &mut m_chunk[k * MESH_SLOTS..(k + 1) * MESH_SLOTS];
+                let near = mesh_near.get(p).copied().unwrap_or(u32::MAX);
+                let memory = &mut m_chunk[k * mesh_stride..(k + 1) * mesh_stride];
+                // NOTE: a particle near no mesh (and so remembering no mesh contact) skips the
+                // meshes without touching its contact memory.
+                if !meshes.is_empty() && (near != 0 || meshes.len() > 32) {
                     let (f_m, t_m) = mesh_contacts(
                         law,
                         params,
@@ -357,6 +365,7 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                         bodies,
                         p,
                         meshes,
+                        near,
                         memory,
                         &mut loads[n_walls..],
                         dt,
@@ -382,6 +391,7 @@ fn mesh_contacts<L: ForceLaw>(
     bodies: BodyView<'_>,
     p: usize,
     meshes: &[MeshWall],
+    near: u32,
     memory: &mut [MeshSlot<L::History>],
     loads: &mut [WallLoad],
     dt: f64,
@@ -403,6 +413,9 @@ fn mesh_contacts<L: ForceLaw>(
         distance: 0.0,
     }; MAX_MESH_CONTACTS];
     for (m, wall) in meshes.iter().enumerate() {
+        if m < 32 && near & (1 << m) == 0 {
+            continue;
+        }
         let Some(grid) = &wall.grid else { continue };
         let x = wall.to_mesh_frame(body.position);
         let n = sphere_mesh_contacts(&wall.mesh, grid, x, body.radius, &mut found);
@@ -456,6 +469,56 @@ fn mesh_contacts<L: ForceLaw>(
         }
     }
     (f, t)
+}
+
+/// For every particle, the meshes (bit m for mesh m < 32) with a triangle closer to its surface
+/// than `reach` (m), at the meshes' current poses, written into `near`; the particle's
+/// remembered contacts with meshes it is not near are forgotten (and the rest moved to the
+/// front of its `MESH_SLOTS` slots in `memory`). While no particle and no mesh point moves more
+/// than half of `reach`, a particle whose bit is clear cannot touch that mesh.
+pub fn mesh_proximity<H: Copy + Default + Send>(
+    meshes: &[MeshWall],
+    particles: &Particles,
+    reach: f64,
+    near: &mut [u32],
+    memory: &mut [MeshSlot<H>],
+) {
+    near.par_iter_mut()
+        .zip(memory.par_chunks_mut(MESH_SLOTS))
+        .with_min_len(1024)
+        .enumerate()
+        .for_each(|(p, (bits, slots))| {
+            let (x, r) = (particles.position[p], particles.radius[p]);
+            let limit = r + reach;
+            let mut out = 0u32;
+            for (m, wall) in meshes.iter().enumerate().take(32) {
+                let Some(grid) = &wall.grid else {
+                    out |= 1 << m;
+                    continue;
+                };
+                let y = wall.to_mesh_frame(x);
+                let close = grid.near(y).iter().any(|&t| {
+                    let [a, b, c] = wall.mesh.corners(t as usize);
+                    (y - a).dot(wall.mesh.normals[t as usize]).abs() <= limit
+                        && closest_point_on_triangle(y, a, b, c).0.distance_squared(y)
+                            <= limit * limit
+                });
+                if close {
+                    out |= 1 << m;
+                }
+            }
+            *bits = out;
+            let kept =
+                |s: &MeshSlot<H>| s.mesh != u32::MAX && (s.mesh >= 32 || out & (1 << s.mesh) != 0);
+            let mut used = 0;
+            for k in 0..slots.len() {
+                if kept(&slots[k]) {
+                    slots[used] = slots[k];
+                    used += 1;
+                }
+            }
+            slots[used..].fill(MeshSlot::default());
+        });
 }
 
 /// Sums the per-chunk wall loads in chunk order into `loads`.

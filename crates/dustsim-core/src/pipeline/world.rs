@@ -50,6 +50,10 @@ pub struct World<L: ForceLaw> {
     pub(crate) walls: Vec<Wall>,
     pub(crate) meshes: Vec<MeshWall>,
     pub(crate) mesh_slots: Vec<MeshSlot<L::History>>,
+    /// Per particle, the meshes it may touch before the next proximity check (bit m).
+    pub(crate) mesh_near: Vec<u32>,
+    /// The meshes' poses at the last proximity check.
+    pub(crate) mesh_checked_at: Vec<crate::wall::Pose>,
     pub(crate) materials: MaterialTable,
     pub(crate) law: L,
     pub(crate) pair_params: Vec<L::Params>,
@@ -98,6 +102,8 @@ impl<L: ForceLaw> World<L> {
             walls: Vec::new(),
             meshes: Vec::new(),
             mesh_slots: Vec::new(),
+            mesh_near: Vec::new(),
+            mesh_checked_at: Vec::new(),
             materials,
             law,
             pair_params,
@@ -310,12 +316,13 @@ impl<L: ForceLaw> World<L> {
         }
         step::move_walls(&mut self.walls, &mut self.meshes, self.time);
         lap(&mut mark, &mut self.timings.move_walls);
-        step::refresh_neighbours(
+        let rebuilt = step::refresh_neighbours(
             &mut self.neighbours,
             &mut self.contacts,
             &self.particles,
             false,
         );
+        self.refresh_mesh_proximity(rebuilt);
         lap(&mut mark, &mut self.timings.refresh_neighbours);
         self.compute_forces(&mut mark);
         let mut finite = crate::integrate::kick(&mut self.particles, dt);
@@ -369,9 +376,39 @@ impl<L: ForceLaw> World<L> {
             &self.particles,
             true,
         );
+        self.refresh_mesh_proximity(true);
         self.compute_forces(&mut Instant::now());
         self.ready = true;
         Ok(())
+    }
+
+    /// Rechecks which meshes each particle may touch, after a neighbour rebuild (`rebuilt`) or
+    /// once some mesh point may have moved half a skin since the last check. The check looks
+    /// two skins beyond each sphere: since it, a particle moves at most one skin (half a skin
+    /// since the last rebuild, which the check follows or comes after) and the mesh half a
+    /// skin, so a particle whose bit is clear cannot touch that mesh.
+    pub(crate) fn refresh_mesh_proximity(&mut self, rebuilt: bool) {
+        if self.meshes.is_empty() {
+            return;
+        }
+        let skin = self.neighbours.skin;
+        let moved = self.mesh_checked_at.len() != self.meshes.len()
+            || self
+                .meshes
+                .iter()
+                .zip(&self.mesh_checked_at)
+                .any(|(m, then)| m.displacement_bound(then) > 0.5 * skin);
+        if !(rebuilt || moved) {
+            return;
+        }
+        step::mesh_proximity(
+            &self.meshes,
+            &self.particles,
+            2.0 * skin,
+            &mut self.mesh_near,
+            &mut self.mesh_slots,
+        );
+        self.mesh_checked_at = self.meshes.iter().map(|m| m.pose).collect();
     }
 
     /// Sizes the skin, wall history and load arrays for the current particles and walls.
@@ -389,6 +426,8 @@ impl<L: ForceLaw> World<L> {
             MESH_SLOTS
         };
         self.mesh_slots.resize(n * mesh_stride, MeshSlot::default());
+        self.mesh_near.resize(n, u32::MAX);
+        self.mesh_checked_at.clear();
         let loads = self.walls.len() + self.meshes.len();
         self.wall_loads.resize(loads, WallLoad::default());
         self.chunk_loads.resize(
@@ -396,14 +435,16 @@ impl<L: ForceLaw> World<L> {
             WallLoad::default(),
         );
         let r_max = self.particles.max_radius();
+        // Triangles are listed with a margin of the largest radius plus the proximity check's
+        // reach (two skins), so a sphere finds all its triangles in the cell of its centre.
+        let margin = r_max + 2.0 * self.neighbours.skin;
         for mesh in &mut self.meshes {
-            // Cells twice the largest diameter; triangles listed with a margin of the largest
-            // radius, so a sphere finds all its triangles in the cell of its centre.
-            if mesh.grid.as_ref().is_none_or(|g| g.margin() < r_max) {
+            // Cells twice the largest diameter.
+            if mesh.grid.as_ref().is_none_or(|g| g.margin() < margin) {
                 mesh.grid = Some(TriangleGrid::new(
                     &mesh.mesh,
                     (4.0 * r_max).max(1e-6),
-                    r_max,
+                    margin,
                 ));
             }
         }
@@ -450,6 +491,7 @@ impl<L: ForceLaw> World<L> {
             history: &mut self.wall_history,
             meshes: &self.meshes,
             mesh_slots: &mut self.mesh_slots,
+            mesh_near: &self.mesh_near,
             chunk_loads: &mut self.chunk_loads,
         };
         step::reduce_to_bodies(
@@ -600,6 +642,12 @@ impl<L: ForceLaw> World<L> {
     /// The mesh walls at their current pose.
     pub fn meshes(&self) -> &[MeshWall] {
         &self.meshes
+    }
+
+    /// Per particle, the meshes it may touch until the next proximity check: bit m for mesh m
+    /// (m < 32; meshes beyond are always tested). A particle whose bit is clear skips that mesh.
+    pub fn mesh_proximity(&self) -> &[u32] {
+        &self.mesh_near
     }
 
     /// The materials.

@@ -88,6 +88,8 @@ pub struct MeshWall {
     pub pose: Pose,
     /// Triangle grid; built by the world for its particle sizes.
     pub grid: Option<mesh::TriangleGrid>,
+    /// Largest distance of a vertex from the motion's pivot (reference frame), m.
+    pivot_reach: f64,
 }
 
 impl MeshWall {
@@ -97,18 +99,36 @@ impl MeshWall {
         material: MaterialId,
         motion: Motion,
     ) -> Self {
+        let pose = motion.pose_at(0.0);
+        let pivot_reach = mesh
+            .vertices
+            .iter()
+            .map(|v| v.distance(pose.pivot))
+            .fold(0.0, f64::max);
         Self {
             mesh,
             material,
             motion,
-            pose: motion.pose_at(0.0),
+            pose,
             grid: None,
+            pivot_reach,
         }
     }
 
     /// Moves the mesh to its pose at time `t`, s.
     pub fn move_to(&mut self, t: f64) {
         self.pose = self.motion.pose_at(t);
+    }
+
+    /// The farthest any point of the mesh can be from where it was at pose `then`, m: the
+    /// rotation angle between the poses times the largest distance of a vertex from the pivot,
+    /// plus the translation between them (infinite when the pivots differ).
+    pub fn displacement_bound(&self, then: &Pose) -> f64 {
+        if then.pivot != self.pose.pivot {
+            return f64::INFINITY;
+        }
+        self.pose.rotation.angle_between(then.rotation) * self.pivot_reach
+            + self.pose.translation.distance(then.translation)
     }
 
     /// A point of the world expressed in the mesh's reference frame.
