@@ -159,6 +159,31 @@ pub fn staggered_layers(
 /// Mean radius of the spheres of [`settled_bed`], m (the seed pellet's equivalent sphere).
 pub const BED_RADIUS: f64 = 1.9e-3;
 
+/// A world of the seed's materials with a steel box open at the top, its square floor sized for
+/// `count` bodies about 20 layers deep, and the `count` sites of staggered layers for them,
+/// `spacing` (m) apart in a layer and `layer_height` (m) between layers.
+fn open_box_with_layers<L: ForceLaw>(
+    law: L,
+    settings: WorldSettings,
+    count: usize,
+    spacing: f64,
+    layer_height: f64,
+) -> Result<(World<L>, Vec<DVec3>), DemError> {
+    let per_layer = (count as f64 / 20.0).ceil();
+    let side = (per_layer.sqrt().ceil() + 1.0) * spacing;
+    let layers = (count as f64 / ((side / spacing - 0.5).floor().powi(2))).ceil();
+    let lo = DVec3::ZERO;
+    let hi = DVec3::new(side, side, (layers + 2.0) * layer_height + spacing);
+    let mut world = World::new(pellet_materials(), law, settings)?;
+    for wall in box_walls(lo, hi, STEEL).into_iter().take(5) {
+        world.add_wall(wall)?;
+    }
+    Ok((
+        world,
+        staggered_layers(lo, hi, spacing, layer_height, count),
+    ))
+}
+
 /// A bed of `count` polyethylene spheres (radius 1.9 mm +- 5 %, seeded) in a steel box open at
 /// the top, with a square floor sized for a bed about 20 layers deep. The spheres start in
 /// staggered layers 2.3 mean radii apart (each in the hollow of four below, just clear of them,
@@ -174,17 +199,9 @@ pub fn settled_bed<L: ForceLaw>(
     let radius = BED_RADIUS;
     let spacing = 2.3 * radius;
     let layer_height = ((2.0 * 1.06 * radius).powi(2) - 0.5 * spacing * spacing).sqrt();
-    let per_layer = (count as f64 / 20.0).ceil();
-    let side = (per_layer.sqrt().ceil() + 1.0) * spacing;
-    let layers = (count as f64 / ((side / spacing - 0.5).floor().powi(2))).ceil();
-    let lo = DVec3::ZERO;
-    let hi = DVec3::new(side, side, (layers + 2.0) * layer_height + spacing);
-    let mut world = World::new(pellet_materials(), law, settings)?;
-    for wall in box_walls(lo, hi, STEEL).into_iter().take(5) {
-        world.add_wall(wall)?;
-    }
+    let (mut world, sites) = open_box_with_layers(law, settings, count, spacing, layer_height)?;
     let mut rng = SplitMix64::new(seed);
-    for x in staggered_layers(lo, hi, spacing, layer_height, count) {
+    for x in sites {
         let r = radius * rng.range(0.95, 1.05);
         let jitter = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), 0.0) * 0.05 * radius;
         world.add_sphere(SphereSpec::at_rest(r, PE, x + jitter))?;
@@ -208,17 +225,9 @@ pub fn settled_pellet_bed<L: ForceLaw>(
     let bound = pellet.bounding_radius();
     let spacing = 2.05 * bound;
     let layer_height = ((2.0 * 1.03 * bound).powi(2) - 0.5 * spacing * spacing).sqrt();
-    let per_layer = (count as f64 / 20.0).ceil();
-    let side = (per_layer.sqrt().ceil() + 1.0) * spacing;
-    let layers = (count as f64 / ((side / spacing - 0.5).floor().powi(2))).ceil();
-    let lo = DVec3::ZERO;
-    let hi = DVec3::new(side, side, (layers + 2.0) * layer_height + spacing);
-    let mut world = World::new(pellet_materials(), law, settings)?;
-    for wall in box_walls(lo, hi, STEEL).into_iter().take(5) {
-        world.add_wall(wall)?;
-    }
+    let (mut world, sites) = open_box_with_layers(law, settings, count, spacing, layer_height)?;
     let mut rng = SplitMix64::new(seed);
-    for x in staggered_layers(lo, hi, spacing, layer_height, count) {
+    for x in sites {
         let q = random_orientation(&mut rng);
         world.add_clump(
             &pellet,

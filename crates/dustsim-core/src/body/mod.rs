@@ -98,22 +98,13 @@ impl Particles {
         let density = materials.material(spec.material).density;
         let mass = density * 4.0 / 3.0 * std::f64::consts::PI * spec.radius.powi(3);
         let inertia = 0.4 * mass * spec.radius * spec.radius;
-        let id = self.next_id;
-        self.next_id += 1;
-        self.id.push(id);
-        self.position.push(spec.position);
-        self.velocity.push(spec.velocity);
-        self.angular_velocity.push(spec.angular_velocity);
-        self.force.push(DVec3::ZERO);
-        self.torque.push(DVec3::ZERO);
-        self.radius.push(spec.radius);
-        self.mass.push(mass);
-        self.inverse_mass.push(1.0 / mass);
-        self.inverse_inertia.push(1.0 / inertia);
-        self.material.push(spec.material);
-        self.clump.push(NO_CLUMP);
-        self.clump_offset.push(DVec3::ZERO);
-        id
+        self.push(
+            spec,
+            mass,
+            [1.0 / mass, 1.0 / inertia],
+            NO_CLUMP,
+            DVec3::ZERO,
+        )
     }
 
     /// Adds a member sphere of clump `clump`, of `clump_mass` (kg, the mass its contacts see),
@@ -126,6 +117,19 @@ impl Particles {
         clump_mass: f64,
         offset: DVec3,
     ) -> ParticleId {
+        self.push(spec, clump_mass, [0.0, 0.0], clump, offset)
+    }
+
+    /// Appends one particle: its state, `mass` (kg), inverse mass and inverse moment of inertia
+    /// (`inverse`), clump and body-frame offset; returns its id.
+    fn push(
+        &mut self,
+        spec: SphereSpec,
+        mass: f64,
+        inverse: [f64; 2],
+        clump: u32,
+        offset: DVec3,
+    ) -> ParticleId {
         let id = self.next_id;
         self.next_id += 1;
         self.id.push(id);
@@ -135,9 +139,9 @@ impl Particles {
         self.force.push(DVec3::ZERO);
         self.torque.push(DVec3::ZERO);
         self.radius.push(spec.radius);
-        self.mass.push(clump_mass);
-        self.inverse_mass.push(0.0);
-        self.inverse_inertia.push(0.0);
+        self.mass.push(mass);
+        self.inverse_mass.push(inverse[0]);
+        self.inverse_inertia.push(inverse[1]);
         self.material.push(spec.material);
         self.clump.push(clump);
         self.clump_offset.push(offset);

@@ -397,14 +397,15 @@ fn mesh_contacts<L: ForceLaw>(
     dt: f64,
 ) -> (DVec3, DVec3) {
     let body = bodies.body(p);
-    // NOTE: most particles touch no mesh and remembered none: they cost one lookup per mesh and
-    // no memory traffic.
-    let remembered = memory[0].mesh != u32::MAX;
+    // The remembered contacts are the leading slots (they are always kept at the front); only
+    // those are copied aside and cleared.
+    let remembered = memory
+        .iter()
+        .position(|slot| slot.mesh == u32::MAX)
+        .unwrap_or(MESH_SLOTS);
     let mut previous = [MeshSlot::<L::History>::default(); MESH_SLOTS];
-    if remembered {
-        previous.copy_from_slice(memory);
-        memory.fill(MeshSlot::default());
-    }
+    previous[..remembered].copy_from_slice(&memory[..remembered]);
+    memory[..remembered].fill(MeshSlot::default());
     let mut used = 0;
     let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
     let mut found = [MeshContact {
@@ -439,7 +440,7 @@ fn mesh_contacts<L: ForceLaw>(
             let mut history = L::History::default();
             let mut best = 0.5;
             let mut best_slot = None;
-            for (s, old) in previous.iter().enumerate() {
+            for (s, old) in previous[..remembered].iter().enumerate() {
                 let alignment = old.normal.dot(contact.normal);
                 if old.mesh == m as u32 && alignment > best {
                     best = alignment;

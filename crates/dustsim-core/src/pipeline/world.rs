@@ -6,7 +6,7 @@ use crate::body::clumps::{ClumpSpec, ClumpState, Clumps};
 use crate::body::{NO_CLUMP, ParticleId, Particles, SphereSpec};
 use crate::contact::PairContacts;
 use crate::error::DemError;
-use crate::material::MaterialTable;
+use crate::material::{MaterialId, MaterialTable};
 use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
 use crate::neighbour::VerletList;
@@ -127,24 +127,37 @@ impl<L: ForceLaw> World<L> {
         if !(spec.radius > 0.0 && spec.radius.is_finite()) {
             return Err(invalid("sphere.radius", spec.radius, "(0, inf) m"));
         }
-        if spec.material as usize >= self.materials.len() {
+        self.check_body(
+            "sphere",
+            spec.material,
+            [spec.position, spec.velocity, spec.angular_velocity],
+        )?;
+        self.ready = false;
+        Ok(self.particles.add_sphere(spec, &self.materials))
+    }
+
+    /// Refuses a body of an unknown material or with a non-finite position, velocity or angular
+    /// velocity (`state`); `what` names it in the error.
+    fn check_body(
+        &self,
+        what: &str,
+        material: MaterialId,
+        state: [DVec3; 3],
+    ) -> Result<(), DemError> {
+        if material as usize >= self.materials.len() {
             return Err(DemError::UnknownMaterial {
-                index: spec.material as usize,
+                index: material as usize,
                 count: self.materials.len(),
             });
         }
-        if !(is_finite(spec.position)
-            && is_finite(spec.velocity)
-            && is_finite(spec.angular_velocity))
-        {
+        if !state.iter().all(|v| is_finite(*v)) {
             return Err(invalid(
-                "sphere.position/velocity",
+                &format!("{what}.position/velocity"),
                 f64::NAN,
                 "finite components",
             ));
         }
-        self.ready = false;
-        Ok(self.particles.add_sphere(spec, &self.materials))
+        Ok(())
     }
 
     /// Adds a rigid clump of `template`'s spheres (in its principal frame) with the state
@@ -155,22 +168,11 @@ impl<L: ForceLaw> World<L> {
         template: &ClumpTemplate,
         spec: ClumpSpec,
     ) -> Result<usize, DemError> {
-        if spec.material as usize >= self.materials.len() {
-            return Err(DemError::UnknownMaterial {
-                index: spec.material as usize,
-                count: self.materials.len(),
-            });
-        }
-        if !(is_finite(spec.position)
-            && is_finite(spec.velocity)
-            && is_finite(spec.angular_velocity))
-        {
-            return Err(invalid(
-                "clump.position/velocity",
-                f64::NAN,
-                "finite components",
-            ));
-        }
+        self.check_body(
+            "clump",
+            spec.material,
+            [spec.position, spec.velocity, spec.angular_velocity],
+        )?;
         let q = spec.orientation;
         if !(q.is_finite() && (q.length() - 1.0).abs() < 1e-6) {
             return Err(invalid(
