@@ -181,43 +181,90 @@ fn drum_world(case: Case, walls: DrumWalls, threads: usize) -> Result<World<Benc
     })
 }
 
-/// Measures a drum case: mesh and analytic drum, on 1 thread and on `threads`.
+/// Measures a drum case: mesh and analytic drum, on 1 thread and on `threads`, timed in
+/// alternating rounds ([`compare`]) so that the machine's load falls on all three alike.
 fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> {
     let steps = ((case.steps() as f64 * steps_scale).round() as u64).max(1);
-    let mut rates = Vec::new();
-    for walls in [
+    let variants = [
         DrumWalls::MeshWithVanes,
         DrumWalls::MeshWithoutVanes,
         DrumWalls::Analytic,
-    ] {
+    ];
+    let mut worlds = Vec::new();
+    for walls in variants {
         let world = drum_world(case, walls, threads)?;
-        let label = format!("{}-{}", case.name(), walls.label());
         eprintln!(
-            "# {label}: {} spheres, {} pair and {} wall contacts after {} s",
+            "# {}-{}: {} spheres, {} pair and {} wall contacts after {} s",
+            case.name(),
+            walls.label(),
             world.particles.len(),
             world.pair_contact_count(),
             world.wall_contact_count(),
             case.settle_time()
         );
-        for t in [1, threads].into_iter().filter(|&t| t == 1 || threads > 1) {
-            let (rate, shares) = throughput(&world, t, steps)?;
+        worlds.push(world);
+    }
+    let mut rates = Vec::new();
+    for t in [1, threads].into_iter().filter(|&t| t == 1 || threads > 1) {
+        let measured = compare(&worlds, t, steps)?;
+        for (walls, (rate, shares)) in variants.iter().zip(&measured) {
             println!(
-                "{label}/{t}-thread{}: {rate:.3e} particle-steps/s",
+                "{}-{}/{t}-thread{}: {rate:.3e} particle-steps/s",
+                case.name(),
+                walls.label(),
                 if t == 1 { "" } else { "s" }
             );
             eprintln!("#   stages: {shares}");
-            if t == threads {
-                rates.push(rate);
+        }
+        rates.push((t, measured.iter().map(|(r, _)| *r).collect::<Vec<_>>()));
+    }
+    for (t, r) in rates {
+        println!(
+            "{}/mesh-slowdown: {:.2} with vanes, {:.2} without (analytic rate / mesh rate on {t} thread{})",
+            case.name(),
+            r[2] / r[0],
+            r[2] / r[1],
+            if t == 1 { "" } else { "s" }
+        );
+    }
+    Ok(())
+}
+
+/// Rounds of [`compare`]: each world runs a tenth of its steps per round, in turn.
+const ROUNDS: u64 = 10;
+
+/// Particle-steps per second of each of `worlds` over `steps` steps on `threads` threads, and
+/// the share of each stage: the worlds run in turn, a tenth of the steps at a time, so that a
+/// change of the machine's load during the measurement affects them alike.
+fn compare(
+    worlds: &[World<BenchLaw>],
+    threads: usize,
+    steps: u64,
+) -> Result<Vec<(f64, String)>, String> {
+    pool(threads)?.install(|| {
+        let mut copies: Vec<World<BenchLaw>> = worlds.to_vec();
+        for world in &mut copies {
+            world.run_steps(10).map_err(|e| e.to_string())?;
+            world.reset_stage_timings();
+        }
+        let per_round = steps.div_ceil(ROUNDS);
+        let mut elapsed = vec![0.0; copies.len()];
+        for _ in 0..ROUNDS {
+            for (world, time) in copies.iter_mut().zip(&mut elapsed) {
+                let start = Instant::now();
+                world.run_steps(per_round).map_err(|e| e.to_string())?;
+                *time += start.elapsed().as_secs_f64();
             }
         }
-    }
-    println!(
-        "{}/mesh-slowdown: {:.2} with vanes, {:.2} without (analytic rate / mesh rate on {threads} threads)",
-        case.name(),
-        rates[2] / rates[0],
-        rates[2] / rates[1]
-    );
-    Ok(())
+        Ok(copies
+            .iter()
+            .zip(&elapsed)
+            .map(|(world, time)| {
+                let rate = world.particles.len() as f64 * (per_round * ROUNDS) as f64 / time;
+                (rate, stage_shares(world))
+            })
+            .collect())
+    })
 }
 
 /// Simulated settling time before timing, s: the bed starts on a loose lattice 2.2 diameters
@@ -253,8 +300,8 @@ fn run_pellets(case: Case, threads: usize, steps_scale: f64) -> Result<(), Strin
         )
         .map_err(|e| e.to_string())
     })?;
-    let mut rates = Vec::new();
-    for (label, world) in [("clumps", &pellets), ("spheres", &spheres)] {
+    let labels = ["clumps", "spheres"];
+    for (label, world) in labels.iter().zip([&pellets, &spheres]) {
         let contacts = world.pair_contact_count() + world.wall_contact_count();
         eprintln!(
             "# {}-{label}: {} bodies, {} spheres, {contacts} contacts ({:.2} per sphere), {} candidate pairs, dt = {:.3e} s",
@@ -265,28 +312,25 @@ fn run_pellets(case: Case, threads: usize, steps_scale: f64) -> Result<(), Strin
             world.candidate_pairs().len(),
             world.time_step()
         );
-        for t in [1, threads].into_iter().filter(|&t| t == 1 || threads > 1) {
-            let (rate, shares) = throughput(world, t, steps)?;
+    }
+    let worlds = [pellets, spheres];
+    for t in [1, threads].into_iter().filter(|&t| t == 1 || threads > 1) {
+        let measured = compare(&worlds, t, steps)?;
+        for (label, (rate, shares)) in labels.iter().zip(&measured) {
             println!(
                 "{}-{label}/{t}-thread{}: {rate:.3e} sphere-steps/s",
                 case.name(),
                 if t == 1 { "" } else { "s" }
             );
             eprintln!("#   stages: {shares}");
-            rates.push(rate);
         }
+        println!(
+            "{}/clump-ratio: {:.2} on {t} thread{} (clump sphere-steps/s over sphere sphere-steps/s)",
+            case.name(),
+            measured[0].0 / measured[1].0,
+            if t == 1 { "" } else { "s" }
+        );
     }
-    let half = rates.len() / 2;
-    println!(
-        "{}/clump-ratio: {:.2} on 1 thread{} (clump sphere-steps/s over sphere sphere-steps/s)",
-        case.name(),
-        rates[0] / rates[half],
-        if threads > 1 {
-            format!(", {:.2} on {threads} threads", rates[1] / rates[half + 1])
-        } else {
-            String::new()
-        }
-    );
     Ok(())
 }
 
@@ -310,18 +354,23 @@ fn throughput(
         let start = Instant::now();
         world.run_steps(steps).map_err(|e| e.to_string())?;
         let elapsed = start.elapsed().as_secs_f64();
-        let timings = world.stage_timings();
-        let total = timings.total().as_secs_f64();
-        let shares: Vec<String> = timings
-            .stages()
-            .iter()
-            .map(|(name, t)| format!("{name} {:.0} %", 100.0 * t.as_secs_f64() / total))
-            .collect();
         Ok((
             world.particles.len() as f64 * steps as f64 / elapsed,
-            shares.join(", "),
+            stage_shares(&world),
         ))
     })
+}
+
+/// The share of each stage in the world's stage timings, as text.
+fn stage_shares(world: &World<BenchLaw>) -> String {
+    let timings = world.stage_timings();
+    let total = timings.total().as_secs_f64();
+    let shares: Vec<String> = timings
+        .stages()
+        .iter()
+        .map(|(name, t)| format!("{name} {:.0} %", 100.0 * t.as_secs_f64() / total))
+        .collect();
+    shares.join(", ")
 }
 
 /// Runs the benchmark and prints one line per case and thread count.
