@@ -91,8 +91,11 @@ proptest! {
             &body(q * xi, q * vi, q * (wi * 50.0), ri),
             &body(q * xj, q * vj, DVec3::ZERO, rj),
         ).unwrap();
-        prop_assert!((q * f - fr).length() <= 1e-9 * f.length());
-        prop_assert!((q * t - tr).length() <= 1e-9 * t.length().max(1e-20));
+        // Round-off is relative to the terms, not to their sum: the damping can all but cancel
+        // the spring (net force 1e-6 of k delta), so the scale is the spring force k delta.
+        let spring = 1e4 * 0.005 * (ri + rj);
+        prop_assert!((q * f - fr).length() <= 1e-9 * (f.length() + spring));
+        prop_assert!((q * t - tr).length() <= 1e-9 * (t.length() + spring * ri));
     }
 
     #[test]
