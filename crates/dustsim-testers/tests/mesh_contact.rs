@@ -451,3 +451,54 @@ fn particles_skip_only_meshes_they_cannot_touch() {
         "the skip must matter: {skipped} of {checked}"
     );
 }
+
+#[test]
+fn a_sphere_at_the_centre_of_a_drum_end_feels_the_plane_force() {
+    // The end discs of a generated drum are fans: all 96 triangles of the EN 15051 drum meet at
+    // the disc's centre, more than the candidate list of one sphere holds. A sphere pressed on
+    // the front end near its centre must still feel exactly the plane's force.
+    let shell = Drum::en15051().meshes().unwrap().remove(0);
+    let end_plane = Wall::new(
+        WallShape::Plane {
+            point: DVec3::ZERO,
+            normal: DVec3::X,
+        },
+        0,
+        Motion::Fixed,
+    );
+    // Pressed 1 % of its radius into the disc, a sphere reaches 0.27 mm across it: every wedge
+    // of the fan is within reach when the sphere is 0.05 mm from the centre.
+    let spots = (0..12).map(|k| {
+        let a = k as f64 * std::f64::consts::TAU / 12.0 + 0.1;
+        (5e-5 * a.cos(), 5e-5 * a.sin())
+    });
+    for (y, z) in spots.chain([(3e-4, 2e-4), (-1e-3, 5e-4)]) {
+        let spec = SphereSpec::at_rest(R, 0, DVec3::new(R * 0.99, y, z));
+        let mut plane = World::new(
+            materials(0.3, 0.0),
+            hertz_mindlin(false),
+            settings(DVec3::ZERO),
+        )
+        .unwrap();
+        plane.add_wall(end_plane).unwrap();
+        let mut mesh = World::new(
+            materials(0.3, 0.0),
+            hertz_mindlin(false),
+            settings(DVec3::ZERO),
+        )
+        .unwrap();
+        mesh.add_mesh(MeshWall::new(Arc::new(shell.clone()), 0, Motion::Fixed))
+            .unwrap();
+        plane.add_sphere(spec).unwrap();
+        mesh.add_sphere(spec).unwrap();
+        plane.prepare().unwrap();
+        mesh.prepare().unwrap();
+        let (fp, fm) = (plane.particles.force[0], mesh.particles.force[0]);
+        assert!(fp.length() > 0.0);
+        assert!(
+            (fp - fm).length() <= 1e-9 * fp.length(),
+            "at ({y}, {z}): {fp} vs {fm}"
+        );
+        assert_eq!(mesh.wall_contact_count(), 1, "at ({y}, {z})");
+    }
+}

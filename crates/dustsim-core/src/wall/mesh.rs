@@ -496,10 +496,24 @@ pub fn sphere_mesh_contacts(
         }
         let (point, feature) = closest_point_on_triangle(x, a, b, c);
         let distance_sq = point.distance_squared(x);
-        if distance_sq < radius * radius && n < MAX_CANDIDATES {
+        if distance_sq >= radius * radius {
+            continue;
+        }
+        if n < MAX_CANDIDATES {
             tris[n] = t;
             found[n] = (point, feature, distance_sq);
             n += 1;
+        } else {
+            // More triangles within reach than the list holds (the centre of a fan, where many
+            // triangles meet): keep the nearest, so that the face under the sphere is never
+            // the one dropped.
+            let farthest = (0..n)
+                .max_by(|&i, &j| found[i].2.total_cmp(&found[j].2))
+                .expect("the list is full");
+            if distance_sq < found[farthest].2 {
+                tris[farthest] = t;
+                found[farthest] = (point, feature, distance_sq);
+            }
         }
     }
     let feature_of = |t: usize| {
