@@ -13,9 +13,7 @@ use dustsim_core::model::law::ForceLaw;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::scene::{SplitMix64, random_orientation};
 use dustsim_core::wall::MeshWall;
-use dustsim_core::wall::mesh::{
-    MAX_MESH_CONTACTS, MeshContact, TriangleGrid, sphere_mesh_contacts,
-};
+use dustsim_core::wall::mesh::{MeshSearch, TriangleGrid, sphere_mesh_contacts};
 use thiserror::Error;
 
 use crate::scenario::parse::particle_count;
@@ -293,14 +291,10 @@ fn touches_a_wall<L: ForceLaw>(
         (0..wall.current.surface_count())
             .any(|surface| wall.current.nearest(surface, x, radius).is_some())
     });
-    let mut found = [MeshContact {
-        point: DVec3::ZERO,
-        normal: DVec3::ZERO,
-        distance: 0.0,
-    }; MAX_MESH_CONTACTS];
+    let mut search = MeshSearch::default();
     analytic
         || world.meshes().iter().zip(mesh_grids).any(|(m, g)| {
-            sphere_mesh_contacts(&m.mesh, g, m.to_mesh_frame(x), radius, &mut found) > 0
+            !sphere_mesh_contacts(&m.mesh, g, m.to_mesh_frame(x), radius, &mut search).is_empty()
         })
 }
 

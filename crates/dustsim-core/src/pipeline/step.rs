@@ -7,12 +7,11 @@ use crate::body::{NO_CLUMP, Particles};
 use crate::contact::{PairContacts, PairOutput, PairUpdate};
 use crate::error::DemError;
 use crate::geometry::sphere_sphere::{BodyAtContact, sphere_sphere, sphere_surface};
-use crate::geometry::sphere_triangle::closest_point_on_triangle;
 use crate::material::MaterialId;
 use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
 use crate::neighbour::VerletList;
-use crate::wall::mesh::{MAX_MESH_CONTACTS, MeshContact, sphere_mesh_contacts};
+use crate::wall::mesh::{MeshSearch, sphere_mesh_contacts};
 use crate::wall::{MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad};
 
 /// Particles per chunk of the per-particle stage. Fixed, so that wall loads are summed in the
@@ -310,6 +309,8 @@ pub fn reduce_to_bodies<L: ForceLaw>(
         .enumerate()
         .for_each(|(c, ((((f_chunk, t_chunk), h_chunk), m_chunk), loads))| {
             loads.fill(WallLoad::default());
+            // Working storage of the mesh contacts, made once per chunk (not per particle).
+            let mut scratch = MeshScratch::default();
             for (k, (f_out, t_out)) in f_chunk.iter_mut().zip(t_chunk.iter_mut()).enumerate() {
                 let p = c * PARTICLE_CHUNK + k;
                 let (f_j, t_j) = contacts.gather_j(p);
@@ -367,6 +368,7 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                         meshes,
                         near,
                         memory,
+                        &mut scratch,
                         &mut loads[n_walls..],
                         dt,
                     );
@@ -377,6 +379,22 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                 *t_out = t;
             }
         });
+}
+
+/// Working storage of [`mesh_contacts`], reused from particle to particle: the mesh search and
+/// the copy of the particle's remembered contacts.
+struct MeshScratch<H> {
+    search: MeshSearch,
+    previous: [MeshSlot<H>; MESH_SLOTS],
+}
+
+impl<H: Copy + Default> Default for MeshScratch<H> {
+    fn default() -> Self {
+        Self {
+            search: MeshSearch::default(),
+            previous: [MeshSlot::default(); MESH_SLOTS],
+        }
+    }
 }
 
 /// The force and torque of particle `p`'s contacts with the meshes; carries each contact's
@@ -393,6 +411,7 @@ fn mesh_contacts<L: ForceLaw>(
     meshes: &[MeshWall],
     near: u32,
     memory: &mut [MeshSlot<L::History>],
+    scratch: &mut MeshScratch<L::History>,
     loads: &mut [WallLoad],
     dt: f64,
 ) -> (DVec3, DVec3) {
@@ -403,24 +422,18 @@ fn mesh_contacts<L: ForceLaw>(
         .iter()
         .position(|slot| slot.mesh == u32::MAX)
         .unwrap_or(MESH_SLOTS);
-    let mut previous = [MeshSlot::<L::History>::default(); MESH_SLOTS];
+    let MeshScratch { search, previous } = scratch;
     previous[..remembered].copy_from_slice(&memory[..remembered]);
     memory[..remembered].fill(MeshSlot::default());
     let mut used = 0;
     let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
-    let mut found = [MeshContact {
-        point: DVec3::ZERO,
-        normal: DVec3::ZERO,
-        distance: 0.0,
-    }; MAX_MESH_CONTACTS];
     for (m, wall) in meshes.iter().enumerate() {
         if m < 32 && near & (1 << m) == 0 {
             continue;
         }
         let Some(grid) = &wall.grid else { continue };
         let x = wall.to_mesh_frame(body.position);
-        let n = sphere_mesh_contacts(&wall.mesh, grid, x, body.radius, &mut found);
-        for contact in &found[..n] {
+        for contact in sphere_mesh_contacts(&wall.mesh, grid, x, body.radius, search) {
             if used == MESH_SLOTS {
                 break;
             }
@@ -498,12 +511,10 @@ pub fn mesh_proximity<H: Copy + Default + Send>(
                     continue;
                 };
                 let y = wall.to_mesh_frame(x);
-                let close = grid.near(y).iter().any(|&t| {
-                    let [a, b, c] = wall.mesh.corners(t as usize);
-                    (y - a).dot(wall.mesh.normals[t as usize]).abs() <= limit
-                        && closest_point_on_triangle(y, a, b, c).0.distance_squared(y)
-                            <= limit * limit
-                });
+                let close = grid
+                    .near(y)
+                    .iter()
+                    .any(|&t| wall.mesh.closest_within(t as usize, y, limit).is_some());
                 if close {
                     out |= 1 << m;
                 }

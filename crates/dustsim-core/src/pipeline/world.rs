@@ -445,7 +445,7 @@ impl<L: ForceLaw> World<L> {
             if mesh.grid.as_ref().is_none_or(|g| g.margin() < margin) {
                 mesh.grid = Some(TriangleGrid::new(
                     &mesh.mesh,
-                    (4.0 * r_max).max(1e-6),
+                    (2.0 * r_max).max(1e-6),
                     margin,
                 ));
             }

@@ -106,11 +106,41 @@ pub struct TriangleMesh {
     pub normals: Vec<DVec3>,
     /// The corners of each triangle, stored with it (the contact loop reads them per triangle).
     corner_points: Vec<[DVec3; 3]>,
+    /// The plane of each triangle and of its three edges ([`TrianglePlanes`]).
+    planes: Vec<TrianglePlanes>,
     /// The triangle across edge k of each triangle, or `u32::MAX` at an open edge.
     neighbours: Vec<[u32; 3]>,
     /// Triangles around vertex v: `vertex_triangles[vertex_start[v]..vertex_start[v + 1]]`.
     vertex_start: Vec<u32>,
     vertex_triangles: Vec<u32>,
+}
+
+/// The plane of a triangle (unit normal and offset: points y of the plane have
+/// `y . normal = offset`) and the lines of its edges within that plane (unit in-plane normals
+/// pointing into the triangle, and offsets), for quick rejection and face tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TrianglePlanes {
+    normal: DVec3,
+    offset: f64,
+    edge_normals: [DVec3; 3],
+    edge_offsets: [f64; 3],
+}
+
+impl TrianglePlanes {
+    /// The planes of the triangle with `corners` (counter-clockwise about `normal`).
+    fn new(corners: [DVec3; 3], normal: DVec3) -> Self {
+        let edge_normals = [0, 1, 2].map(|k| {
+            normal
+                .cross(corners[(k + 1) % 3] - corners[k])
+                .normalize_or_zero()
+        });
+        Self {
+            normal,
+            offset: corners[0].dot(normal),
+            edge_normals,
+            edge_offsets: [0, 1, 2].map(|k| corners[k].dot(edge_normals[k])),
+        }
+    }
 }
 
 impl TriangleMesh {
@@ -181,15 +211,21 @@ impl TriangleMesh {
                 cursor[v as usize] += 1;
             }
         }
-        let corner_points = triangles
+        let corner_points: Vec<[DVec3; 3]> = triangles
             .iter()
             .map(|t| t.map(|i| vertices[i as usize]))
+            .collect();
+        let planes = corner_points
+            .iter()
+            .zip(&normals)
+            .map(|(&corners, &normal)| TrianglePlanes::new(corners, normal))
             .collect();
         let mesh = Self {
             vertices,
             triangles,
             normals,
             corner_points,
+            planes,
             neighbours,
             vertex_start,
             vertex_triangles,
@@ -213,6 +249,39 @@ impl TriangleMesh {
     #[inline]
     pub fn corners(&self, t: usize) -> [DVec3; 3] {
         self.corner_points[t]
+    }
+
+    /// The point of triangle `t` closest to `x`, its feature and its squared distance from `x`
+    /// (m^2), when that distance is below `reach` (m); `None` when it is `reach` or more.
+    ///
+    /// Most triangles near a sphere are rejected, or found to have the closest point on the
+    /// face, by four plane distances; only the rest need the full closest-point routine.
+    #[inline]
+    pub fn closest_within(&self, t: usize, x: DVec3, reach: f64) -> Option<(DVec3, Feature, f64)> {
+        let planes = &self.planes[t];
+        let height = x.dot(planes.normal) - planes.offset;
+        if height.abs() >= reach {
+            return None;
+        }
+        // Distances of x inside each edge's line (in-plane, positive towards the interior):
+        // the triangle lies inside every one, so x a reach or more outside one is out of reach.
+        // (Written out: an array map over the three edges compiles to a loop here.)
+        let [m0, m1, m2] = planes.edge_normals;
+        let [o0, o1, o2] = planes.edge_offsets;
+        let (d0, d1, d2) = (x.dot(m0) - o0, x.dot(m1) - o1, x.dot(m2) - o2);
+        if d0.min(d1).min(d2) <= -reach {
+            return None;
+        }
+        // Strictly inside every edge: the face region. A point on an edge line (as a sphere
+        // exactly over a shared edge) is left to the full routine, which gives both triangles
+        // the edge, so that the edge rule counts it once.
+        if d0 > 0.0 && d1 > 0.0 && d2 > 0.0 {
+            return Some((x - height * planes.normal, Feature::Face, height * height));
+        }
+        let [a, b, c] = self.corner_points[t];
+        let (point, feature) = closest_point_on_triangle(x, a, b, c);
+        let distance_sq = point.distance_squared(x);
+        (distance_sq < reach * reach).then_some((point, feature, distance_sq))
     }
 
     /// The triangle across edge `k` of triangle `t`, if the edge is not open.
@@ -343,6 +412,8 @@ pub struct TriangleGrid {
     inverse_cell: f64,
     margin: f64,
     dims: [usize; 3],
+    /// `dims` as floating-point numbers, for the range check of a cell coordinate.
+    extent: DVec3,
     start: Vec<u32>,
     items: Vec<u32>,
 }
@@ -379,6 +450,7 @@ impl TriangleGrid {
             inverse_cell: 1.0 / cell,
             margin,
             dims,
+            extent: DVec3::new(dims[0] as f64, dims[1] as f64, dims[2] as f64),
             start: vec![0; n_cells + 1],
             items: Vec::new(),
         };
@@ -424,13 +496,15 @@ impl TriangleGrid {
         // Truncation is the floor for the non-negative coordinates that remain (and NaN gives
         // zero, a valid cell: a non-finite state is reported by the step anyway).
         let c = (x - self.origin) * self.inverse_cell;
-        if c.cmplt(DVec3::ZERO).any() {
+        if c.cmplt(DVec3::ZERO).any() || c.cmpge(self.extent).any() {
             return &[];
         }
-        let [i, j, k] = [c.x as usize, c.y as usize, c.z as usize];
-        if i >= self.dims[0] || j >= self.dims[1] || k >= self.dims[2] {
-            return &[];
-        }
+        // In range, so the casts are exact truncations (casts to u32 are cheaper than to usize).
+        let [i, j, k] = [
+            c.x as u32 as usize,
+            c.y as u32 as usize,
+            c.z as u32 as usize,
+        ];
         let cell = (k * self.dims[1] + j) * self.dims[0] + i;
         &self.items[self.start[cell] as usize..self.start[cell + 1] as usize]
     }
@@ -471,61 +545,106 @@ pub struct MeshContact {
     pub distance: f64,
 }
 
+/// A triangle within reach of a sphere: its index, closest point, the feature that point lies
+/// on, and the squared distance to the sphere's centre (m^2).
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    triangle: u32,
+    point: DVec3,
+    feature: Feature,
+    distance_sq: f64,
+}
+
+/// Working storage of [`sphere_mesh_contacts`]: the candidate triangles and the contacts found.
+/// Made once and reused for many spheres, so that a search does not clear kilobytes of
+/// candidate slots it will not use.
+#[derive(Debug, Clone)]
+pub struct MeshSearch {
+    candidates: [Candidate; MAX_CANDIDATES],
+    contacts: [MeshContact; MAX_MESH_CONTACTS],
+}
+
+impl Default for MeshSearch {
+    fn default() -> Self {
+        Self {
+            candidates: [Candidate {
+                triangle: 0,
+                point: DVec3::ZERO,
+                feature: Feature::Face,
+                distance_sq: 0.0,
+            }; MAX_CANDIDATES],
+            contacts: [MeshContact {
+                point: DVec3::ZERO,
+                normal: DVec3::ZERO,
+                distance: 0.0,
+            }; MAX_MESH_CONTACTS],
+        }
+    }
+}
+
 /// The contacts of a sphere at `x` (mesh frame) of `radius` with the mesh, by the rule in the
-/// module documentation; writes them into `out` and returns how many (at most
-/// `MAX_MESH_CONTACTS`).
-pub fn sphere_mesh_contacts(
+/// module documentation (at most `MAX_MESH_CONTACTS`), found with the working storage `search`.
+pub fn sphere_mesh_contacts<'s>(
     mesh: &TriangleMesh,
     grid: &TriangleGrid,
     x: DVec3,
     radius: f64,
-    out: &mut [MeshContact; MAX_MESH_CONTACTS],
-) -> usize {
-    let mut tris = [0u32; MAX_CANDIDATES];
-    let mut found = [(DVec3::ZERO, Feature::Face, 0.0f64); MAX_CANDIDATES];
+    search: &'s mut MeshSearch,
+) -> &'s [MeshContact] {
+    let MeshSearch {
+        candidates,
+        contacts,
+    } = search;
     let mut n = 0;
     debug_assert!(
         radius <= grid.margin() * (1.0 + 1e-12),
         "the grid's margin must cover the radius"
     );
     for &t in grid.near(x) {
-        let [a, b, c] = mesh.corners(t as usize);
-        // A triangle whose plane is a radius away or more cannot touch the sphere.
-        if (x - a).dot(mesh.normals[t as usize]).abs() >= radius {
+        let Some((point, feature, distance_sq)) = mesh.closest_within(t as usize, x, radius) else {
             continue;
-        }
-        let (point, feature) = closest_point_on_triangle(x, a, b, c);
-        let distance_sq = point.distance_squared(x);
-        if distance_sq >= radius * radius {
-            continue;
-        }
+        };
+        let candidate = Candidate {
+            triangle: t,
+            point,
+            feature,
+            distance_sq,
+        };
         if n < MAX_CANDIDATES {
-            tris[n] = t;
-            found[n] = (point, feature, distance_sq);
+            candidates[n] = candidate;
             n += 1;
         } else {
             // More triangles within reach than the list holds (the centre of a fan, where many
             // triangles meet): keep the nearest, so that the face under the sphere is never
             // the one dropped.
             let farthest = (0..n)
-                .max_by(|&i, &j| found[i].2.total_cmp(&found[j].2))
+                .max_by(|&i, &j| {
+                    candidates[i]
+                        .distance_sq
+                        .total_cmp(&candidates[j].distance_sq)
+                })
                 .expect("the list is full");
-            if distance_sq < found[farthest].2 {
-                tris[farthest] = t;
-                found[farthest] = (point, feature, distance_sq);
+            if distance_sq < candidates[farthest].distance_sq {
+                candidates[farthest] = candidate;
             }
         }
     }
+    let candidates = &candidates[..n];
     let feature_of = |t: usize| {
-        tris[..n]
+        candidates
             .iter()
-            .position(|&u| u as usize == t)
-            .map(|k| found[k].1)
+            .find(|c| c.triangle as usize == t)
+            .map(|c| c.feature)
     };
     let mut count = 0;
-    for k in 0..n {
-        let t = tris[k] as usize;
-        let (point, feature, distance_sq) = found[k];
+    for &Candidate {
+        triangle,
+        point,
+        feature,
+        distance_sq,
+    } in candidates
+    {
+        let t = triangle as usize;
         let accepted = match feature {
             Feature::Face => true,
             Feature::Edge(e) => match mesh.neighbour(t, e as usize) {
@@ -565,7 +684,7 @@ pub fn sphere_mesh_contacts(
             } else {
                 mesh.normals[t]
             };
-            out[count] = MeshContact {
+            contacts[count] = MeshContact {
                 point,
                 normal,
                 distance,
@@ -573,7 +692,7 @@ pub fn sphere_mesh_contacts(
             count += 1;
         }
     }
-    count
+    &contacts[..count]
 }
 
 #[cfg(test)]
@@ -606,13 +725,7 @@ mod tests {
 
     fn contacts_at(mesh: &TriangleMesh, x: DVec3, r: f64) -> Vec<MeshContact> {
         let grid = TriangleGrid::new(mesh, 2.0 * r, r);
-        let mut out = [MeshContact {
-            point: DVec3::ZERO,
-            normal: DVec3::ZERO,
-            distance: 0.0,
-        }; MAX_MESH_CONTACTS];
-        let n = sphere_mesh_contacts(mesh, &grid, x, r, &mut out);
-        out[..n].to_vec()
+        sphere_mesh_contacts(mesh, &grid, x, r, &mut MeshSearch::default()).to_vec()
     }
 
     #[test]
@@ -631,6 +744,66 @@ mod tests {
             assert!((c[0].normal - DVec3::Z).length() < 1e-12);
             assert!((c[0].distance - 0.05).abs() < 1e-15);
         }
+    }
+
+    /// The quick tests of `closest_within` (plane, edge lines, face region) agree with the full
+    /// closest-point routine: same point, distance and feature, and a rejection exactly when the
+    /// distance is the reach or more.
+    #[test]
+    fn quick_closest_point_agrees_with_the_full_routine() {
+        let mut rng = crate::scene::SplitMix64::new(7);
+        // An equilateral, an obtuse and a thin triangle, in general position.
+        let corners = [
+            [
+                DVec3::new(0.0, 0.0, 0.0),
+                DVec3::new(1.0, 0.0, 0.0),
+                DVec3::new(0.5, 0.866, 0.1),
+            ],
+            [
+                DVec3::new(0.1, 0.2, 0.3),
+                DVec3::new(1.4, 0.1, -0.2),
+                DVec3::new(0.2, 0.35, 0.6),
+            ],
+            [
+                DVec3::new(-0.3, 0.0, 0.2),
+                DVec3::new(0.9, 0.05, 0.1),
+                DVec3::new(0.4, 0.09, 0.25),
+            ],
+        ];
+        let (mut faces, mut rejected) = (0, 0);
+        for tri in corners {
+            let mesh = TriangleMesh::new(tri.to_vec(), vec![[0, 1, 2]]).unwrap().0;
+            let [a, b, c] = tri;
+            for _ in 0..20_000 {
+                let x = DVec3::new(
+                    rng.range(-0.6, 1.6),
+                    rng.range(-0.6, 1.2),
+                    rng.range(-0.6, 0.8),
+                );
+                let reach = rng.range(0.01, 0.5);
+                let (point, feature) = closest_point_on_triangle(x, a, b, c);
+                let distance_sq = point.distance_squared(x);
+                match mesh.closest_within(0, x, reach) {
+                    None => {
+                        assert!(distance_sq.sqrt() >= reach - 1e-12, "{x} {reach}");
+                        rejected += 1;
+                    }
+                    Some((q, f, d)) => {
+                        assert!(distance_sq.sqrt() < reach + 1e-12, "{x} {reach}");
+                        assert!((q - point).length() < 1e-12, "{x}: {q} against {point}");
+                        assert!((d - distance_sq).abs() < 1e-12, "{x}");
+                        // (Random points never land on a region boundary.)
+                        assert_eq!(f, feature, "{x}");
+                        faces += usize::from(f == Feature::Face);
+                    }
+                }
+            }
+        }
+        // Both paths were exercised.
+        assert!(
+            faces > 1_000 && rejected > 1_000,
+            "{faces} faces, {rejected} rejected"
+        );
     }
 
     #[test]
