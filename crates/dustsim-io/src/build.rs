@@ -294,7 +294,8 @@ fn touches_a_wall<L: ForceLaw>(
     let mut search = MeshSearch::default();
     analytic
         || world.meshes().iter().zip(mesh_grids).any(|(m, g)| {
-            !sphere_mesh_contacts(&m.mesh, g, m.to_mesh_frame(x), radius, &mut search).is_empty()
+            let y = m.to_mesh_frame(x);
+            !sphere_mesh_contacts(&m.mesh, g.near(y), y, radius, &mut search).is_empty()
         })
 }
 

@@ -393,10 +393,10 @@ fn mesh_drum_moves_the_bed_as_the_analytic_drum() {
 }
 
 #[test]
-fn particles_skip_only_meshes_they_cannot_touch() {
+fn every_touched_triangle_is_in_the_particles_list() {
     // A fast drum with four lifters (20 rad/s: the lifters sweep through the bed), 200 spheres;
-    // every few steps, each particle whose proximity bit for a mesh is clear must be farther
-    // from every triangle of it than its radius (brute force over all triangles).
+    // every few steps, every triangle a sphere touches (brute force over all triangles of all
+    // meshes) must be in its triangle list, which is all the contact stage tests.
     let mut world = World::new(
         materials(0.5, 0.0),
         EpsdLaw::default(),
@@ -419,37 +419,42 @@ fn particles_skip_only_meshes_they_cannot_touch() {
             .unwrap();
     }
     fill(&mut world);
-    let (mut checked, mut skipped) = (0usize, 0usize);
+    let triangles: usize = world.meshes().iter().map(|m| m.mesh.triangles.len()).sum();
+    let (mut touched, mut listed) = (0usize, 0usize);
     for _ in 0..400 {
         world.run_steps(5).unwrap();
         let p = &world.particles;
-        for (k, bits) in world.mesh_proximity().iter().enumerate() {
+        for k in 0..p.len() {
+            let (meshes, near) = world.triangles_near(k);
+            listed += near.len();
             for (m, wall) in world.meshes().iter().enumerate() {
-                checked += 1;
-                if bits & (1 << m) != 0 {
-                    continue;
-                }
-                skipped += 1;
                 let y = wall.to_mesh_frame(p.position[k]);
-                let nearest = (0..wall.mesh.triangles.len())
-                    .map(|t| {
-                        let [a, b, c] = wall.mesh.corners(t);
-                        closest_point_on_triangle(y, a, b, c).0.distance(y)
-                    })
-                    .fold(f64::INFINITY, f64::min);
-                assert!(
-                    nearest > p.radius[k],
-                    "particle {k} skips mesh {m} at {nearest} m (radius {})",
-                    p.radius[k]
-                );
+                for t in 0..wall.mesh.triangles.len() {
+                    let [a, b, c] = wall.mesh.corners(t);
+                    let distance = closest_point_on_triangle(y, a, b, c).0.distance(y);
+                    if distance >= p.radius[k] {
+                        continue;
+                    }
+                    touched += 1;
+                    let in_list = meshes
+                        .iter()
+                        .zip(near)
+                        .any(|(&n, &u)| n as usize == m && u as usize == t);
+                    assert!(
+                        in_list,
+                        "particle {k} touches triangle {t} of mesh {m} ({distance} m, radius {}) \
+                         but its list is {meshes:?} {near:?}",
+                        p.radius[k]
+                    );
+                }
             }
         }
     }
-    println!("{skipped} of {checked} particle-mesh checks skipped");
-    assert!(
-        skipped > checked / 4,
-        "the skip must matter: {skipped} of {checked}"
-    );
+    let checked = 400 * world.particles.len() * triangles;
+    println!("{touched} touching pairs, {listed} listed, of {checked} particle-triangle pairs");
+    // The list must matter (a small share of all pairs) and the test must see contacts.
+    assert!(touched > 2_000, "{touched}");
+    assert!(listed < checked / 20, "{listed} of {checked}");
 }
 
 #[test]

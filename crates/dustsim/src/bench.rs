@@ -37,8 +37,8 @@ enum Case {
     /// Settled bed of 100 000 spheres.
     #[value(name = "bed-100k")]
     Bed100k,
-    /// The EN 15051 mesh drum (with vanes) and the analytic cylinder of the same size, 2 000
-    /// spheres, turning at 4 rpm.
+    /// The EN 15051 mesh drum (with vanes, without, and tessellated ten times finer) and the
+    /// analytic cylinder of the same size, 2 000 spheres, turning at 4 rpm.
     #[value(name = "drum-2k")]
     Drum2k,
     /// As drum-2k with 50 000 spheres.
@@ -99,6 +99,7 @@ fn drum_scenario(count: usize, walls: DrumWalls) -> String {
     let geometry = match walls {
         DrumWalls::MeshWithVanes => "preset = \"en15051\"",
         DrumWalls::MeshWithoutVanes => "preset = \"en15051\"\nlifters = 0",
+        DrumWalls::FineMesh => "preset = \"en15051\"\nlifters = 0\nsegments = 960",
         DrumWalls::Analytic => {
             "kind = \"cylinder\"\naxis = [1, 0, 0]\ndiameter = \"300 mm\"\nlength = \"230 mm\""
         }
@@ -152,6 +153,9 @@ enum DrumWalls {
     MeshWithVanes,
     /// The same mesh without vanes: the cost of mesh contact alone.
     MeshWithoutVanes,
+    /// The mesh without vanes tessellated ten times finer (960 segments around, 587 520
+    /// triangles): the cost of a fine mesh, such as a CAD file gives.
+    FineMesh,
     /// The analytic cylinder of the same size.
     Analytic,
 }
@@ -161,6 +165,7 @@ impl DrumWalls {
         match self {
             DrumWalls::MeshWithVanes => "mesh",
             DrumWalls::MeshWithoutVanes => "mesh-no-vanes",
+            DrumWalls::FineMesh => "mesh-fine",
             DrumWalls::Analytic => "analytic",
         }
     }
@@ -188,6 +193,7 @@ fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> 
     let variants = [
         DrumWalls::MeshWithVanes,
         DrumWalls::MeshWithoutVanes,
+        DrumWalls::FineMesh,
         DrumWalls::Analytic,
     ];
     let mut worlds = Vec::new();
@@ -220,10 +226,11 @@ fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> 
     }
     for (t, r) in rates {
         println!(
-            "{}/mesh-slowdown: {:.2} with vanes, {:.2} without (analytic rate / mesh rate on {t} thread{})",
+            "{}/mesh-slowdown: {:.2} with vanes, {:.2} without, {:.2} finely tessellated (analytic rate / mesh rate on {t} thread{})",
             case.name(),
-            r[2] / r[0],
-            r[2] / r[1],
+            r[3] / r[0],
+            r[3] / r[1],
+            r[3] / r[2],
             if t == 1 { "" } else { "s" }
         );
     }

@@ -11,6 +11,7 @@ use crate::material::MaterialId;
 use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
 use crate::neighbour::VerletList;
+use crate::neighbour::triangle_list::{TriangleList, mesh_runs};
 use crate::wall::mesh::{MeshSearch, sphere_mesh_contacts};
 use crate::wall::{MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad};
 
@@ -262,9 +263,8 @@ pub struct WallContext<'a, L: ForceLaw> {
     /// Mesh contact memory per particle (`MESH_SLOTS` per particle when there are meshes, else
     /// one unused entry).
     pub mesh_slots: &'a mut [MeshSlot<L::History>],
-    /// Per particle, bit m set when mesh m (m < 32) may be within reach ([`mesh_proximity`]);
-    /// meshes 32 and beyond are always tested.
-    pub mesh_near: &'a [u32],
+    /// Per particle, the triangles that may be within reach ([`mesh_proximity`]).
+    pub mesh_list: &'a TriangleList,
     /// Loads per chunk and wall, analytic walls then meshes (at least one entry per chunk).
     pub chunk_loads: &'a mut [WallLoad],
 }
@@ -294,7 +294,7 @@ pub fn reduce_to_bodies<L: ForceLaw>(
         MESH_SLOTS
     };
     let (wall_list, slots, meshes) = (walls.walls, walls.slots, walls.meshes);
-    let mesh_near = walls.mesh_near;
+    let mesh_list = walls.mesh_list;
     let n_walls = wall_list.len();
     force
         .par_chunks_mut(PARTICLE_CHUNK)
@@ -354,11 +354,11 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                     load.torque += lever.cross(-cf.force) - cf.rolling_torque;
                     load.contacts += 1;
                 }
-                let near = mesh_near.get(p).copied().unwrap_or(u32::MAX);
                 let memory = &mut m_chunk[k * mesh_stride..(k + 1) * mesh_stride];
-                // NOTE: a particle near no mesh (and so remembering no mesh contact) skips the
-                // meshes without touching its contact memory.
-                if !meshes.is_empty() && (near != 0 || meshes.len() > 32) {
+                // NOTE: a particle near no triangle (and so remembering no mesh contact) skips
+                // the meshes without touching its contact memory.
+                let (near_meshes, near_triangles) = mesh_list.of(p);
+                if !near_triangles.is_empty() {
                     let (f_m, t_m) = mesh_contacts(
                         law,
                         params,
@@ -366,7 +366,7 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                         bodies,
                         p,
                         meshes,
-                        near,
+                        (near_meshes, near_triangles),
                         memory,
                         &mut scratch,
                         &mut loads[n_walls..],
@@ -409,7 +409,7 @@ fn mesh_contacts<L: ForceLaw>(
     bodies: BodyView<'_>,
     p: usize,
     meshes: &[MeshWall],
-    near: u32,
+    (near_meshes, near_triangles): (&[u32], &[u32]),
     memory: &mut [MeshSlot<L::History>],
     scratch: &mut MeshScratch<L::History>,
     loads: &mut [WallLoad],
@@ -427,13 +427,10 @@ fn mesh_contacts<L: ForceLaw>(
     memory[..remembered].fill(MeshSlot::default());
     let mut used = 0;
     let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
-    for (m, wall) in meshes.iter().enumerate() {
-        if m < 32 && near & (1 << m) == 0 {
-            continue;
-        }
-        let Some(grid) = &wall.grid else { continue };
+    for (m, triangles) in mesh_runs(near_meshes, near_triangles) {
+        let wall = &meshes[m as usize];
         let x = wall.to_mesh_frame(body.position);
-        for contact in sphere_mesh_contacts(&wall.mesh, grid, x, body.radius, search) {
+        for contact in sphere_mesh_contacts(&wall.mesh, triangles, x, body.radius, search) {
             if used == MESH_SLOTS {
                 break;
             }
@@ -455,7 +452,7 @@ fn mesh_contacts<L: ForceLaw>(
             let mut best_slot = None;
             for (s, old) in previous[..remembered].iter().enumerate() {
                 let alignment = old.normal.dot(contact.normal);
-                if old.mesh == m as u32 && alignment > best {
+                if old.mesh == m && alignment > best {
                     best = alignment;
                     best_slot = Some(s);
                 }
@@ -470,12 +467,12 @@ fn mesh_contacts<L: ForceLaw>(
             f += cf.force;
             t += arm.cross(cf.force) + cf.rolling_torque;
             let lever = body.position + arm - wall.pose.current_pivot();
-            let load = &mut loads[m];
+            let load = &mut loads[m as usize];
             load.force -= cf.force;
             load.torque += lever.cross(-cf.force) - cf.rolling_torque;
             load.contacts += 1;
             memory[used] = MeshSlot {
-                mesh: m as u32,
+                mesh: m,
                 normal: contact.normal,
                 history,
             };
@@ -485,43 +482,26 @@ fn mesh_contacts<L: ForceLaw>(
     (f, t)
 }
 
-/// For every particle, the meshes (bit m for mesh m < 32) with a triangle closer to its surface
-/// than `reach` (m), at the meshes' current poses, written into `near`; the particle's
-/// remembered contacts with meshes it is not near are forgotten (and the rest moved to the
-/// front of its `MESH_SLOTS` slots in `memory`). While no particle and no mesh point moves more
-/// than half of `reach`, a particle whose bit is clear cannot touch that mesh.
+/// Rebuilds `list`: for every particle, the mesh triangles closer to its surface than `reach`
+/// (m), at the meshes' current poses; the particle's remembered contacts with meshes it is not
+/// near are forgotten (and the rest moved to the front of its `MESH_SLOTS` slots in `memory`).
+/// While no particle and no mesh point moves more than half of `reach`, a sphere touches only
+/// triangles in its list.
 pub fn mesh_proximity<H: Copy + Default + Send>(
     meshes: &[MeshWall],
     particles: &Particles,
     reach: f64,
-    near: &mut [u32],
+    list: &mut TriangleList,
     memory: &mut [MeshSlot<H>],
 ) {
-    near.par_iter_mut()
-        .zip(memory.par_chunks_mut(MESH_SLOTS))
+    list.rebuild(meshes, &particles.position, &particles.radius, reach);
+    let list = &*list;
+    memory
+        .par_chunks_mut(MESH_SLOTS)
         .with_min_len(1024)
         .enumerate()
-        .for_each(|(p, (bits, slots))| {
-            let (x, r) = (particles.position[p], particles.radius[p]);
-            let limit = r + reach;
-            let mut out = 0u32;
-            for (m, wall) in meshes.iter().enumerate().take(32) {
-                let Some(grid) = &wall.grid else {
-                    out |= 1 << m;
-                    continue;
-                };
-                let y = wall.to_mesh_frame(x);
-                let close = grid
-                    .near(y)
-                    .iter()
-                    .any(|&t| wall.mesh.closest_within(t as usize, y, limit).is_some());
-                if close {
-                    out |= 1 << m;
-                }
-            }
-            *bits = out;
-            let kept =
-                |s: &MeshSlot<H>| s.mesh != u32::MAX && (s.mesh >= 32 || out & (1 << s.mesh) != 0);
+        .for_each(|(p, slots)| {
+            let kept = |s: &MeshSlot<H>| s.mesh != u32::MAX && list.near_mesh(p, s.mesh);
             let mut used = 0;
             for k in 0..slots.len() {
                 if kept(&slots[k]) {

@@ -51,7 +51,7 @@ pub struct World<L: ForceLaw> {
     pub(crate) meshes: Vec<MeshWall>,
     pub(crate) mesh_slots: Vec<MeshSlot<L::History>>,
     /// Per particle, the meshes it may touch before the next proximity check (bit m).
-    pub(crate) mesh_near: Vec<u32>,
+    pub(crate) mesh_list: crate::neighbour::TriangleList,
     /// The meshes' poses at the last proximity check.
     pub(crate) mesh_checked_at: Vec<crate::wall::Pose>,
     pub(crate) materials: MaterialTable,
@@ -102,7 +102,7 @@ impl<L: ForceLaw> World<L> {
             walls: Vec::new(),
             meshes: Vec::new(),
             mesh_slots: Vec::new(),
-            mesh_near: Vec::new(),
+            mesh_list: Default::default(),
             mesh_checked_at: Vec::new(),
             materials,
             law,
@@ -384,11 +384,11 @@ impl<L: ForceLaw> World<L> {
         Ok(())
     }
 
-    /// Rechecks which meshes each particle may touch, after a neighbour rebuild (`rebuilt`) or
+    /// Relists the triangles each particle may touch, after a neighbour rebuild (`rebuilt`) or
     /// once some mesh point may have moved half a skin since the last check. The check looks
     /// two skins beyond each sphere: since it, a particle moves at most one skin (half a skin
     /// since the last rebuild, which the check follows or comes after) and the mesh half a
-    /// skin, so a particle whose bit is clear cannot touch that mesh.
+    /// skin, so a sphere touches only triangles in its list.
     pub(crate) fn refresh_mesh_proximity(&mut self, rebuilt: bool) {
         if self.meshes.is_empty() {
             return;
@@ -407,7 +407,7 @@ impl<L: ForceLaw> World<L> {
             &self.meshes,
             &self.particles,
             2.0 * skin,
-            &mut self.mesh_near,
+            &mut self.mesh_list,
             &mut self.mesh_slots,
         );
         self.mesh_checked_at = self.meshes.iter().map(|m| m.pose).collect();
@@ -428,7 +428,6 @@ impl<L: ForceLaw> World<L> {
             MESH_SLOTS
         };
         self.mesh_slots.resize(n * mesh_stride, MeshSlot::default());
-        self.mesh_near.resize(n, u32::MAX);
         self.mesh_checked_at.clear();
         let loads = self.walls.len() + self.meshes.len();
         self.wall_loads.resize(loads, WallLoad::default());
@@ -493,7 +492,7 @@ impl<L: ForceLaw> World<L> {
             history: &mut self.wall_history,
             meshes: &self.meshes,
             mesh_slots: &mut self.mesh_slots,
-            mesh_near: &self.mesh_near,
+            mesh_list: &self.mesh_list,
             chunk_loads: &mut self.chunk_loads,
         };
         step::reduce_to_bodies(
@@ -646,10 +645,11 @@ impl<L: ForceLaw> World<L> {
         &self.meshes
     }
 
-    /// Per particle, the meshes it may touch until the next proximity check: bit m for mesh m
-    /// (m < 32; meshes beyond are always tested). A particle whose bit is clear skips that mesh.
-    pub fn mesh_proximity(&self) -> &[u32] {
-        &self.mesh_near
+    /// The mesh triangles particle `p` may touch until the next proximity check, as parallel
+    /// slices of mesh and triangle indices (sorted by mesh, then triangle); the contact stage
+    /// tests only these.
+    pub fn triangles_near(&self, p: usize) -> (&[u32], &[u32]) {
+        self.mesh_list.of(p)
     }
 
     /// The materials.

@@ -583,10 +583,13 @@ impl Default for MeshSearch {
 }
 
 /// The contacts of a sphere at `x` (mesh frame) of `radius` with the mesh, by the rule in the
-/// module documentation (at most `MAX_MESH_CONTACTS`), found with the working storage `search`.
+/// module documentation (at most `MAX_MESH_CONTACTS`), found among `triangles` (indices in
+/// ascending order, including every triangle closer to `x` than `radius`: a cell of
+/// a [`TriangleGrid`] whose margin is at least the radius, or a particle's
+/// [`TriangleList`](crate::neighbour::TriangleList) entries) with the working storage `search`.
 pub fn sphere_mesh_contacts<'s>(
     mesh: &TriangleMesh,
-    grid: &TriangleGrid,
+    triangles: &[u32],
     x: DVec3,
     radius: f64,
     search: &'s mut MeshSearch,
@@ -596,11 +599,7 @@ pub fn sphere_mesh_contacts<'s>(
         contacts,
     } = search;
     let mut n = 0;
-    debug_assert!(
-        radius <= grid.margin() * (1.0 + 1e-12),
-        "the grid's margin must cover the radius"
-    );
-    for &t in grid.near(x) {
+    for &t in triangles {
         let Some((point, feature, distance_sq)) = mesh.closest_within(t as usize, x, radius) else {
             continue;
         };
@@ -725,7 +724,7 @@ mod tests {
 
     fn contacts_at(mesh: &TriangleMesh, x: DVec3, r: f64) -> Vec<MeshContact> {
         let grid = TriangleGrid::new(mesh, 2.0 * r, r);
-        sphere_mesh_contacts(mesh, &grid, x, r, &mut MeshSearch::default()).to_vec()
+        sphere_mesh_contacts(mesh, grid.near(x), x, r, &mut MeshSearch::default()).to_vec()
     }
 
     #[test]
