@@ -333,21 +333,47 @@ fn bed_angle<L: ForceLaw>(mut world: World<L>, speed: f64) -> f64 {
 }
 
 fn fill<L: ForceLaw>(world: &mut World<L>) {
+    fill_drum(world, 0.02, 200);
+}
+
+/// `count` spheres of radius 0.95-1 R on a lattice in the lower half of a drum of 80 mm inner
+/// diameter and `length` (m) along +x.
+fn fill_drum<L: ForceLaw>(world: &mut World<L>, length: f64, count: usize) {
     let mut rng = SplitMix64::new(9);
     let points: Vec<DVec3> = lattice(
         DVec3::new(0.0, -0.04, -0.04),
-        DVec3::new(0.02, 0.04, 0.04),
+        DVec3::new(length, 0.04, 0.04),
         2.2 * R,
         usize::MAX,
     )
     .into_iter()
     .filter(|x| x.y.hypot(x.z) < 0.04 - 1.5 * R && x.z < 0.0)
-    .take(200)
+    .take(count)
     .collect();
-    assert_eq!(points.len(), 200);
+    assert_eq!(points.len(), count);
     for x in points {
         world
             .add_sphere(SphereSpec::at_rest(R * rng.range(0.95, 1.0), 0, x))
+            .unwrap();
+    }
+}
+
+/// A drum of 80 mm inner diameter and `length` (m) with four full-length lifters of 10 mm,
+/// turning at `speed` (rad/s), as mesh walls of `world`.
+fn add_lifter_drum<L: ForceLaw>(world: &mut World<L>, length: f64, speed: f64) {
+    let drum = Drum {
+        inner_diameter: 0.08,
+        length,
+        lifters: 4,
+        lifter_height: 0.01,
+        lifter_thickness: 0.002,
+        lifter_length: length,
+        ends: DrumEnds::Flat,
+        segments: 64,
+    };
+    for mesh in drum.meshes().unwrap() {
+        world
+            .add_mesh(MeshWall::new(Arc::new(mesh), 0, drum_motion(speed)))
             .unwrap();
     }
 }
@@ -403,21 +429,7 @@ fn every_touched_triangle_is_in_the_particles_list() {
         settings(DVec3::new(0.0, 0.0, -9.81)),
     )
     .unwrap();
-    let drum = Drum {
-        inner_diameter: 0.08,
-        length: 0.02,
-        lifters: 4,
-        lifter_height: 0.01,
-        lifter_thickness: 0.002,
-        lifter_length: 0.02,
-        ends: DrumEnds::Flat,
-        segments: 64,
-    };
-    for mesh in drum.meshes().unwrap() {
-        world
-            .add_mesh(MeshWall::new(Arc::new(mesh), 0, drum_motion(20.0)))
-            .unwrap();
-    }
+    add_lifter_drum(&mut world, 0.02, 20.0);
     fill(&mut world);
     let triangles: usize = world.meshes().iter().map(|m| m.mesh.triangles.len()).sum();
     let (mut touched, mut listed) = (0usize, 0usize);
@@ -505,5 +517,55 @@ fn a_sphere_at_the_centre_of_a_drum_end_feels_the_plane_force() {
             "at ({y}, {z}): {fp} vs {fm}"
         );
         assert_eq!(mesh.wall_contact_count(), 1, "at ({y}, {z})");
+    }
+}
+
+#[test]
+fn a_mesh_drum_runs_bitwise_identically_on_1_2_and_4_threads() {
+    // 800 spheres (several chunks of the per-particle stage and blocks of the triangle list) in
+    // a four-lifter mesh drum turning fast enough to tumble them; positions, velocities, spins
+    // and the loads on each mesh after 0.12 s (about 20 000 steps: the bed has fallen onto the
+    // shell and the lifters) must not depend on the thread count.
+    let run_on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut world = World::new(
+                materials(0.5, 0.05),
+                EpsdLaw::default(),
+                settings(DVec3::new(0.0, 0.0, -9.81)),
+            )
+            .unwrap();
+            add_lifter_drum(&mut world, 0.05, 10.0);
+            fill_drum(&mut world, 0.05, 800);
+            world.run_for(0.12).unwrap();
+            world
+        })
+    };
+    let reference = run_on(1);
+    let contacts: Vec<u32> = reference.wall_loads().iter().map(|l| l.contacts).collect();
+    // The bed lies on the shell and the lifters (199 contacts, 43 of them on the lifters).
+    assert!(contacts[0] > 100 && contacts[1] > 10, "{contacts:?}");
+    for threads in [2, 4] {
+        let other = run_on(threads);
+        let (a, b) = (&reference.particles, &other.particles);
+        assert!(
+            a.position == b.position,
+            "positions differ on {threads} threads"
+        );
+        assert!(
+            a.velocity == b.velocity,
+            "velocities differ on {threads} threads"
+        );
+        assert!(
+            a.angular_velocity == b.angular_velocity,
+            "spins differ on {threads} threads"
+        );
+        assert!(
+            reference.wall_loads() == other.wall_loads(),
+            "mesh loads differ on {threads} threads"
+        );
     }
 }
