@@ -4,4 +4,4 @@
 pub mod sphere_sphere;
 pub mod sphere_triangle;
 
-pub use sphere_sphere::ContactKinematics;
+pub use sphere_sphere::{ContactKinematics, ContactKinematics4};

@@ -6,6 +6,7 @@
 //! with lever arms a_i = -(r_i - delta/2) n and a_j = (r_j - delta/2) n; its normal part
 //! `v_n = v_ij . n` is negative while the bodies approach.
 
+use crate::lanes::{F4, V4};
 use crate::math::DVec3;
 
 /// Everything a contact model needs to know about one contact.
@@ -111,6 +112,115 @@ pub fn sphere_surface(
         },
         arm_i,
     ))
+}
+
+/// The kinematics of four contacts, lane l being contact l (fields as in [`ContactKinematics`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactKinematics4 {
+    /// Unit normals from j to i.
+    pub normal: V4,
+    /// Overlaps, m.
+    pub overlap: F4,
+    /// Normal relative velocities, m/s.
+    pub normal_velocity: F4,
+    /// Tangential relative velocities, m/s.
+    pub tangential_velocity: V4,
+    /// Relative angular velocities, rad/s.
+    pub relative_angular_velocity: V4,
+    /// Effective radii, m.
+    pub effective_radius: F4,
+    /// Effective masses, kg.
+    pub effective_mass: F4,
+}
+
+impl ContactKinematics4 {
+    /// Contact `l` (0 to 3).
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> ContactKinematics {
+        let at = |v: V4| v.lanes()[l];
+        ContactKinematics {
+            normal: at(self.normal),
+            overlap: self.overlap.to_array()[l],
+            normal_velocity: self.normal_velocity.to_array()[l],
+            tangential_velocity: at(self.tangential_velocity),
+            relative_angular_velocity: at(self.relative_angular_velocity),
+            effective_radius: self.effective_radius.to_array()[l],
+            effective_mass: self.effective_mass.to_array()[l],
+        }
+    }
+}
+
+/// Four bodies at their contacts, lane l being body l (fields as in [`BodyAtContact`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyAtContact4 {
+    /// Centres, m.
+    pub position: V4,
+    /// Velocities, m/s.
+    pub velocity: V4,
+    /// Angular velocities, rad/s.
+    pub angular_velocity: V4,
+    /// Radii, m.
+    pub radius: F4,
+    /// Masses, kg.
+    pub mass: F4,
+}
+
+impl BodyAtContact4 {
+    /// `body` in every lane.
+    #[inline(always)]
+    pub fn splat(body: &BodyAtContact) -> Self {
+        Self {
+            position: V4::splat(body.position),
+            velocity: V4::splat(body.velocity),
+            angular_velocity: V4::splat(body.angular_velocity),
+            radius: F4::splat(body.radius),
+            mass: F4::splat(body.mass),
+        }
+    }
+
+    /// `bodies[l]` in lane l.
+    #[inline(always)]
+    pub fn gather(bodies: &[BodyAtContact; 4]) -> Self {
+        Self {
+            position: V4::gather(|l| bodies[l].position),
+            velocity: V4::gather(|l| bodies[l].velocity),
+            angular_velocity: V4::gather(|l| bodies[l].angular_velocity),
+            radius: crate::lanes::gather(|l| bodies[l].radius),
+            mass: crate::lanes::gather(|l| bodies[l].mass),
+        }
+    }
+}
+
+/// [`sphere_sphere`] for four pairs at once, every one of which must overlap (distance below
+/// the sum of the radii and above zero); lane l is bitwise the scalar result for pair l.
+/// Returns the kinematics and the lever arms a_i and a_j.
+#[inline(always)]
+pub fn sphere_sphere4(i: &BodyAtContact4, j: &BodyAtContact4) -> (ContactKinematics4, V4, V4) {
+    let d = i.position - j.position;
+    let dist_sq = d.length_squared();
+    let sum_r = i.radius + j.radius;
+    let dist = dist_sq.sqrt();
+    let normal = d.scale(F4::ONE / dist);
+    let overlap = sum_r - dist;
+    let half = F4::splat(0.5);
+    let arm_i = normal.scale(-(i.radius - half * overlap));
+    let arm_j = normal.scale(j.radius - half * overlap);
+    let v_ij = (i.velocity + i.angular_velocity.cross(arm_i))
+        - (j.velocity + j.angular_velocity.cross(arm_j));
+    let normal_velocity = v_ij.dot(normal);
+    (
+        ContactKinematics4 {
+            normal,
+            overlap,
+            normal_velocity,
+            tangential_velocity: v_ij - normal.scale(normal_velocity),
+            relative_angular_velocity: i.angular_velocity - j.angular_velocity,
+            effective_radius: i.radius * j.radius / sum_r,
+            effective_mass: i.mass * j.mass / (i.mass + j.mass),
+        },
+        arm_i,
+        arm_j,
+    )
 }
 
 #[cfg(test)]

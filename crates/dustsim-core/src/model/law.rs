@@ -1,7 +1,8 @@
 //! A contact law: a normal, a tangential and a rolling model composed.
 
 use crate::contact::history::HistoryWords;
-use crate::geometry::ContactKinematics;
+use crate::geometry::{ContactKinematics, ContactKinematics4};
+use crate::lanes::{V4, each};
 use crate::material::PairCoefficients;
 use crate::math::DVec3;
 use crate::model::{NormalModel, RollingModel, TangentialModel};
@@ -14,6 +15,15 @@ pub struct ContactForce {
     pub force: DVec3,
     /// Rolling resistance torque on body i, N m.
     pub rolling_torque: DVec3,
+}
+
+/// [`ContactForce`] of four contacts, lane l being contact l.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactForce4 {
+    /// Forces on body i, N.
+    pub force: V4,
+    /// Rolling resistance torques on body i, N m.
+    pub rolling_torque: V4,
 }
 
 /// What the force loop needs from a contact law; implemented by [`ContactLaw`].
@@ -32,6 +42,25 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
         history: &mut Self::History,
         dt: f64,
     ) -> ContactForce;
+    /// [`ForceLaw::evaluate`] of four contacts (lane l is contact l), bitwise equal to it lane
+    /// by lane; by default contact by contact.
+    #[inline(always)]
+    fn evaluate4(
+        &self,
+        params: [&Self::Params; 4],
+        kinematics: &ContactKinematics4,
+        history: &mut [Self::History; 4],
+        dt: f64,
+    ) -> ContactForce4 {
+        let mut out = [ContactForce::default(); 4];
+        for l in 0..4 {
+            out[l] = self.evaluate(params[l], &kinematics.lane(l), &mut history[l], dt);
+        }
+        ContactForce4 {
+            force: V4::gather(|l| out[l].force),
+            rolling_torque: V4::gather(|l| out[l].rolling_torque),
+        }
+    }
 }
 
 /// A normal model `N`, tangential model `T` and rolling model `R`.
@@ -94,6 +123,43 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> ForceLaw for ContactLa
             .torque(&p.rolling, k, &normal, &mut h.rolling, dt);
         ContactForce {
             force: normal.total * k.normal + tangential,
+            rolling_torque,
+        }
+    }
+
+    #[inline(always)]
+    fn evaluate4(
+        &self,
+        p: [&Self::Params; 4],
+        k: &ContactKinematics4,
+        h: &mut [Self::History; 4],
+        dt: f64,
+    ) -> ContactForce4 {
+        let normal = self.normal.force4(each(|l| &p[l].normal), k);
+        let mut tangential_history = each(|l| h[l].tangential);
+        let mut rolling_history = each(|l| h[l].rolling);
+        let tangential = self.tangential.force4(
+            each(|l| &p[l].tangential),
+            k,
+            &normal,
+            &mut tangential_history,
+            dt,
+        );
+        let rolling_torque = self.rolling.torque4(
+            each(|l| &p[l].rolling),
+            k,
+            &normal,
+            &mut rolling_history,
+            dt,
+        );
+        for l in 0..4 {
+            h[l] = LawHistory {
+                tangential: tangential_history[l],
+                rolling: rolling_history[l],
+            };
+        }
+        ContactForce4 {
+            force: k.normal.scale(normal.total) + tangential,
             rolling_torque,
         }
     }

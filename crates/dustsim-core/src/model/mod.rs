@@ -6,6 +6,10 @@
 //! argument. The force loop is generic over the composed law, so every combination is
 //! monomorphised; [`select::ContactModelChoice::visit`] turns a run-time choice into that generic
 //! call once per run.
+//!
+//! Every model also evaluates four contacts at once (`force4`, `torque4`: lane l is contact l,
+//! see [`crate::lanes`]). The default does it contact by contact with the scalar method; a model
+//! that overrides it must give bitwise the scalar results, lane by lane.
 
 pub mod law;
 pub mod normal;
@@ -16,7 +20,8 @@ pub mod tangential;
 use std::fmt::Debug;
 
 use crate::contact::history::HistoryWords;
-use crate::geometry::ContactKinematics;
+use crate::geometry::{ContactKinematics, ContactKinematics4};
+use crate::lanes::{F4, V4};
 use crate::material::PairCoefficients;
 use crate::math::DVec3;
 
@@ -35,6 +40,43 @@ pub struct NormalForce {
     pub contact_radius: f64,
 }
 
+/// [`NormalForce`] of four contacts, lane l being contact l.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NormalForce4 {
+    /// Normal forces, N.
+    pub total: F4,
+    /// Elastic parts, N.
+    pub elastic: F4,
+    /// Secant stiffnesses, N/m.
+    pub secant_stiffness: F4,
+    /// Contact radii, m.
+    pub contact_radius: F4,
+}
+
+impl NormalForce4 {
+    /// The four forces as lanes.
+    #[inline(always)]
+    pub fn from_lanes(f: [NormalForce; 4]) -> Self {
+        Self {
+            total: crate::lanes::gather(|l| f[l].total),
+            elastic: crate::lanes::gather(|l| f[l].elastic),
+            secant_stiffness: crate::lanes::gather(|l| f[l].secant_stiffness),
+            contact_radius: crate::lanes::gather(|l| f[l].contact_radius),
+        }
+    }
+
+    /// Contact `l` (0 to 3).
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> NormalForce {
+        NormalForce {
+            total: self.total.to_array()[l],
+            elastic: self.elastic.to_array()[l],
+            secant_stiffness: self.secant_stiffness.to_array()[l],
+            contact_radius: self.contact_radius.to_array()[l],
+        }
+    }
+}
+
 /// A normal contact model.
 pub trait NormalModel: Copy + Send + Sync + Debug + 'static {
     /// Per-material-pair parameters.
@@ -43,6 +85,13 @@ pub trait NormalModel: Copy + Send + Sync + Debug + 'static {
     fn params(&self, pair: &PairCoefficients) -> Self::Params;
     /// The normal force of a contact with the given kinematics.
     fn force(&self, params: &Self::Params, kinematics: &ContactKinematics) -> NormalForce;
+    /// [`NormalModel::force`] of four contacts.
+    #[inline(always)]
+    fn force4(&self, params: [&Self::Params; 4], kinematics: &ContactKinematics4) -> NormalForce4 {
+        NormalForce4::from_lanes(crate::lanes::each(|l| {
+            self.force(params[l], &kinematics.lane(l))
+        }))
+    }
 }
 
 /// A tangential contact model.
@@ -62,6 +111,28 @@ pub trait TangentialModel: Copy + Send + Sync + Debug + 'static {
         history: &mut Self::History,
         dt: f64,
     ) -> DVec3;
+    /// [`TangentialModel::force`] of four contacts.
+    #[inline(always)]
+    fn force4(
+        &self,
+        params: [&Self::Params; 4],
+        kinematics: &ContactKinematics4,
+        normal: &NormalForce4,
+        history: &mut [Self::History; 4],
+        dt: f64,
+    ) -> V4 {
+        let mut out = [DVec3::ZERO; 4];
+        for l in 0..4 {
+            out[l] = self.force(
+                params[l],
+                &kinematics.lane(l),
+                &normal.lane(l),
+                &mut history[l],
+                dt,
+            );
+        }
+        V4::gather(|l| out[l])
+    }
 }
 
 /// A rolling resistance model.
@@ -82,4 +153,26 @@ pub trait RollingModel: Copy + Send + Sync + Debug + 'static {
         history: &mut Self::History,
         dt: f64,
     ) -> DVec3;
+    /// [`RollingModel::torque`] of four contacts.
+    #[inline(always)]
+    fn torque4(
+        &self,
+        params: [&Self::Params; 4],
+        kinematics: &ContactKinematics4,
+        normal: &NormalForce4,
+        history: &mut [Self::History; 4],
+        dt: f64,
+    ) -> V4 {
+        let mut out = [DVec3::ZERO; 4];
+        for l in 0..4 {
+            out[l] = self.torque(
+                params[l],
+                &kinematics.lane(l),
+                &normal.lane(l),
+                &mut history[l],
+                dt,
+            );
+        }
+        V4::gather(|l| out[l])
+    }
 }

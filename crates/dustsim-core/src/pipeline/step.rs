@@ -6,7 +6,10 @@ use rayon::prelude::*;
 use crate::body::{NO_CLUMP, Particles};
 use crate::contact::{PairContacts, PairOutput, PairUpdate};
 use crate::error::DemError;
-use crate::geometry::sphere_sphere::{BodyAtContact, sphere_sphere, sphere_surface};
+use crate::geometry::sphere_sphere::{
+    BodyAtContact, BodyAtContact4, sphere_sphere, sphere_sphere4, sphere_surface,
+};
+use crate::lanes::each;
 use crate::material::MaterialId;
 use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
@@ -203,41 +206,109 @@ fn pair_range<L: ForceLaw>(
     }
     let b = &ctx.bodies;
     let first = ctx.i_start[lo] as usize;
+    force.fill(DVec3::ZERO);
+    torque.fill(DVec3::ZERO);
+    // Touching pairs are evaluated four at a time, across particles (most particles have fewer
+    // than four pairs as i): the lanes hide the latency of each contact's square roots and
+    // divisions. The last few go one by one. Pairs are taken in pair order either way, so each
+    // particle's sums add its contacts in the same order, and a lane gives bitwise the scalar
+    // result.
+    let mut batch = [(0usize, 0usize); 4];
+    let mut filled = 0;
+    let mut out = PairSums {
+        history,
+        output,
+        force,
+        torque,
+        first,
+        lo,
+    };
     for i in lo..hi {
         let (x_i, r_i) = (b.position[i], b.radius[i]);
-        let body_i = b.body(i);
-        // NOTE: the distance test comes before the other loads of j, which most candidate
-        // pairs (not touching) never need.
-        let row_start = b.material[i] as usize * ctx.n_materials;
-        let params_i = &ctx.params[row_start..row_start + ctx.n_materials];
-        let mut f_i = DVec3::ZERO;
-        let mut t_i = DVec3::ZERO;
         for c in ctx.i_start[i] as usize..ctx.i_start[i + 1] as usize {
             let j = ctx.pairs[c][1] as usize;
-            let (h, out) = (&mut history[c - first], &mut output[c - first]);
+            // NOTE: the distance test (`sphere_sphere`'s own) comes before the other loads of
+            // j, which most candidate pairs (not touching) never need.
             let reach = r_i + b.radius[j];
-            if x_i.distance_squared(b.position[j]) >= reach * reach {
-                forget(h);
-                *out = PairOutput::default();
+            let dist_sq = x_i.distance_squared(b.position[j]);
+            if dist_sq >= reach * reach || dist_sq == 0.0 {
+                forget(&mut out.history[c - first]);
+                out.output[c - first] = PairOutput::default();
                 continue;
             }
-            let Some((k, arm_i, arm_j)) = sphere_sphere(&body_i, &b.body(j)) else {
-                forget(h);
-                *out = PairOutput::default();
-                continue;
-            };
-            let cf = ctx
-                .law
-                .evaluate(&params_i[b.material[j] as usize], &k, h, ctx.dt);
-            f_i += cf.force;
-            t_i += arm_i.cross(cf.force) + cf.rolling_torque;
-            *out = PairOutput {
-                force_j: -cf.force,
-                torque_j: arm_j.cross(-cf.force) - cf.rolling_torque,
-            };
+            batch[filled] = (c, i);
+            filled += 1;
+            if filled == 4 {
+                pair_batch(ctx, batch, &mut out);
+                filled = 0;
+            }
         }
-        force[i - lo] = f_i;
-        torque[i - lo] = t_i;
+    }
+    for &(c, i) in &batch[..filled] {
+        let j = ctx.pairs[c][1] as usize;
+        let (h, o) = (&mut out.history[c - first], &mut out.output[c - first]);
+        let Some((k, arm_i, arm_j)) = sphere_sphere(&b.body(i), &b.body(j)) else {
+            // (Cannot happen: the pair passed the same test above.)
+            forget(h);
+            *o = PairOutput::default();
+            continue;
+        };
+        let params = &ctx.params[b.material[i] as usize * ctx.n_materials + b.material[j] as usize];
+        let cf = ctx.law.evaluate(params, &k, h, ctx.dt);
+        out.force[i - lo] += cf.force;
+        out.torque[i - lo] += arm_i.cross(cf.force) + cf.rolling_torque;
+        *o = PairOutput {
+            force_j: -cf.force,
+            torque_j: arm_j.cross(-cf.force) - cf.rolling_torque,
+        };
+    }
+}
+
+/// What the pair stage writes for the particles `lo..` and their pairs (from pair `first`).
+struct PairSums<'a, H> {
+    history: &'a mut [H],
+    output: &'a mut [PairOutput],
+    force: &'a mut [DVec3],
+    torque: &'a mut [DVec3],
+    first: usize,
+    lo: usize,
+}
+
+/// Evaluates four touching pairs at once (`batch`: pair index and particle i of each, in pair
+/// order): updates their histories and j shares and adds each i's force and torque in batch
+/// order.
+#[inline(always)]
+fn pair_batch<L: ForceLaw>(
+    ctx: &PairContext<'_, L>,
+    batch: [(usize, usize); 4],
+    out: &mut PairSums<'_, L::History>,
+) {
+    let b = &ctx.bodies;
+    let first = out.first;
+    let i = each(|l| batch[l].1);
+    let c = each(|l| batch[l].0);
+    let j = each(|l| ctx.pairs[c[l]][1] as usize);
+    let body_i = BodyAtContact4::gather(&each(|l| b.body(i[l])));
+    let body_j = BodyAtContact4::gather(&each(|l| b.body(j[l])));
+    let (k, arm_i, arm_j) = sphere_sphere4(&body_i, &body_j);
+    let params = each(|l| {
+        &ctx.params[b.material[i[l]] as usize * ctx.n_materials + b.material[j[l]] as usize]
+    });
+    let mut h = each(|l| out.history[c[l] - first]);
+    let cf = ctx.law.evaluate4(params, &k, &mut h, ctx.dt);
+    let torque_i = arm_i.cross(cf.force) + cf.rolling_torque;
+    let force_j = -cf.force;
+    let torque_j = arm_j.cross(force_j) - cf.rolling_torque;
+    let (force_i, torque_i) = (cf.force.lanes(), torque_i.lanes());
+    let (force_j, torque_j) = (force_j.lanes(), torque_j.lanes());
+    for l in 0..4 {
+        out.history[c[l] - first] = h[l];
+        out.output[c[l] - first] = PairOutput {
+            force_j: force_j[l],
+            torque_j: torque_j[l],
+        };
+        out.force[i[l] - out.lo] += force_i[l];
+        out.torque[i[l] - out.lo] += torque_i[l];
     }
 }
 

@@ -19,4 +19,16 @@ impl RollingModel for NoRollingResistance {
     fn torque(&self, _: &(), _: &ContactKinematics, _: &NormalForce, _: &mut (), _: f64) -> DVec3 {
         DVec3::ZERO
     }
+
+    #[inline(always)]
+    fn torque4(
+        &self,
+        _: [&(); 4],
+        _: &crate::geometry::ContactKinematics4,
+        _: &crate::model::NormalForce4,
+        _: &mut [(); 4],
+        _: f64,
+    ) -> crate::lanes::V4 {
+        crate::lanes::V4::ZERO
+    }
 }

@@ -6,6 +6,7 @@ pub mod mindlin;
 pub use linear::LinearTangential;
 pub use mindlin::Mindlin;
 
+use crate::lanes::{F4, V4, equal, greater, zero_where};
 use crate::math::{DVec3, rotate_into_tangent_plane};
 
 /// Advances a tangential spring and applies the Coulomb limit.
@@ -35,4 +36,41 @@ pub fn coulomb_limited_spring(
         *displacement = xi;
         trial
     }
+}
+
+/// [`coulomb_limited_spring`] for four contacts (lane l is contact l), bitwise equal to it lane
+/// by lane: both outcomes of the Coulomb test are computed and the right one selected per lane
+/// (the discarded one may be infinite or NaN).
+#[inline(always)]
+pub fn coulomb_limited_spring4(
+    displacement: &mut V4,
+    normal: V4,
+    tangential_velocity: V4,
+    stiffness: F4,
+    damping: F4,
+    limit: F4,
+    dt: f64,
+) -> V4 {
+    let xi = rotate_into_tangent_plane4(*displacement, normal)
+        + tangential_velocity.scale(F4::splat(dt));
+    let trial = xi.scale(-stiffness) - tangential_velocity.scale(damping);
+    let trial_sq = trial.length_squared();
+    let sliding = greater(trial_sq, limit * limit);
+    let slid = trial.scale(limit / trial_sq.sqrt());
+    *displacement = V4::select(sliding, (-slid).over(stiffness), xi);
+    V4::select(sliding, slid, trial)
+}
+
+/// [`rotate_into_tangent_plane`] for four histories and normals, bitwise equal to it lane by
+/// lane.
+#[inline(always)]
+pub fn rotate_into_tangent_plane4(history: V4, normal: V4) -> V4 {
+    let length_sq = history.length_squared();
+    let projected = history - normal.scale(history.dot(normal));
+    let projected_sq = projected.length_squared();
+    let rotated = zero_where(
+        equal(projected_sq, F4::ZERO),
+        projected.scale((length_sq / projected_sq).sqrt()),
+    );
+    V4::select(equal(length_sq, F4::ZERO), history, rotated)
 }
