@@ -196,6 +196,20 @@ pub fn zero_where(mask: F4, v: V4) -> V4 {
     V4::select(mask, V4::ZERO, v)
 }
 
+/// [`rotate_into_tangent_plane`](crate::math::rotate_into_tangent_plane) for four histories and normals, bitwise equal to it lane by
+/// lane.
+#[inline(always)]
+pub fn rotate_into_tangent_plane4(history: V4, normal: V4) -> V4 {
+    let length_sq = history.length_squared();
+    let projected = history - normal.scale(history.dot(normal));
+    let projected_sq = projected.length_squared();
+    let rotated = zero_where(
+        equal(projected_sq, F4::ZERO),
+        projected.scale((length_sq / projected_sq).sqrt()),
+    );
+    V4::select(equal(length_sq, F4::ZERO), history, rotated)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

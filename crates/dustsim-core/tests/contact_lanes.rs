@@ -1,8 +1,8 @@
 //! Four contacts at once give bitwise the results of four contacts one by one: the lane
-//! kinematics (`sphere_sphere4`) and every contact law's `evaluate4` (the Hertz, Mindlin and
-//! constant-directional-torque models have lane versions; the others fall back to the scalar
-//! code), over random touching pairs with random velocities, spins and histories, sticking and
-//! sliding, new contacts and old.
+//! kinematics (`sphere_sphere4`) and every contact law's `evaluate4` (Hertz, Mindlin, the
+//! constant directional torque, the elastic-plastic spring and no rolling resistance have lane
+//! versions; the linear models fall back to the scalar code), over random touching pairs with
+//! random velocities, spins and histories, sticking and sliding, new contacts and old.
 
 use dustsim_core::geometry::sphere_sphere::{
     BodyAtContact, BodyAtContact4, sphere_sphere, sphere_sphere4,

@@ -8,10 +8,11 @@
 //! each step. A static heap comes to rest without the rocking the constant torque model shows.
 //! Units: k_r in N m/rad, M in N m.
 
-use crate::geometry::ContactKinematics;
+use crate::geometry::{ContactKinematics, ContactKinematics4};
+use crate::lanes::{F4, V4, gather, greater, rotate_into_tangent_plane4};
 use crate::material::PairCoefficients;
 use crate::math::{DVec3, rotate_into_tangent_plane};
-use crate::model::{NormalForce, RollingModel};
+use crate::model::{NormalForce, NormalForce4, RollingModel};
 
 /// Elastic-plastic spring rolling resistance.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -45,6 +46,33 @@ impl RollingModel for ElasticPlasticSpringDashpot {
             m *= limit / m_sq.sqrt();
         }
         *history = m;
+        m
+    }
+
+    #[inline(always)]
+    fn torque4(
+        &self,
+        rolling_friction: [&f64; 4],
+        k: &ContactKinematics4,
+        normal: &NormalForce4,
+        history: &mut [DVec3; 4],
+        dt: f64,
+    ) -> V4 {
+        // The scalar `torque`, operation for operation.
+        let mu_r_r = gather(|l| *rolling_friction[l]) * k.effective_radius;
+        let k_r = F4::splat(2.25) * normal.secant_stiffness * mu_r_r * mu_r_r;
+        let w = k.relative_angular_velocity;
+        let w_roll = w - k.normal.scale(w.dot(k.normal));
+        let m = rotate_into_tangent_plane4(V4::gather(|l| history[l]), k.normal)
+            - w_roll.scale(k_r * F4::splat(dt));
+        let limit = mu_r_r * normal.elastic;
+        let m_sq = m.length_squared();
+        let m = V4::select(
+            greater(m_sq, limit * limit),
+            m.scale(limit / m_sq.sqrt()),
+            m,
+        );
+        *history = m.lanes();
         m
     }
 }

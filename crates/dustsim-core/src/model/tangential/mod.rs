@@ -6,7 +6,7 @@ pub mod mindlin;
 pub use linear::LinearTangential;
 pub use mindlin::Mindlin;
 
-use crate::lanes::{F4, V4, equal, greater, zero_where};
+use crate::lanes::{F4, V4, greater, rotate_into_tangent_plane4};
 use crate::math::{DVec3, rotate_into_tangent_plane};
 
 /// Advances a tangential spring and applies the Coulomb limit.
@@ -59,18 +59,4 @@ pub fn coulomb_limited_spring4(
     let slid = trial.scale(limit / trial_sq.sqrt());
     *displacement = V4::select(sliding, (-slid).over(stiffness), xi);
     V4::select(sliding, slid, trial)
-}
-
-/// [`rotate_into_tangent_plane`] for four histories and normals, bitwise equal to it lane by
-/// lane.
-#[inline(always)]
-pub fn rotate_into_tangent_plane4(history: V4, normal: V4) -> V4 {
-    let length_sq = history.length_squared();
-    let projected = history - normal.scale(history.dot(normal));
-    let projected_sq = projected.length_squared();
-    let rotated = zero_where(
-        equal(projected_sq, F4::ZERO),
-        projected.scale((length_sq / projected_sq).sqrt()),
-    );
-    V4::select(equal(length_sq, F4::ZERO), history, rotated)
 }
