@@ -75,6 +75,14 @@ impl V4 {
         }
     }
 
+    /// Lane l is `f(l)`, called for l = 0, 1, 2, 3 in turn (for scalar fallbacks that update
+    /// per-lane state).
+    #[inline(always)]
+    pub fn per_lane(mut f: impl FnMut(usize) -> DVec3) -> V4 {
+        let v = [f(0), f(1), f(2), f(3)];
+        V4::gather(|l| v[l])
+    }
+
     /// `v` in every lane.
     #[inline(always)]
     pub fn splat(v: DVec3) -> V4 {

@@ -52,10 +52,9 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
         history: &mut [Self::History; 4],
         dt: f64,
     ) -> ContactForce4 {
-        let mut out = [ContactForce::default(); 4];
-        for l in 0..4 {
-            out[l] = self.evaluate(params[l], &kinematics.lane(l), &mut history[l], dt);
-        }
+        let mut evaluate =
+            |l: usize| self.evaluate(params[l], &kinematics.lane(l), &mut history[l], dt);
+        let out = [evaluate(0), evaluate(1), evaluate(2), evaluate(3)];
         ContactForce4 {
             force: V4::gather(|l| out[l].force),
             rolling_torque: V4::gather(|l| out[l].rolling_torque),

@@ -121,17 +121,15 @@ pub trait TangentialModel: Copy + Send + Sync + Debug + 'static {
         history: &mut [Self::History; 4],
         dt: f64,
     ) -> V4 {
-        let mut out = [DVec3::ZERO; 4];
-        for l in 0..4 {
-            out[l] = self.force(
+        V4::per_lane(|l| {
+            self.force(
                 params[l],
                 &kinematics.lane(l),
                 &normal.lane(l),
                 &mut history[l],
                 dt,
-            );
-        }
-        V4::gather(|l| out[l])
+            )
+        })
     }
 }
 
@@ -163,16 +161,14 @@ pub trait RollingModel: Copy + Send + Sync + Debug + 'static {
         history: &mut [Self::History; 4],
         dt: f64,
     ) -> V4 {
-        let mut out = [DVec3::ZERO; 4];
-        for l in 0..4 {
-            out[l] = self.torque(
+        V4::per_lane(|l| {
+            self.torque(
                 params[l],
                 &kinematics.lane(l),
                 &normal.lane(l),
                 &mut history[l],
                 dt,
-            );
-        }
-        V4::gather(|l| out[l])
+            )
+        })
     }
 }
