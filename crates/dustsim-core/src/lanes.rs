@@ -83,16 +83,6 @@ impl V4 {
         V4::gather(|l| v[l])
     }
 
-    /// `v` in every lane.
-    #[inline(always)]
-    pub fn splat(v: DVec3) -> V4 {
-        V4 {
-            x: F4::splat(v.x),
-            y: F4::splat(v.y),
-            z: F4::splat(v.z),
-        }
-    }
-
     /// The four vectors.
     #[inline(always)]
     pub fn lanes(self) -> [DVec3; 4] {

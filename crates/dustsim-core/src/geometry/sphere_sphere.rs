@@ -166,18 +166,6 @@ pub struct BodyAtContact4 {
 }
 
 impl BodyAtContact4 {
-    /// `body` in every lane.
-    #[inline(always)]
-    pub fn splat(body: &BodyAtContact) -> Self {
-        Self {
-            position: V4::splat(body.position),
-            velocity: V4::splat(body.velocity),
-            angular_velocity: V4::splat(body.angular_velocity),
-            radius: F4::splat(body.radius),
-            mass: F4::splat(body.mass),
-        }
-    }
-
     /// `bodies[l]` in lane l.
     #[inline(always)]
     pub fn gather(bodies: &[BodyAtContact; 4]) -> Self {

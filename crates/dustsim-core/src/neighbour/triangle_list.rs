@@ -82,11 +82,6 @@ impl TriangleList {
     pub fn near_mesh(&self, p: usize, m: u32) -> bool {
         self.of(p).0.contains(&m)
     }
-
-    /// Total number of entries, for statistics.
-    pub fn entries(&self) -> usize {
-        self.blocks.iter().map(|b| b.triangle.len()).sum()
-    }
 }
 
 /// The runs of one mesh in a particle's entries: `(mesh, triangles)` in mesh order.
