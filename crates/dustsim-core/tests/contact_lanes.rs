@@ -7,7 +7,7 @@
 use dustsim_core::geometry::sphere_sphere::{
     BodyAtContact, BodyAtContact4, sphere_sphere, sphere_sphere4,
 };
-use dustsim_core::material::{InteractionProperties, Material, PairCoefficients};
+use dustsim_core::material::{InteractionProperties, PairCoefficients};
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::{Hertz, LinearSpringDashpot};
@@ -15,7 +15,7 @@ use dustsim_core::model::rolling::{
     ConstantDirectionalTorque, ElasticPlasticSpringDashpot, NoRollingResistance,
 };
 use dustsim_core::model::tangential::{LinearTangential, Mindlin};
-use dustsim_core::scene::SplitMix64;
+use dustsim_core::scene::{POLYETHYLENE, SplitMix64};
 
 const DT: f64 = 1e-5;
 
@@ -58,19 +58,14 @@ fn touching_pair(rng: &mut SplitMix64) -> (BodyAtContact, BodyAtContact) {
     (body(x, r[0]), body(y, r[1]))
 }
 
-/// Pair coefficients of polyethylene on itself with the given friction.
+/// Pair coefficients of the seed polyethylene on itself with the given friction.
 fn coefficients(friction: f64, rolling_friction: f64) -> PairCoefficients {
-    let pe = Material {
-        density: 950.0,
-        poisson_ratio: 0.4,
-        shear_modulus: 1e7,
-    };
     let interaction = InteractionProperties {
         restitution: 0.5,
         friction,
         rolling_friction,
     };
-    PairCoefficients::new(&pe, &pe, &interaction)
+    PairCoefficients::new(&POLYETHYLENE, &POLYETHYLENE, &interaction)
 }
 
 /// Checks `law` over `rounds` batches of four random contacts, each lane with its own material

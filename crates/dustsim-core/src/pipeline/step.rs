@@ -178,6 +178,15 @@ struct PairContext<'a, L: ForceLaw> {
     dt: f64,
 }
 
+impl<L: ForceLaw> PairContext<'_, L> {
+    /// The law's parameters for the pair of particles `i` and `j`.
+    #[inline(always)]
+    fn params_of(&self, i: usize, j: usize) -> &L::Params {
+        let b = &self.bodies;
+        &self.params[b.material[i] as usize * self.n_materials + b.material[j] as usize]
+    }
+}
+
 /// Evaluates the pairs of particles `lo..hi`, whose pairs are `history` and `output` (starting
 /// at pair `i_start[lo]`) and whose sums go to `force` and `torque` (starting at `lo`); splits
 /// in halves with `rayon::join` down to `PAIR_GRAIN` particles.
@@ -253,8 +262,7 @@ fn pair_range<L: ForceLaw>(
             *o = PairOutput::default();
             continue;
         };
-        let params = &ctx.params[b.material[i] as usize * ctx.n_materials + b.material[j] as usize];
-        let cf = ctx.law.evaluate(params, &k, h, ctx.dt);
+        let cf = ctx.law.evaluate(ctx.params_of(i, j), &k, h, ctx.dt);
         out.force[i - lo] += cf.force;
         out.torque[i - lo] += arm_i.cross(cf.force) + cf.rolling_torque;
         *o = PairOutput {
@@ -291,9 +299,7 @@ fn pair_batch<L: ForceLaw>(
     let body_i = BodyAtContact4::gather(&each(|l| b.body(i[l])));
     let body_j = BodyAtContact4::gather(&each(|l| b.body(j[l])));
     let (k, arm_i, arm_j) = sphere_sphere4(&body_i, &body_j);
-    let params = each(|l| {
-        &ctx.params[b.material[i[l]] as usize * ctx.n_materials + b.material[j[l]] as usize]
-    });
+    let params = each(|l| ctx.params_of(i[l], j[l]));
     let mut h = each(|l| out.history[c[l] - first]);
     let cf = ctx.law.evaluate4(params, &k, &mut h, ctx.dt);
     let torque_i = arm_i.cross(cf.force) + cf.rolling_torque;
