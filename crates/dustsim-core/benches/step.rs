@@ -1,17 +1,17 @@
 //! Criterion benchmarks of the engine: a whole time step of a settled bed of 10 000 spheres
-//! (Hertz-Mindlin with constant directional torque), and one neighbour-list rebuild of it.
+//! (Hertz-Mindlin with the relative constant rolling torque), and one neighbour-list rebuild of it.
 //! Throughput is reported in particle-steps (elements) per second.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dustsim_core::model::law::ContactLaw;
 use dustsim_core::model::normal::Hertz;
-use dustsim_core::model::rolling::ConstantDirectionalTorque;
+use dustsim_core::model::rolling::RelativeConstantTorque;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::neighbour::VerletList;
 use dustsim_core::pipeline::WorldSettings;
 use dustsim_core::scene::settled_bed;
 
-type Law = ContactLaw<Hertz, Mindlin, ConstantDirectionalTorque>;
+type Law = ContactLaw<Hertz, Mindlin, RelativeConstantTorque>;
 
 fn bed_step(c: &mut Criterion) {
     let mut world =

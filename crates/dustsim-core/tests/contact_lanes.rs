@@ -1,8 +1,10 @@
 //! Four contacts at once give bitwise the results of four contacts one by one: the lane
-//! kinematics (`sphere_sphere4`) and every contact law's `evaluate4` (Hertz, Mindlin, the
-//! constant directional torque, the elastic-plastic spring and no rolling resistance have lane
-//! versions; the linear models fall back to the scalar code), over random touching pairs with
-//! random velocities, spins and histories, sticking and sliding, new contacts and old.
+//! kinematics (`sphere_sphere4`) and every contact law's `evaluate4` (Hertz, Mindlin, the three
+//! constant rolling torques (own spin, relative rolling, relative), the elastic-plastic spring
+//! and no rolling resistance have lane versions; the linear models fall back to the scalar
+//! code), over random touching pairs with random velocities, spins and histories, sticking and
+//! sliding, new contacts and old. The torques on i and on j are compared apart (the own-spin
+//! form gives j a torque of its own).
 
 use dustsim_core::geometry::sphere_sphere::{
     BodyAtContact, BodyAtContact4, sphere_sphere, sphere_sphere4,
@@ -12,7 +14,8 @@ use dustsim_core::math::DVec3;
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::{Hertz, LinearSpringDashpot};
 use dustsim_core::model::rolling::{
-    ConstantDirectionalTorque, ElasticPlasticSpringDashpot, NoRollingResistance,
+    ElasticPlasticSpringDashpot, NoRollingResistance, OwnSpinConstantTorque,
+    RelativeConstantTorque, RelativeRollingConstantTorque,
 };
 use dustsim_core::model::tangential::{LinearTangential, Mindlin};
 use dustsim_core::scene::{POLYETHYLENE, SplitMix64};
@@ -30,6 +33,11 @@ fn unit(rng: &mut SplitMix64) -> DVec3 {
             return v.normalize();
         }
     }
+}
+
+/// The bits of a vector's components (so that -0 and +0 differ).
+fn bits(v: DVec3) -> [u64; 3] {
+    v.to_array().map(f64::to_bits)
 }
 
 /// A random pair of touching spheres of about 2 mm (overlaps up to 2 %), moving and spinning.
@@ -98,6 +106,7 @@ fn lanes_match_scalar<L: ForceLaw>(law: L, rounds: usize) {
         let lane_params: [&L::Params; 4] = std::array::from_fn(|l| &params[choice[l]]);
         let lanes = law.evaluate4(lane_params, &k4, &mut lane_history, DT);
         let (force, torque) = (lanes.force.lanes(), lanes.rolling_torque.lanes());
+        let torque_j = lanes.rolling_torque_j.lanes();
         let (arm_i, arm_j) = (arm_i4.lanes(), arm_j4.lanes());
         for l in 0..4 {
             let (k, a_i, a_j) = sphere_sphere(&pairs[l].0, &pairs[l].1).unwrap();
@@ -110,8 +119,14 @@ fn lanes_match_scalar<L: ForceLaw>(law: L, rounds: usize) {
             let cf = law.evaluate(&params[choice[l]], &k, &mut scalar_history[l], DT);
             assert_eq!(force[l], cf.force, "force, round {round}, lane {l}");
             assert_eq!(
-                torque[l], cf.rolling_torque,
-                "rolling torque, round {round}, lane {l}"
+                bits(torque[l]),
+                bits(cf.rolling_torque),
+                "rolling torque on i, round {round}, lane {l}"
+            );
+            assert_eq!(
+                bits(torque_j[l]),
+                bits(cf.rolling_torque_j),
+                "rolling torque on j, round {round}, lane {l}"
             );
             assert_eq!(
                 lane_history[l], scalar_history[l],
@@ -130,9 +145,25 @@ fn hertz_mindlin_lanes_match_the_scalar_law() {
         ContactLaw {
             normal,
             tangential: Mindlin,
-            rolling: ConstantDirectionalTorque,
+            rolling: OwnSpinConstantTorque,
         },
         3000,
+    );
+    lanes_match_scalar(
+        ContactLaw {
+            normal,
+            tangential: Mindlin,
+            rolling: RelativeRollingConstantTorque,
+        },
+        1000,
+    );
+    lanes_match_scalar(
+        ContactLaw {
+            normal,
+            tangential: Mindlin,
+            rolling: RelativeConstantTorque,
+        },
+        1000,
     );
     lanes_match_scalar(
         ContactLaw {
@@ -157,7 +188,7 @@ fn hertz_mindlin_lanes_match_the_scalar_law() {
         ContactLaw {
             normal: clipped,
             tangential: Mindlin,
-            rolling: ConstantDirectionalTorque,
+            rolling: OwnSpinConstantTorque,
         },
         1000,
     );
@@ -176,7 +207,15 @@ fn linear_lanes_match_the_scalar_law() {
         ContactLaw {
             normal,
             tangential,
-            rolling: ConstantDirectionalTorque,
+            rolling: OwnSpinConstantTorque,
+        },
+        500,
+    );
+    lanes_match_scalar(
+        ContactLaw {
+            normal,
+            tangential,
+            rolling: RelativeRollingConstantTorque,
         },
         500,
     );
@@ -199,7 +238,7 @@ fn some_contacts_slide_and_some_stick() {
             clip_attractive: false,
         },
         tangential: Mindlin,
-        rolling: ConstantDirectionalTorque,
+        rolling: OwnSpinConstantTorque,
     };
     let mut rng = SplitMix64::new(11);
     let params = [

@@ -10,7 +10,7 @@ use dustsim_core::material::{InteractionProperties, PairCoefficients};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::{Hertz, LinearSpringDashpot};
-use dustsim_core::model::rolling::{ConstantDirectionalTorque, ElasticPlasticSpringDashpot};
+use dustsim_core::model::rolling::{ElasticPlasticSpringDashpot, RelativeConstantTorque};
 use dustsim_core::model::tangential::{LinearTangential, Mindlin};
 use dustsim_core::model::{NormalModel, TangentialModel};
 use dustsim_core::scene::POLYETHYLENE;
@@ -61,7 +61,7 @@ proptest! {
         let xi = xj + dir.normalize() * (ri + rj) * (1.0 - 0.01 * gap);
         let i = body(xi, vi, wi * 100.0, ri);
         let j = body(xj, vj, wj * 100.0, rj);
-        let law: ContactLaw<Hertz, Mindlin, ConstantDirectionalTorque> = ContactLaw::default();
+        let law: ContactLaw<Hertz, Mindlin, RelativeConstantTorque> = ContactLaw::default();
         let ij = evaluate(law, &i, &j);
         let ji = evaluate(law, &j, &i);
         prop_assert_eq!(ij.is_some(), gap > 0.0);

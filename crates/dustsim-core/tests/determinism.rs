@@ -1,25 +1,27 @@
 //! Determinism across thread counts: the same input gives bitwise the same particle and clump
 //! state, wall loads and contact count after N steps on 1, 2 and 4 threads. The scene pours
 //! 1 000 spheres and 500 two-sphere clumps into a rotating drum, so the neighbour list is rebuilt many times and contact history is
-//! carried across rebuilds.
+//! carried across rebuilds. Run with the elastic-plastic spring (history, equal and opposite
+//! torques) and with the own-spin constant torque (the default: each sphere of a pair gets its
+//! own rolling torque, its own term in the fixed-order sums).
 
 use dustsim_core::body::SphereSpec;
 use dustsim_core::body::clump::{ClumpTemplate, DensityConvention};
 use dustsim_core::body::clumps::ClumpSpec;
 use dustsim_core::math::DVec3;
-use dustsim_core::model::law::ContactLaw;
+use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::Hertz;
-use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
+use dustsim_core::model::rolling::{ElasticPlasticSpringDashpot, OwnSpinConstantTorque};
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::scene::{PE, STEEL, SplitMix64, lattice, pellet_materials, random_orientation};
 use dustsim_core::wall::{Motion, Wall, WallShape};
 
 type Law = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
+type OwnSpinLaw = ContactLaw<Hertz, Mindlin, OwnSpinConstantTorque>;
 
-fn drum_world() -> World<Law> {
-    let mut world =
-        World::new(pellet_materials(), Law::default(), WorldSettings::default()).unwrap();
+fn drum_world<L: ForceLaw + Default>() -> World<L> {
+    let mut world = World::new(pellet_materials(), L::default(), WorldSettings::default()).unwrap();
     world
         .add_wall(Wall::new(
             WallShape::Cylinder {
@@ -74,13 +76,13 @@ fn drum_world() -> World<Law> {
     world
 }
 
-fn run_on(threads: usize, steps: u64) -> World<Law> {
+fn run_on<L: ForceLaw + Default>(threads: usize, steps: u64) -> World<L> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
     pool.install(|| {
-        let mut world = drum_world();
+        let mut world = drum_world::<L>();
         world.run_steps(steps).unwrap();
         world
     })
@@ -88,8 +90,16 @@ fn run_on(threads: usize, steps: u64) -> World<Law> {
 
 #[test]
 fn state_is_bitwise_identical_for_1_2_and_4_threads() {
-    let steps = 8000;
-    let reference = run_on(1, steps);
+    same_on_1_2_and_4_threads::<Law>(8000);
+}
+
+#[test]
+fn own_spin_rolling_torque_is_bitwise_identical_for_1_2_and_4_threads() {
+    same_on_1_2_and_4_threads::<OwnSpinLaw>(6000);
+}
+
+fn same_on_1_2_and_4_threads<L: ForceLaw + Default>(steps: u64) {
+    let reference = run_on::<L>(1, steps);
     assert!(
         reference.neighbour_rebuilds() > 5,
         "the scene must rebuild the list"
@@ -99,7 +109,7 @@ fn state_is_bitwise_identical_for_1_2_and_4_threads() {
         "the scene must have many contacts"
     );
     for threads in [2, 4] {
-        let other = run_on(threads, steps);
+        let other = run_on::<L>(threads, steps);
         let (a, b) = (&reference.particles, &other.particles);
         let bits = |v: &[DVec3]| {
             v.iter()

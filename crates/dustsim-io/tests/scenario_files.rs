@@ -399,3 +399,59 @@ fn a_lattice_fill_is_dense_starts_from_the_bottom_and_avoids_the_vanes() {
     let (again, _) = parse(&scenario.to_toml()).unwrap();
     assert_eq!(scenario, again);
 }
+
+#[test]
+fn rolling_models_by_name_the_default_and_cdt_as_it_was() {
+    use dustsim_core::model::select::RollingChoice;
+    let drop_test = EXAMPLES[0];
+    let line = "contact = { law = \"hertz-mindlin\", rolling = \"own-spin\" }";
+    assert!(drop_test.contains(line), "the drop test names its model");
+    let with = |contact: &str| drop_test.replacen(line, contact, 1);
+    // Not named: the source paper's form, whether the contact table is there or not.
+    let no_contact = with("");
+    let no_rolling = with("contact = { law = \"hertz-mindlin\" }");
+    for source in [&no_contact, &no_rolling] {
+        let (scenario, warnings) = parse(source).unwrap();
+        assert_eq!(scenario.simulation.contact.rolling, RollingChoice::OwnSpin);
+        assert!(warnings.problems.is_empty());
+    }
+    for (name, choice) in [
+        ("own-spin", RollingChoice::OwnSpin),
+        ("relative-rolling", RollingChoice::RelativeRolling),
+        ("relative", RollingChoice::Relative),
+        ("epsd", RollingChoice::ElasticPlasticSpring),
+        ("none", RollingChoice::None),
+    ] {
+        let source = with(&format!(
+            "contact = {{ law = \"hertz-mindlin\", rolling = \"{name}\" }}"
+        ));
+        let (scenario, warnings) = parse(&source).unwrap();
+        assert_eq!(scenario.simulation.contact.rolling, choice, "{name}");
+        assert!(warnings.problems.is_empty(), "{name}");
+        // The scenario as run names the model, so that reading it back needs no default.
+        let resolved = scenario.to_toml();
+        assert!(
+            resolved.contains(&format!("rolling = \"{name}\"")),
+            "{resolved}"
+        );
+        assert_eq!(parse(&resolved).unwrap().0, scenario, "{name}");
+    }
+    // "cdt" (what checkpoints written before the forms were told apart say) keeps its meaning,
+    // the relative form with twisting, and warns that LIGGGHTS' cdt is another form.
+    let source = with("contact = { law = \"hertz-mindlin\", rolling = \"cdt\" }");
+    let (scenario, warnings) = parse(&source).unwrap();
+    assert_eq!(scenario.simulation.contact.rolling, RollingChoice::Relative);
+    assert_eq!(warnings.problems.len(), 1);
+    assert_eq!(warnings.problems[0].severity, Severity::Warning);
+    let text = warnings.render("old.toml", &source);
+    assert!(
+        text.contains("simulation.contact.rolling") && text.contains("relative-rolling"),
+        "{text}"
+    );
+    assert!(scenario.to_toml().contains("rolling = \"relative\""));
+    // A misspelt name is an error with the closest name.
+    let text = rendered(&with(
+        "contact = { law = \"hertz-mindlin\", rolling = \"own-spn\" }",
+    ));
+    assert!(text.contains("did you mean \"own-spin\"?"), "{text}");
+}

@@ -6,13 +6,13 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use dustsim_core::model::law::ContactLaw;
 use dustsim_core::model::normal::Hertz;
-use dustsim_core::model::rolling::ConstantDirectionalTorque;
+use dustsim_core::model::rolling::RelativeConstantTorque;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::scene::{settled_bed, settled_pellet_bed};
 
 /// The law of the benchmark beds.
-type BenchLaw = ContactLaw<Hertz, Mindlin, ConstantDirectionalTorque>;
+type BenchLaw = ContactLaw<Hertz, Mindlin, RelativeConstantTorque>;
 
 /// Options of `dustsim bench`.
 #[derive(Debug, Args)]
@@ -107,7 +107,7 @@ fn drum_scenario(count: usize, walls: DrumWalls) -> String {
     format!(
         r#"[simulation]
 duration = "1 s"
-contact = {{ law = "hertz-mindlin", rolling = "cdt" }}
+contact = {{ law = "hertz-mindlin", rolling = "relative" }}
 [materials.pe]
 density = "950 kg/m^3"
 poisson_ratio = 0.4

@@ -22,6 +22,14 @@ pub struct ContactKinematics {
     pub tangential_velocity: DVec3,
     /// Relative angular velocity w_i - w_j, rad/s.
     pub relative_angular_velocity: DVec3,
+    /// Angular velocity of body i, w_i, rad/s.
+    pub angular_velocity_i: DVec3,
+    /// Angular velocity of body j, w_j (the wall's for a wall), rad/s.
+    pub angular_velocity_j: DVec3,
+    /// Length of i's lever arm |a_i|, from i's centre to the contact point, m.
+    pub arm_length_i: f64,
+    /// Length of j's lever arm |a_j|, from j's centre to the contact point (0 for a wall), m.
+    pub arm_length_j: f64,
     /// Effective radius R* = r_i r_j / (r_i + r_j) (r_i for a wall), m.
     pub effective_radius: f64,
     /// Effective mass m* = m_i m_j / (m_i + m_j) (m_i for a wall), kg.
@@ -59,8 +67,10 @@ pub fn sphere_sphere(
     let dist = dist_sq.sqrt();
     let normal = d * (1.0 / dist);
     let overlap = sum_r - dist;
-    let arm_i = -(i.radius - 0.5 * overlap) * normal;
-    let arm_j = (j.radius - 0.5 * overlap) * normal;
+    let arm_length_i = i.radius - 0.5 * overlap;
+    let arm_length_j = j.radius - 0.5 * overlap;
+    let arm_i = -arm_length_i * normal;
+    let arm_j = arm_length_j * normal;
     let v_ij = (i.velocity + i.angular_velocity.cross(arm_i))
         - (j.velocity + j.angular_velocity.cross(arm_j));
     let normal_velocity = v_ij.dot(normal);
@@ -71,6 +81,10 @@ pub fn sphere_sphere(
             normal_velocity,
             tangential_velocity: v_ij - normal_velocity * normal,
             relative_angular_velocity: i.angular_velocity - j.angular_velocity,
+            angular_velocity_i: i.angular_velocity,
+            angular_velocity_j: j.angular_velocity,
+            arm_length_i,
+            arm_length_j,
             effective_radius: i.radius * j.radius / sum_r,
             effective_mass: i.mass * j.mass / (i.mass + j.mass),
         },
@@ -107,6 +121,10 @@ pub fn sphere_surface(
             normal_velocity,
             tangential_velocity: v_ij - normal_velocity * normal,
             relative_angular_velocity: i.angular_velocity - surface_angular_velocity,
+            angular_velocity_i: i.angular_velocity,
+            angular_velocity_j: surface_angular_velocity,
+            arm_length_i: gap.abs(),
+            arm_length_j: 0.0,
             effective_radius: i.radius,
             effective_mass: i.mass,
         },
@@ -127,6 +145,14 @@ pub struct ContactKinematics4 {
     pub tangential_velocity: V4,
     /// Relative angular velocities, rad/s.
     pub relative_angular_velocity: V4,
+    /// Angular velocities of bodies i, rad/s.
+    pub angular_velocity_i: V4,
+    /// Angular velocities of bodies j, rad/s.
+    pub angular_velocity_j: V4,
+    /// Lever arm lengths of bodies i, m.
+    pub arm_length_i: F4,
+    /// Lever arm lengths of bodies j, m.
+    pub arm_length_j: F4,
     /// Effective radii, m.
     pub effective_radius: F4,
     /// Effective masses, kg.
@@ -144,6 +170,10 @@ impl ContactKinematics4 {
             normal_velocity: self.normal_velocity.to_array()[l],
             tangential_velocity: at(self.tangential_velocity),
             relative_angular_velocity: at(self.relative_angular_velocity),
+            angular_velocity_i: at(self.angular_velocity_i),
+            angular_velocity_j: at(self.angular_velocity_j),
+            arm_length_i: self.arm_length_i.to_array()[l],
+            arm_length_j: self.arm_length_j.to_array()[l],
             effective_radius: self.effective_radius.to_array()[l],
             effective_mass: self.effective_mass.to_array()[l],
         }
@@ -191,8 +221,10 @@ pub fn sphere_sphere4(i: &BodyAtContact4, j: &BodyAtContact4) -> (ContactKinemat
     let normal = d.scale(F4::ONE / dist);
     let overlap = sum_r - dist;
     let half = F4::splat(0.5);
-    let arm_i = normal.scale(-(i.radius - half * overlap));
-    let arm_j = normal.scale(j.radius - half * overlap);
+    let arm_length_i = i.radius - half * overlap;
+    let arm_length_j = j.radius - half * overlap;
+    let arm_i = normal.scale(-arm_length_i);
+    let arm_j = normal.scale(arm_length_j);
     let v_ij = (i.velocity + i.angular_velocity.cross(arm_i))
         - (j.velocity + j.angular_velocity.cross(arm_j));
     let normal_velocity = v_ij.dot(normal);
@@ -203,6 +235,10 @@ pub fn sphere_sphere4(i: &BodyAtContact4, j: &BodyAtContact4) -> (ContactKinemat
             normal_velocity,
             tangential_velocity: v_ij - normal.scale(normal_velocity),
             relative_angular_velocity: i.angular_velocity - j.angular_velocity,
+            angular_velocity_i: i.angular_velocity,
+            angular_velocity_j: j.angular_velocity,
+            arm_length_i,
+            arm_length_j,
             effective_radius: i.radius * j.radius / sum_r,
             effective_mass: i.mass * j.mass / (i.mass + j.mass),
         },

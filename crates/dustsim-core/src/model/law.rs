@@ -7,23 +7,28 @@ use crate::material::PairCoefficients;
 use crate::math::DVec3;
 use crate::model::{NormalModel, RollingModel, TangentialModel};
 
-/// Force and rolling torque of one contact, acting on body i (body j receives the opposite
-/// force and the opposite rolling torque).
+/// Force and rolling torques of one contact. The force acts on body i (body j receives the
+/// opposite force); the rolling torques are i's and j's own (opposite for the relative rolling
+/// models, each body's own for the own-spin model; j's is unused against a wall).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ContactForce {
     /// Normal plus tangential force on body i, N.
     pub force: DVec3,
     /// Rolling resistance torque on body i, N m.
     pub rolling_torque: DVec3,
+    /// Rolling resistance torque on body j, N m.
+    pub rolling_torque_j: DVec3,
 }
 
 /// [`ContactForce`] of four contacts, lane l being contact l.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactForce4 {
-    /// Forces on body i, N.
+    /// Forces on bodies i, N.
     pub force: V4,
-    /// Rolling resistance torques on body i, N m.
+    /// Rolling resistance torques on bodies i, N m.
     pub rolling_torque: V4,
+    /// Rolling resistance torques on bodies j, N m.
+    pub rolling_torque_j: V4,
 }
 
 /// What the force loop needs from a contact law; implemented by [`ContactLaw`].
@@ -58,6 +63,7 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
         ContactForce4 {
             force: V4::gather(|l| out[l].force),
             rolling_torque: V4::gather(|l| out[l].rolling_torque),
+            rolling_torque_j: V4::gather(|l| out[l].rolling_torque_j),
         }
     }
 }
@@ -117,12 +123,13 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> ForceLaw for ContactLa
         let tangential = self
             .tangential
             .force(&p.tangential, k, &normal, &mut h.tangential, dt);
-        let rolling_torque = self
+        let rolling = self
             .rolling
             .torque(&p.rolling, k, &normal, &mut h.rolling, dt);
         ContactForce {
             force: normal.total * k.normal + tangential,
-            rolling_torque,
+            rolling_torque: rolling.on_i,
+            rolling_torque_j: rolling.on_j,
         }
     }
 
@@ -144,7 +151,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> ForceLaw for ContactLa
             &mut tangential_history,
             dt,
         );
-        let rolling_torque = self.rolling.torque4(
+        let rolling = self.rolling.torque4(
             each(|l| &p[l].rolling),
             k,
             &normal,
@@ -159,7 +166,8 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> ForceLaw for ContactLa
         }
         ContactForce4 {
             force: k.normal.scale(normal.total) + tangential,
-            rolling_torque,
+            rolling_torque: rolling.on_i,
+            rolling_torque_j: rolling.on_j,
         }
     }
 }

@@ -133,6 +133,55 @@ pub trait TangentialModel: Copy + Send + Sync + Debug + 'static {
     }
 }
 
+/// The rolling resistance torques of one contact: on body i and on body j, N m.
+///
+/// The relative forms give j the negative of i's torque; the own-spin form (the source paper's
+/// eq. 2) gives each body its own, from its own spin and lever arm. For a wall contact `on_j` is
+/// not used (the wall's load takes the negative of `on_i`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RollingTorque {
+    /// Torque on body i, N m.
+    pub on_i: DVec3,
+    /// Torque on body j, N m.
+    pub on_j: DVec3,
+}
+
+impl RollingTorque {
+    /// `on_i` on body i and its negative on body j (equal and opposite). The pair stage adds
+    /// `on_j` to j's share, so a zero torque of a model without torque on j is best given as
+    /// `opposite(DVec3::ZERO)`: adding -0 leaves every value as it is, a -0 included.
+    #[inline(always)]
+    pub fn opposite(on_i: DVec3) -> Self {
+        Self { on_i, on_j: -on_i }
+    }
+}
+
+/// [`RollingTorque`] of four contacts, lane l being contact l.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RollingTorque4 {
+    /// Torques on bodies i, N m.
+    pub on_i: V4,
+    /// Torques on bodies j, N m.
+    pub on_j: V4,
+}
+
+impl RollingTorque4 {
+    /// `on_i` on bodies i and its negative on bodies j.
+    #[inline(always)]
+    pub fn opposite(on_i: V4) -> Self {
+        Self { on_i, on_j: -on_i }
+    }
+
+    /// The four torques as lanes.
+    #[inline(always)]
+    pub fn from_lanes(t: [RollingTorque; 4]) -> Self {
+        Self {
+            on_i: V4::gather(|l| t[l].on_i),
+            on_j: V4::gather(|l| t[l].on_j),
+        }
+    }
+}
+
 /// A rolling resistance model.
 pub trait RollingModel: Copy + Send + Sync + Debug + 'static {
     /// Per-material-pair parameters.
@@ -141,8 +190,8 @@ pub trait RollingModel: Copy + Send + Sync + Debug + 'static {
     type History: HistoryWords + Send + Sync + Debug;
     /// Builds the parameters of one material pair.
     fn params(&self, pair: &PairCoefficients) -> Self::Params;
-    /// The rolling resistance torque on body i, N m (body j receives its negative); updates the
-    /// history over the time step `dt` (s).
+    /// The rolling resistance torques on body i and on body j, N m; updates the history over
+    /// the time step `dt` (s).
     fn torque(
         &self,
         params: &Self::Params,
@@ -150,7 +199,7 @@ pub trait RollingModel: Copy + Send + Sync + Debug + 'static {
         normal: &NormalForce,
         history: &mut Self::History,
         dt: f64,
-    ) -> DVec3;
+    ) -> RollingTorque;
     /// [`RollingModel::torque`] of four contacts.
     #[inline(always)]
     fn torque4(
@@ -160,8 +209,8 @@ pub trait RollingModel: Copy + Send + Sync + Debug + 'static {
         normal: &NormalForce4,
         history: &mut [Self::History; 4],
         dt: f64,
-    ) -> V4 {
-        V4::per_lane(|l| {
+    ) -> RollingTorque4 {
+        let mut torque = |l: usize| {
             self.torque(
                 params[l],
                 &kinematics.lane(l),
@@ -169,6 +218,8 @@ pub trait RollingModel: Copy + Send + Sync + Debug + 'static {
                 &mut history[l],
                 dt,
             )
-        })
+        };
+        let out = [torque(0), torque(1), torque(2), torque(3)];
+        RollingTorque4::from_lanes(out)
     }
 }

@@ -3,7 +3,8 @@
 use crate::model::law::{ContactLaw, ForceLaw};
 use crate::model::normal::{Hertz, LinearSpringDashpot};
 use crate::model::rolling::{
-    ConstantDirectionalTorque, ElasticPlasticSpringDashpot, NoRollingResistance,
+    ElasticPlasticSpringDashpot, NoRollingResistance, OwnSpinConstantTorque,
+    RelativeConstantTorque, RelativeRollingConstantTorque,
 };
 use crate::model::tangential::{LinearTangential, Mindlin};
 
@@ -22,13 +23,20 @@ pub enum ContactLawChoice {
 }
 
 /// Rolling resistance laws.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum RollingChoice {
     /// No rolling resistance.
     None,
-    /// Constant directional torque.
-    ConstantDirectionalTorque,
-    /// Elastic-plastic spring (Ai et al. 2011, LIGGGHTS epsd2).
+    /// Constant torque against each body's own spin, own lever arm, twisting included (the
+    /// source paper's eq. 2, EDEM): the default.
+    #[default]
+    OwnSpin,
+    /// Constant torque against the relative rotation, R*, twisting removed (LIGGGHTS' `cdt`).
+    RelativeRolling,
+    /// Constant torque against the relative rotation, R*, twisting included (Lethe's
+    /// `constant_resistance`).
+    Relative,
+    /// Elastic-plastic spring (Ai et al. 2011, LIGGGHTS epsd2), twisting not resisted.
     ElasticPlasticSpring,
 }
 
@@ -90,10 +98,20 @@ where
             tangential,
             rolling: NoRollingResistance,
         }),
-        RollingChoice::ConstantDirectionalTorque => visitor.visit(ContactLaw {
+        RollingChoice::OwnSpin => visitor.visit(ContactLaw {
             normal,
             tangential,
-            rolling: ConstantDirectionalTorque,
+            rolling: OwnSpinConstantTorque,
+        }),
+        RollingChoice::RelativeRolling => visitor.visit(ContactLaw {
+            normal,
+            tangential,
+            rolling: RelativeRollingConstantTorque,
+        }),
+        RollingChoice::Relative => visitor.visit(ContactLaw {
+            normal,
+            tangential,
+            rolling: RelativeConstantTorque,
         }),
         RollingChoice::ElasticPlasticSpring => visitor.visit(ContactLaw {
             normal,

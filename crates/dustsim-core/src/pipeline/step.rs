@@ -265,9 +265,11 @@ fn pair_range<L: ForceLaw>(
         let cf = ctx.law.evaluate(ctx.params_of(i, j), &k, h, ctx.dt);
         out.force[i - lo] += cf.force;
         out.torque[i - lo] += arm_i.cross(cf.force) + cf.rolling_torque;
+        // j's rolling torque is its own term (the negative of i's for the relative models):
+        // each particle's sum takes its own torque, whichever model gives it.
         *o = PairOutput {
             force_j: -cf.force,
-            torque_j: arm_j.cross(-cf.force) - cf.rolling_torque,
+            torque_j: arm_j.cross(-cf.force) + cf.rolling_torque_j,
         };
     }
 }
@@ -304,7 +306,7 @@ fn pair_batch<L: ForceLaw>(
     let cf = ctx.law.evaluate4(params, &k, &mut h, ctx.dt);
     let torque_i = arm_i.cross(cf.force) + cf.rolling_torque;
     let force_j = -cf.force;
-    let torque_j = arm_j.cross(force_j) - cf.rolling_torque;
+    let torque_j = arm_j.cross(force_j) + cf.rolling_torque_j;
     let (force_i, torque_i) = (cf.force.lanes(), torque_i.lanes());
     let (force_j, torque_j) = (force_j.lanes(), torque_j.lanes());
     for l in 0..4 {
@@ -427,6 +429,8 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                     t += torque_on_sphere;
                     let lever = body.position + arm - wall.pose.current_pivot();
                     let load = &mut loads[slot.wall];
+                    // The wall takes the reaction of the sphere's rolling torque (whatever the
+                    // model's own torque for j: a wall is not a body with a spin of its own).
                     load.force -= cf.force;
                     load.torque += lever.cross(-cf.force) - cf.rolling_torque;
                     load.contacts += 1;

@@ -205,6 +205,7 @@ pub fn all_cases() -> Vec<CaseReport> {
     out.push(oblique::chung_ooi_oblique());
     out.push(incline::sphere_on_incline());
     out.push(rolling::rolling_friction_stop());
+    out.push(rolling::rolling_forms_on_a_pair());
     out.push(energy::elastic_gas());
     out.push(poured_bed::poured_bed(2000, 1));
     out.push(poured_pellets::poured_pellets(2000, 1));

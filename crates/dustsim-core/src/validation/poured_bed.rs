@@ -10,7 +10,7 @@ use crate::material::{InteractionProperties, Material, MaterialTable};
 use crate::math::DVec3;
 use crate::model::law::{ContactLaw, ForceLaw};
 use crate::model::normal::Hertz;
-use crate::model::rolling::ConstantDirectionalTorque;
+use crate::model::rolling::RelativeConstantTorque;
 use crate::model::tangential::Mindlin;
 use crate::pipeline::{World, WorldSettings};
 use crate::scene::{SplitMix64, lattice};
@@ -132,8 +132,9 @@ pub fn pour<L: ForceLaw>(
     Ok((world, bed))
 }
 
-/// The law of the poured-bed case: Hertz-Mindlin with constant directional torque.
-pub type PouredBedLaw = ContactLaw<Hertz, Mindlin, ConstantDirectionalTorque>;
+/// The law of the poured-bed case: Hertz-Mindlin with the relative constant rolling torque
+/// (twisting included).
+pub type PouredBedLaw = ContactLaw<Hertz, Mindlin, RelativeConstantTorque>;
 
 /// The poured-bed case for `count` spheres.
 pub fn poured_bed(count: usize, seed: u64) -> CaseReport {
@@ -143,8 +144,8 @@ pub fn poured_bed(count: usize, seed: u64) -> CaseReport {
         title: format!("Poured bed of {count} spheres"),
         description: format!(
             "{count} spheres R = 2 mm +- 10 % (950 kg/m^3, G = 1e6 Pa, mu = 0.5, mu_r = 0.02, e = 0.5) poured \
-             from a loose lattice into a capped cylinder of radius 25 mm; Hertz-Mindlin with constant \
-             directional torque, dt = 0.2 T_R. At rest after {:.2} s; bed height {:.1} mm; {} pair contacts.",
+             from a loose lattice into a capped cylinder of radius 25 mm; Hertz-Mindlin with the \
+             relative constant rolling torque, dt = 0.2 T_R. At rest after {:.2} s; bed height {:.1} mm; {} pair contacts.",
             bed.settle_time,
             1e3 * bed.bed_height,
             world.pair_contact_count()

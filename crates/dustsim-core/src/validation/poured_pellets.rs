@@ -19,7 +19,7 @@ use crate::material::{InteractionProperties, MaterialTable};
 use crate::math::DVec3;
 use crate::model::law::{ContactLaw, ForceLaw};
 use crate::model::normal::Hertz;
-use crate::model::rolling::ConstantDirectionalTorque;
+use crate::model::rolling::OwnSpinConstantTorque;
 use crate::model::tangential::Mindlin;
 use crate::pipeline::{World, WorldSettings};
 use crate::scene::{POLYETHYLENE, STAINLESS_STEEL, SplitMix64, lattice, random_orientation};
@@ -56,9 +56,9 @@ pub struct PouredPellets {
     pub bed_height: f64,
 }
 
-/// The law of the case: Hertz-Mindlin with constant directional rolling torque (as the seed's
-/// commercial code).
-pub type PouredPelletsLaw = ContactLaw<Hertz, Mindlin, ConstantDirectionalTorque>;
+/// The law of the case: Hertz-Mindlin with the constant rolling torque against each body's own
+/// spin (the seed's eq. 2, as its commercial code defines it).
+pub type PouredPelletsLaw = ContactLaw<Hertz, Mindlin, OwnSpinConstantTorque>;
 
 /// Pours `count` pellets of the named `template` (seed material: 950 kg/m^3, G = 1e7 Pa,
 /// Poisson 0.4; pellet-pellet e = 0.5, mu = 0.2, mu_r = `rolling_friction`; pellet-steel e = 0.6,
@@ -243,8 +243,8 @@ pub fn poured_pellets(count: usize, seed: u64) -> CaseReport {
         description: format!(
             "The seed's pellets (950 kg/m^3, G = 1e7 Pa, pellet-pellet e = 0.5, mu = 0.2; steel \
              e = 0.6, mu = 0.3, mu_r = 0.05) as rigid clumps at random orientations, poured from a loose \
-             lattice into a capped steel cylinder of radius 30 mm; Hertz-Mindlin with constant \
-             directional torque, dt = 0.2 T_R. {}. The seed's loose-poured bulk density is \
+             lattice into a capped steel cylinder of radius 30 mm; Hertz-Mindlin with the \
+             seed's rolling torque (own spin), dt = 0.2 T_R. {}. The seed's loose-poured bulk density is \
              {SEED_BULK_DENSITY} kg/m^3 (550-600 in the literature).",
             lines.join(". ")
         ),

@@ -190,7 +190,7 @@ fn read_time_step(sim: &Node<'_>, d: &mut Diagnostics) -> Option<TimeStepChoice>
 fn read_contact(sim: &Node<'_>, d: &mut Diagnostics) -> Option<ContactModelChoice> {
     let default = ContactModelChoice {
         law: ContactLawChoice::HertzMindlin,
-        rolling: RollingChoice::ConstantDirectionalTorque,
+        rolling: RollingChoice::default(),
         clip_attractive: false,
     };
     if !sim.has("contact") {
@@ -200,14 +200,7 @@ fn read_contact(sim: &Node<'_>, d: &mut Diagnostics) -> Option<ContactModelChoic
     let law_name = node
         .choice(d, "law", &["hertz-mindlin", "linear"])
         .unwrap_or_else(|| "hertz-mindlin".into());
-    let rolling = match node
-        .choice(d, "rolling", &["none", "cdt", "epsd"])
-        .as_deref()
-    {
-        Some("none") => RollingChoice::None,
-        Some("epsd") => RollingChoice::ElasticPlasticSpring,
-        _ => RollingChoice::ConstantDirectionalTorque,
-    };
+    let rolling = read_rolling(&node, d);
     let clip_attractive = node.boolean(d, "clip_attractive").unwrap_or(false);
     let law = if law_name == "linear" {
         let stiffness = node.quantity(d, "normal_stiffness", Stiffness);
@@ -257,6 +250,42 @@ fn read_contact(sim: &Node<'_>, d: &mut Diagnostics) -> Option<ContactModelChoic
         rolling,
         clip_attractive,
     })
+}
+
+/// The rolling resistance model named by `contact.rolling` (docs/scenario.md), the default
+/// (the source paper's own-spin form) when it is not given or not valid.
+///
+/// `"cdt"` keeps the meaning it had before the forms were told apart, the relative form with
+/// twisting (`"relative"`), so that scenarios and checkpoints written then run as they did; it
+/// warns, since LIGGGHTS' `cdt` is `"relative-rolling"`.
+fn read_rolling(node: &Node<'_>, d: &mut Diagnostics) -> RollingChoice {
+    let names = [
+        "own-spin",
+        "relative-rolling",
+        "relative",
+        "epsd",
+        "none",
+        "cdt",
+    ];
+    match node.choice(d, "rolling", &names).as_deref() {
+        Some("none") => RollingChoice::None,
+        Some("relative-rolling") => RollingChoice::RelativeRolling,
+        Some("relative") => RollingChoice::Relative,
+        Some("epsd") => RollingChoice::ElasticPlasticSpring,
+        Some("cdt") => {
+            let span = node.value("rolling").and_then(|found| found.span);
+            d.warning(
+                &node.path_of("rolling"),
+                span,
+                "= \"cdt\" is read as \"relative\" (constant torque against w_i - w_j, R*, \
+                 twisting included), the meaning it had; LIGGGHTS' cdt (twisting removed) is \
+                 \"relative-rolling\", the source paper's and EDEM's form \"own-spin\"",
+                Some("write rolling = \"relative\" to keep this model without the warning".into()),
+            );
+            RollingChoice::Relative
+        }
+        _ => RollingChoice::default(),
+    }
 }
 
 fn read_materials(root: &Node<'_>, d: &mut Diagnostics) -> Vec<(String, Material)> {

@@ -91,9 +91,12 @@ impl Scenario {
             }
         }
         let _ = writeln!(o, "gravity = {}", v(s.gravity));
+        // Always named: a scenario read back (a checkpoint's) must not depend on the default.
         let rolling = match s.contact.rolling {
             RollingChoice::None => "none",
-            RollingChoice::ConstantDirectionalTorque => "cdt",
+            RollingChoice::OwnSpin => "own-spin",
+            RollingChoice::RelativeRolling => "relative-rolling",
+            RollingChoice::Relative => "relative",
             RollingChoice::ElasticPlasticSpring => "epsd",
         };
         match s.contact.law {

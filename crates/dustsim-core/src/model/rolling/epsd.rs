@@ -5,14 +5,20 @@
 //! the relative angular velocity (its component along the normal, the twist, removed) and
 //! k_r = 2.25 k_n mu_r^2 R*^2 with k_n the normal secant stiffness; |M| is limited to
 //! mu_r R* F_n (F_n elastic) and the stored torque is rotated into the current tangent plane
-//! each step. A static heap comes to rest without the rocking the constant torque model shows.
-//! Units: k_r in N m/rad, M in N m.
+//! each step. Body i gets M, body j gets -M. A static heap comes to rest without the rocking the
+//! constant torque models show.
+//!
+//! Twisting: not resisted. Ai et al. define the model for the relative rolling rotation only
+//! (their rolling resistance acts in the tangent plane; twisting is outside it), and LIGGGHTS'
+//! `epsd2` removes the normal part of w_i - w_j by default (`torsionTorque off`; `on` is an
+//! option, not the model). The references agree, so there is no variant with twisting.
+//! Units: mu_r dimensionless, R* in m, k_n in N/m, k_r in N m/rad, w in rad/s, M in N m.
 
 use crate::geometry::{ContactKinematics, ContactKinematics4};
 use crate::lanes::{F4, V4, gather, greater, rotate_into_tangent_plane4};
 use crate::material::PairCoefficients;
 use crate::math::{DVec3, rotate_into_tangent_plane};
-use crate::model::{NormalForce, NormalForce4, RollingModel};
+use crate::model::{NormalForce, NormalForce4, RollingModel, RollingTorque, RollingTorque4};
 
 /// Elastic-plastic spring rolling resistance.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -34,7 +40,7 @@ impl RollingModel for ElasticPlasticSpringDashpot {
         normal: &NormalForce,
         history: &mut DVec3,
         dt: f64,
-    ) -> DVec3 {
+    ) -> RollingTorque {
         let mu_r_r = rolling_friction * k.effective_radius;
         let k_r = 2.25 * normal.secant_stiffness * mu_r_r * mu_r_r;
         let w = k.relative_angular_velocity;
@@ -46,7 +52,7 @@ impl RollingModel for ElasticPlasticSpringDashpot {
             m *= limit / m_sq.sqrt();
         }
         *history = m;
-        m
+        RollingTorque::opposite(m)
     }
 
     #[inline(always)]
@@ -57,7 +63,7 @@ impl RollingModel for ElasticPlasticSpringDashpot {
         normal: &NormalForce4,
         history: &mut [DVec3; 4],
         dt: f64,
-    ) -> V4 {
+    ) -> RollingTorque4 {
         // The scalar `torque`, operation for operation.
         let mu_r_r = gather(|l| *rolling_friction[l]) * k.effective_radius;
         let k_r = F4::splat(2.25) * normal.secant_stiffness * mu_r_r * mu_r_r;
@@ -73,6 +79,6 @@ impl RollingModel for ElasticPlasticSpringDashpot {
             m,
         );
         *history = m.lanes();
-        m
+        RollingTorque4::opposite(m)
     }
 }
