@@ -8,10 +8,13 @@
 //! | 11 | [`MAGIC`], `b"DUSTSIMCKPT"` |
 //! | 4 | format version, `u32` ([`FORMAT_VERSION`]) |
 //! | 8 | payload length in bytes, `u64` |
-//! | payload | metadata, then the state (below) |
+//! | payload | the run record, then the state (below) |
 //! | 4 | CRC-32 (IEEE) of every byte before it, `u32` |
 //!
-//! The payload, in order: the metadata (UTF-8 bytes with their length); `time`, `step_count`,
+//! The payload, in order: the scenario text as run (UTF-8 bytes with their length); from
+//! version 3 the run's input files (a count, then per file its copy in the run folder and its
+//! original path as UTF-8 strings with their lengths, the content length `u64` and CRC-32
+//! `u32`); `time`, `step_count`,
 //! `time_step`, `gravity`, `history_words`, `wall_slots`; the particle count, then each particle
 //! array with its own length (`id`, `position`, `velocity`, `angular_velocity`, `force`,
 //! `torque`, `radius`, `mass`, `inverse_mass`, `inverse_inertia`, `material`, and from
@@ -27,6 +30,11 @@
 //! the target, so a crash mid-write leaves the previous checkpoint in place.
 //! [`read_checkpoint`] checks the magic, version, length, checksum and the consistency of the
 //! arrays before it returns anything, and never panics, whatever the bytes.
+//!
+//! A run folder keeps its last two checkpoints: [`save_run_checkpoint`] renames the latest
+//! ([`CHECKPOINT`]) to [`PREVIOUS_CHECKPOINT`] before writing the new one, and
+//! [`load_run_checkpoint`] falls back to the previous one, with the reason, when the latest
+//! cannot be read.
 
 use dustsim_core::body::clumps::Clumps;
 use dustsim_core::body::{NO_CLUMP, Particles};
@@ -37,11 +45,39 @@ use std::fs::{self, File};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
+use crate::run_folder::{ContentHash, InputFile};
+
+/// The latest checkpoint of a run folder.
+pub const CHECKPOINT: &str = "checkpoint.dsc";
+
+/// The checkpoint before the latest, kept so that a damaged latest one loses one interval.
+pub const PREVIOUS_CHECKPOINT: &str = "checkpoint.prev.dsc";
+
+/// What a checkpoint holds beside the state: the scenario text the run was started from (every
+/// default written out; it rebuilds the same world) and the input files it read.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct RunRecord {
+    /// The resolved scenario, TOML; file names in it are relative to the run folder.
+    pub scenario: String,
+    /// The input files (meshes, sphere lists, the scenario file) with their content hashes.
+    pub inputs: Vec<InputFile>,
+}
+
+impl RunRecord {
+    /// A record of `scenario` with no input files.
+    pub fn new(scenario: impl Into<String>) -> Self {
+        Self {
+            scenario: scenario.into(),
+            inputs: Vec::new(),
+        }
+    }
+}
+
 /// The first bytes of every checkpoint file.
 pub const MAGIC: &[u8; 11] = b"DUSTSIMCKPT";
 
 /// The format version this module writes, and the newest it reads.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// Magic, version and payload length.
 const HEADER_LEN: usize = MAGIC.len() + 4 + 8;
@@ -149,20 +185,21 @@ impl CheckpointError {
     }
 }
 
-/// Writes `state` and `metadata` (the scenario text as run) to `path`, atomically: the bytes go
+/// Writes `state` and its `record` (the scenario text as run, the inputs) to `path`,
+/// atomically: the bytes go
 /// to `<path>.tmp` in the same directory, which is synced and then renamed over `path`, and the
 /// directory is synced (on Unix) so that the rename is durable. On any error `path` is left as
 /// it was. A state whose arrays disagree is refused before anything is written.
 pub fn write_checkpoint(
     path: &Path,
     state: &WorldState,
-    metadata: &str,
+    record: &RunRecord,
 ) -> Result<(), CheckpointError> {
     check_consistency(state).map_err(|reason| CheckpointError::Inconsistent {
         path: path.to_path_buf(),
         reason,
     })?;
-    let bytes = encode(state, metadata);
+    let bytes = encode(state, record);
     let temporary = temporary_path(path)?;
     if let Err(error) = write_synced(&temporary, &bytes) {
         // Best effort: the temporary file is useless now, and `path` is untouched either way.
@@ -176,11 +213,11 @@ pub fn write_checkpoint(
     sync_directory(path)
 }
 
-/// Reads a checkpoint written by [`write_checkpoint`]: the state and the metadata string.
-pub fn read_checkpoint(path: &Path) -> Result<(WorldState, String), CheckpointError> {
+/// Reads a checkpoint written by [`write_checkpoint`]: the state and its record.
+pub fn read_checkpoint(path: &Path) -> Result<(WorldState, RunRecord), CheckpointError> {
     let bytes = fs::read(path).map_err(|source| io_error(path, "read it", source))?;
     let (version, payload) = check_envelope(path, &bytes)?;
-    let (state, metadata) =
+    let (state, record) =
         decode_payload(payload, version).map_err(|reason| CheckpointError::Malformed {
             path: path.to_path_buf(),
             reason,
@@ -189,7 +226,64 @@ pub fn read_checkpoint(path: &Path) -> Result<(WorldState, String), CheckpointEr
         path: path.to_path_buf(),
         reason,
     })?;
-    Ok((state, metadata))
+    Ok((state, record))
+}
+
+/// Writes the checkpoint of the run folder `dir`: the latest becomes [`PREVIOUS_CHECKPOINT`]
+/// (a rename), the new one is written atomically as [`CHECKPOINT`].
+pub fn save_run_checkpoint(
+    dir: &Path,
+    state: &WorldState,
+    record: &RunRecord,
+) -> Result<(), CheckpointError> {
+    let latest = dir.join(CHECKPOINT);
+    if latest.exists() {
+        let previous = dir.join(PREVIOUS_CHECKPOINT);
+        fs::rename(&latest, &previous)
+            .map_err(|e| io_error(&latest, "keep it as the previous checkpoint", e))?;
+    }
+    write_checkpoint(&latest, state, record)
+}
+
+/// A run's checkpoint as loaded by [`load_run_checkpoint`].
+#[derive(Debug)]
+pub struct LoadedCheckpoint {
+    /// The state.
+    pub state: WorldState,
+    /// The scenario and inputs.
+    pub record: RunRecord,
+    /// The file read.
+    pub path: PathBuf,
+    /// Why the latest checkpoint was not used, when the previous one was.
+    pub fallback_reason: Option<CheckpointError>,
+}
+
+/// Reads the latest checkpoint of the run folder `dir`, or, when that cannot be read (damaged,
+/// missing after a crash between the rename and the write), the previous one. The error is the
+/// latest's when neither can be read.
+pub fn load_run_checkpoint(dir: &Path) -> Result<LoadedCheckpoint, CheckpointError> {
+    let latest = dir.join(CHECKPOINT);
+    let error = match read_checkpoint(&latest) {
+        Ok((state, record)) => {
+            return Ok(LoadedCheckpoint {
+                state,
+                record,
+                path: latest,
+                fallback_reason: None,
+            });
+        }
+        Err(e) => e,
+    };
+    let previous = dir.join(PREVIOUS_CHECKPOINT);
+    match read_checkpoint(&previous) {
+        Ok((state, record)) => Ok(LoadedCheckpoint {
+            state,
+            record,
+            path: previous,
+            fallback_reason: Some(error),
+        }),
+        Err(_) => Err(error),
+    }
 }
 
 fn io_error(path: &Path, action: &'static str, source: io::Error) -> CheckpointError {
@@ -298,8 +392,8 @@ fn check_envelope<'a>(path: &Path, bytes: &'a [u8]) -> Result<(u32, &'a [u8]), C
 }
 
 /// The whole file: header, payload, checksum.
-fn encode(state: &WorldState, metadata: &str) -> Vec<u8> {
-    let payload = encode_payload(state, metadata);
+fn encode(state: &WorldState, record: &RunRecord) -> Vec<u8> {
+    let payload = encode_payload(state, record);
     let mut out = Writer::default();
     out.bytes(MAGIC);
     out.u32(FORMAT_VERSION);
@@ -310,7 +404,7 @@ fn encode(state: &WorldState, metadata: &str) -> Vec<u8> {
     out.0
 }
 
-fn encode_payload(state: &WorldState, metadata: &str) -> Vec<u8> {
+fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
     // Destructured, so that a field added to `WorldState` or `Particles` fails to compile here
     // instead of being silently left out of the format.
     let WorldState {
@@ -359,8 +453,13 @@ fn encode_payload(state: &WorldState, metadata: &str) -> Vec<u8> {
         members,
     } = clumps;
     let mut out = Writer::default();
-    out.len(metadata.len());
-    out.bytes(metadata.as_bytes());
+    out.string(&record.scenario);
+    out.list(&record.inputs, |o, input| {
+        o.string(&input.copy.to_string_lossy());
+        o.string(&input.original.to_string_lossy());
+        o.u64(input.hash.len);
+        o.u32(input.hash.crc32);
+    });
     out.f64(*time);
     out.u64(*step_count);
     out.f64(*time_step);
@@ -411,11 +510,24 @@ fn encode_payload(state: &WorldState, metadata: &str) -> Vec<u8> {
 
 /// The inverse of [`encode_payload`] for format `version`; the reason as text when the bytes
 /// do not decode.
-fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, String), String> {
+fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord), String> {
     let mut r = Reader::new(payload);
-    let metadata_len = r.len(1)?;
-    let metadata = String::from_utf8(r.take(metadata_len)?.to_vec())
-        .map_err(|e| format!("metadata is not UTF-8: {e}"))?;
+    let scenario = r.string("scenario")?;
+    let inputs = if version >= 3 {
+        r.list(8 + 8 + 8 + 4, |r| {
+            Ok(InputFile {
+                copy: PathBuf::from(r.string("input copy")?),
+                original: PathBuf::from(r.string("input original")?),
+                hash: ContentHash {
+                    len: r.u64()?,
+                    crc32: r.u32()?,
+                },
+            })
+        })?
+    } else {
+        Vec::new()
+    };
+    let record = RunRecord { scenario, inputs };
     let time = r.f64()?;
     let step_count = r.u64()?;
     let time_step = r.f64()?;
@@ -501,7 +613,7 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, String), 
         mesh_slots,
         mesh_memory,
     };
-    Ok((state, metadata))
+    Ok((state, record))
 }
 
 /// Checks that every particle array has one entry per particle, that the histories have the
@@ -620,6 +732,11 @@ impl Writer {
         self.u64(n as u64);
     }
 
+    fn string(&mut self, text: &str) {
+        self.len(text.len());
+        self.bytes(text.as_bytes());
+    }
+
     fn f64(&mut self, x: f64) {
         self.u64(x.to_bits());
     }
@@ -696,6 +813,12 @@ impl<'a> Reader<'a> {
 
     fn f64(&mut self) -> Result<f64, String> {
         self.u64().map(f64::from_bits)
+    }
+
+    /// A length, then that many UTF-8 bytes; `what` names it in the error.
+    fn string(&mut self, what: &str) -> Result<String, String> {
+        let n = self.len(1)?;
+        String::from_utf8(self.take(n)?.to_vec()).map_err(|e| format!("{what} is not UTF-8: {e}"))
     }
 
     fn vec3(&mut self) -> Result<DVec3, String> {

@@ -7,72 +7,115 @@ use std::path::{Path, PathBuf};
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::pipeline::World;
 
-/// Writes `timeseries.csv`: time, kinetic energies (free spheres and clumps), the number of
-/// particles (free spheres plus clumps: a clump counts once), contact counts, and for every
-/// wall (analytic walls, then meshes) the force and torque on it (torque about its motion pivot)
-/// and the power its drive delivers to the particles, W (minus the torque times the wall's
-/// angular velocity, minus the force times its velocity).
+/// The columns of each wall, after the wall's name and an underscore: force on the wall (N),
+/// torque on it about its motion pivot (N m), and the power its drive delivers to the particles
+/// (W: minus the torque times the wall's angular velocity, minus the force times its velocity).
+pub const WALL_COLUMNS: [&str; 7] = [
+    "force_x_N",
+    "force_y_N",
+    "force_z_N",
+    "torque_x_Nm",
+    "torque_y_Nm",
+    "torque_z_Nm",
+    "power_W",
+];
+
+/// The columns before the walls'.
+pub const WORLD_COLUMNS: [&str; 7] = [
+    "time_s",
+    "step",
+    "kinetic_translational_J",
+    "kinetic_rotational_J",
+    "particles",
+    "pair_contacts",
+    "wall_contacts",
+];
+
+/// Writes `timeseries.csv`: time and step, kinetic energies (free spheres and clumps), the
+/// number of particles (free spheres plus clumps: a clump counts once), contact counts, and for
+/// every wall (analytic walls, then meshes) the [`WALL_COLUMNS`]. Header and rows are made from
+/// the same column lists, so every row has the header's width.
 pub struct TimeSeries {
     path: PathBuf,
     out: BufWriter<File>,
+    walls: usize,
 }
 
 impl TimeSeries {
-    /// Creates the file with its header; `wall_names` name the wall columns.
-    pub fn create(path: &Path, wall_names: &[String]) -> std::io::Result<Self> {
-        let mut out = BufWriter::new(File::create(path)?);
-        let mut header = String::from(
-            "time_s,kinetic_translational_J,kinetic_rotational_J,particles,pair_contacts,wall_contacts",
-        );
+    /// The header line for walls named `wall_names` (without the line end).
+    pub fn header(wall_names: &[String]) -> String {
+        let mut header = WORLD_COLUMNS.join(",");
         for name in wall_names {
-            for q in [
-                "force_x_N",
-                "force_y_N",
-                "force_z_N",
-                "torque_x_Nm",
-                "torque_y_Nm",
-                "torque_z_Nm",
-            ] {
+            for q in WALL_COLUMNS {
                 header.push_str(&format!(",{name}_{q}"));
             }
         }
-        writeln!(out, "{header}")?;
+        header
+    }
+
+    /// Creates the file with its header; `wall_names` name the wall columns (analytic walls,
+    /// then meshes, as the world holds them).
+    pub fn create(path: &Path, wall_names: &[String]) -> std::io::Result<Self> {
+        let mut out = BufWriter::new(File::create(path)?);
+        writeln!(out, "{}", Self::header(wall_names))?;
         Ok(Self {
             path: path.to_path_buf(),
             out,
+            walls: wall_names.len(),
         })
     }
 
-    /// Opens an existing file to continue it after a resume at time `resume_time` (s): rows
-    /// after that time (written after the checkpoint, before the interruption) are dropped.
-    pub fn resume(path: &Path, resume_time: f64) -> std::io::Result<Self> {
+    /// Opens an existing file to continue it after a resume from the checkpoint at step
+    /// `resume_step`: the rows of later steps (written after that checkpoint, before the run
+    /// stopped) are dropped, and so is a last line cut short by a crash. The header must be the
+    /// one `wall_names` give.
+    pub fn resume(path: &Path, wall_names: &[String], resume_step: u64) -> std::io::Result<Self> {
         let text = std::fs::read_to_string(path)?;
-        let kept: Vec<&str> = text
-            .lines()
-            .enumerate()
-            .filter(|(k, line)| {
-                *k == 0
-                    || line
-                        .split(',')
-                        .next()
-                        .and_then(|t| t.parse::<f64>().ok())
-                        .is_some_and(|t| t <= resume_time)
-            })
-            .map(|(_, l)| l)
-            .collect();
-        std::fs::write(path, kept.join("\n") + "\n")?;
+        let header = Self::header(wall_names);
+        let mut lines = text.split_inclusive('\n');
+        if lines.next().map(str::trim_end) != Some(header.as_str()) {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!(
+                    "{}: the header is not the one this run writes; the file was edited or belongs to another run",
+                    path.display()
+                ),
+            ));
+        }
+        let width = WORLD_COLUMNS.len() + WALL_COLUMNS.len() * wall_names.len();
+        let mut kept = header.clone() + "\n";
+        for line in lines {
+            let complete = line.ends_with('\n') && line.trim_end().split(',').count() == width;
+            let step = line.split(',').nth(1).and_then(|s| s.parse::<u64>().ok());
+            match step {
+                Some(step) if complete && step <= resume_step => kept.push_str(line),
+                _ => break,
+            }
+        }
+        std::fs::write(path, kept)?;
         let out = BufWriter::new(OpenOptions::new().append(true).open(path)?);
         Ok(Self {
             path: path.to_path_buf(),
             out,
+            walls: wall_names.len(),
         })
     }
 
     /// Appends the row of the world's current state.
     pub fn row<L: ForceLaw>(&mut self, world: &World<L>) -> std::io::Result<()> {
+        let loads = world.wall_loads();
+        if loads.len() != self.walls {
+            return Err(std::io::Error::other(format!(
+                "{}: the header names {} walls, the world has {}",
+                self.path.display(),
+                self.walls,
+                loads.len()
+            )));
+        }
         let mut row = format!(
-            "{:.9e},{:.9e},{:.9e},{},{},{}",
+            "{:.9e},{},{:.9e},{:.9e},{},{},{}",
             world.time(),
+            world.step_count(),
             world.translational_kinetic_energy(),
             world.rotational_kinetic_energy(),
             world.body_count(),
@@ -84,12 +127,22 @@ impl TimeSeries {
             .iter()
             .map(|w| w.pose)
             .chain(world.meshes().iter().map(|m| m.pose));
-        for (load, pose) in world.wall_loads().iter().zip(poses) {
-            for v in [load.force, load.torque] {
-                row.push_str(&format!(",{:.9e},{:.9e},{:.9e}", v.x, v.y, v.z));
+        for (load, pose) in loads.iter().zip(poses) {
+            // NOTE: `0.0 - x`, not `-x`: a wall at rest has power 0, not -0.
+            let power =
+                0.0 - (load.torque.dot(pose.angular_velocity) + load.force.dot(pose.velocity));
+            let values: [f64; WALL_COLUMNS.len()] = [
+                load.force.x,
+                load.force.y,
+                load.force.z,
+                load.torque.x,
+                load.torque.y,
+                load.torque.z,
+                power,
+            ];
+            for v in values {
+                row.push_str(&format!(",{v:.9e}"));
             }
-            let power = -(load.torque.dot(pose.angular_velocity) + load.force.dot(pose.velocity));
-            row.push_str(&format!(",{power:.9e}"));
         }
         writeln!(self.out, "{row}")
     }

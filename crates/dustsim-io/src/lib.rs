@@ -5,6 +5,7 @@
 pub mod build;
 pub mod checkpoint;
 pub mod csv;
+pub mod run_folder;
 pub mod scenario;
 pub mod stl;
 pub mod units;

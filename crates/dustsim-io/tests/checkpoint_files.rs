@@ -11,8 +11,10 @@ use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldState};
 use dustsim_core::scene::{small_drum, small_filled_drum};
 use dustsim_io::checkpoint::{
-    CheckpointError, FORMAT_VERSION, MAGIC, read_checkpoint, write_checkpoint,
+    CHECKPOINT, CheckpointError, FORMAT_VERSION, MAGIC, PREVIOUS_CHECKPOINT, RunRecord,
+    load_run_checkpoint, read_checkpoint, save_run_checkpoint, write_checkpoint,
 };
+use dustsim_io::run_folder::{ContentHash, InputFile};
 use proptest::prelude::*;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -159,7 +161,7 @@ fn small_file() -> &'static [u8] {
     BYTES.get_or_init(|| {
         let dir = scratch_dir("small-file");
         let path = dir.join("small.ckpt");
-        write_checkpoint(&path, &small_state(), SCENARIO).unwrap();
+        write_checkpoint(&path, &small_state(), &RunRecord::new(SCENARIO)).unwrap();
         let bytes = fs::read(&path).unwrap();
         let _ = fs::remove_dir_all(&dir);
         bytes
@@ -167,7 +169,7 @@ fn small_file() -> &'static [u8] {
 }
 
 /// Writes `bytes` to a file in `dir` and reads it as a checkpoint.
-fn read_bytes(dir: &Path, bytes: &[u8]) -> Result<(WorldState, String), CheckpointError> {
+fn read_bytes(dir: &Path, bytes: &[u8]) -> Result<(WorldState, RunRecord), CheckpointError> {
     let path = dir.join("input.ckpt");
     fs::write(&path, bytes).unwrap();
     read_checkpoint(&path)
@@ -195,11 +197,11 @@ fn a_real_state_round_trips_bit_for_bit() {
     );
 
     let path = dir.join("drum.ckpt");
-    write_checkpoint(&path, &state, SCENARIO).unwrap();
+    write_checkpoint(&path, &state, &RunRecord::new(SCENARIO)).unwrap();
     let (read, metadata) = read_checkpoint(&path).unwrap();
     assert_eq!(read, state);
     assert_bitwise_equal(&read, &state);
-    assert_eq!(metadata, SCENARIO);
+    assert_eq!(metadata.scenario, SCENARIO);
     assert!(
         !path.with_file_name("drum.ckpt.tmp").exists(),
         "no temporary file is left behind"
@@ -220,7 +222,7 @@ fn a_world_resumed_from_a_file_continues_bit_for_bit() {
     let path = dir.join("drum.ckpt");
     let state = original.snapshot().unwrap();
     assert!(!state.pairs.is_empty(), "the state must hold pair history");
-    write_checkpoint(&path, &state, SCENARIO).unwrap();
+    write_checkpoint(&path, &state, &RunRecord::new(SCENARIO)).unwrap();
     original.run_steps(MORE_STEPS).unwrap();
 
     let (state, _) = read_checkpoint(&path).unwrap();
@@ -237,8 +239,18 @@ fn a_world_resumed_from_a_file_continues_bit_for_bit() {
     assert_eq!(original.wall_loads(), resumed.wall_loads());
     // The whole state, contact history included, byte for byte.
     let (end_a, end_b) = (dir.join("a.ckpt"), dir.join("b.ckpt"));
-    write_checkpoint(&end_a, &original.snapshot().unwrap(), SCENARIO).unwrap();
-    write_checkpoint(&end_b, &resumed.snapshot().unwrap(), SCENARIO).unwrap();
+    write_checkpoint(
+        &end_a,
+        &original.snapshot().unwrap(),
+        &RunRecord::new(SCENARIO),
+    )
+    .unwrap();
+    write_checkpoint(
+        &end_b,
+        &resumed.snapshot().unwrap(),
+        &RunRecord::new(SCENARIO),
+    )
+    .unwrap();
     assert_eq!(fs::read(&end_a).unwrap(), fs::read(&end_b).unwrap());
     let _ = fs::remove_dir_all(&dir);
 }
@@ -249,7 +261,7 @@ fn a_small_state_round_trips_bit_for_bit() {
     let (read, metadata) = read_bytes(&dir, small_file()).unwrap();
     assert_eq!(read, small_state());
     assert_bitwise_equal(&read, &small_state());
-    assert_eq!(metadata, SCENARIO);
+    assert_eq!(metadata.scenario, SCENARIO);
     // -0.0 == 0.0, so `==` alone would not see a lost sign.
     assert!(read.particles.position[1].x.is_sign_negative());
     let _ = fs::remove_dir_all(&dir);
@@ -335,8 +347,9 @@ fn a_newer_version_names_both_versions() {
 
 #[test]
 fn a_version_1_file_reads_as_a_world_without_clumps() {
-    // Version 1 is version 2 without the particles' `clump` and `clump_offset` lists and
-    // without the clump section: cut them out of a clump-free state's version 2 file.
+    // Version 1 is version 3 without the input list (after the scenario), the particles'
+    // `clump` and `clump_offset` lists and the clump section: cut them out of a clump-free
+    // state's version 3 file.
     let dir = scratch_dir("version-1");
     let mut state = small_state();
     let n = state.particles.len();
@@ -344,22 +357,19 @@ fn a_version_1_file_reads_as_a_world_without_clumps() {
     state.particles.clump_offset = vec![DVec3::ZERO; n];
     state.clumps = Clumps::default();
     let path = dir.join("v2.ckpt");
-    write_checkpoint(&path, &state, SCENARIO).unwrap();
-    let v2 = fs::read(&path).unwrap();
-    let payload = &v2[MAGIC.len() + 12..v2.len() - 4];
-    // metadata, 6 scalars and the count, id, 5 vector lists, 4 scalar lists, material.
-    let clump_lists = 8
-        + SCENARIO.len()
-        + 64
-        + 8
-        + (8 + 8 * n)
-        + 5 * (8 + 24 * n)
-        + 4 * (8 + 8 * n)
-        + (8 + 4 * n);
+    write_checkpoint(&path, &state, &RunRecord::new(SCENARIO)).unwrap();
+    let v3 = fs::read(&path).unwrap();
+    let payload = &v3[MAGIC.len() + 12..v3.len() - 4];
+    let scenario_end = 8 + SCENARIO.len();
+    let inputs_end = scenario_end + 8;
+    // scenario, inputs, 6 scalars and the count, id, 5 vector lists, 4 scalar lists, material.
+    let clump_lists =
+        inputs_end + 64 + 8 + (8 + 8 * n) + 5 * (8 + 24 * n) + 4 * (8 + 8 * n) + (8 + 4 * n);
     let clump_lists_end = clump_lists + (8 + 4 * n) + (8 + 24 * n);
     // 11 empty clump lists and member_start = [0].
     let clump_section = 11 * 8 + 8 + 4;
-    let mut v1_payload = payload[..clump_lists].to_vec();
+    let mut v1_payload = payload[..scenario_end].to_vec();
+    v1_payload.extend_from_slice(&payload[inputs_end..clump_lists]);
     v1_payload.extend_from_slice(&payload[clump_lists_end..payload.len() - clump_section]);
     let mut v1 = MAGIC.to_vec();
     v1.extend_from_slice(&1u32.to_le_bytes());
@@ -369,7 +379,7 @@ fn a_version_1_file_reads_as_a_world_without_clumps() {
     reseal(&mut v1);
     let (read, metadata) = read_bytes(&dir, &v1).unwrap();
     assert_eq!(read, state);
-    assert_eq!(metadata, SCENARIO);
+    assert_eq!(metadata.scenario, SCENARIO);
     let _ = fs::remove_dir_all(&dir);
 }
 
@@ -410,7 +420,7 @@ fn arrays_that_disagree_with_the_particle_count_are_rejected() {
     let mut state = small_state();
     state.particles.radius.pop();
     let path = dir.join("bad.ckpt");
-    let error = write_checkpoint(&path, &state, "").unwrap_err();
+    let error = write_checkpoint(&path, &state, &RunRecord::new("")).unwrap_err();
     assert!(
         matches!(error, CheckpointError::Inconsistent { .. }),
         "{error:?}"
@@ -444,18 +454,18 @@ fn arrays_that_disagree_with_the_particle_count_are_rejected() {
 fn a_failed_write_leaves_good_checkpoints_alone() {
     let dir = scratch_dir("failed-write");
     let good = dir.join("good.ckpt");
-    write_checkpoint(&good, &small_state(), SCENARIO).unwrap();
+    write_checkpoint(&good, &small_state(), &RunRecord::new(SCENARIO)).unwrap();
     let before = fs::read(&good).unwrap();
 
     let missing = dir.join("no-such-directory").join("x.ckpt");
-    let error = write_checkpoint(&missing, &small_state(), SCENARIO).unwrap_err();
+    let error = write_checkpoint(&missing, &small_state(), &RunRecord::new(SCENARIO)).unwrap_err();
     assert!(matches!(error, CheckpointError::Io { .. }), "{error:?}");
     assert!(error.path().starts_with(dir.join("no-such-directory")));
 
     // The rename fails when the target is a directory; the temporary file is cleaned up.
     let occupied = dir.join("occupied.ckpt");
     fs::create_dir(&occupied).unwrap();
-    let error = write_checkpoint(&occupied, &small_state(), SCENARIO).unwrap_err();
+    let error = write_checkpoint(&occupied, &small_state(), &RunRecord::new(SCENARIO)).unwrap_err();
     assert!(matches!(error, CheckpointError::Io { .. }), "{error:?}");
     assert!(!dir.join("occupied.ckpt.tmp").exists());
 
@@ -469,15 +479,15 @@ fn a_stale_temporary_file_does_not_matter() {
     // As if a previous write crashed after creating the temporary file.
     let dir = scratch_dir("stale");
     let path = dir.join("run.ckpt");
-    write_checkpoint(&path, &small_state(), "first").unwrap();
+    write_checkpoint(&path, &small_state(), &RunRecord::new("first")).unwrap();
     fs::write(dir.join("run.ckpt.tmp"), b"half a checkp").unwrap();
-    assert_eq!(read_checkpoint(&path).unwrap().1, "first");
+    assert_eq!(read_checkpoint(&path).unwrap().1.scenario, "first");
 
     let mut later = small_state();
     later.step_count += 1;
-    write_checkpoint(&path, &later, "second").unwrap();
+    write_checkpoint(&path, &later, &RunRecord::new("second")).unwrap();
     let (state, metadata) = read_checkpoint(&path).unwrap();
-    assert_eq!((state, metadata.as_str()), (later, "second"));
+    assert_eq!((state, metadata.scenario.as_str()), (later, "second"));
     assert!(!dir.join("run.ckpt.tmp").exists());
     let _ = fs::remove_dir_all(&dir);
 }
@@ -490,6 +500,99 @@ fn a_missing_file_is_an_io_error_naming_it() {
     assert!(matches!(error, CheckpointError::Io { .. }), "{error:?}");
     assert_eq!(error.path(), path);
     assert!(error.to_string().contains("absent.ckpt"));
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn input_records_round_trip() {
+    let dir = scratch_dir("inputs");
+    let path = dir.join("run.ckpt");
+    let record = RunRecord {
+        scenario: SCENARIO.to_string(),
+        inputs: vec![
+            InputFile {
+                copy: PathBuf::from("inputs/drum.stl"),
+                original: PathBuf::from("/home/µser/drum.stl"),
+                hash: ContentHash {
+                    len: 684,
+                    crc32: 0xdead_beef,
+                },
+            },
+            InputFile {
+                copy: PathBuf::from("inputs/2-drum.stl"),
+                original: PathBuf::from("/tmp/other/drum.stl"),
+                hash: ContentHash::of(b"solid x"),
+            },
+        ],
+    };
+    write_checkpoint(&path, &small_state(), &record).unwrap();
+    let (state, read) = read_checkpoint(&path).unwrap();
+    assert_eq!(state, small_state());
+    assert_eq!(read, record);
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_version_2_file_reads_with_no_inputs() {
+    // Version 2 is version 3 without the input list after the scenario.
+    let dir = scratch_dir("version-2");
+    let path = dir.join("v3.ckpt");
+    write_checkpoint(&path, &small_state(), &RunRecord::new(SCENARIO)).unwrap();
+    let v3 = fs::read(&path).unwrap();
+    let payload = &v3[MAGIC.len() + 12..v3.len() - 4];
+    let scenario_end = 8 + SCENARIO.len();
+    let mut v2_payload = payload[..scenario_end].to_vec();
+    v2_payload.extend_from_slice(&payload[scenario_end + 8..]);
+    let mut v2 = MAGIC.to_vec();
+    v2.extend_from_slice(&2u32.to_le_bytes());
+    v2.extend_from_slice(&(v2_payload.len() as u64).to_le_bytes());
+    v2.extend_from_slice(&v2_payload);
+    v2.extend_from_slice(&[0; 4]);
+    reseal(&mut v2);
+    let (read, record) = read_bytes(&dir, &v2).unwrap();
+    assert_eq!(read, small_state());
+    assert_eq!(record, RunRecord::new(SCENARIO));
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_damaged_latest_checkpoint_falls_back_to_the_previous_one() {
+    let dir = scratch_dir("fallback");
+    let first = small_state();
+    let mut second = small_state();
+    second.step_count += 100;
+    save_run_checkpoint(&dir, &first, &RunRecord::new("first")).unwrap();
+    assert!(!dir.join(PREVIOUS_CHECKPOINT).exists());
+    save_run_checkpoint(&dir, &second, &RunRecord::new("second")).unwrap();
+    let loaded = load_run_checkpoint(&dir).unwrap();
+    assert_eq!(
+        (loaded.state, loaded.fallback_reason.is_none()),
+        (second, true)
+    );
+    // Damage the latest: one flipped byte in the middle.
+    let latest = dir.join(CHECKPOINT);
+    let mut bytes = fs::read(&latest).unwrap();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0x40;
+    fs::write(&latest, &bytes).unwrap();
+    let loaded = load_run_checkpoint(&dir).unwrap();
+    assert_eq!(loaded.state, first);
+    assert_eq!(loaded.record.scenario, "first");
+    assert_eq!(loaded.path, dir.join(PREVIOUS_CHECKPOINT));
+    let reason = loaded.fallback_reason.expect("the reason is given");
+    assert!(
+        matches!(reason, CheckpointError::Corrupt { .. }),
+        "{reason}"
+    );
+    // Both damaged: the latest's error.
+    fs::write(dir.join(PREVIOUS_CHECKPOINT), b"DUSTSIMCKPT").unwrap();
+    let error = load_run_checkpoint(&dir).unwrap_err();
+    assert!(matches!(error, CheckpointError::Corrupt { .. }), "{error}");
+    // A crash between the rename and the write leaves only the previous one.
+    fs::remove_file(&latest).unwrap();
+    save_run_checkpoint(&dir, &first, &RunRecord::new("first")).unwrap();
+    fs::rename(&latest, dir.join(PREVIOUS_CHECKPOINT)).unwrap();
+    assert_eq!(load_run_checkpoint(&dir).unwrap().state, first);
     let _ = fs::remove_dir_all(&dir);
 }
 

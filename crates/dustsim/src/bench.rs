@@ -199,7 +199,7 @@ fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> 
     let mut worlds = Vec::new();
     for walls in variants {
         let world = drum_world(case, walls, threads)?;
-        eprintln!(
+        say!(
             "# {}-{}: {} spheres, {} pair and {} wall contacts after {} s",
             case.name(),
             walls.label(),
@@ -214,18 +214,18 @@ fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> 
     for t in [1, threads].into_iter().filter(|&t| t == 1 || threads > 1) {
         let measured = compare(&worlds, t, steps)?;
         for (walls, (rate, shares)) in variants.iter().zip(&measured) {
-            println!(
+            tell!(
                 "{}-{}/{t}-thread{}: {rate:.3e} particle-steps/s",
                 case.name(),
                 walls.label(),
                 if t == 1 { "" } else { "s" }
             );
-            eprintln!("#   stages: {shares}");
+            say!("#   stages: {shares}");
         }
         rates.push((t, measured.iter().map(|(r, _)| *r).collect::<Vec<_>>()));
     }
     for (t, r) in rates {
-        println!(
+        tell!(
             "{}/mesh-slowdown: {:.2} with vanes, {:.2} without, {:.2} finely tessellated (analytic rate / mesh rate on {t} thread{})",
             case.name(),
             r[3] / r[0],
@@ -310,7 +310,7 @@ fn run_pellets(case: Case, threads: usize, steps_scale: f64) -> Result<(), Strin
     let labels = ["clumps", "spheres"];
     for (label, world) in labels.iter().zip([&pellets, &spheres]) {
         let contacts = world.pair_contact_count() + world.wall_contact_count();
-        eprintln!(
+        say!(
             "# {}-{label}: {} bodies, {} spheres, {contacts} contacts ({:.2} per sphere), {} candidate pairs, dt = {:.3e} s",
             case.name(),
             world.body_count(),
@@ -324,14 +324,14 @@ fn run_pellets(case: Case, threads: usize, steps_scale: f64) -> Result<(), Strin
     for t in [1, threads].into_iter().filter(|&t| t == 1 || threads > 1) {
         let measured = compare(&worlds, t, steps)?;
         for (label, (rate, shares)) in labels.iter().zip(&measured) {
-            println!(
+            tell!(
                 "{}-{label}/{t}-thread{}: {rate:.3e} sphere-steps/s",
                 case.name(),
                 if t == 1 { "" } else { "s" }
             );
-            eprintln!("#   stages: {shares}");
+            say!("#   stages: {shares}");
         }
-        println!(
+        tell!(
             "{}/clump-ratio: {:.2} on {t} thread{} (clump sphere-steps/s over sphere sphere-steps/s)",
             case.name(),
             measured[0].0 / measured[1].0,
@@ -417,7 +417,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, String> {
             .map_err(|e| e.to_string())
         })?;
         let contacts = world.pair_contact_count() + world.wall_contact_count();
-        eprintln!(
+        say!(
             "# {}: {} spheres, {} contacts ({:.2} per sphere), {} candidate pairs, dt = {:.3e} s",
             case.name(),
             world.particles.len(),
@@ -428,16 +428,16 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, String> {
         );
         let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);
         let (single, shares) = throughput(&world, 1, steps)?;
-        println!("{}/1-thread: {single:.3e} particle-steps/s", case.name());
-        eprintln!("#   stages: {shares}");
+        tell!("{}/1-thread: {single:.3e} particle-steps/s", case.name());
+        say!("#   stages: {shares}");
         if threads > 1 {
             let (multi, shares) = throughput(&world, threads, steps)?;
-            eprintln!("#   stages: {shares}");
-            println!(
+            say!("#   stages: {shares}");
+            tell!(
                 "{}/{threads}-threads: {multi:.3e} particle-steps/s",
                 case.name()
             );
-            println!(
+            tell!(
                 "{}/speed-up: {:.2} on {threads} threads",
                 case.name(),
                 multi / single

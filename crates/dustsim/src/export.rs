@@ -31,7 +31,7 @@ pub fn run(args: &ExportArgs) -> Result<ExitCode, Failure> {
         .map_or(PathBuf::from("."), Path::to_path_buf);
     let scenario = load(&args.file.display().to_string(), &source, &base)?;
     if scenario.meshes.is_empty() {
-        println!(
+        tell!(
             "{} has no mesh walls (analytic walls need no STL)",
             args.file.display()
         );
@@ -47,7 +47,7 @@ pub fn run(args: &ExportArgs) -> Result<ExitCode, Failure> {
             code: 1,
             message: e.to_string(),
         })?;
-        println!(
+        tell!(
             "wrote {} ({} triangles, metres)",
             path.display(),
             mesh.mesh.triangles.len()

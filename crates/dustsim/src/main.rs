@@ -4,6 +4,31 @@
 //! 2 bad input or usage (clap's own usage errors also exit with 2), 130 a run interrupted by
 //! Ctrl-C or SIGTERM after writing its checkpoint.
 
+/// Writes a line to standard error, ignoring failures: a closed terminal or pipe must never stop
+/// a simulation (the `eprintln!` macro panics then).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+/// Writes to standard error without a line end, ignoring failures.
+macro_rules! say_raw {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+/// Writes a line to standard output, ignoring failures (`dustsim check | head -1` must not panic).
+macro_rules! tell {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 mod bench;
 mod export;
 mod new;
@@ -96,7 +121,7 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(failure) => {
-            eprintln!("error: {}", failure.message);
+            say!("error: {}", failure.message);
             ExitCode::from(failure.code)
         }
     }

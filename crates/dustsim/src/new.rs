@@ -80,7 +80,7 @@ pub fn run(args: &NewArgs) -> Result<ExitCode, Failure> {
         code: 1,
         message: format!("cannot write {}: {e}", path.display()),
     })?;
-    println!(
+    tell!(
         "wrote {}; run it with: dustsim run {}",
         path.display(),
         path.display()

@@ -13,9 +13,13 @@ use dustsim_core::model::law::ForceLaw;
 use dustsim_core::model::select::LawVisitor;
 use dustsim_core::pipeline::{World, WorldState};
 use dustsim_io::build::{build_world, empty_world};
-use dustsim_io::checkpoint::{read_checkpoint, write_checkpoint};
+use dustsim_io::checkpoint::{
+    CHECKPOINT, PREVIOUS_CHECKPOINT, RunRecord, load_run_checkpoint, save_run_checkpoint,
+};
 use dustsim_io::csv::TimeSeries;
+use dustsim_io::run_folder::{ContentHash, InputChange, InputFile, RunFolder, RunFolderError};
 use dustsim_io::scenario::{Scenario, parse_in};
+use dustsim_io::units::{Dimension, parse_quantity};
 use dustsim_io::vtk::{PvdIndex, write_mesh, write_particles, write_wall};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -35,19 +39,36 @@ pub struct RunArgs {
     /// Output folder (default: `runs/<scenario file name>`).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Replace the output folder's contents if it is not empty.
+    /// Run in a folder that is not empty: the files an earlier dustsim run wrote there (listed
+    /// in its manifest) are removed first; every other file is kept. Refused on the folder that
+    /// holds the scenario file or the current directory.
     #[arg(long)]
     force: bool,
     /// Stop as if interrupted after this many steps (writes the checkpoint; for testing resume).
     #[arg(long, hide = true)]
     stop_after_steps: Option<u64>,
+    /// Abort the process after this many steps, as a crash would (no checkpoint, no flush of
+    /// buffered output; for testing recovery).
+    #[arg(long, hide = true)]
+    abort_after_steps: Option<u64>,
 }
 
 /// Options of `dustsim resume`.
 #[derive(Debug, Args)]
 pub struct ResumeArgs {
-    /// Output folder of a stopped run.
+    /// Output folder of a stopped (or finished) run.
     dir: PathBuf,
+    /// Continue to this simulated time instead of the scenario's duration, e.g. "90 s": extends
+    /// a finished run.
+    #[arg(long)]
+    until: Option<String>,
+    /// Stop as if interrupted after this many steps (writes the checkpoint; for testing resume).
+    #[arg(long, hide = true)]
+    stop_after_steps: Option<u64>,
+    /// Abort the process after this many steps, as a crash would (no checkpoint, no flush of
+    /// buffered output; for testing recovery).
+    #[arg(long, hide = true)]
+    abort_after_steps: Option<u64>,
 }
 
 /// Options of `dustsim check`.
@@ -85,7 +106,10 @@ impl Failure {
 pub fn load(name: &str, source: &str, base_dir: &Path) -> Result<Scenario, Failure> {
     match parse_in(source, base_dir) {
         Ok((scenario, warnings)) => {
-            eprint!("{}", warnings.render(name, source));
+            let rendered = warnings.render(name, source);
+            if !rendered.is_empty() {
+                say_raw!("{rendered}");
+            }
             Ok(scenario)
         }
         Err(problems) => {
@@ -112,7 +136,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     let (name, source) = match &args.file {
         Some(path) => (path.display().to_string(), read_file(path)?),
         None => {
-            eprintln!(
+            say!(
                 "no scenario given: running the built-in drop test (dustsim new drop-test writes it out)"
             );
             (
@@ -136,46 +160,121 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(stem));
-    prepare_output_dir(&out, args.force)?;
-    std::fs::write(out.join("scenario.toml"), &source).map_err(|e| io_failure(&out, e))?;
-    // NOTE: checkpoints store the resolved scenario (absolute file names, every default), so
-    // that a resume rebuilds the same world wherever it is started from.
-    let resolved = scenario.to_toml();
-    std::fs::write(out.join("scenario.resolved.toml"), &resolved)
-        .map_err(|e| io_failure(&out, e))?;
     let contact = scenario.simulation.contact;
     contact.visit(Runner {
         scenario,
-        source: resolved,
-        out,
-        resume: None,
+        start: Start::New {
+            out,
+            force: args.force,
+            source,
+            scenario_file: args.file.clone(),
+        },
         stop_after: args.stop_after_steps,
+        abort_after: args.abort_after_steps,
     })
 }
 
 /// `dustsim resume`.
 pub fn resume(args: &ResumeArgs) -> Result<ExitCode, Failure> {
-    let path = args.dir.join(CHECKPOINT);
-    let (state, source) = read_checkpoint(&path).map_err(|e| Failure::input(format!("{e}")))?;
-    let scenario = load(
-        &format!("{} (scenario stored in the checkpoint)", path.display()),
-        &source,
-        Path::new("."),
+    let folder = RunFolder::open(&args.dir).map_err(|e| Failure::input(e.to_string()))?;
+    let loaded = load_run_checkpoint(&args.dir).map_err(|e| {
+        Failure::input(format!(
+            "{e}\nno readable checkpoint in {}; the run cannot be continued (start it again with --force)",
+            args.dir.display()
+        ))
+    })?;
+    if let Some(reason) = &loaded.fallback_reason {
+        say!(
+            "warning: {reason}\nwarning: continuing from the previous checkpoint {} (step {}); the output after it is rewritten",
+            loaded.path.display(),
+            loaded.state.step_count
+        );
+    }
+    check_inputs(&args.dir, &loaded.record.inputs)?;
+    let mut scenario = load(
+        &format!("{} (the scenario stored in it)", loaded.path.display()),
+        &loaded.record.scenario,
+        &args.dir,
     )?;
-    eprintln!(
-        "resuming {} at t = {:.6} s (step {})",
+    let mut record = loaded.record;
+    if let Some(until) = &args.until {
+        let duration = parse_quantity(until, Dimension::Time).map_err(|_| {
+            Failure::input(format!(
+                "--until {until:?} is not a time; give the new end time with its unit, e.g. --until \"90 s\" ({})",
+                Dimension::Time.accepted_units()
+            ))
+        })?;
+        if duration.is_nan() || duration <= loaded.state.time {
+            return Err(Failure::input(format!(
+                "--until {until}: the run is already at t = {} s; give a later time",
+                loaded.state.time
+            )));
+        }
+        scenario.simulation.duration = duration;
+        record.scenario = scenario.to_toml();
+    }
+    let state = &loaded.state;
+    let total_steps = (scenario.simulation.duration / state.time_step - 1e-9).ceil() as u64;
+    if state.step_count >= total_steps {
+        return Err(Failure::input(format!(
+            "the run in {} is finished (t = {} s, step {}); to continue it, give a later end time: dustsim resume {} --until \"{} s\"",
+            args.dir.display(),
+            state.time,
+            state.step_count,
+            args.dir.display(),
+            2.0 * scenario.simulation.duration
+        )));
+    }
+    say!(
+        "resuming {} at t = {:.6} s (step {}), to t = {} s",
         args.dir.display(),
-        state.time,
-        state.step_count
+        loaded.state.time,
+        loaded.state.step_count,
+        scenario.simulation.duration
     );
     let contact = scenario.simulation.contact;
     contact.visit(Runner {
         scenario,
-        source,
-        out: args.dir.clone(),
-        resume: Some(state),
-        stop_after: None,
+        start: Start::Resume {
+            folder,
+            state: Box::new(loaded.state),
+            record,
+            extended: args.until.is_some(),
+        },
+        stop_after: args.stop_after_steps,
+        abort_after: args.abort_after_steps,
     })
+}
+
+/// Refuses a resume whose copied inputs were edited (it would not continue the same run), and
+/// warns about edited originals and an edited `scenario.toml` (the run goes on with its copies
+/// and the scenario stored in the checkpoint).
+fn check_inputs(dir: &Path, inputs: &[InputFile]) -> Result<(), Failure> {
+    for input in inputs {
+        let is_scenario = input.copy == Path::new(SCENARIO_COPY);
+        for change in input.changes(dir) {
+            match change {
+                InputChange::CopyChanged(copy) if is_scenario => say!(
+                    "warning: {} was edited after the run started; the run continues with the scenario it started with (stored in the checkpoint). To run the edited scenario, start a new run: dustsim run {} --out NEW_FOLDER",
+                    copy.display(),
+                    copy.display()
+                ),
+                InputChange::CopyChanged(copy) => {
+                    return Err(Failure::input(format!(
+                        "{} is not the file the run started with (its content changed); restore it from {} or start a new run",
+                        copy.display(),
+                        input.original.display()
+                    )));
+                }
+                InputChange::OriginalChanged(original) => say!(
+                    "warning: {} changed after the run started; the run continues with its copy {}",
+                    original.display(),
+                    dir.join(&input.copy).display()
+                ),
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `dustsim check`.
@@ -194,32 +293,40 @@ fn io_failure(path: &Path, e: std::io::Error) -> Failure {
     Failure::run(format!("cannot write in {}: {e}", path.display()))
 }
 
-fn prepare_output_dir(out: &Path, force: bool) -> Result<(), Failure> {
-    if out.exists() {
-        let non_empty = std::fs::read_dir(out)
-            .map_err(|e| io_failure(out, e))?
-            .next()
-            .is_some();
-        if non_empty && !force {
-            return Err(Failure::input(format!(
-                "{} already holds output; choose another --out, resume it with `dustsim resume {}`, or pass --force to replace it",
-                out.display(),
-                out.display()
-            )));
-        }
-        if non_empty {
-            std::fs::remove_dir_all(out).map_err(|e| io_failure(out, e))?;
-        }
+fn folder_failure(e: RunFolderError) -> Failure {
+    match e {
+        RunFolderError::Io { .. } => Failure::run(e.to_string()),
+        _ => Failure::input(e.to_string()),
     }
-    std::fs::create_dir_all(out.join("vtk")).map_err(|e| io_failure(out, e))
 }
 
-/// The checkpoint file of an output folder.
-const CHECKPOINT: &str = "checkpoint.dsc";
+/// Where a run folder keeps the scenario file as the user wrote it.
+const SCENARIO_COPY: &str = "scenario.toml";
+
+/// The run's log, one per folder: every start, resume and stop is appended to it.
+const RUN_LOG: &str = "run.log";
+
+/// `1 thing` or `n things` (`meshes` after a sibilant).
+pub fn count(n: usize, thing: &str) -> String {
+    match n {
+        1 => format!("1 {thing}"),
+        _ if thing.ends_with("sh") || thing.ends_with('s') => format!("{n} {thing}es"),
+        _ => format!("{n} {thing}s"),
+    }
+}
 
 struct Checker {
     scenario: Scenario,
 }
+
+/// Steps the trial of `dustsim check` takes at least, and the neighbour rebuilds it waits for.
+const TRIAL_MIN_STEPS: u64 = 1000;
+/// Neighbour rebuilds (with their mesh proximity checks) the trial waits for, when it can.
+const TRIAL_MIN_REBUILDS: u64 = 3;
+/// Largest share of the run the trial takes.
+const TRIAL_MAX_SHARE: f64 = 0.05;
+/// Wall-clock time after which the trial stops, s.
+const TRIAL_MAX_SECONDS: f64 = 20.0;
 
 impl LawVisitor for Checker {
     type Output = Result<ExitCode, Failure>;
@@ -232,40 +339,54 @@ impl LawVisitor for Checker {
             .time_step_report()
             .map_err(|e| Failure::input(e.to_string()))?;
         let duration = self.scenario.simulation.duration;
-        let steps = (duration / report.time_step).ceil() as u64;
-        let trial = 20.min(steps);
+        let steps = (duration / report.time_step - 1e-9).ceil() as u64;
+        // The trial runs long enough to include neighbour rebuilds and mesh proximity checks
+        // (a few steps without them underestimate by a factor of two or more).
+        let max_trial = ((steps as f64 * TRIAL_MAX_SHARE) as u64).max(TRIAL_MIN_STEPS.min(steps));
+        let rebuilds_before = world.neighbour_rebuilds();
         let start = Instant::now();
-        world
-            .run_steps(trial)
-            .map_err(|e| Failure::run(e.to_string()))?;
+        let mut trial = 0;
+        while trial < max_trial {
+            world.step().map_err(|e| Failure::run(e.to_string()))?;
+            trial += 1;
+            let elapsed = start.elapsed().as_secs_f64();
+            let rebuilt = world.neighbour_rebuilds() - rebuilds_before >= TRIAL_MIN_REBUILDS;
+            if (trial >= TRIAL_MIN_STEPS && rebuilt) || elapsed > TRIAL_MAX_SECONDS {
+                break;
+            }
+        }
         let per_step = start.elapsed().as_secs_f64() / trial.max(1) as f64;
-        println!("particles:        {}", particle_summary(&world));
+        let rebuilds = world.neighbour_rebuilds() - rebuilds_before;
+        tell!("particles:        {}", particle_summary(&world));
         let triangles: usize = world.meshes().iter().map(|m| m.mesh.triangles.len()).sum();
-        println!(
-            "walls:            {} analytic, {} meshes ({triangles} triangles)",
+        tell!(
+            "walls:            {} analytic, {} ({triangles} triangles)",
             world.walls().len(),
-            world.meshes().len()
+            count(world.meshes().len(), "mesh")
         );
-        println!(
+        tell!(
             "time step:        {:.4e} s ({:.1} % of the Rayleigh time)",
             report.time_step,
             100.0 * report.time_step / report.rayleigh_time
         );
-        println!("Rayleigh time:    {:.4e} s", report.rayleigh_time);
-        println!(
+        tell!("Rayleigh time:    {:.4e} s", report.rayleigh_time);
+        tell!(
             "contact time:     {:.4e} s at {} m/s ({:.0} steps)",
             report.contact_time,
             report.impact_speed,
             report.contact_time / report.time_step
         );
-        println!("duration:         {duration} s, {steps} steps");
-        println!(
-            "estimated run:    {} (from {trial} trial steps on {} threads)",
+        tell!("duration:         {duration} s, {steps} steps");
+        tell!(
+            "estimated run:    {} (from {trial} trial steps, t = 0 to {:.3} s, {} and {} on {}; the rate falls as particles come into contact, so a run that starts from a loose fill takes longer)",
             human_time(per_step * steps as f64),
-            rayon::current_num_threads()
+            world.time(),
+            count(rebuilds as usize, "neighbour rebuild"),
+            count(world.pair_contact_count(), "pair contact"),
+            count(rayon::current_num_threads(), "thread")
         );
         for w in &report.warnings {
-            println!("warning: {w}");
+            tell!("warning: {w}");
         }
         Ok(ExitCode::SUCCESS)
     }
@@ -290,42 +411,111 @@ pub fn human_time(seconds: f64) -> String {
     }
 }
 
-struct Runner {
-    scenario: Scenario,
-    source: String,
-    out: PathBuf,
-    resume: Option<WorldState>,
-    stop_after: Option<u64>,
+/// How a run begins: in a new folder, or from a folder's checkpoint.
+enum Start {
+    New {
+        out: PathBuf,
+        force: bool,
+        /// The scenario file's text, copied into the folder as written.
+        source: String,
+        /// The scenario file (None: the built-in drop test).
+        scenario_file: Option<PathBuf>,
+    },
+    Resume {
+        folder: RunFolder,
+        state: Box<WorldState>,
+        record: RunRecord,
+        /// Whether `--until` moved the end time (the scenario as run is rewritten).
+        extended: bool,
+    },
 }
 
-/// When the next output of a kind is due.
+struct Runner {
+    scenario: Scenario,
+    start: Start,
+    stop_after: Option<u64>,
+    abort_after: Option<u64>,
+}
+
+/// When the outputs of one kind are due, on the step grid: the m-th output falls on the step
+/// nearest to m times the interval. Counting in steps (not in accumulated time) makes a resumed
+/// run continue exactly the sequence of an uninterrupted one.
 struct Schedule {
-    every: Option<f64>,
-    next: f64,
+    /// Interval in steps (not rounded), None: never.
+    every_steps: Option<f64>,
+    /// Index of the next output.
+    next: u64,
 }
 
 impl Schedule {
-    fn new(every: Option<f64>, now: f64, include_now: bool) -> Self {
-        let next = match every {
-            Some(_) if include_now => now,
-            Some(e) => ((now / e + 1e-9).floor() + 1.0) * e,
-            None => f64::INFINITY,
+    /// Outputs every `every` s with time step `dt`, the next one the first after `step`
+    /// (`None`: the first at step 0).
+    fn new(every: Option<f64>, dt: f64, after: Option<u64>) -> Self {
+        let mut schedule = Self {
+            every_steps: every.map(|e| e / dt),
+            next: 0,
         };
-        Self { every, next }
+        if let (Some(step), Some(every_steps)) = (after, schedule.every_steps) {
+            schedule.next = ((step as f64 / every_steps).floor() as u64).saturating_sub(1);
+            while schedule.step_of(schedule.next) <= step {
+                schedule.next += 1;
+            }
+        }
+        schedule
     }
 
-    /// Whether output is due at time `t` (s); advances the schedule when it is.
-    fn due(&mut self, t: f64, dt: f64) -> bool {
-        if t + 0.5 * dt < self.next {
+    fn step_of(&self, index: u64) -> u64 {
+        match self.every_steps {
+            Some(e) => (index as f64 * e).round() as u64,
+            None => u64::MAX,
+        }
+    }
+
+    /// Whether an output is due at `step`; advances the schedule when it is.
+    fn due(&mut self, step: u64) -> bool {
+        if step < self.step_of(self.next) {
             return false;
         }
-        if let Some(e) = self.every {
-            while self.next <= t + 0.5 * dt {
-                self.next += e;
-            }
+        while self.step_of(self.next) <= step {
+            self.next += 1;
         }
         true
     }
+}
+
+/// The scenario's input files copied into the run folder; the scenario then names the copies
+/// (relative to the folder), so that the folder holds everything a resume needs.
+fn copy_inputs(
+    folder: &mut RunFolder,
+    scenario: &mut Scenario,
+    source: &str,
+    scenario_file: Option<&Path>,
+) -> Result<Vec<InputFile>, Failure> {
+    folder
+        .write(SCENARIO_COPY, source)
+        .map_err(folder_failure)?;
+    let mut inputs = vec![InputFile {
+        copy: PathBuf::from(SCENARIO_COPY),
+        original: scenario_file
+            .map(|f| std::fs::canonicalize(f).unwrap_or_else(|_| f.to_path_buf()))
+            .unwrap_or_default(),
+        hash: ContentHash::of(source.as_bytes()),
+    }];
+    let mut copied: Vec<(PathBuf, PathBuf)> = Vec::new();
+    for path in scenario.input_files_mut() {
+        let copy = match copied.iter().find(|(original, _)| original == path) {
+            Some((_, copy)) => copy.clone(),
+            None => {
+                let input = folder.copy_input(path).map_err(folder_failure)?;
+                copied.push((path.clone(), input.copy.clone()));
+                let copy = input.copy.clone();
+                inputs.push(input);
+                copy
+            }
+        };
+        *path = copy;
+    }
+    Ok(inputs)
 }
 
 impl LawVisitor for Runner {
@@ -333,46 +523,99 @@ impl LawVisitor for Runner {
 
     fn visit<L: ForceLaw>(self, law: L) -> Self::Output {
         let Runner {
-            scenario,
-            source,
-            out,
-            resume,
+            mut scenario,
+            start,
             stop_after,
+            abort_after,
         } = self;
-        let resumed = resume.is_some();
-        let mut world: World<L> = match resume {
-            Some(state) => {
+        // Nothing is written before the world is built: a scenario that cannot start leaves no
+        // folder behind.
+        let (mut world, mut folder, record, resumed_from): (World<L>, _, _, _) = match start {
+            Start::Resume {
+                mut folder,
+                state,
+                record,
+                extended,
+            } => {
                 let mut w =
                     empty_world(&scenario, law).map_err(|e| Failure::input(e.to_string()))?;
-                w.restore(state)
+                w.restore(*state)
                     .map_err(|e| Failure::input(e.to_string()))?;
-                w
+                if extended {
+                    folder
+                        .write("scenario.resolved.toml", &record.scenario)
+                        .map_err(folder_failure)?;
+                }
+                let step = w.step_count();
+                (w, folder, record, Some(step))
             }
-            None => {
+            Start::New {
+                out,
+                force,
+                source,
+                scenario_file,
+            } => {
                 let mut w =
                     build_world(&scenario, law).map_err(|e| Failure::input(e.to_string()))?;
                 w.prepare().map_err(|e| Failure::input(e.to_string()))?;
-                w
+                let mut folder = RunFolder::create(&out, force, scenario_file.as_deref())
+                    .map_err(folder_failure)?;
+                let inputs = copy_inputs(
+                    &mut folder,
+                    &mut scenario,
+                    &source,
+                    scenario_file.as_deref(),
+                )?;
+                // NOTE: the folder stores the resolved scenario (every default, input files
+                // named by their copies in the folder), so that a resume rebuilds the same world
+                // from the folder alone.
+                let resolved = scenario.to_toml();
+                folder
+                    .write("scenario.resolved.toml", &resolved)
+                    .map_err(folder_failure)?;
+                let record = RunRecord {
+                    scenario: resolved,
+                    inputs,
+                };
+                (w, folder, record, None)
             }
         };
+        let out = folder.dir().to_path_buf();
         let report = world
             .time_step_report()
             .map_err(|e| Failure::input(e.to_string()))?;
         let duration = scenario.simulation.duration;
         let dt = world.time_step();
         let total_steps = (duration / dt - 1e-9).ceil() as u64;
-        eprintln!(
-            "{}, {} walls; time step {:.4e} s ({:.1} % of the Rayleigh time {:.4e} s), {} steps to {duration} s",
+        let threads = rayon::current_num_threads();
+        let summary = format!(
+            "{}, {}; time step {:.4e} s ({:.1} % of the Rayleigh time {:.4e} s), {} steps to {duration} s",
             particle_summary(&world),
-            world.walls().len() + world.meshes().len(),
+            count(world.walls().len() + world.meshes().len(), "wall"),
             dt,
             100.0 * dt / report.rayleigh_time,
             report.rayleigh_time,
             total_steps
         );
+        say!("{summary}");
         for w in &report.warnings {
-            eprintln!("warning: {w}");
+            say!("warning: {w}");
         }
+        let mut log = RunLog::open(&mut folder)?;
+        log.append(&format!(
+            "== dustsim {} {} at {}: step {} (t = {} s), {}\n{summary}\nscenario: {}\n",
+            env!("CARGO_PKG_VERSION"),
+            if resumed_from.is_some() {
+                "resumed"
+            } else {
+                "started"
+            },
+            utc_now(),
+            world.step_count(),
+            world.time(),
+            count(threads, "thread"),
+            out.join(SCENARIO_COPY).display(),
+        ))?;
 
         let wall_names: Vec<String> = scenario
             .walls
@@ -380,24 +623,29 @@ impl LawVisitor for Runner {
             .map(|(n, _)| n.clone())
             .chain(scenario.meshes.iter().map(|(n, _)| n.clone()))
             .collect();
-        let csv_path = out.join("timeseries.csv");
-        let mut csv = if resumed {
-            TimeSeries::resume(&csv_path, world.time())
-        } else {
-            TimeSeries::create(&csv_path, &wall_names)
+        let csv_path = folder.claim("timeseries.csv").map_err(folder_failure)?;
+        let mut csv = match resumed_from {
+            Some(step) => TimeSeries::resume(&csv_path, &wall_names, step),
+            None => TimeSeries::create(&csv_path, &wall_names),
         }
         .map_err(|e| io_failure(&out, e))?;
-        let vtk_dir = out.join("vtk");
-        let resumed_at = resumed.then(|| world.time());
-        let mut particles_pvd = open_pvd(&vtk_dir.join("particles.pvd"), resumed_at)?;
+        folder.create_dir("vtk").map_err(folder_failure)?;
+        let resumed_at = resumed_from.map(|_| world.time());
+        let mut particles_pvd = open_pvd(&mut folder, "vtk/particles.pvd", resumed_at)?;
         let mut wall_pvds = wall_names
             .iter()
-            .map(|n| open_pvd(&vtk_dir.join(format!("wall-{n}.pvd")), resumed_at))
+            .map(|n| open_pvd(&mut folder, &format!("vtk/wall-{n}.pvd"), resumed_at))
             .collect::<Result<Vec<_>, _>>()?;
-        let now = world.time();
-        let mut csv_due = Schedule::new(Some(scenario.output.csv_every), now, !resumed);
-        let mut vtk_due = Schedule::new(scenario.output.vtk_every, now, !resumed);
-        let mut checkpoint_due = Schedule::new(scenario.output.checkpoint_every, now, false);
+        for name in [CHECKPOINT, PREVIOUS_CHECKPOINT, "checkpoint.dsc.tmp"] {
+            folder.claim(name).map_err(folder_failure)?;
+        }
+        let mut csv_due = Schedule::new(Some(scenario.output.csv_every), dt, resumed_from);
+        let mut vtk_due = Schedule::new(scenario.output.vtk_every, dt, resumed_from);
+        let mut checkpoint_due = Schedule::new(
+            scenario.output.checkpoint_every,
+            dt,
+            Some(resumed_from.unwrap_or(0)),
+        );
 
         let interrupted = Arc::new(AtomicBool::new(false));
         let flag = interrupted.clone();
@@ -409,22 +657,27 @@ impl LawVisitor for Runner {
         let first_step = world.step_count();
         let extent = extent_of(&scenario);
         loop {
+            let step = world.step_count();
             let t = world.time();
-            if csv_due.due(t, dt) {
+            if csv_due.due(step) {
                 csv.row(&world).map_err(|e| io_failure(&out, e))?;
             }
-            if vtk_due.due(t, dt) {
-                let frame = world.step_count();
-                let file = format!("particles-{frame:010}.vtu");
-                write_particles(&vtk_dir.join(&file), &world.particles, world.clumps())
+            if vtk_due.due(step) {
+                let file = format!("particles-{step:010}.vtu");
+                let path = folder
+                    .claim(Path::new("vtk").join(&file))
+                    .map_err(folder_failure)?;
+                write_particles(&path, &world.particles, world.clumps())
                     .map_err(|e| Failure::run(e.to_string()))?;
                 particles_pvd
                     .add(t, &file)
                     .map_err(|e| Failure::run(e.to_string()))?;
                 let n_walls = world.walls().len();
                 for (k, (name, pvd)) in wall_names.iter().zip(&mut wall_pvds).enumerate() {
-                    let file = format!("wall-{name}-{frame:010}.vtu");
-                    let path = vtk_dir.join(&file);
+                    let file = format!("wall-{name}-{step:010}.vtu");
+                    let path = folder
+                        .claim(Path::new("vtk").join(&file))
+                        .map_err(folder_failure)?;
                     let written = match world.walls().get(k) {
                         Some(wall) => write_wall(&path, &wall.current, extent),
                         None => {
@@ -436,39 +689,35 @@ impl LawVisitor for Runner {
                     pvd.add(t, &file).map_err(|e| Failure::run(e.to_string()))?;
                 }
             }
-            let finished = world.step_count() >= total_steps;
+            if abort_after.is_some_and(|n| step - first_step >= n) {
+                std::process::abort();
+            }
+            let finished = step >= total_steps;
             let stop = interrupted.load(Ordering::SeqCst)
-                || stop_after.is_some_and(|n| world.step_count() - first_step >= n);
-            if finished || stop || checkpoint_due.due(t, dt) {
+                || stop_after.is_some_and(|n| step - first_step >= n);
+            if finished || stop || checkpoint_due.due(step) {
                 csv.flush().map_err(|e| io_failure(&out, e))?;
-                save(&mut world, &out, &source)?;
+                save(&mut world, &out, &record)?;
             }
             if finished || stop {
                 progress.finish();
-                let steps = world.step_count() - first_step;
+                let steps = step - first_step;
                 let wall = start.elapsed().as_secs_f64();
                 let rate = world.particles.len() as f64 * steps as f64 / wall.max(1e-9);
-                let log = format!(
-                    "dustsim {}\nscenario: {}\ntime step: {dt:e} s\nsteps: {steps} (to step {}, t = {} s)\nwall time: {wall:.3} s\nparticles: {}\nparticle-steps per second: {rate:.4e}\nthreads: {}\nstatus: {}\n",
-                    env!("CARGO_PKG_VERSION"),
-                    out.join("scenario.toml").display(),
-                    world.step_count(),
-                    world.time(),
-                    particle_summary(&world),
-                    rayon::current_num_threads(),
-                    if finished {
-                        "finished"
-                    } else {
-                        "interrupted (resume with dustsim resume)"
-                    }
-                );
-                let log_name = if resumed {
-                    format!("run-resumed-at-{first_step}.log")
+                let status = if finished {
+                    "finished".to_string()
                 } else {
-                    "run.log".to_string()
+                    format!(
+                        "interrupted (continue with: dustsim resume {})",
+                        out.display()
+                    )
                 };
-                std::fs::write(out.join(log_name), &log).map_err(|e| io_failure(&out, e))?;
-                eprintln!(
+                log.append(&format!(
+                    "== stopped at {}: step {step} (t = {} s)\nsteps: {steps}\nwall time: {wall:.3} s\nparticle-steps per second: {rate:.4e}\nstatus: {status}\n",
+                    utc_now(),
+                    world.time(),
+                ))?;
+                say!(
                     "{} at t = {:.6} s after {steps} steps in {}: {rate:.3e} particle-steps/s; output in {}",
                     if finished { "finished" } else { "interrupted" },
                     world.time(),
@@ -476,7 +725,7 @@ impl LawVisitor for Runner {
                     out.display()
                 );
                 if !finished {
-                    eprintln!(
+                    say!(
                         "checkpoint written; continue with: dustsim resume {}",
                         out.display()
                     );
@@ -487,22 +736,80 @@ impl LawVisitor for Runner {
             if let Err(e) = world.step() {
                 progress.finish();
                 csv.flush().map_err(|e| io_failure(&out, e))?;
-                return Err(Failure::run(format!(
-                    "{e}\nthe last checkpoint in {} is kept",
-                    out.display()
-                )));
+                let message = format!("{e}\nthe last checkpoint in {} is kept", out.display());
+                log.append(&format!(
+                    "== failed at {}: step {} (t = {} s)\nstatus: failed: {message}\n",
+                    utc_now(),
+                    world.step_count(),
+                    world.time()
+                ))?;
+                return Err(Failure::run(message));
             }
             progress.update(world.step_count(), world.time());
         }
     }
 }
 
-/// The `.pvd` index at `path`: new, or for a resumed run the existing one without the steps
-/// after the checkpoint at `time` (s).
-fn open_pvd(path: &Path, resumed_at: Option<f64>) -> Result<PvdIndex, Failure> {
+/// `run.log`: every start, resume and stop of the run in its folder, appended.
+struct RunLog {
+    path: PathBuf,
+    file: std::fs::File,
+}
+
+impl RunLog {
+    fn open(folder: &mut RunFolder) -> Result<Self, Failure> {
+        let path = folder.claim(RUN_LOG).map_err(folder_failure)?;
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .map_err(|e| io_failure(&path, e))?;
+        Ok(Self { path, file })
+    }
+
+    fn append(&mut self, text: &str) -> Result<(), Failure> {
+        use std::io::Write;
+        self.file
+            .write_all(text.as_bytes())
+            .map_err(|e| io_failure(&self.path, e))
+    }
+}
+
+/// The current time as `2026-12-15 13:40:02 UTC`.
+fn utc_now() -> String {
+    let seconds = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let (days, rest) = (seconds / 86_400, seconds % 86_400);
+    // Civil date from days since 1970-01-01 (H. Hinnant's algorithm).
+    let z = days as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!(
+        "{year:04}-{month:02}-{day:02} {:02}:{:02}:{:02} UTC",
+        rest / 3600,
+        rest % 3600 / 60,
+        rest % 60
+    )
+}
+
+/// The `.pvd` index at `relative` in the folder: new, or for a resumed run the existing one
+/// without the steps after the checkpoint at `time` (s; the index stores times exactly).
+fn open_pvd(
+    folder: &mut RunFolder,
+    relative: &str,
+    resumed_at: Option<f64>,
+) -> Result<PvdIndex, Failure> {
+    let path = folder.claim(relative).map_err(folder_failure)?;
     match resumed_at {
         Some(time) if path.exists() => {
-            let mut index = PvdIndex::open(path).map_err(|e| Failure::run(e.to_string()))?;
+            let mut index = PvdIndex::open(&path).map_err(|e| Failure::run(e.to_string()))?;
             index.truncate_after(time);
             Ok(index)
         }
@@ -531,13 +838,15 @@ fn extent_of(s: &Scenario) -> f64 {
     extent
 }
 
-fn save<L: ForceLaw>(world: &mut World<L>, out: &Path, source: &str) -> Result<(), Failure> {
+fn save<L: ForceLaw>(world: &mut World<L>, out: &Path, record: &RunRecord) -> Result<(), Failure> {
     let state = world.snapshot().map_err(|e| Failure::run(e.to_string()))?;
-    write_checkpoint(&out.join(CHECKPOINT), &state, source).map_err(|e| Failure::run(e.to_string()))
+    save_run_checkpoint(out, &state, record).map_err(|e| Failure::run(e.to_string()))
 }
 
 /// Progress on a terminal (a bar with simulated time, steps per second, time left, particles) or,
-/// when not on a terminal, a plain line every 10 % of the run.
+/// when not on a terminal, a plain line every 10 % of the run. The rate and the time left are
+/// measured from the steps of this process only (a resumed run's earlier steps took no time
+/// here).
 struct Progress {
     bar: Option<ProgressBar>,
     total: u64,
@@ -553,10 +862,8 @@ impl Progress {
             let bar = ProgressBar::new(total);
             bar.set_position(done);
             bar.set_style(
-                ProgressStyle::with_template(
-                    "{bar:30} {percent:>3}% {msg} [{elapsed_precise}, {eta} left]",
-                )
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+                ProgressStyle::with_template("{bar:30} {percent:>3}% {msg} [{elapsed_precise}]")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
             );
             bar
         });
@@ -576,20 +883,19 @@ impl Progress {
         }
         let elapsed = self.start.elapsed().as_secs_f64().max(1e-9);
         let rate = (step - self.first) as f64 / elapsed;
+        let left = human_time(self.total.saturating_sub(step) as f64 / rate.max(1e-9));
         match &self.bar {
             Some(bar) => {
                 bar.set_position(step);
                 bar.set_message(format!(
-                    "t = {time:.4} s, {rate:.0} steps/s, {} particles",
+                    "t = {time:.4} s, {rate:.0} steps/s, {left} left, {} particles",
                     self.particles
                 ));
             }
             None if step >= self.next_report => {
-                let left = (self.total - step) as f64 / rate.max(1e-9);
-                eprintln!(
-                    "step {step}/{} (t = {time:.4} s): {rate:.0} steps/s, {} left, {} particles",
+                say!(
+                    "step {step}/{} (t = {time:.4} s): {rate:.0} steps/s, {left} left, {} particles",
                     self.total,
-                    human_time(left),
                     self.particles
                 );
                 self.next_report = step + (self.total / 10).max(1);
@@ -611,11 +917,13 @@ fn particle_summary<L: ForceLaw>(world: &World<L>) -> String {
     let spheres = world.particles.len();
     let clumps = world.clumps().len();
     if clumps == 0 {
-        return format!("{spheres} spheres");
+        return count(spheres, "sphere");
     }
     let free = world.body_count() - clumps;
     format!(
-        "{clumps} clumps of {} spheres and {free} free spheres",
-        spheres - free
+        "{} of {} and {}",
+        count(clumps, "clump"),
+        count(spheres - free, "sphere"),
+        count(free, "free sphere")
     )
 }

@@ -70,20 +70,22 @@ fn markdown(reports: &[CaseReport]) -> String {
 pub fn run(args: &ValidateArgs) -> Result<ExitCode, String> {
     let start = Instant::now();
     let reports = all_cases();
-    eprintln!("# all cases ran in {:.1} s", start.elapsed().as_secs_f64());
+    say!("# all cases ran in {:.1} s", start.elapsed().as_secs_f64());
     for r in &reports {
-        println!("{} {}", if r.passes() { "pass" } else { "FAIL" }, r.title);
+        tell!("{} {}", if r.passes() { "pass" } else { "FAIL" }, r.title);
         for c in r.failures() {
-            println!(
+            tell!(
                 "    {}: measured {:.6e}, {:?}",
-                c.quantity, c.measured, c.reference
+                c.quantity,
+                c.measured,
+                c.reference
             );
         }
     }
     if let Some(path) = &args.write {
         std::fs::write(path, markdown(&reports))
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        println!("wrote {}", path.display());
+        tell!("wrote {}", path.display());
     }
     Ok(if reports.iter().all(CaseReport::passes) {
         ExitCode::SUCCESS

@@ -2,38 +2,10 @@
 //! files, bad input (exit status 2 with line and column), and a stopped run that resumes to a
 //! final state bitwise identical to an uninterrupted run (contact history included).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn dustsim(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dustsim"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("dustsim starts")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dustsim-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
-
-/// The drop test shortened to `duration`, written into `dir`.
-fn short_drop_test(dir: &Path, duration: &str) -> PathBuf {
-    let source = include_str!("../../../examples/drop-test/scenario.toml")
-        .replace("duration = \"0.5 s\"", &format!("duration = \"{duration}\""))
-        .replace("region = { box = { min = [\"-50 mm\", \"-50 mm\", \"245 mm\"], max = [\"50 mm\", \"50 mm\", \"255 mm\"] } }",
-                 "region = { box = { min = [\"-50 mm\", \"-50 mm\", \"2 mm\"], max = [\"50 mm\", \"50 mm\", \"12 mm\"] } }");
-    let path = dir.join("drop.toml");
-    std::fs::write(&path, source).unwrap();
-    path
-}
+use common::{dustsim, scratch, short_drop_test, stderr};
+use std::path::Path;
 
 #[test]
 fn check_prints_the_derived_figures() {
@@ -210,6 +182,7 @@ fn a_corrupt_checkpoint_is_refused_clearly() {
 #[cfg(unix)]
 #[test]
 fn sigterm_writes_a_checkpoint_and_exits_with_130() {
+    use std::process::Command;
     let dir = scratch("sigterm");
     let scenario = short_drop_test(&dir, "1000 s");
     let out = dir.join("run");

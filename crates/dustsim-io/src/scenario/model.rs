@@ -150,6 +150,32 @@ pub enum TemplateSource {
     },
 }
 
+impl Scenario {
+    /// Every file the scenario reads (mesh files, sphere-list files), as the paths it holds, so
+    /// that a run can point them at its own copies. A file used by several walls (a drum's
+    /// shell and lifters come from one source) appears once per wall.
+    pub fn input_files_mut(&mut self) -> Vec<&mut std::path::PathBuf> {
+        let meshes = self
+            .meshes
+            .iter_mut()
+            .filter_map(|(_, m)| match &mut m.source {
+                MeshSource::File { path, .. } => Some(path),
+                MeshSource::Drum { .. } => None,
+            });
+        let templates = self
+            .shapes
+            .iter_mut()
+            .filter_map(|(_, s)| match &mut s.kind {
+                ShapeKind::Clump(clump) => match &mut clump.source {
+                    TemplateSource::File(path) => Some(path),
+                    _ => None,
+                },
+                ShapeKind::Sphere { .. } => None,
+            });
+        meshes.chain(templates).collect()
+    }
+}
+
 impl Shape {
     /// Mean volume of one particle, m^3 (spheres: uniform radius distribution; clumps: the
     /// union of the member spheres).
