@@ -67,8 +67,28 @@ pub fn read_stl(
         path: path.to_path_buf(),
         source,
     };
-    let mut file = std::fs::File::open(path).map_err(read_error)?;
-    let indexed = stl_io::read_stl(&mut file).map_err(read_error)?;
+    let bytes = std::fs::read(path).map_err(read_error)?;
+    let invalid = |why: String| StlError::Read {
+        path: path.to_path_buf(),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, why),
+    };
+    check_layout(&bytes).map_err(invalid)?;
+    let indexed = stl_io::read_stl(&mut std::io::Cursor::new(&bytes)).map_err(|e| {
+        invalid(if looks_ascii(&bytes) {
+            format!("not a valid ASCII STL file ({e})")
+        } else {
+            format!("not a valid STL file ({e})")
+        })
+    })?;
+    if let Some(k) = indexed
+        .vertices
+        .iter()
+        .position(|v| !v.0.iter().all(|c| c.is_finite()))
+    {
+        return Err(invalid(format!(
+            "vertex {k} has a coordinate that is not a finite number; the file is damaged"
+        )));
+    }
     let vertices = indexed
         .vertices
         .iter()
@@ -86,6 +106,44 @@ pub fn read_stl(
         path: path.to_path_buf(),
         source,
     })
+}
+
+/// Whether the file starts as an ASCII STL does (`solid`, then a `facet` or `endsolid`).
+fn looks_ascii(bytes: &[u8]) -> bool {
+    let head = &bytes[..bytes.len().min(512)];
+    let text = String::from_utf8_lossy(head);
+    text.trim_start().starts_with("solid") && (text.contains("facet") || text.contains("endsolid"))
+}
+
+/// Checks the length of a binary STL file against the triangle count in its header (stl_io
+/// only says "failed to fill whole buffer" for a truncated file); the reason as text.
+fn check_layout(bytes: &[u8]) -> Result<(), String> {
+    if bytes.is_empty() {
+        return Err("the file is empty".into());
+    }
+    if looks_ascii(bytes) {
+        return Ok(());
+    }
+    if bytes.len() < 84 {
+        return Err(format!(
+            "{} bytes: shorter than the 84-byte header of a binary STL file, and not ASCII STL (which starts with `solid` and lists facets)",
+            bytes.len()
+        ));
+    }
+    let triangles = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
+    let expected = 84 + 50 * triangles;
+    let found = bytes.len() as u64;
+    if found < expected {
+        return Err(format!(
+            "truncated: its header announces {triangles} triangles ({expected} bytes), the file has {found} bytes"
+        ));
+    }
+    if found > expected {
+        return Err(format!(
+            "{found} bytes, but its header announces {triangles} triangles ({expected} bytes): the file is damaged, or not STL"
+        ));
+    }
+    Ok(())
 }
 
 /// Writes a mesh as a binary STL file (metres), so that generated tester geometry can be

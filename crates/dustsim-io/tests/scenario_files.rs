@@ -315,6 +315,94 @@ fn a_missing_or_broken_mesh_file_is_reported_at_its_key() {
     );
 }
 
+/// The drop test with its `[shapes.pellet]` section replaced by `shape`.
+fn with_sphere_shape(shape: &str) -> String {
+    EXAMPLES[0].replace(
+        "[shapes.pellet]\nkind = \"sphere\"\ndiameter = \"3.8 mm\"\nmaterial = \"pe\"",
+        shape,
+    )
+}
+
+#[test]
+fn a_pair_given_twice_names_both_entries() {
+    let source = EXAMPLES[0].replace(
+        "[[interactions]]\npair = [\"steel\", \"steel\"]",
+        "[[interactions]]\npair = [\"steel\", \"pe\"]\nrestitution = 0.9\nfriction = 0.1\n\n[[interactions]]\npair = [\"steel\", \"steel\"]",
+    );
+    assert_ne!(source, EXAMPLES[0]);
+    let text = rendered(&source);
+    let first_line = EXAMPLES[0]
+        .lines()
+        .position(|l| l == "pair = [\"pe\", \"steel\"]")
+        .unwrap()
+        + 1;
+    let second_line = source
+        .lines()
+        .position(|l| l == "pair = [\"steel\", \"pe\"]")
+        .unwrap()
+        + 1;
+    assert!(
+        text.contains(&format!(
+            "test.toml:{second_line}:8: error: interactions[2].pair: = [\"steel\", \"pe\"] is given twice"
+        )),
+        "{text}"
+    );
+    assert!(
+        text.contains(&format!(
+            "test.toml:{first_line}:8: note: the first entry for this pair is here"
+        )),
+        "{text}"
+    );
+}
+
+#[test]
+fn sphere_size_problems_name_the_key_given_and_nothing_else() {
+    // Zero or negative diameter: named as diameter, at its value, with a fix.
+    for bad in ["0", "\"-3.8 mm\""] {
+        let source = with_sphere_shape(&format!(
+            "[shapes.pellet]\nkind = \"sphere\"\ndiameter = {bad}\nmaterial = \"pe\""
+        ));
+        let d = problems(&source);
+        assert_eq!(d.problems.len(), 1, "{}", d.render("test.toml", &source));
+        let p = &d.problems[0];
+        assert_eq!(p.path, "shapes.pellet.diameter");
+        assert!(p.message.contains("is not positive"), "{}", p.message);
+        assert!(
+            p.hint.as_deref().unwrap_or("").contains("diameter = "),
+            "{p:?}"
+        );
+        // Not a follow-on error about the fill's volume.
+    }
+    // Both radius and diameter: one clear problem.
+    let source = with_sphere_shape(
+        "[shapes.pellet]\nkind = \"sphere\"\ndiameter = \"3.8 mm\"\nradius = \"1.9 mm\"\nmaterial = \"pe\"",
+    );
+    let d = problems(&source);
+    assert_eq!(d.problems.len(), 1, "{}", d.render("test.toml", &source));
+    assert_eq!(d.problems[0].path, "shapes.pellet.radius");
+    assert!(d.problems[0].message.contains("together with diameter"));
+    assert!(!d.render("t", &source).contains("did you mean `radius`"));
+}
+
+#[test]
+fn a_huge_value_is_not_echoed_whole() {
+    let huge = "9".repeat(200_000);
+    for source in [
+        EXAMPLES[0].replace("restitution = 0.5", &format!("restitution = \"{huge}\"")),
+        EXAMPLES[0].replace("count = 25", &format!("count = \"{huge}\"")),
+        EXAMPLES[0].replace("\"0.5 s\"", &format!("\"5 {huge}\"")),
+    ] {
+        let text = rendered(&source);
+        assert!(
+            text.len() < 2_000,
+            "{} characters: {}",
+            text.len(),
+            &text[..300]
+        );
+        assert!(text.contains("characters)"), "{text}");
+    }
+}
+
 #[test]
 fn invalid_toml_names_its_line() {
     let text = rendered("[simulation]\nduration = \n");

@@ -89,7 +89,19 @@ fn broken_files_give_clear_errors() {
         let path = dir.join(format!("cut{cut}.stl"));
         std::fs::write(&path, &bytes[..cut]).unwrap();
         let e = read_stl(&path, &Placement::default()).expect_err("a truncated file is refused");
-        assert!(e.to_string().contains("cut"), "{e}");
+        let message = e.to_string();
+        assert!(message.contains("cut"), "{e}");
+        // Says what is wrong, not "failed to fill whole buffer".
+        assert!(
+            [
+                "empty",
+                "shorter than the 84-byte header",
+                "truncated: its header announces"
+            ]
+            .iter()
+            .any(|m| message.contains(m)),
+            "{message}"
+        );
     }
     let nan = dir.join("nan.stl");
     std::fs::write(
@@ -117,9 +129,63 @@ fn broken_files_give_clear_errors() {
     }
     let text = dir.join("text.stl");
     std::fs::write(&text, "this is not an STL file at all").unwrap();
-    assert!(read_stl(&text, &Placement::default()).is_err());
+    let e = read_stl(&text, &Placement::default()).unwrap_err();
+    assert!(e.to_string().contains("not ASCII STL"), "{e}");
     assert!(matches!(
         read_stl(&dir.join("missing.stl"), &Placement::default()),
         Err(StlError::Read { .. })
     ));
+}
+
+/// The bytes of the EN 15051 drum as binary STL, and the tetrahedron as ASCII STL.
+fn sample_files() -> &'static [Vec<u8>; 2] {
+    static FILES: std::sync::OnceLock<[Vec<u8>; 2]> = std::sync::OnceLock::new();
+    FILES.get_or_init(|| {
+        let dir = scratch("samples");
+        let good = dir.join("drum.stl");
+        write_stl(&good, &Drum::en15051().mesh().unwrap()).unwrap();
+        [
+            std::fs::read(&good).unwrap(),
+            ASCII_TETRAHEDRON.as_bytes().to_vec(),
+        ]
+    })
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(300))]
+
+    /// Any truncation of a binary or ASCII STL file is refused with the file's name, or (for an
+    /// ASCII file cut between facets) read as a smaller mesh; never a panic.
+    #[test]
+    fn truncated_files_never_panic(which in 0usize..2, at in proptest::prelude::any::<proptest::sample::Index>()) {
+        let bytes = &sample_files()[which];
+        let cut = at.index(bytes.len());
+        let dir = scratch("prop-cut");
+        let path = dir.join("cut.stl");
+        std::fs::write(&path, &bytes[..cut]).unwrap();
+        if let Err(e) = read_stl(&path, &Placement::default()) {
+            proptest::prop_assert!(e.to_string().contains("cut.stl"), "{}", e);
+        }
+    }
+
+    /// Random bytes written over a stretch of a valid file: an error naming the file or a
+    /// checked mesh with finite vertices; never a panic.
+    #[test]
+    fn damaged_files_never_panic(
+        which in 0usize..2,
+        at in proptest::prelude::any::<proptest::sample::Index>(),
+        patch in proptest::collection::vec(proptest::prelude::any::<u8>(), 1..12),
+    ) {
+        let mut bytes = sample_files()[which].clone();
+        let start = at.index(bytes.len());
+        let end = (start + patch.len()).min(bytes.len());
+        bytes[start..end].copy_from_slice(&patch[..end - start]);
+        let dir = scratch("prop-flip");
+        let path = dir.join("damaged.stl");
+        std::fs::write(&path, &bytes).unwrap();
+        match read_stl(&path, &Placement::default()) {
+            Err(e) => proptest::prop_assert!(e.to_string().contains("damaged.stl"), "{}", e),
+            Ok((mesh, _)) => proptest::prop_assert!(mesh.vertices.iter().all(|v| v.is_finite())),
+        }
+    }
 }

@@ -53,7 +53,7 @@ pub struct NewArgs {
     /// Which template.
     #[arg(value_enum)]
     template: Template,
-    /// File to write (default: `<template>.toml` here).
+    /// File to write (default: `<template>.toml` here; `-`: standard output).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Replace the file if it exists.
@@ -63,6 +63,18 @@ pub struct NewArgs {
 
 /// Writes the template.
 pub fn run(args: &NewArgs) -> Result<ExitCode, Failure> {
+    if args.out.as_deref() == Some(std::path::Path::new("-")) {
+        use std::io::Write;
+        return match std::io::stdout().write_all(args.template.text().as_bytes()) {
+            Ok(()) => Ok(ExitCode::SUCCESS),
+            // A closed pipe (`| head`) has taken what it wanted.
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
+            Err(e) => Err(Failure {
+                code: 1,
+                message: format!("cannot write the template to standard output: {e}"),
+            }),
+        };
+    }
     let path = args
         .out
         .clone()

@@ -118,9 +118,12 @@ pub fn load(name: &str, source: &str, base_dir: &Path) -> Result<Scenario, Failu
                 .iter()
                 .filter(|p| p.severity == dustsim_io::scenario::Severity::Error)
                 .count();
+            // The problems are printed as they are (each line already says `error:`); the
+            // failure only sums them up.
+            say_raw!("{}", problems.render(name, source));
             Err(Failure::input(format!(
-                "{}{name}: {n} problem(s); nothing was run",
-                problems.render(name, source)
+                "{name}: {}; nothing was run",
+                count(n, "problem")
             )))
         }
     }

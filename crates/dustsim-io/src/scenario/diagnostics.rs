@@ -25,6 +25,30 @@ pub struct Problem {
     pub message: String,
     /// How to fix it.
     pub hint: Option<String>,
+    /// A second place in the file that the problem involves (the first of two duplicates).
+    pub note: Option<Note>,
+}
+
+/// A second place in the file that a problem involves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Note {
+    /// Byte range in the file, when known.
+    pub span: Option<Range<usize>>,
+    /// What is there.
+    pub message: String,
+}
+
+/// Longest value echoed whole in a message, characters.
+const ECHO_LIMIT: usize = 60;
+
+/// A value as written, for a message: whole when short, else its start and its length.
+pub fn echo(text: &str) -> String {
+    let n = text.chars().count();
+    if n <= ECHO_LIMIT {
+        return text.to_string();
+    }
+    let start: String = text.chars().take(40).collect();
+    format!("{start}... ({n} characters)")
 }
 
 /// All problems found in one file.
@@ -57,6 +81,26 @@ impl Diagnostics {
         self.push(Severity::Warning, path, span, message.into(), hint);
     }
 
+    /// Records an error that involves a second place in the file (`note_span`, described by
+    /// `note`), such as the first of two entries that may not both be given.
+    pub fn error_with_note(
+        &mut self,
+        path: &str,
+        span: Option<Range<usize>>,
+        message: impl Into<String>,
+        hint: Option<String>,
+        note_span: Option<Range<usize>>,
+        note: impl Into<String>,
+    ) {
+        self.push(Severity::Error, path, span, message.into(), hint);
+        if let Some(last) = self.problems.last_mut() {
+            last.note = Some(Note {
+                span: note_span,
+                message: note.into(),
+            });
+        }
+    }
+
     fn push(
         &mut self,
         severity: Severity,
@@ -71,6 +115,7 @@ impl Diagnostics {
             span,
             message,
             hint,
+            note: None,
         });
     }
 
@@ -96,6 +141,13 @@ impl Diagnostics {
                 "{file}:{line}:{column}: {kind}: {}: {}\n",
                 p.path, p.message
             ));
+            if let Some(note) = &p.note {
+                let (line, column) = note
+                    .span
+                    .as_ref()
+                    .map_or((1, 1), |s| line_column(source, s.start));
+                out.push_str(&format!("{file}:{line}:{column}: note: {}\n", note.message));
+            }
             if let Some(hint) = &p.hint {
                 out.push_str(&format!("    hint: {hint}\n"));
             }

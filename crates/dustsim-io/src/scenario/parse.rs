@@ -9,7 +9,7 @@ use dustsim_core::timestep::{RAYLEIGH_FRACTION_LIMIT, TimeStepChoice, rayleigh_t
 use dustsim_core::wall::{Motion, Wall, WallShape};
 use toml_edit::Document;
 
-use super::diagnostics::{Diagnostics, closest};
+use super::diagnostics::{Diagnostics, Severity, closest};
 use super::model::{
     Amount, ClumpShape, Fill, MeshGeometry, MeshSource, Output, Region, Scenario, Shape, ShapeKind,
     Simulation, TemplateSource,
@@ -321,12 +321,16 @@ fn read_materials(root: &Node<'_>, d: &mut Diagnostics) -> Vec<(String, Material
     out
 }
 
+/// Where something is in the file, when known.
+type Span = Option<std::ops::Range<usize>>;
+
 fn read_interactions(
     root: &Node<'_>,
     d: &mut Diagnostics,
     materials: &[&str],
 ) -> Vec<(usize, usize, InteractionProperties)> {
     let mut out = Vec::new();
+    let mut seen: Vec<(usize, usize, Span)> = Vec::new();
     for node in root.children(d, "interactions") {
         let pair = node.value("pair").and_then(|found| {
             let names: Option<Vec<String>> = found
@@ -397,6 +401,25 @@ fn read_interactions(
                 );
             }
         }
+        let pair_span = node.value("pair").and_then(|f| f.span);
+        if let Some((a, b)) = pair {
+            let same = |&(x, y, _): &(usize, usize, Span)| (x, y) == (a, b) || (y, x) == (a, b);
+            if let Some((_, _, first_span)) = seen.iter().find(|e| same(e)).cloned() {
+                d.error_with_note(
+                    &node.path_of("pair"),
+                    pair_span.clone(),
+                    format!(
+                        "= [\"{}\", \"{}\"] is given twice",
+                        materials[a], materials[b]
+                    ),
+                    Some("keep one [[interactions]] entry per pair of materials".into()),
+                    first_span,
+                    "the first entry for this pair is here",
+                );
+                continue;
+            }
+            seen.push((a, b, pair_span));
+        }
         if let (Some((a, b)), Some(restitution), Some(friction)) = (pair, restitution, friction) {
             out.push((
                 a,
@@ -463,26 +486,39 @@ fn material_index(node: &Node<'_>, d: &mut Diagnostics, materials: &[&str]) -> O
     k
 }
 
-/// A radius given as `radius` or `diameter`.
+/// A radius given as `radius` or `diameter` (one of them).
 fn radius_of(node: &Node<'_>, d: &mut Diagnostics, example: &str) -> Option<f64> {
-    let r = if node.has("diameter") {
-        node.quantity(d, "diameter", Length).map(|x| 0.5 * x)
-    } else if node.has("radius") {
-        node.quantity(d, "radius", Length)
-    } else {
-        node.missing(
-            d,
-            "radius",
-            &format!("add radius = {example} (or diameter)"),
-        );
-        None
-    }?;
+    let (key, factor) = match (node.has("radius"), node.has("diameter")) {
+        (true, true) => {
+            let found = node.value("radius");
+            d.error(
+                &node.path_of("radius"),
+                found.and_then(|f| f.span),
+                "is given together with diameter",
+                Some("give the size once: radius or diameter, not both".into()),
+            );
+            ("diameter", 0.5)
+        }
+        (false, true) => ("diameter", 0.5),
+        (true, false) => ("radius", 1.0),
+        (false, false) => {
+            node.missing(
+                d,
+                "diameter",
+                &format!("add diameter = {example} (or radius)"),
+            );
+            return None;
+        }
+    };
+    let r = node.quantity(d, key, Length)? * factor;
     if r <= 0.0 {
         d.error(
-            &node.path_of("radius"),
-            node.span.clone(),
-            format!("= {r} m is not positive"),
-            None,
+            &node.path_of(key),
+            node.value(key).and_then(|f| f.span),
+            format!("= {} m is not positive", r / factor),
+            Some(format!(
+                "a particle's {key} is a positive length, e.g. {key} = {example}"
+            )),
         );
         return None;
     }
@@ -571,7 +607,7 @@ fn read_sphere(node: &Node<'_>, d: &mut Diagnostics) -> Option<ShapeKind> {
             );
         }
     }
-    let radius = radius_of(node, d, "\"1.9 mm\"");
+    let radius = radius_of(node, d, "\"3.8 mm\"");
     let spread = node
         .quantity(d, "radius_spread", Dimensionless)
         .unwrap_or(0.0);
@@ -1423,7 +1459,16 @@ fn check_fills(
             .get(k)
             .and_then(|n| n.value("region"))
             .and_then(|f| f.span);
-        let shape = &shapes[fill.shape].1;
+        let (shape_name, shape) = &shapes[fill.shape];
+        // A shape with an error is a stand-in: checking a fill of it would report a second,
+        // misleading problem.
+        let shape_path = format!("shapes.{shape_name}");
+        if d.problems.iter().any(|p| {
+            p.severity == Severity::Error
+                && (p.path == shape_path || p.path.starts_with(&format!("{shape_path}.")))
+        }) {
+            continue;
+        }
         let Some((_, material)) = materials.get(shape.material) else {
             continue;
         };

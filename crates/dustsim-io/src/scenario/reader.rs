@@ -7,7 +7,7 @@ use std::ops::Range;
 use dustsim_core::math::DVec3;
 use toml_edit::{Item, TableLike, Value};
 
-use super::diagnostics::{Diagnostics, closest};
+use super::diagnostics::{Diagnostics, closest, echo};
 use crate::units::{Dimension, QuantityError, parse_quantity};
 
 /// A table of the scenario (a `[section]` or an inline `{ ... }`), with its path.
@@ -33,7 +33,7 @@ pub struct Found<'a> {
 impl Found<'_> {
     /// The value as written, for messages.
     pub fn text(&self) -> String {
-        self.item.to_string().trim().to_string()
+        echo(self.item.to_string().trim())
     }
 }
 
@@ -315,7 +315,7 @@ fn quantity_of(
     value: Option<&Value>,
     dimension: Dimension,
 ) -> Option<f64> {
-    let text = value.map_or_else(|| found.text(), |v| v.to_string().trim().to_string());
+    let text = value.map_or_else(|| found.text(), |v| echo(v.to_string().trim()));
     let example = match dimension {
         Dimension::Dimensionless => "a number, e.g. 0.5".to_string(),
         _ => format!(
@@ -356,7 +356,7 @@ fn quantity_of(
             d.error(
                 &found.path,
                 found.span.clone(),
-                format!("= {text}: \"{unit}\" is not a unit of {dimension}"),
+                format!("= {text}: \"{}\" is not a unit of {dimension}", echo(&unit)),
                 Some(format!("use one of: {}", dimension.accepted_units())),
             );
             None
