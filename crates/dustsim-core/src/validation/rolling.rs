@@ -187,7 +187,7 @@ pub fn rolling_forms_on_a_pair() -> CaseReport {
     let mut checks = Vec::new();
     let mut both = |name: &str, (on_i, on_j): (f64, f64), lever_i: f64, lever_j: f64| {
         for (body, measured, lever) in [("i", on_i, lever_i), ("j", on_j, lever_j)] {
-            let quantity = format!("{name}: |M_{body}| (N m)");
+            let quantity = format!("{name}: size of M_{body} (N m)");
             checks.push(if lever == 0.0 {
                 Check::below(quantity, measured, 1e-20)
             } else {
