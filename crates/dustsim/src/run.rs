@@ -322,44 +322,139 @@ struct Checker {
     scenario: Scenario,
 }
 
-/// Steps the trial of `dustsim check` takes at least, and the neighbour rebuilds it waits for.
+/// Steps the trial of `dustsim check` takes at least.
 const TRIAL_MIN_STEPS: u64 = 1000;
 /// Neighbour rebuilds (with their mesh proximity checks) the trial waits for, when it can.
 const TRIAL_MIN_REBUILDS: u64 = 3;
 /// Largest share of the run the trial takes.
 const TRIAL_MAX_SHARE: f64 = 0.05;
-/// Wall-clock time after which the trial stops, s.
-const TRIAL_MAX_SECONDS: f64 = 20.0;
+/// Wall-clock time after which a trial stops, s.
+const TRIAL_MAX_SECONDS: f64 = 15.0;
+
+/// What a trial of some steps measured.
+struct Trial {
+    /// Steps taken.
+    steps: u64,
+    /// Wall-clock seconds per step.
+    per_step: f64,
+    /// Neighbour rebuilds during the trial.
+    rebuilds: u64,
+    /// Touching pairs at its end.
+    contacts: usize,
+}
+
+/// Steps `world` long enough to include neighbour rebuilds and mesh proximity checks (a few
+/// steps without them underestimate by a factor of two or more), at most `max_steps`.
+fn trial<L: ForceLaw>(world: &mut World<L>, max_steps: u64) -> Result<Trial, Failure> {
+    let rebuilds_before = world.neighbour_rebuilds();
+    let start = Instant::now();
+    let mut steps = 0;
+    while steps < max_steps {
+        world.step().map_err(|e| Failure::run(e.to_string()))?;
+        steps += 1;
+        let rebuilt = world.neighbour_rebuilds() - rebuilds_before >= TRIAL_MIN_REBUILDS;
+        if (steps >= TRIAL_MIN_STEPS && rebuilt)
+            || start.elapsed().as_secs_f64() > TRIAL_MAX_SECONDS
+        {
+            break;
+        }
+    }
+    Ok(Trial {
+        steps,
+        per_step: start.elapsed().as_secs_f64() / steps.max(1) as f64,
+        rebuilds: world.neighbour_rebuilds() - rebuilds_before,
+        contacts: world.pair_contact_count(),
+    })
+}
+
+/// How far `settle` went.
+#[derive(Clone, Copy)]
+struct Settled {
+    /// Simulated time reached, s.
+    time: f64,
+    /// Whether the contact count levelled off (else a cap stopped it).
+    levelled: bool,
+}
+
+/// Steps `world` until its pair contact count levels off (within 5 % over 500 steps, with at
+/// least one contact per two spheres), at most `max_steps` steps or [`TRIAL_MAX_SECONDS`].
+fn settle<L: ForceLaw>(world: &mut World<L>, max_steps: u64) -> Result<Settled, Failure> {
+    const BLOCK: u64 = 500;
+    let start = Instant::now();
+    let mut last = world.pair_contact_count();
+    let mut taken = 0;
+    while taken < max_steps && start.elapsed().as_secs_f64() < TRIAL_MAX_SECONDS {
+        world
+            .run_steps(BLOCK)
+            .map_err(|e| Failure::run(e.to_string()))?;
+        taken += BLOCK;
+        let now = world.pair_contact_count();
+        if 2 * now >= world.particles.len() && now.abs_diff(last) as f64 <= 0.05 * now as f64 {
+            return Ok(Settled {
+                time: world.time(),
+                levelled: true,
+            });
+        }
+        last = now;
+    }
+    Ok(Settled {
+        time: world.time(),
+        levelled: false,
+    })
+}
+
+/// Wall-clock seconds to write one set of ParaView files of `world` (particles and walls), in
+/// a temporary folder that is removed again.
+fn output_cost<L: ForceLaw>(world: &World<L>, extent: f64) -> f64 {
+    let dir = std::env::temp_dir().join(format!("dustsim-check-{}", std::process::id()));
+    if std::fs::create_dir_all(&dir).is_err() {
+        return 0.0;
+    }
+    let start = Instant::now();
+    let _ = write_particles(&dir.join("p.vtu"), &world.particles, world.clumps());
+    for (k, wall) in world.walls().iter().enumerate() {
+        let _ = write_wall(&dir.join(format!("w{k}.vtu")), &wall.current, extent);
+    }
+    for (k, mesh) in world.meshes().iter().enumerate() {
+        let _ = write_mesh(&dir.join(format!("m{k}.vtu")), &mesh.mesh, &mesh.pose);
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&dir);
+    seconds
+}
 
 impl LawVisitor for Checker {
     type Output = Result<ExitCode, Failure>;
 
     fn visit<L: ForceLaw>(self, law: L) -> Self::Output {
-        let mut world =
-            build_world(&self.scenario, law).map_err(|e| Failure::input(e.to_string()))?;
+        let scenario = &self.scenario;
+        let mut world = build_world(scenario, law).map_err(|e| Failure::input(e.to_string()))?;
         world.prepare().map_err(|e| Failure::input(e.to_string()))?;
         let report = world
             .time_step_report()
             .map_err(|e| Failure::input(e.to_string()))?;
-        let duration = self.scenario.simulation.duration;
+        let duration = scenario.simulation.duration;
         let steps = (duration / report.time_step - 1e-9).ceil() as u64;
-        // The trial runs long enough to include neighbour rebuilds and mesh proximity checks
-        // (a few steps without them underestimate by a factor of two or more).
         let max_trial = ((steps as f64 * TRIAL_MAX_SHARE) as u64).max(TRIAL_MIN_STEPS.min(steps));
-        let rebuilds_before = world.neighbour_rebuilds();
-        let start = Instant::now();
-        let mut trial = 0;
-        while trial < max_trial {
-            world.step().map_err(|e| Failure::run(e.to_string()))?;
-            trial += 1;
-            let elapsed = start.elapsed().as_secs_f64();
-            let rebuilt = world.neighbour_rebuilds() - rebuilds_before >= TRIAL_MIN_REBUILDS;
-            if (trial >= TRIAL_MIN_STEPS && rebuilt) || elapsed > TRIAL_MAX_SECONDS {
-                break;
-            }
-        }
-        let per_step = start.elapsed().as_secs_f64() / trial.max(1) as f64;
-        let rebuilds = world.neighbour_rebuilds() - rebuilds_before;
+        let frames = scenario
+            .output
+            .vtk_every
+            .map_or(0.0, |e| (duration / e).floor() + 1.0);
+        let output = frames * output_cost(&world, extent_of(scenario));
+        let first = trial(&mut world, max_trial)?;
+        // A fill placed at random falls as a loose cloud and settles into a bed whose steps cost
+        // two to ten times more (contacts, longer neighbour lists): when the fill has few
+        // contacts, run on until the contact count levels off (or a cap), then time again.
+        let spheres = world.particles.len();
+        let settled = if first.contacts < spheres / 2 {
+            Some(settle(&mut world, steps / 4)?)
+        } else {
+            None
+        };
+        let settled_trial = match settled {
+            Some(_) => Some(trial(&mut world, max_trial)?),
+            None => None,
+        };
         tell!("particles:        {}", particle_summary(&world));
         let triangles: usize = world.meshes().iter().map(|m| m.mesh.triangles.len()).sum();
         tell!(
@@ -380,14 +475,40 @@ impl LawVisitor for Checker {
             report.contact_time / report.time_step
         );
         tell!("duration:         {duration} s, {steps} steps");
-        tell!(
-            "estimated run:    {} (from {trial} trial steps, t = 0 to {:.3} s, {} and {} on {}; the rate falls as particles come into contact, so a run that starts from a loose fill takes longer)",
-            human_time(per_step * steps as f64),
-            world.time(),
-            count(rebuilds as usize, "neighbour rebuild"),
-            count(world.pair_contact_count(), "pair contact"),
-            count(rayon::current_num_threads(), "thread")
-        );
+        let threads = count(rayon::current_num_threads(), "thread");
+        let describe = |t: &Trial| {
+            format!(
+                "{} steps with {} and {}",
+                t.steps,
+                count(t.rebuilds as usize, "neighbour rebuild"),
+                count(t.contacts, "pair contact")
+            )
+        };
+        let run_time = |t: &Trial| human_time(t.per_step * steps as f64 + output);
+        let output_note = if output > 0.0 {
+            format!(", {} of it ParaView output", human_time(output))
+        } else {
+            String::new()
+        };
+        match (settled, settled_trial) {
+            (Some(settled), Some(later)) => tell!(
+                "estimated run:    {} on {threads}{output_note} (at the rate of the bed {} t = {:.3} s: {}; at the rate of the start, {})",
+                run_time(&later),
+                if settled.levelled {
+                    "settled at"
+                } else {
+                    "still settling at"
+                },
+                settled.time,
+                describe(&later),
+                run_time(&first)
+            ),
+            _ => tell!(
+                "estimated run:    {} on {threads}{output_note} (from {} of the fill as placed)",
+                run_time(&first),
+                describe(&first)
+            ),
+        }
         for w in &report.warnings {
             tell!("warning: {w}");
         }
@@ -886,7 +1007,7 @@ impl Progress {
         }
         let elapsed = self.start.elapsed().as_secs_f64().max(1e-9);
         let rate = (step - self.first) as f64 / elapsed;
-        let left = human_time(self.total.saturating_sub(step) as f64 / rate.max(1e-9));
+        let left = human_time(time_left(self.total, self.first, step, elapsed));
         match &self.bar {
             Some(bar) => {
                 bar.set_position(step);
@@ -914,6 +1035,13 @@ impl Progress {
     }
 }
 
+/// Seconds left to reach step `total` at the rate of this process (`step - first` steps in
+/// `elapsed` s): the steps before `first`, done by an earlier process, took no time here.
+fn time_left(total: u64, first: u64, step: u64, elapsed: f64) -> f64 {
+    let rate = step.saturating_sub(first) as f64 / elapsed.max(1e-9);
+    total.saturating_sub(step) as f64 / rate.max(1e-9)
+}
+
 /// The particles of `world` in words: "720 spheres", or "420 clumps of 1680 spheres and 0 free
 /// spheres".
 fn particle_summary<L: ForceLaw>(world: &World<L>) -> String {
@@ -929,4 +1057,39 @@ fn particle_summary<L: ForceLaw>(world: &World<L>) -> String {
         count(spheres - free, "sphere"),
         count(free, "free sphere")
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn time_left_counts_only_this_process_s_steps() {
+        // Resumed at step 50 000 of 100 000; 10 000 steps in 20 s since: 40 000 left at
+        // 500 steps/s is 80 s (not the 20 s that 60 000 steps in 20 s would give).
+        assert_eq!(time_left(100_000, 50_000, 60_000, 20.0), 80.0);
+        assert_eq!(time_left(100_000, 0, 100_000, 20.0), 0.0);
+    }
+
+    #[test]
+    fn outputs_fall_on_the_step_grid_and_continue_after_a_resume() {
+        // Every 1 ms with dt = 12.354 us: the steps nearest to each millisecond.
+        let dt = 12.354e-6;
+        let mut from_start = Schedule::new(Some(1e-3), dt, None);
+        let due: Vec<u64> = (0..400).filter(|&s| from_start.due(s)).collect();
+        let expected: Vec<u64> = (0..5)
+            .map(|m| (m as f64 * 1e-3 / dt).round() as u64)
+            .collect();
+        assert_eq!(due, expected);
+        // Resumed at an output step, at the step after, and between outputs: the same sequence
+        // goes on, the output at the resume step itself is not repeated.
+        for resumed in [expected[2], expected[2] + 1, expected[2] + 40] {
+            let mut after = Schedule::new(Some(1e-3), dt, Some(resumed));
+            let next: Vec<u64> = (resumed..400).filter(|&s| after.due(s)).collect();
+            let want: Vec<u64> = expected.iter().copied().filter(|&s| s > resumed).collect();
+            assert_eq!(next, want, "resumed at {resumed}");
+        }
+        let mut never = Schedule::new(None, dt, None);
+        assert!((0..1000).all(|s| !never.due(s)));
+    }
 }

@@ -28,6 +28,9 @@ fn check_prints_the_derived_figures() {
         "Rayleigh time:",
         "steps",
         "estimated run:",
+        // The trial is long enough to include neighbour rebuilds.
+        "1000 steps with",
+        "neighbour rebuild",
     ] {
         assert!(out.contains(expected), "missing {expected} in {out}");
     }
@@ -223,6 +226,50 @@ fn new_writes_a_template_that_checks() {
     assert!(dir.join("poured-bed.toml").exists());
     let o = dustsim(&["new", "poured-bed"], &dir);
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn new_to_standard_output_prints_the_template() {
+    let dir = scratch("new-stdout");
+    let o = dustsim(&["new", "drop-test", "--out", "-"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.starts_with("# Drop test"), "{text}");
+    assert!(text.contains("[simulation]"));
+    assert!(!dir.join("-").exists(), "a file named - was written");
+}
+
+#[test]
+fn messages_say_error_once_and_count_in_words() {
+    let dir = scratch("wording");
+    let path = dir.join("bad.toml");
+    std::fs::write(
+        &path,
+        "[simulation]\nduration = \"60 s\"\ncontact = { law = \"hertz\" }\n",
+    )
+    .unwrap();
+    let o = dustsim(&["run", path.to_str().unwrap()], &dir);
+    let e = stderr(&o);
+    assert!(
+        e.lines().all(|l| l.matches("error:").count() <= 1),
+        "a line says error twice: {e}"
+    );
+    assert!(!e.contains("problem(s)"), "{e}");
+    let scenario = short_drop_test(&dir, "5 ms");
+    let o = dustsim(
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            dir.join("run").to_str().unwrap(),
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("25 spheres, 1 wall;"), "{e}");
+    let log = std::fs::read_to_string(dir.join("run/run.log")).unwrap();
+    assert!(!log.contains("1 threads"), "{log}");
 }
 
 #[test]
