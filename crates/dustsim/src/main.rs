@@ -59,13 +59,14 @@ enum Command {
     #[command(verbatim_doc_comment)]
     Run(run::RunArgs),
     /// Validate a scenario file and print the derived figures (particle count, time step,
-    /// Rayleigh time, steps, estimated run time from a short trial) without running it.
+    /// Rayleigh time, steps, estimated run time from a trial that lets a poured fill settle)
+    /// without running it.
     ///
     /// Example:
     ///   dustsim check examples/rotating-drum/scenario.toml
     #[command(verbatim_doc_comment)]
     Check(run::CheckArgs),
-    /// Continue a stopped run from its last checkpoint.
+    /// Continue a stopped run from its last checkpoint (or extend a finished one with --until).
     ///
     /// Example:
     ///   dustsim resume runs/bed
@@ -87,7 +88,8 @@ enum Command {
     /// Measure throughput (particle-steps per second) of the engine's benchmark cases.
     ///
     /// Each case is a settled bed of polyethylene spheres (Hertz-Mindlin with constant
-    /// directional torque rolling friction) in a steel box, timed on 1 thread and on all cores.
+    /// directional torque rolling friction in the relative form) in a steel box, timed on 1
+    /// thread and on all cores.
     ///
     /// Examples:
     ///   dustsim bench
