@@ -9,7 +9,7 @@ use dustsim_core::model::rolling::RelativeConstantTorque;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::neighbour::VerletList;
 use dustsim_core::pipeline::WorldSettings;
-use dustsim_core::scene::settled_bed;
+use dustsim_testers::scene::settled_bed;
 
 type Law = ContactLaw<Hertz, Mindlin, RelativeConstantTorque>;
 

@@ -211,7 +211,7 @@ pub fn rotate_into_tangent_plane4(history: V4, normal: V4) -> V4 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::SplitMix64;
+    use crate::random::SplitMix64;
 
     /// Every lane operation gives bitwise the scalar operation's result.
     #[test]

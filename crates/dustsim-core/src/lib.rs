@@ -18,9 +18,8 @@ pub mod math;
 pub mod model;
 pub mod neighbour;
 pub mod pipeline;
-pub mod scene;
+pub mod random;
 pub mod timestep;
-pub mod validation;
 pub mod wall;
 
 pub use error::DemError;

@@ -8,9 +8,9 @@ use dustsim_core::material::{InteractionProperties, Material, MaterialTable};
 use dustsim_core::math::DVec3;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::timestep::TimeStepChoice;
-use dustsim_core::validation::hertz_mindlin;
+use dustsim_validation::hertz_mindlin;
 
-fn steel_world(dt: f64) -> World<dustsim_core::validation::HertzMindlin> {
+fn steel_world(dt: f64) -> World<dustsim_validation::HertzMindlin> {
     let steel = Material {
         density: 7800.0,
         poisson_ratio: 0.3,

@@ -14,10 +14,11 @@ use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
-use dustsim_core::scene::{PE, STEEL, SplitMix64, pellet_materials};
+use dustsim_core::random::SplitMix64;
 use dustsim_core::timestep::TimeStepChoice;
-use dustsim_core::validation::{floor, hertz_mindlin};
 use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_testers::scene::{PE, STEEL, pellet_materials};
+use dustsim_validation::{floor, hertz_mindlin};
 use std::f64::consts::PI;
 
 type Resting = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
@@ -264,7 +265,7 @@ fn pellet_dropped_end_on_and_flat_rebounds_as_the_contact_law_says() {
     }
     // The 1-sphere clump rebounds exactly as the sphere does (the restitution of the law).
     let (one, _, _) = drop(&pellet("pellet-1s"), DVec3::Z, dt);
-    let sphere = dustsim_core::validation::impact::normal_impact(
+    let sphere = dustsim_validation::impact::normal_impact(
         hertz_mindlin(false),
         pellet_materials(),
         r,

@@ -18,7 +18,8 @@ use dustsim_core::model::rolling::{
     RelativeConstantTorque, RelativeRollingConstantTorque,
 };
 use dustsim_core::model::tangential::{LinearTangential, Mindlin};
-use dustsim_core::scene::{POLYETHYLENE, SplitMix64};
+use dustsim_core::random::SplitMix64;
+use dustsim_testers::scene::POLYETHYLENE;
 
 const DT: f64 = 1e-5;
 

@@ -13,7 +13,7 @@ use dustsim_core::model::normal::{Hertz, LinearSpringDashpot};
 use dustsim_core::model::rolling::{ElasticPlasticSpringDashpot, RelativeConstantTorque};
 use dustsim_core::model::tangential::{LinearTangential, Mindlin};
 use dustsim_core::model::{NormalModel, TangentialModel};
-use dustsim_core::scene::POLYETHYLENE;
+use dustsim_testers::scene::POLYETHYLENE;
 use proptest::prelude::*;
 
 fn coefficients(friction: f64) -> PairCoefficients {

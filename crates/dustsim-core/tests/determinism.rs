@@ -14,8 +14,9 @@ use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::{ElasticPlasticSpringDashpot, OwnSpinConstantTorque};
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
-use dustsim_core::scene::{PE, STEEL, SplitMix64, lattice, pellet_materials, random_orientation};
+use dustsim_core::random::{SplitMix64, random_orientation};
 use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_testers::scene::{PE, STEEL, lattice, pellet_materials};
 
 type Law = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
 type OwnSpinLaw = ContactLaw<Hertz, Mindlin, OwnSpinConstantTorque>;

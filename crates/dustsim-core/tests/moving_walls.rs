@@ -16,10 +16,11 @@ use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
-use dustsim_core::scene::{PE, POLYETHYLENE, STEEL, SplitMix64, lattice, pellet_materials};
+use dustsim_core::random::SplitMix64;
 use dustsim_core::timestep::TimeStepChoice;
-use dustsim_core::validation::hertz_mindlin;
 use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_testers::scene::{PE, POLYETHYLENE, STEEL, lattice, pellet_materials};
+use dustsim_validation::hertz_mindlin;
 
 const R: f64 = 1.9e-3;
 

@@ -7,7 +7,7 @@ use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::World;
-use dustsim_core::scene::{small_drum, small_filled_drum};
+use dustsim_testers::scene::{small_drum, small_filled_drum};
 
 type Law = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
 

@@ -11,7 +11,7 @@ use dustsim_core::material::{MaterialId, MaterialTable};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::pipeline::{World, WorldSettings};
-use dustsim_core::scene::{SplitMix64, random_orientation};
+use dustsim_core::random::{SplitMix64, random_orientation};
 use dustsim_core::wall::MeshWall;
 use dustsim_core::wall::mesh::{MeshSearch, TriangleGrid, sphere_mesh_contacts};
 use thiserror::Error;

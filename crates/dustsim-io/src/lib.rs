@@ -10,8 +10,3 @@ pub mod scenario;
 pub mod stl;
 pub mod units;
 pub mod vtk;
-
-/// The Hertz-Mindlin law without rolling resistance, for tests that build worlds from scenarios.
-pub fn validation_law() -> dustsim_core::validation::HertzMindlin {
-    dustsim_core::validation::hertz_mindlin(false)
-}

@@ -529,7 +529,7 @@ fn cylinder_surface(base: DVec3, axis: DVec3, radius: f64, length: f64, capped: 
 mod tests {
     use super::*;
     use dustsim_core::body::SphereSpec;
-    use dustsim_core::scene::{PE, pellet_materials};
+    use dustsim_testers::scene::{PE, pellet_materials};
 
     fn scratch_dir(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("dustsim-vtk-{}-{name}", std::process::id()));

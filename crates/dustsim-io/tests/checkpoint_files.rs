@@ -9,12 +9,12 @@ use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldState};
-use dustsim_core::scene::{small_drum, small_filled_drum};
 use dustsim_io::checkpoint::{
     CHECKPOINT, CheckpointError, FORMAT_VERSION, MAGIC, PREVIOUS_CHECKPOINT, RunRecord,
     load_run_checkpoint, read_checkpoint, save_run_checkpoint, write_checkpoint,
 };
 use dustsim_io::run_folder::{ContentHash, InputFile};
+use dustsim_testers::scene::{small_drum, small_filled_drum};
 use proptest::prelude::*;
 use std::fs;
 use std::path::{Path, PathBuf};

@@ -4,7 +4,12 @@
 
 use dustsim_io::build::build_world;
 use dustsim_io::scenario::{Diagnostics, Severity, parse};
-use dustsim_io::validation_law;
+use dustsim_validation::hertz_mindlin;
+
+/// The Hertz-Mindlin law without rolling resistance.
+fn validation_law() -> dustsim_validation::HertzMindlin {
+    hertz_mindlin(false)
+}
 use proptest::prelude::*;
 
 const EXAMPLES: [&str; 5] = [

@@ -9,9 +9,9 @@ use dustsim_core::body::NO_CLUMP;
 use dustsim_core::body::clumps::Clumps;
 use dustsim_core::body::{Particles, SphereSpec};
 use dustsim_core::math::{DQuat, DVec3};
-use dustsim_core::scene::{PE, STEEL, pellet_materials};
 use dustsim_core::wall::WallShape;
 use dustsim_io::vtk::{CYLINDER_SEGMENTS, PvdIndex, write_particles, write_wall};
+use dustsim_testers::scene::{PE, STEEL, pellet_materials};
 use serde_json::Value;
 
 /// Prints, for each file named on the command line, its points, cell blocks and point data

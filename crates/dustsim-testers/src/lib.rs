@@ -3,3 +3,4 @@
 //! preset), plates, tubes, containers with a floor and conical hoppers. SI units.
 
 pub mod geometry;
+pub mod scene;

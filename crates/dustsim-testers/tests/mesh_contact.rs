@@ -21,12 +21,13 @@ use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
-use dustsim_core::scene::{POLYETHYLENE, SplitMix64, lattice};
+use dustsim_core::random::SplitMix64;
 use dustsim_core::timestep::TimeStepChoice;
-use dustsim_core::validation::hertz_mindlin;
 use dustsim_core::wall::mesh::TriangleMesh;
 use dustsim_core::wall::{MeshWall, Motion, Wall, WallShape};
 use dustsim_testers::geometry::{Drum, DrumEnds, plate};
+use dustsim_testers::scene::{POLYETHYLENE, lattice};
+use dustsim_validation::hertz_mindlin;
 
 const R: f64 = 1.9e-3;
 

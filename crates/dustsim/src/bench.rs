@@ -9,7 +9,7 @@ use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::RelativeConstantTorque;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
-use dustsim_core::scene::{settled_bed, settled_pellet_bed};
+use dustsim_testers::scene::{settled_bed, settled_pellet_bed};
 
 /// The law of the benchmark beds.
 type BenchLaw = ContactLaw<Hertz, Mindlin, RelativeConstantTorque>;

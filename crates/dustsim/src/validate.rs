@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use dustsim_core::validation::{CaseReport, Check, Reference, all_cases};
+use dustsim_validation::{CaseReport, Check, Reference, all_cases};
 
 /// Options of `dustsim validate`.
 #[derive(Debug, Args)]

@@ -785,8 +785,11 @@ fn check_shape(shape: &WallShape) -> Result<(), DemError> {
 mod tests {
     use super::*;
     use crate::body::SphereSpec;
-    use crate::scene::pellet_materials;
-    use crate::validation::hertz_mindlin;
+    use crate::material::{InteractionProperties, Material, MaterialTable};
+    use crate::model::law::ContactLaw;
+    use crate::model::normal::Hertz;
+    use crate::model::rolling::NoRollingResistance;
+    use crate::model::tangential::Mindlin;
 
     #[test]
     fn morton_spreads_bits() {
@@ -799,12 +802,23 @@ mod tests {
 
     #[test]
     fn spatial_sort_keeps_each_particle_whole_and_groups_neighbours() {
-        let mut world = World::new(
-            pellet_materials(),
-            hertz_mindlin(false),
-            WorldSettings::default(),
-        )
-        .unwrap();
+        let pe = Material {
+            density: 950.0,
+            poisson_ratio: 0.4,
+            shear_modulus: 1e7,
+        };
+        let pair = InteractionProperties {
+            restitution: 0.5,
+            friction: 0.2,
+            rolling_friction: 0.0,
+        };
+        let law = ContactLaw {
+            normal: Hertz::default(),
+            tangential: Mindlin,
+            rolling: NoRollingResistance,
+        };
+        let materials = MaterialTable::new(vec![pe], &[(0, 0, pair)]).unwrap();
+        let mut world = World::new(materials, law, WorldSettings::default()).unwrap();
         let xs = [0.5, 0.0, 0.25, 0.01, 0.49];
         for (k, x) in xs.iter().enumerate() {
             let mut s = SphereSpec::at_rest(1e-3, 0, DVec3::new(*x, 0.0, 0.0));

@@ -750,7 +750,7 @@ mod tests {
     /// distance is the reach or more.
     #[test]
     fn quick_closest_point_agrees_with_the_full_routine() {
-        let mut rng = crate::scene::SplitMix64::new(7);
+        let mut rng = crate::random::SplitMix64::new(7);
         // An equilateral, an obtuse and a thin triangle, in general position.
         let corners = [
             [

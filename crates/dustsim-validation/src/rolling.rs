@@ -13,20 +13,20 @@
 //!   sphere twice the torque of the relative forms (lever |a| = R - delta/2 against R* = R/2).
 
 use super::{CaseReport, Check, two_materials};
-use crate::body::SphereSpec;
-use crate::geometry::sphere_sphere::{BodyAtContact, sphere_sphere};
-use crate::material::{InteractionProperties, PairCoefficients};
-use crate::math::DVec3;
-use crate::model::law::{ContactLaw, ForceLaw};
-use crate::model::normal::{Hertz, LinearSpringDashpot};
-use crate::model::rolling::{
+use dustsim_core::body::SphereSpec;
+use dustsim_core::geometry::sphere_sphere::{BodyAtContact, sphere_sphere};
+use dustsim_core::material::{InteractionProperties, PairCoefficients};
+use dustsim_core::math::DVec3;
+use dustsim_core::model::law::{ContactLaw, ForceLaw};
+use dustsim_core::model::normal::{Hertz, LinearSpringDashpot};
+use dustsim_core::model::rolling::{
     ElasticPlasticSpringDashpot, OwnSpinConstantTorque, RelativeConstantTorque,
     RelativeRollingConstantTorque,
 };
-use crate::model::tangential::{LinearTangential, Mindlin};
-use crate::pipeline::{World, WorldSettings};
-use crate::scene::POLYETHYLENE;
-use crate::timestep::TimeStepChoice;
+use dustsim_core::model::tangential::{LinearTangential, Mindlin};
+use dustsim_core::pipeline::{World, WorldSettings};
+use dustsim_core::timestep::TimeStepChoice;
+use dustsim_testers::scene::POLYETHYLENE;
 
 const G: f64 = 9.81;
 const RADIUS: f64 = 1.9e-3;
@@ -132,7 +132,7 @@ pub const PAIR_ROLLING_FRICTION: f64 = 0.1;
 /// overlapping by `PAIR_OVERLAP` along x (i on the +x side, so the normal is +x), at rest but
 /// for the angular velocities `w_i` and `w_j` (rad/s), under a linear spring of
 /// `PAIR_STIFFNESS`.
-pub fn pair_rolling_torques<R: crate::model::RollingModel>(
+pub fn pair_rolling_torques<R: dustsim_core::model::RollingModel>(
     rolling: R,
     w_i: DVec3,
     w_j: DVec3,

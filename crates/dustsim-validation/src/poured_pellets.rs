@@ -12,19 +12,20 @@
 //! diameters below the highest pellet) over the cylinder's volume up to the rim.
 
 use super::{CaseReport, Check};
-use crate::body::clump::{ClumpTemplate, DensityConvention, PELLET_MASS};
-use crate::body::clumps::ClumpSpec;
-use crate::error::DemError;
-use crate::material::{InteractionProperties, MaterialTable};
-use crate::math::DVec3;
-use crate::model::law::{ContactLaw, ForceLaw};
-use crate::model::normal::Hertz;
-use crate::model::rolling::OwnSpinConstantTorque;
-use crate::model::tangential::Mindlin;
-use crate::pipeline::{World, WorldSettings};
-use crate::scene::{POLYETHYLENE, STAINLESS_STEEL, SplitMix64, lattice, random_orientation};
-use crate::timestep::TimeStepChoice;
-use crate::wall::{Motion, Wall, WallShape};
+use dustsim_core::body::clump::{ClumpTemplate, DensityConvention, PELLET_MASS};
+use dustsim_core::body::clumps::ClumpSpec;
+use dustsim_core::error::DemError;
+use dustsim_core::material::{InteractionProperties, MaterialTable};
+use dustsim_core::math::DVec3;
+use dustsim_core::model::law::{ContactLaw, ForceLaw};
+use dustsim_core::model::normal::Hertz;
+use dustsim_core::model::rolling::OwnSpinConstantTorque;
+use dustsim_core::model::tangential::Mindlin;
+use dustsim_core::pipeline::{World, WorldSettings};
+use dustsim_core::random::{SplitMix64, random_orientation};
+use dustsim_core::timestep::TimeStepChoice;
+use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_testers::scene::{POLYETHYLENE, STAINLESS_STEEL, lattice};
 use std::f64::consts::PI;
 
 /// Cylinder inner radius, m.

@@ -1,16 +1,17 @@
 //! Ready-made materials and scenes shared by the validation cases, the tests and the
-//! benchmarks: the seed's polyethylene and stainless steel, seeded random numbers, lattices of
+//! benchmarks: the seed's polyethylene and stainless steel, lattices of
 //! spheres, closed boxes and settled beds.
 
-use crate::body::SphereSpec;
-use crate::body::clump::{ClumpTemplate, DensityConvention, PELLET_MASS};
-use crate::body::clumps::ClumpSpec;
-use crate::error::DemError;
-use crate::material::{InteractionProperties, Material, MaterialId, MaterialTable};
-use crate::math::{DQuat, DVec3};
-use crate::model::law::ForceLaw;
-use crate::pipeline::{World, WorldSettings};
-use crate::wall::{Motion, Wall, WallShape};
+use dustsim_core::body::SphereSpec;
+use dustsim_core::body::clump::{ClumpTemplate, DensityConvention, PELLET_MASS};
+use dustsim_core::body::clumps::ClumpSpec;
+use dustsim_core::error::DemError;
+use dustsim_core::material::{InteractionProperties, Material, MaterialId, MaterialTable};
+use dustsim_core::math::DVec3;
+use dustsim_core::model::law::ForceLaw;
+use dustsim_core::pipeline::{World, WorldSettings};
+use dustsim_core::random::{SplitMix64, random_orientation};
+use dustsim_core::wall::{Motion, Wall, WallShape};
 
 /// Polyethylene pellets (testers.md section 3): 950 kg/m^3, Poisson 0.4, G = 1e7 Pa.
 pub const POLYETHYLENE: Material = Material {
@@ -56,37 +57,6 @@ pub fn pellet_materials() -> MaterialTable {
         ],
     )
     .expect("the built-in materials are valid")
-}
-
-/// A small seeded pseudo-random generator (SplitMix64, Steele, Lea and Flood 2014): the same
-/// seed gives the same stream on every platform and every version of dustsim.
-#[derive(Debug, Clone)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    /// A generator with the given seed.
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// A uniform number in [0, 1).
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// A uniform number in [lo, hi).
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
-    }
 }
 
 /// Sphere centres on a cubic lattice of `spacing` (m) filling the box [lo, hi] (with half a
@@ -293,18 +263,4 @@ pub fn small_filled_drum<L: ForceLaw>(law: L) -> Result<World<L>, DemError> {
         }
     }
     Ok(world)
-}
-
-/// A uniformly distributed random rotation (Shoemake 1992: a unit quaternion from three
-/// uniform numbers).
-pub fn random_orientation(rng: &mut SplitMix64) -> DQuat {
-    let (u1, u2, u3) = (rng.uniform(), rng.uniform(), rng.uniform());
-    let tau = 2.0 * std::f64::consts::PI;
-    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
-    DQuat::from_xyzw(
-        a * (tau * u2).sin(),
-        a * (tau * u2).cos(),
-        b * (tau * u3).sin(),
-        b * (tau * u3).cos(),
-    )
 }

@@ -4,18 +4,19 @@
 //! packing of frictional spheres; Onoda and Liniger 1990, Scott and Kilgour 1969).
 
 use super::{CaseReport, Check};
-use crate::body::SphereSpec;
-use crate::error::DemError;
-use crate::material::{InteractionProperties, Material, MaterialTable};
-use crate::math::DVec3;
-use crate::model::law::{ContactLaw, ForceLaw};
-use crate::model::normal::Hertz;
-use crate::model::rolling::RelativeConstantTorque;
-use crate::model::tangential::Mindlin;
-use crate::pipeline::{World, WorldSettings};
-use crate::scene::{SplitMix64, lattice};
-use crate::timestep::TimeStepChoice;
-use crate::wall::{Motion, Wall, WallShape};
+use dustsim_core::body::SphereSpec;
+use dustsim_core::error::DemError;
+use dustsim_core::material::{InteractionProperties, Material, MaterialTable};
+use dustsim_core::math::DVec3;
+use dustsim_core::model::law::{ContactLaw, ForceLaw};
+use dustsim_core::model::normal::Hertz;
+use dustsim_core::model::rolling::RelativeConstantTorque;
+use dustsim_core::model::tangential::Mindlin;
+use dustsim_core::pipeline::{World, WorldSettings};
+use dustsim_core::random::SplitMix64;
+use dustsim_core::timestep::TimeStepChoice;
+use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_testers::scene::lattice;
 
 /// Cylinder inner radius, m.
 pub const CYLINDER_RADIUS: f64 = 0.025;

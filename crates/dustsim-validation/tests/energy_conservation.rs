@@ -2,7 +2,7 @@
 //! (8/15) E* sqrt(R*) d^(5/2)) deviates from its initial value by less than 0.1 % over
 //! 100 000 steps.
 
-use dustsim_core::validation::energy::elastic_gas;
+use dustsim_validation::energy::elastic_gas;
 
 #[test]
 fn elastic_gas_conserves_energy() {

@@ -3,14 +3,15 @@
 //! U = (8/15) E* sqrt(R*) d^(5/2)), must drift by less than 0.1 % over 100 000 steps.
 
 use super::{CaseReport, Check, hertz_mindlin, two_materials};
-use crate::body::SphereSpec;
-use crate::material::InteractionProperties;
-use crate::math::DVec3;
-use crate::model::law::ForceLaw;
-use crate::pipeline::{World, WorldSettings};
-use crate::scene::{POLYETHYLENE, SplitMix64, box_walls, lattice};
-use crate::timestep::{TimeStepChoice, hertz_contact_time};
-use crate::wall::WallShape;
+use dustsim_core::body::SphereSpec;
+use dustsim_core::material::InteractionProperties;
+use dustsim_core::math::DVec3;
+use dustsim_core::model::law::ForceLaw;
+use dustsim_core::pipeline::{World, WorldSettings};
+use dustsim_core::random::SplitMix64;
+use dustsim_core::timestep::{TimeStepChoice, hertz_contact_time};
+use dustsim_core::wall::WallShape;
+use dustsim_testers::scene::{POLYETHYLENE, box_walls, lattice};
 
 /// Total energy of a world under a Hertz law: kinetic plus elastic, J (brute force, for tests).
 pub fn total_energy_hertz<L: ForceLaw>(world: &World<L>) -> f64 {

@@ -1,4 +1,6 @@
-//! Validation cases: small simulations with analytic or published answers. Each case returns a
+//! dustsim-validation: the analytic and published validation cases of the engine, small
+//! simulations with known answers (Hertz impact, restitution, inclines, rolling friction, energy,
+//! oblique impacts, poured beds and pellets). Each case returns a
 //! [`CaseReport`] of measured-against-expected [`Check`]s; the tests assert them and
 //! `dustsim validate` writes them to docs/validation.md.
 
@@ -10,11 +12,11 @@ pub mod poured_bed;
 pub mod poured_pellets;
 pub mod rolling;
 
-use crate::material::{InteractionProperties, Material, MaterialTable};
-use crate::model::law::ContactLaw;
-use crate::model::normal::{Hertz, LinearSpringDashpot};
-use crate::model::rolling::NoRollingResistance;
-use crate::model::tangential::{LinearTangential, Mindlin};
+use dustsim_core::material::{InteractionProperties, Material, MaterialTable};
+use dustsim_core::model::law::ContactLaw;
+use dustsim_core::model::normal::{Hertz, LinearSpringDashpot};
+use dustsim_core::model::rolling::NoRollingResistance;
+use dustsim_core::model::tangential::{LinearTangential, Mindlin};
 
 /// What a measured figure is compared with.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -186,11 +188,11 @@ pub fn two_materials(
 }
 
 /// A fixed plane wall of material 1 through the origin with unit `normal`.
-pub fn floor(normal: crate::math::DVec3) -> crate::wall::Wall {
-    use crate::wall::{Motion, Wall, WallShape};
+pub fn floor(normal: dustsim_core::math::DVec3) -> dustsim_core::wall::Wall {
+    use dustsim_core::wall::{Motion, Wall, WallShape};
     Wall::new(
         WallShape::Plane {
-            point: crate::math::DVec3::ZERO,
+            point: dustsim_core::math::DVec3::ZERO,
             normal,
         },
         1,

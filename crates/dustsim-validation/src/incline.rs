@@ -3,12 +3,12 @@
 //! above that with g (sin t - mu_s cos t). Tolerance 1 %.
 
 use super::{CaseReport, Check, hertz_mindlin, two_materials};
-use crate::body::SphereSpec;
-use crate::material::{InteractionProperties, PairCoefficients};
-use crate::math::DVec3;
-use crate::pipeline::{World, WorldSettings};
-use crate::scene::POLYETHYLENE;
-use crate::timestep::TimeStepChoice;
+use dustsim_core::body::SphereSpec;
+use dustsim_core::material::{InteractionProperties, PairCoefficients};
+use dustsim_core::math::DVec3;
+use dustsim_core::pipeline::{World, WorldSettings};
+use dustsim_core::timestep::TimeStepChoice;
+use dustsim_testers::scene::POLYETHYLENE;
 
 const G: f64 = 9.81;
 const RADIUS: f64 = 1.9e-3;

@@ -3,7 +3,7 @@
 //! e in {0.1, 0.3, 0.5, 0.7, 0.9} within 1 %. Clipping the normal force at zero recovers a larger
 //! e: for e = 0.5 about 0.55 (within 0.01).
 
-use dustsim_core::validation::impact::{recovered_restitution, restitution_table};
+use dustsim_validation::impact::{recovered_restitution, restitution_table};
 
 #[test]
 fn both_laws_recover_the_input_restitution() {

@@ -25,11 +25,11 @@ use dustsim_core::model::rolling::{
 };
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
-use dustsim_core::scene::POLYETHYLENE;
-use dustsim_core::validation::rolling::{
+use dustsim_testers::scene::POLYETHYLENE;
+use dustsim_validation::rolling::{
     pair_rolling_torques, rolling_forms_on_a_pair, rolling_friction_stop,
 };
-use dustsim_core::validation::{floor, two_materials};
+use dustsim_validation::{floor, two_materials};
 
 #[test]
 fn rolling_sphere_stops_at_the_analytic_distance_for_every_form() {

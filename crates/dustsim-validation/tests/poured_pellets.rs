@@ -2,7 +2,7 @@
 //! to rest, none leaves it, and the core's solid fraction is that of a random loose packing; the
 //! bulk densities are printed beside the seed's 560 kg/m^3 (docs/validation.md).
 
-use dustsim_core::validation::poured_pellets::poured_pellets;
+use dustsim_validation::poured_pellets::poured_pellets;
 
 #[test]
 fn poured_pellets_settle_inside_with_random_loose_packing() {

@@ -2,7 +2,7 @@
 //! d_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5), F_max = (4/3) E* sqrt(R*) d_max^(3/2),
 //! t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5). Tolerance: 1 % on each (and e = 1 within 1e-4).
 
-use dustsim_core::validation::impact::hertz_impact;
+use dustsim_validation::impact::hertz_impact;
 
 #[test]
 fn sphere_sphere_impact_matches_hertz() {

@@ -4,7 +4,7 @@
 //! velocity never exceeds the incident one, reverses (negative) at intermediate angles, and the
 //! angular velocity peaks between 20 and 40 deg.
 
-use dustsim_core::validation::oblique::chung_ooi_oblique;
+use dustsim_validation::oblique::chung_ooi_oblique;
 
 #[test]
 fn oblique_impacts_follow_sliding_theory_and_the_published_trend() {

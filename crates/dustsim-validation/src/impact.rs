@@ -5,13 +5,15 @@
 //! Restitution: the rebound speed over the approach speed of a normal impact on a wall.
 
 use super::{CaseReport, Check, hertz_mindlin, linear, material_from_youngs, two_materials};
-use crate::body::SphereSpec;
-use crate::material::{InteractionProperties, MaterialTable, PairCoefficients};
-use crate::math::DVec3;
-use crate::model::law::ForceLaw;
-use crate::pipeline::{World, WorldSettings};
-use crate::scene::POLYETHYLENE;
-use crate::timestep::{TimeStepChoice, hertz_contact_time, hertz_max_force, hertz_max_overlap};
+use dustsim_core::body::SphereSpec;
+use dustsim_core::material::{InteractionProperties, MaterialTable, PairCoefficients};
+use dustsim_core::math::DVec3;
+use dustsim_core::model::law::ForceLaw;
+use dustsim_core::pipeline::{World, WorldSettings};
+use dustsim_core::timestep::{
+    TimeStepChoice, hertz_contact_time, hertz_max_force, hertz_max_overlap,
+};
+use dustsim_testers::scene::POLYETHYLENE;
 
 /// Elastic, frictionless interaction.
 const ELASTIC: InteractionProperties = InteractionProperties {

@@ -12,11 +12,11 @@
 //! sliding value: the published trend.
 
 use super::{CaseReport, Check, hertz_mindlin, material_from_youngs};
-use crate::body::SphereSpec;
-use crate::material::{InteractionProperties, MaterialTable};
-use crate::math::DVec3;
-use crate::pipeline::{World, WorldSettings};
-use crate::timestep::{TimeStepChoice, hertz_contact_time};
+use dustsim_core::body::SphereSpec;
+use dustsim_core::material::{InteractionProperties, MaterialTable};
+use dustsim_core::math::DVec3;
+use dustsim_core::pipeline::{World, WorldSettings};
+use dustsim_core::timestep::{TimeStepChoice, hertz_contact_time};
 
 /// Radius of the alumina sphere, m.
 pub const RADIUS: f64 = 2.5e-3;
