@@ -3,6 +3,7 @@
 //! flips (the tennis-racket effect), about the major and minor axes it does not.
 
 use dustsim_core::{
+    body::rigid_body::*,
     integrate::rigid::*,
     math::{DQuat, DVec3},
 };

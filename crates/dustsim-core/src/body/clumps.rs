@@ -17,18 +17,18 @@
 //! F = M g + sum_k f_k,   T = sum_k (x_k - X) x f_k + t_k   (t_k: torque about the member's centre).
 //! ```
 //!
-//! Translation is velocity Verlet; rotation is the symmetric splitting of
-//! [`crate::integrate::rigid`]. Contacts between members of one clump are never formed (the
+//! They are integrated by [`crate::integrate::clumps`] (translation by velocity Verlet, rotation
+//! by the symmetric splitting of [`crate::integrate::rigid`]). Contacts between members of one clump are never formed (the
 //! neighbour list leaves them out). Every sum runs over a clump's members in a fixed order, in
 //! parallel over clumps, so results do not depend on the thread count.
 
 use rayon::prelude::*;
 
 use super::clump::DensityConvention;
+use super::rigid_body;
 use super::{NO_CLUMP, Particles};
-use crate::integrate::rigid;
 use crate::material::MaterialId;
-use crate::math::{DQuat, DVec3, is_finite};
+use crate::math::{DQuat, DVec3};
 
 /// Clumps per parallel work item.
 const MIN_LEN: usize = 1024;
@@ -155,7 +155,7 @@ impl Clumps {
         self.velocity.push(state.velocity);
         self.orientation.push(q);
         self.angular_momentum
-            .push(rigid::angular_momentum_body_from_world_velocity(
+            .push(rigid_body::angular_momentum_body_from_world_velocity(
                 q,
                 state.angular_velocity,
                 state.inertia,
@@ -195,59 +195,6 @@ impl Clumps {
                 *at += 1;
             }
         }
-    }
-
-    /// First half-kick with the last forces and torques, drift of the centres of mass and
-    /// free rotation over `dt` (s). Returns false when some state is no longer finite.
-    pub(crate) fn kick_drift(&mut self, dt: f64) -> bool {
-        let half = 0.5 * dt;
-        (
-            self.position.par_iter_mut(),
-            self.velocity.par_iter_mut(),
-            self.orientation.par_iter_mut(),
-            self.angular_momentum.par_iter_mut(),
-            self.angular_velocity.par_iter_mut(),
-            self.inertia.par_iter(),
-            self.mass.par_iter(),
-            (self.force.par_iter(), self.torque.par_iter()),
-        )
-            .into_par_iter()
-            .with_min_len(MIN_LEN)
-            .map(|(x, v, q, pi, w, inertia, m, (f, t))| {
-                *v += (half / *m) * *f;
-                rigid::half_kick(*q, pi, *t, dt);
-                *x += dt * *v;
-                let rate = inertia.recip();
-                rigid::free_rotation_with_rates(q, pi, rate, dt);
-                *w = *q * (*pi * rate);
-                is_finite(*x) && is_finite(*v) && is_finite(*w)
-            })
-            .reduce(|| true, |a, b| a && b)
-    }
-
-    /// Second half-kick over `dt` (s) with the new forces and torques. Returns false when some
-    /// velocity is no longer finite.
-    pub(crate) fn kick(&mut self, dt: f64) -> bool {
-        let half = 0.5 * dt;
-        (
-            self.velocity.par_iter_mut(),
-            self.orientation.par_iter(),
-            self.angular_momentum.par_iter_mut(),
-            self.angular_velocity.par_iter_mut(),
-            self.inertia.par_iter(),
-            self.mass.par_iter(),
-            self.force.par_iter(),
-            self.torque.par_iter(),
-        )
-            .into_par_iter()
-            .with_min_len(MIN_LEN)
-            .map(|(v, q, pi, w, inertia, m, f, t)| {
-                *v += (half / *m) * *f;
-                rigid::half_kick(*q, pi, *t, dt);
-                *w = rigid::angular_velocity_world(*q, *pi, *inertia);
-                is_finite(*v) && is_finite(*w)
-            })
-            .reduce(|| true, |a, b| a && b)
     }
 
     /// Places every member sphere from its clump's state: position (when `positions` is set),
@@ -326,7 +273,7 @@ impl Clumps {
         self.angular_momentum
             .iter()
             .zip(&self.inertia)
-            .map(|(pi, i)| rigid::kinetic_energy(*pi, *i))
+            .map(|(pi, i)| rigid_body::kinetic_energy(*pi, *i))
             .sum()
     }
 

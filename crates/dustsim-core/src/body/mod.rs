@@ -10,6 +10,7 @@
 
 pub mod clump;
 pub mod clumps;
+pub mod rigid_body;
 
 use crate::material::{MaterialId, MaterialTable};
 use crate::math::DVec3;

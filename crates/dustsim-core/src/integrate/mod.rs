@@ -4,6 +4,7 @@
 //! v(t + dt) = v(t + dt/2) + dt/2 F(t + dt)/m; the same for w with T/I. Second order, time
 //! reversible and symplectic for conservative forces.
 
+pub mod clumps;
 pub mod rigid;
 
 use crate::body::Particles;

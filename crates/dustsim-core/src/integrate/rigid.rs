@@ -167,46 +167,6 @@ pub fn rotate_step(
     half_kick(*orientation, angular_momentum_body, torque_world, dt);
 }
 
-/// Body-frame angular velocity w_b = pi / I, rad/s, for the body angular momentum
-/// (kg m^2/s) and principal moments `inertia` (kg m^2).
-#[inline]
-pub fn angular_velocity_body(angular_momentum_body: DVec3, inertia: DVec3) -> DVec3 {
-    angular_momentum_body / inertia
-}
-
-/// World-frame angular velocity w = Q (pi / I), rad/s.
-#[inline]
-pub fn angular_velocity_world(
-    orientation: DQuat,
-    angular_momentum_body: DVec3,
-    inertia: DVec3,
-) -> DVec3 {
-    orientation * (angular_momentum_body / inertia)
-}
-
-/// World-frame angular momentum L = Q pi, kg m^2/s.
-#[inline]
-pub fn angular_momentum_world(orientation: DQuat, angular_momentum_body: DVec3) -> DVec3 {
-    orientation * angular_momentum_body
-}
-
-/// Body-frame angular momentum pi = I (Q^T w) for a world angular velocity `angular_velocity`
-/// (rad/s), kg m^2/s (to set initial conditions).
-#[inline]
-pub fn angular_momentum_body_from_world_velocity(
-    orientation: DQuat,
-    angular_velocity: DVec3,
-    inertia: DVec3,
-) -> DVec3 {
-    inertia * (orientation.inverse() * angular_velocity)
-}
-
-/// Rotational kinetic energy T = sum_k pi_k^2 / (2 I_k), J.
-#[inline]
-pub fn kinetic_energy(angular_momentum_body: DVec3, inertia: DVec3) -> f64 {
-    0.5 * (angular_momentum_body * angular_momentum_body / inertia).element_sum()
-}
-
 #[cfg(test)]
 mod tests {
     use super::sin_cos;

@@ -307,7 +307,7 @@ impl<L: ForceLaw> World<L> {
         let mut mark = Instant::now();
         let mut finite = crate::integrate::kick_drift(&mut self.particles, dt);
         if !self.clumps.is_empty() {
-            finite &= self.clumps.kick_drift(dt);
+            finite &= crate::integrate::clumps::kick_drift(&mut self.clumps, dt);
             self.clumps.place_members(&mut self.particles, true);
         }
         self.time += dt;
@@ -329,7 +329,7 @@ impl<L: ForceLaw> World<L> {
         self.compute_forces(&mut mark);
         let mut finite = crate::integrate::kick(&mut self.particles, dt);
         if !self.clumps.is_empty() {
-            finite &= self.clumps.kick(dt);
+            finite &= crate::integrate::clumps::kick(&mut self.clumps, dt);
             self.clumps.place_members(&mut self.particles, false);
         }
         lap(&mut mark, &mut self.timings.kick);
