@@ -31,6 +31,29 @@ pub enum WallShape {
 }
 
 impl WallShape {
+    /// Whether `x` (m) is on the particle side of the wall: in front of the plane or on it;
+    /// within the cylinder's radius (with a relative tolerance of 1e-12, so that points computed
+    /// on the surface count as inside) and, when capped, between its ends.
+    pub fn contains(&self, x: DVec3) -> bool {
+        match *self {
+            WallShape::Plane { point, normal } => (x - point).dot(normal) >= 0.0,
+            WallShape::Cylinder {
+                base,
+                axis,
+                radius,
+                length,
+                capped,
+            } => {
+                let rel = x - base;
+                let s = rel.dot(axis);
+                let rho = (rel - s * axis).length();
+                rho <= radius * (1.0 + 1e-12) && (!capped || (s >= 0.0 && s <= length))
+            }
+        }
+    }
+}
+
+impl WallShape {
     /// Number of surfaces a sphere can touch separately: 1 for a plane, 1 or 3 for a cylinder.
     pub fn surface_count(&self) -> usize {
         match self {
