@@ -2,14 +2,13 @@
 //! (spheres, or clumps at uniformly random orientations) are placed at seeded random positions
 //! or on a lattice without overlapping each other or the walls.
 
-use std::collections::HashMap;
-
 use dustsim_core::DemError;
 use dustsim_core::body::SphereSpec;
 use dustsim_core::body::clumps::ClumpSpec;
 use dustsim_core::material::{MaterialId, MaterialTable};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::model::law::ForceLaw;
+use dustsim_core::neighbour::CellGrid;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::scene::{SplitMix64, random_orientation};
 use dustsim_core::wall::MeshWall;
@@ -87,7 +86,7 @@ pub fn build_world<L: ForceLaw>(s: &Scenario, law: L) -> Result<World<L>, BuildE
         .iter()
         .map(|(_, sh)| sh.max_radius())
         .fold(0.0, f64::max);
-    let mut grid = InsertionGrid::new(2.0 * max_radius.max(1e-12));
+    let mut grid = PlacedParticles::new(2.0 * max_radius.max(1e-12));
     let mesh_grids: Vec<TriangleGrid> = world
         .meshes()
         .iter()
@@ -102,7 +101,7 @@ pub fn build_world<L: ForceLaw>(s: &Scenario, law: L) -> Result<World<L>, BuildE
 
 fn place_fill<L: ForceLaw>(
     world: &mut World<L>,
-    grid: &mut InsertionGrid,
+    grid: &mut PlacedParticles,
     mesh_grids: &[TriangleGrid],
     s: &Scenario,
     index: usize,
@@ -144,7 +143,7 @@ enum Draw {
 /// placed before.
 struct Placer<'a, L: ForceLaw> {
     world: &'a mut World<L>,
-    grid: &'a mut InsertionGrid,
+    grid: &'a mut PlacedParticles,
     mesh_grids: &'a [TriangleGrid],
     shape: &'a Shape,
     velocity: DVec3,
@@ -194,7 +193,6 @@ impl<L: ForceLaw> Placer<'_, L> {
             return Ok(false);
         }
         let material = self.shape.material as MaterialId;
-        let first = self.world.particles.len();
         match (draw, &self.shape.kind) {
             (Draw::Clump(q), ShapeKind::Clump(c)) => {
                 let mut spec = ClumpSpec::at_rest(material, c.density, x, q);
@@ -207,9 +205,7 @@ impl<L: ForceLaw> Placer<'_, L> {
                 self.world.add_sphere(spec)?;
             }
         }
-        for (k, &(y, _)) in self.spheres.iter().enumerate() {
-            self.grid.insert(y, first + k);
-        }
+        self.grid.added(self.world);
         Ok(true)
     }
 
@@ -299,47 +295,50 @@ fn touches_a_wall<L: ForceLaw>(
         })
 }
 
-/// A hash grid of the particles placed so far, for overlap tests during insertion.
-struct InsertionGrid {
+/// The particles placed so far, for overlap tests during insertion: the engine's cell grid over
+/// all but the latest few (it is built from a fixed set of positions), rebuilt once
+/// `REGRID_EVERY` particles have been added since, and those latest tested one by one.
+struct PlacedParticles {
+    /// Cell edge length asked for, m: at least the largest sum of two radii.
     cell: f64,
-    cells: HashMap<[i64; 3], Vec<usize>>,
+    grid: CellGrid,
+    /// Particles `0..gridded` are in the grid.
+    gridded: usize,
 }
 
-impl InsertionGrid {
+/// How many particles are added between rebuilds of the insertion grid.
+const REGRID_EVERY: usize = 128;
+
+impl PlacedParticles {
     fn new(cell: f64) -> Self {
         Self {
             cell,
-            cells: HashMap::new(),
+            grid: CellGrid::default(),
+            gridded: 0,
         }
     }
 
-    fn key(&self, x: DVec3) -> [i64; 3] {
-        (x / self.cell).floor().as_i64vec3().to_array()
+    /// Takes the particles added to `world` since the last call into account.
+    fn added<L: ForceLaw>(&mut self, world: &World<L>) {
+        let n = world.particles.len();
+        if n - self.gridded >= REGRID_EVERY {
+            self.grid.build(&world.particles.position, self.cell);
+            self.gridded = n;
+        }
     }
 
-    fn insert(&mut self, x: DVec3, index: usize) {
-        let key = self.key(x);
-        self.cells.entry(key).or_default().push(index);
-    }
-
+    /// Whether a sphere at `x` of `radius` overlaps a particle of `world`.
     fn overlaps<L: ForceLaw>(&self, world: &World<L>, x: DVec3, radius: f64) -> bool {
-        let [cx, cy, cz] = self.key(x);
         let p = &world.particles;
-        for dz in -1..=1 {
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    let Some(list) = self.cells.get(&[cx + dx, cy + dy, cz + dz]) else {
-                        continue;
-                    };
-                    for &j in list {
-                        let reach = radius + p.radius[j];
-                        if x.distance_squared(p.position[j]) < reach * reach {
-                            return true;
-                        }
-                    }
-                }
-            }
+        let touches = |j: usize| {
+            let reach = radius + p.radius[j];
+            x.distance_squared(p.position[j]) < reach * reach
+        };
+        let mut found = false;
+        if self.gridded > 0 {
+            self.grid
+                .for_each_near(x, |j| found = found || touches(j as usize));
         }
-        false
+        found || (self.gridded..p.len()).any(touches)
     }
 }
