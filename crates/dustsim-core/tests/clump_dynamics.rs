@@ -17,6 +17,7 @@ use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::random::SplitMix64;
 use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_testers::pellets::pellet_template;
 use dustsim_testers::scene::{PE, STEEL, pellet_materials};
 use dustsim_validation::{floor, hertz_mindlin};
 use std::f64::consts::PI;
@@ -24,7 +25,7 @@ use std::f64::consts::PI;
 type Resting = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
 
 fn pellet(name: &str) -> ClumpTemplate {
-    ClumpTemplate::named(name).expect("built-in template")
+    pellet_template(name).expect("built-in template")
 }
 
 fn settings(gravity: DVec3, dt: Option<f64>) -> WorldSettings {

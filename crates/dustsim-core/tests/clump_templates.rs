@@ -7,6 +7,9 @@ use dustsim_core::{
     error::DemError,
     math::{DQuat, DVec3},
 };
+use dustsim_testers::pellets::{
+    PELLET_MASS, PELLET_SPHERE_RADIUS, TEMPLATE_NAMES, pellet_template,
+};
 use std::f64::consts::PI;
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -137,7 +140,7 @@ fn contained_sphere_adds_nothing() {
 
 #[test]
 fn numerical_path_matches_exact_cases() {
-    let p3 = ClumpTemplate::named("pellet-3s").unwrap();
+    let p3 = pellet_template("pellet-3s").unwrap();
     let turn = DQuat::from_axis_angle(DVec3::new(0.3, -1.0, 0.7).normalize(), 0.9);
     let turned = |t: &ClumpTemplate| -> Vec<ClumpSphere> {
         t.spheres()
@@ -167,7 +170,7 @@ fn numerical_path_matches_exact_cases() {
         ("pellet-3s, turned", turned(&p3)),
         (
             "pellet-4s, turned",
-            turned(&ClumpTemplate::named("pellet-4s").unwrap()),
+            turned(&pellet_template("pellet-4s").unwrap()),
         ),
     ];
     for (name, spheres) in cases {
@@ -271,12 +274,12 @@ fn principal_frame_is_diagonal_and_maps_back() {
 fn pellet_templates() {
     let r = PELLET_SPHERE_RADIUS;
     let lengths = [3.8e-3, 4.28e-3, 5.1e-3, 5.2e-3];
-    assert_eq!(ClumpTemplate::names(), &TEMPLATE_NAMES);
+    assert_eq!(&TEMPLATE_NAMES[..], &TEMPLATE_NAMES);
     println!(
         "template   spheres  length/mm  volume/mm^3  mass(950)/mg  rho(47 mg)  I1, I2, I3 at 47 mg / (kg m^2)"
     );
     for (name, length) in TEMPLATE_NAMES.iter().zip(lengths) {
-        let t = ClumpTemplate::named(name).unwrap();
+        let t = pellet_template(name).unwrap();
         let extent = t
             .members()
             .iter()
@@ -310,9 +313,9 @@ fn pellet_templates() {
         let fit = ClumpTemplate::fit_cylinder(2.0 * r, length, t.spheres().len()).unwrap();
         assert!(mass_error(&fit, t.volume(), t.principal_moments_per_density()) < 1e-12);
     }
-    assert!(ClumpTemplate::named("pellet-5s").is_none());
+    assert!(pellet_template("pellet-5s").is_none());
     // Material density: mass = rho V.
-    let t = ClumpTemplate::named("pellet-2s").unwrap();
+    let t = pellet_template("pellet-2s").unwrap();
     let (m, i) = DensityConvention::Material
         .mass_properties(&t, 950.0)
         .unwrap();
@@ -395,7 +398,7 @@ fn bad_spheres_are_refused() {
 fn sphere_list_reader() {
     let text = "# pellet-2s\n\n  -0.24e-3 0 0 1.9e-3   # left\n0.24e-3 0.0 0.0 0.0019\n";
     let t = ClumpTemplate::from_sphere_list(text).unwrap();
-    let p2 = ClumpTemplate::named("pellet-2s").unwrap();
+    let p2 = pellet_template("pellet-2s").unwrap();
     assert!(rel(t.volume(), p2.volume()) < 1e-12);
     assert_eq!(t.spheres().len(), 2);
 

@@ -6,7 +6,7 @@
 //! own rolling torque, its own term in the fixed-order sums).
 
 use dustsim_core::body::SphereSpec;
-use dustsim_core::body::clump::{ClumpTemplate, DensityConvention};
+use dustsim_core::body::clump::DensityConvention;
 use dustsim_core::body::clumps::ClumpSpec;
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
@@ -16,6 +16,7 @@ use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::random::{SplitMix64, random_orientation};
 use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_testers::pellets::pellet_template;
 use dustsim_testers::scene::{PE, STEEL, lattice, pellet_materials};
 
 type Law = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
@@ -51,7 +52,7 @@ fn drum_world<L: ForceLaw + Default>() -> World<L> {
         1500,
     );
     assert_eq!(points.len(), 1500);
-    let pellet = ClumpTemplate::named("pellet-2s").unwrap();
+    let pellet = pellet_template("pellet-2s").unwrap();
     for (k, x) in points.into_iter().enumerate() {
         let velocity = DVec3::new(
             rng.range(-0.1, 0.1),

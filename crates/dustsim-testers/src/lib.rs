@@ -3,4 +3,5 @@
 //! preset), plates, tubes, containers with a floor and conical hoppers. SI units.
 
 pub mod geometry;
+pub mod pellets;
 pub mod scene;

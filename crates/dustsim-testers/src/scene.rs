@@ -2,8 +2,9 @@
 //! benchmarks: the seed's polyethylene and stainless steel, lattices of
 //! spheres, closed boxes and settled beds.
 
+use crate::pellets::{PELLET_MASS, pellet_template};
 use dustsim_core::body::SphereSpec;
-use dustsim_core::body::clump::{ClumpTemplate, DensityConvention, PELLET_MASS};
+use dustsim_core::body::clump::DensityConvention;
 use dustsim_core::body::clumps::ClumpSpec;
 use dustsim_core::error::DemError;
 use dustsim_core::material::{InteractionProperties, Material, MaterialId, MaterialTable};
@@ -191,7 +192,7 @@ pub fn settled_pellet_bed<L: ForceLaw>(
     settle_time: f64,
     seed: u64,
 ) -> Result<World<L>, DemError> {
-    let pellet = ClumpTemplate::named("pellet-4s").expect("built-in template");
+    let pellet = pellet_template("pellet-4s").expect("built-in template");
     let bound = pellet.bounding_radius();
     let spacing = 2.05 * bound;
     let layer_height = ((2.0 * 1.03 * bound).powi(2) - 0.5 * spacing * spacing).sqrt();
@@ -240,7 +241,7 @@ pub fn small_filled_drum<L: ForceLaw>(law: L) -> Result<World<L>, DemError> {
     let mut world = small_drum(law)?;
     let mut rng = SplitMix64::new(5);
     let r = BED_RADIUS;
-    let pellet = ClumpTemplate::named("pellet-4s").expect("built-in template");
+    let pellet = pellet_template("pellet-4s").expect("built-in template");
     for (k, x) in lattice(
         DVec3::new(0.0, -0.02, -0.02),
         DVec3::new(0.03, 0.02, 0.02),

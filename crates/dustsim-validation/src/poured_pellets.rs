@@ -12,7 +12,7 @@
 //! diameters below the highest pellet) over the cylinder's volume up to the rim.
 
 use super::{CaseReport, Check};
-use dustsim_core::body::clump::{ClumpTemplate, DensityConvention, PELLET_MASS};
+use dustsim_core::body::clump::{ClumpTemplate, DensityConvention};
 use dustsim_core::body::clumps::ClumpSpec;
 use dustsim_core::error::DemError;
 use dustsim_core::material::{InteractionProperties, MaterialTable};
@@ -25,6 +25,7 @@ use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::random::{SplitMix64, random_orientation};
 use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_testers::pellets::{PELLET_MASS, TEMPLATE_NAMES, pellet_template};
 use dustsim_testers::scene::{POLYETHYLENE, STAINLESS_STEEL, lattice};
 use std::f64::consts::PI;
 
@@ -72,10 +73,10 @@ pub fn pour_pellets(
     seed: u64,
     max_time: f64,
 ) -> Result<(World<PouredPelletsLaw>, PouredPellets), DemError> {
-    let template = ClumpTemplate::named(template).ok_or_else(|| DemError::InvalidParameter {
+    let template = pellet_template(template).ok_or_else(|| DemError::InvalidParameter {
         name: "template".into(),
         value: f64::NAN,
-        allowed: ClumpTemplate::names().join(", "),
+        allowed: TEMPLATE_NAMES.join(", "),
     })?;
     let pellet_pellet = InteractionProperties {
         restitution: 0.5,

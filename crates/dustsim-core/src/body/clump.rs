@@ -33,26 +33,15 @@
 //!   relative errors of about 1e-5 in volume and principal moments (measured against the
 //!   exact path by `tests/clump_templates.rs`), well inside the 0.2 % required.
 //!
-//! Named templates: the pellet models of the source paper ([`PELLET_SPHERE_RADIUS`] = 1.9 mm
-//! spheres, long axis along x, see [`ClumpTemplate::named`]).
+//! The source paper's pellet models are built from these in `dustsim_testers::pellets`.
 
 use crate::error::DemError;
 use crate::math::{DQuat, DVec3};
 use std::f64::consts::PI;
 use std::fmt;
 
-/// Radius of the spheres of the paper's pellet models, m (1.9 mm).
-pub const PELLET_SPHERE_RADIUS: f64 = 1.9e-3;
-
-/// Mass of one polyethylene pellet of the paper, kg (47 mg), for
-/// [`DensityConvention::ParticleMass`].
-pub const PELLET_MASS: f64 = 47e-6;
-
 /// Grid lines per side of the numerical integration ([`Integration::Numerical`]).
 pub const DEFAULT_GRID: usize = 512;
-
-/// Names accepted by [`ClumpTemplate::named`].
-pub const TEMPLATE_NAMES: [&str; 4] = ["pellet-1s", "pellet-2s", "pellet-3s", "pellet-4s"];
 
 /// One member sphere of a clump.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -195,29 +184,10 @@ impl ClumpTemplate {
         })
     }
 
-    /// The template of a pellet model of the paper, by name ([`TEMPLATE_NAMES`]); all use
-    /// spheres of [`PELLET_SPHERE_RADIUS`], collinear along x and symmetric about the origin:
-    ///
-    /// - `pellet-1s`: one sphere;
-    /// - `pellet-2s`: two spheres, centres 0.48 mm apart (overall length 4.28 mm);
-    /// - `pellet-3s`: three spheres, centres 0.65 mm apart (overall length 5.1 mm);
-    /// - `pellet-4s`: four spheres, overall length 5.2 mm (the paper says "about 5.2 mm"):
-    ///   our choice is equal spacing (5.2 - 3.8)/3 mm = 0.4667 mm between centres.
-    pub fn named(name: &str) -> Option<Self> {
-        let r = PELLET_SPHERE_RADIUS;
-        let (n, spacing) = match name {
-            "pellet-1s" => (1, 0.0),
-            "pellet-2s" => (2, 0.48e-3),
-            "pellet-3s" => (3, 0.65e-3),
-            "pellet-4s" => (4, (5.2e-3 - 2.0 * r) / 3.0),
-            _ => return None,
-        };
-        Self::new(collinear_chain(n, spacing, r)).ok()
-    }
-
-    /// The names accepted by [`ClumpTemplate::named`].
-    pub fn names() -> &'static [&'static str] {
-        &TEMPLATE_NAMES
+    /// `n` equal spheres of radius `radius` (m) with centres `spacing` (m) apart on the x axis,
+    /// symmetric about the origin (a collinear chain, as the source paper's pellet models are).
+    pub fn collinear(n: usize, spacing: f64, radius: f64) -> Result<Self, DemError> {
+        Self::new(collinear_chain(n, spacing, radius))
     }
 
     /// `n` equal spheres of radius `diameter`/2 (m) on the axis (x) of a cylinder of

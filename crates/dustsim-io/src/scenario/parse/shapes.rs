@@ -1,6 +1,7 @@
 //! `[shapes.NAME]`: spheres (radius or diameter, spread) and clumps (a named template, a sphere
 //! list file or a fitted cylinder; the density convention).
 
+use dustsim_testers::pellets::{TEMPLATE_NAMES, pellet_template};
 use std::path::Path;
 
 use dustsim_core::body::clump::{ClumpTemplate, DensityConvention};
@@ -152,14 +153,14 @@ fn read_clump(node: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Option<S
                 "template",
                 &format!(
                     "add template = \"pellet-4s\" (named: {}), template_file = \"pellet.txt\" (x y z r per line, m) or cylinder = {{ diameter = \"3.7 mm\", length = \"4.54 mm\", spheres = 4 }}",
-                    ClumpTemplate::names().join(", ")
+                    &TEMPLATE_NAMES[..].join(", ")
                 ),
             );
             return None;
         }
         ["template"] => {
-            let name = node.choice(d, "template", ClumpTemplate::names())?;
-            let template = ClumpTemplate::named(&name)?;
+            let name = node.choice(d, "template", &TEMPLATE_NAMES[..])?;
+            let template = pellet_template(&name)?;
             (template, TemplateSource::Named(name))
         }
         ["template_file"] => {
