@@ -45,6 +45,8 @@ pub struct WorldState {
     /// Mesh contact memory, `mesh_slots` per particle, each as the mesh index (u32::MAX when
     /// free), the normal's three components, then `history_words` words.
     pub mesh_memory: Vec<f64>,
+    /// What the mesh contact limits dropped so far ([`World::dropped_contacts`]), counts.
+    pub dropped_contacts: crate::wall::DroppedContacts,
 }
 
 impl<L: ForceLaw> World<L> {
@@ -103,6 +105,7 @@ impl<L: ForceLaw> World<L> {
             wall_history,
             mesh_slots,
             mesh_memory,
+            dropped_contacts: self.dropped_contacts,
         })
     }
 
@@ -212,6 +215,7 @@ impl<L: ForceLaw> World<L> {
                 history: L::History::read_words(&w[4..]),
             };
         }
+        self.dropped_contacts = state.dropped_contacts;
         self.ready = true;
         Ok(())
     }

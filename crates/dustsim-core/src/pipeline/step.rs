@@ -15,8 +15,8 @@ use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
 use crate::neighbour::VerletList;
 use crate::neighbour::triangle_list::{TriangleList, mesh_runs};
-use crate::wall::mesh::{MeshSearch, sphere_mesh_contacts};
-use crate::wall::{MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad};
+use crate::geometry::sphere_mesh::{MeshSearch, continued_contact, sphere_mesh_contacts};
+use crate::wall::{DroppedContacts, MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad};
 
 /// Particles per chunk of the per-particle stage. Fixed, so that wall loads are summed in the
 /// same order whatever the number of threads.
@@ -346,6 +346,8 @@ pub struct WallContext<'a, L: ForceLaw> {
     pub mesh_list: &'a TriangleList,
     /// Loads per chunk and wall, analytic walls then meshes (at least one entry per chunk).
     pub chunk_loads: &'a mut [WallLoad],
+    /// What the mesh contact limits dropped, per chunk (one entry per chunk).
+    pub chunk_dropped: &'a mut [DroppedContacts],
 }
 
 /// Stages 4-6 for each particle: adds to its own pair sums (in `force` and `torque`, from
@@ -385,8 +387,9 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                 .par_chunks_mut(PARTICLE_CHUNK * mesh_stride),
         )
         .zip(walls.chunk_loads.par_chunks_mut(wall_stride))
+        .zip(walls.chunk_dropped.par_iter_mut())
         .enumerate()
-        .for_each(|(c, ((((f_chunk, t_chunk), h_chunk), m_chunk), loads))| {
+        .for_each(|(c, (((((f_chunk, t_chunk), h_chunk), m_chunk), loads), dropped))| {
             loads.fill(WallLoad::default());
             // Working storage of the mesh contacts, made once per chunk (not per particle).
             let mut scratch = MeshScratch::default();
@@ -459,14 +462,20 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                 *f_out = f;
                 *t_out = t;
             }
+            *dropped = DroppedContacts {
+                contacts_per_particle: scratch.beyond_slots,
+                ..scratch.search.take_dropped()
+            };
         });
 }
 
-/// Working storage of [`mesh_contacts`], reused from particle to particle: the mesh search and
-/// the copy of the particle's remembered contacts.
+/// Working storage of [`mesh_contacts`], reused from particle to particle: the mesh search (and
+/// its counts of dropped candidates and contacts), the copy of the particle's remembered
+/// contacts, and the count of contacts beyond a particle's `MESH_SLOTS`.
 struct MeshScratch<H> {
     search: MeshSearch,
     previous: [MeshSlot<H>; MESH_SLOTS],
+    beyond_slots: u64,
 }
 
 impl<H: Copy + Default> Default for MeshScratch<H> {
@@ -474,6 +483,7 @@ impl<H: Copy + Default> Default for MeshScratch<H> {
         Self {
             search: MeshSearch::default(),
             previous: [MeshSlot::default(); MESH_SLOTS],
+            beyond_slots: 0,
         }
     }
 }
@@ -503,7 +513,11 @@ fn mesh_contacts<L: ForceLaw>(
         .iter()
         .position(|slot| slot.mesh == u32::MAX)
         .unwrap_or(MESH_SLOTS);
-    let MeshScratch { search, previous } = scratch;
+    let MeshScratch {
+        search,
+        previous,
+        beyond_slots,
+    } = scratch;
     previous[..remembered].copy_from_slice(&memory[..remembered]);
     memory[..remembered].fill(MeshSlot::default());
     let mut used = 0;
@@ -511,8 +525,10 @@ fn mesh_contacts<L: ForceLaw>(
     for (m, triangles) in mesh_runs(near_meshes, near_triangles) {
         let wall = &meshes[m as usize];
         let x = wall.to_mesh_frame(body.position);
-        for contact in sphere_mesh_contacts(&wall.mesh, triangles, x, body.radius, search) {
+        let found = sphere_mesh_contacts(&wall.mesh, triangles, x, body.radius, search);
+        for (k, contact) in found.iter().enumerate() {
             if used == MESH_SLOTS {
+                *beyond_slots += (found.len() - k) as u64;
                 break;
             }
             // The contact point is the sphere's centre less the distance along the normal: one
@@ -529,16 +545,7 @@ fn mesh_contacts<L: ForceLaw>(
                 continue;
             };
             let mut history = L::History::default();
-            let mut best = 0.5;
-            let mut best_slot = None;
-            for (s, old) in previous[..remembered].iter().enumerate() {
-                let alignment = old.normal.dot(contact.normal);
-                if old.mesh == m && alignment > best {
-                    best = alignment;
-                    best_slot = Some(s);
-                }
-            }
-            if let Some(s) = best_slot {
+            if let Some(s) = continued_contact(&previous[..remembered], m, contact.normal) {
                 history = previous[s].history;
                 previous[s].mesh = u32::MAX;
             }
@@ -592,6 +599,13 @@ pub fn mesh_proximity<H: Copy + Default + Send>(
             }
             slots[used..].fill(MeshSlot::default());
         });
+}
+
+/// Adds what the mesh contact limits dropped in each chunk, in chunk order, to `total`.
+pub fn sum_dropped(chunk_dropped: &[DroppedContacts], total: &mut DroppedContacts) {
+    for chunk in chunk_dropped {
+        total.add(chunk);
+    }
 }
 
 /// Sums the per-chunk wall loads in chunk order into `loads`.

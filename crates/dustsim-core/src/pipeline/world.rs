@@ -14,7 +14,7 @@ use crate::pipeline::step::{self, BodyView, PARTICLE_CHUNK, WallContext, WallSlo
 use crate::pipeline::timings::{StageTimings, lap};
 use crate::timestep::{self, TimeStepChoice, TimeStepReport};
 use crate::wall::mesh::TriangleGrid;
-use crate::wall::{MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad, WallShape};
+use crate::wall::{DroppedContacts, MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad, WallShape};
 use std::time::Instant;
 
 /// Settings of a world that are not particles, walls or materials.
@@ -67,6 +67,10 @@ pub struct World<L: ForceLaw> {
     pub(crate) wall_history: Vec<L::History>,
     pub(crate) wall_loads: Vec<WallLoad>,
     pub(crate) chunk_loads: Vec<WallLoad>,
+    /// What the mesh contact limits dropped, per chunk of the last force evaluation.
+    pub(crate) chunk_dropped: Vec<DroppedContacts>,
+    /// What the mesh contact limits dropped over every force evaluation so far.
+    pub(crate) dropped_contacts: DroppedContacts,
     pub(crate) timings: StageTimings,
     pub(crate) ready: bool,
 }
@@ -117,6 +121,8 @@ impl<L: ForceLaw> World<L> {
             wall_history: Vec::new(),
             wall_loads: Vec::new(),
             chunk_loads: Vec::new(),
+            chunk_dropped: Vec::new(),
+            dropped_contacts: DroppedContacts::default(),
             timings: StageTimings::default(),
             ready: false,
         })
@@ -435,6 +441,8 @@ impl<L: ForceLaw> World<L> {
             n.div_ceil(PARTICLE_CHUNK) * loads.max(1),
             WallLoad::default(),
         );
+        self.chunk_dropped
+            .resize(n.div_ceil(PARTICLE_CHUNK), DroppedContacts::default());
         let r_max = self.particles.max_radius();
         // Triangles are listed with a margin of the largest radius plus the proximity check's
         // reach (two skins), so a sphere finds all its triangles in the cell of its centre.
@@ -494,6 +502,7 @@ impl<L: ForceLaw> World<L> {
             mesh_slots: &mut self.mesh_slots,
             mesh_list: &self.mesh_list,
             chunk_loads: &mut self.chunk_loads,
+            chunk_dropped: &mut self.chunk_dropped,
         };
         step::reduce_to_bodies(
             &self.law,
@@ -508,6 +517,7 @@ impl<L: ForceLaw> World<L> {
             self.time_step,
         );
         step::sum_wall_loads(&self.chunk_loads, &mut self.wall_loads);
+        step::sum_dropped(&self.chunk_dropped, &mut self.dropped_contacts);
         if !self.clumps.is_empty() {
             self.clumps
                 .gather_forces(&self.particles, self.settings.gravity);
@@ -675,6 +685,14 @@ impl<L: ForceLaw> World<L> {
     /// Number of sphere-wall contacts in the last force evaluation.
     pub fn wall_contact_count(&self) -> usize {
         self.wall_loads.iter().map(|l| l.contacts as usize).sum()
+    }
+
+    /// Mesh contacts (and candidate triangles) the fixed limits of the sphere-mesh search
+    /// dropped, summed over every force evaluation since the start of the run (carried through
+    /// a snapshot), by limit; see [`DroppedContacts`]. Zero unless a sphere touches more than
+    /// the limits allow.
+    pub fn dropped_contacts(&self) -> DroppedContacts {
+        self.dropped_contacts
     }
 
     /// Candidate pairs in the Verlet list.

@@ -1,6 +1,8 @@
 //! Analytic wall shapes: the infinite plane and the inner surface of a finite cylinder with its
 //! two end discs. Each shape has one or more surfaces; a sphere can touch each surface once.
+//! The nearest-point geometry of each shape is in [`crate::geometry::sphere_wall`].
 
+use crate::geometry::sphere_wall::{sphere_cylinder, sphere_plane};
 use crate::math::DVec3;
 use crate::wall::motion::Pose;
 
@@ -76,40 +78,14 @@ impl WallShape {
     #[inline(always)]
     pub fn nearest(&self, surface: usize, x: DVec3, reach: f64) -> Option<(DVec3, DVec3)> {
         match *self {
-            WallShape::Plane { point, normal } => {
-                let gap = (x - point).dot(normal);
-                (gap > 0.0 && gap < reach).then(|| (x - gap * normal, normal))
-            }
+            WallShape::Plane { point, normal } => sphere_plane(point, normal, x, reach),
             WallShape::Cylinder {
                 base,
                 axis,
                 radius,
                 length,
                 ..
-            } => {
-                let rel = x - base;
-                let s = rel.dot(axis);
-                let radial = rel - s * axis;
-                let rho_sq = radial.length_squared();
-                match surface {
-                    0 => {
-                        let inner = (radius - reach).max(0.0);
-                        if !(0.0..=length).contains(&s)
-                            || rho_sq == 0.0
-                            || rho_sq >= radius * radius
-                            || rho_sq <= inner * inner
-                        {
-                            return None;
-                        }
-                        let outward = radial * (1.0 / rho_sq.sqrt());
-                        Some((base + s * axis + radius * outward, -outward))
-                    }
-                    1 => (s > 0.0 && s < reach && rho_sq <= radius * radius)
-                        .then(|| (x - s * axis, axis)),
-                    _ => (s < length && length - s < reach && rho_sq <= radius * radius)
-                        .then(|| (x + (length - s) * axis, -axis)),
-                }
-            }
+            } => sphere_cylinder(base, axis, radius, length, surface, x, reach),
         }
     }
 }
@@ -118,8 +94,9 @@ impl WallShape {
 mod tests {
     use super::*;
 
+    /// Each surface of each shape reaches its function in `geometry::sphere_wall` (tested there).
     #[test]
-    fn cylinder_surfaces() {
+    fn surfaces_dispatch_to_the_shape_geometry() {
         let c = WallShape::Cylinder {
             base: DVec3::ZERO,
             axis: DVec3::X,
@@ -128,32 +105,21 @@ mod tests {
             capped: true,
         };
         let x = DVec3::new(0.01, 0.0, -0.14);
-        let (p, n) = c.nearest(0, x, f64::INFINITY).unwrap();
-        assert!((p - DVec3::new(0.01, 0.0, -0.15)).length() < 1e-15);
-        assert_eq!(n, DVec3::Z);
-        assert!(((x - p).dot(n) - 0.01).abs() < 1e-15);
-        let (p, n) = c.nearest(1, x, f64::INFINITY).unwrap();
-        assert!(((x - p).dot(n) - 0.01).abs() < 1e-15 && n == DVec3::X);
-        let (p, n) = c.nearest(2, x, f64::INFINITY).unwrap();
-        assert!(((x - p).dot(n) - 0.22).abs() < 1e-15 && n == -DVec3::X);
-        assert!(
-            c.nearest(0, DVec3::new(-0.01, 0.0, 0.1), f64::INFINITY)
-                .is_none()
-        );
-        assert!(c.nearest(0, x, 0.009).is_none() && c.nearest(0, x, 0.011).is_some());
-        assert!(c.nearest(2, x, 0.2).is_none());
-    }
-
-    #[test]
-    fn plane_is_one_sided() {
+        assert_eq!(c.surface_count(), 3);
+        for surface in 0..3 {
+            assert_eq!(
+                c.nearest(surface, x, 0.3),
+                sphere_cylinder(DVec3::ZERO, DVec3::X, 0.15, 0.23, surface, x, 0.3)
+            );
+        }
         let p = WallShape::Plane {
             point: DVec3::ZERO,
             normal: DVec3::Z,
         };
-        assert!(p.nearest(0, DVec3::new(1.0, 2.0, 0.5), 1.0).is_some());
-        assert!(
-            p.nearest(0, DVec3::new(1.0, 2.0, -0.5), 1.0).is_none()
-                && p.nearest(0, DVec3::new(1.0, 2.0, 0.5), 0.5).is_none()
+        assert_eq!(p.surface_count(), 1);
+        assert_eq!(
+            p.nearest(0, x, 1.0),
+            sphere_plane(DVec3::ZERO, DVec3::Z, x, 1.0)
         );
     }
 }

@@ -1,9 +1,13 @@
-//! Walls: analytic shapes with a material and a prescribed motion, and the loads they carry.
+//! Walls: analytic shapes with a material and a prescribed motion, triangle-mesh walls, and the
+//! loads they carry. The contact geometry of each lives in [`crate::geometry`]
+//! (`sphere_wall`, `sphere_mesh`); a particle's mesh contact memory ([`MeshSlot`]) is the
+//! sphere-mesh rule's, re-exported here.
 
 pub mod analytic;
 pub mod mesh;
 pub mod motion;
 
+pub use crate::geometry::sphere_mesh::{DroppedContacts, MESH_SLOTS, MeshSlot};
 pub use analytic::WallShape;
 pub use motion::{Motion, Pose};
 
@@ -138,29 +142,3 @@ impl MeshWall {
             + self.pose.rotation.inverse() * (x - self.pose.pivot - self.pose.translation)
     }
 }
-
-/// The memory of one sphere-mesh contact of a particle: which mesh, the contact normal in the
-/// mesh frame (to recognise the same contact next step, even on the next triangle), and the
-/// contact law's history.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MeshSlot<H> {
-    /// Mesh index, or `u32::MAX` when the slot is free.
-    pub mesh: u32,
-    /// Contact normal in the mesh frame.
-    pub normal: DVec3,
-    /// Contact history.
-    pub history: H,
-}
-
-impl<H: Default> Default for MeshSlot<H> {
-    fn default() -> Self {
-        Self {
-            mesh: u32::MAX,
-            normal: DVec3::ZERO,
-            history: H::default(),
-        }
-    }
-}
-
-/// Mesh contacts remembered per particle (over all meshes).
-pub const MESH_SLOTS: usize = 6;
