@@ -22,7 +22,9 @@
 //! `wall_history`, each with its length, then `mesh_slots` and `mesh_memory`; from version 2
 //! the clump arrays (`position`, `velocity`, `orientation`, `angular_momentum`,
 //! `angular_velocity`, `inertia`, `mass`, `density`, `force`, `torque`, `member_start`,
-//! `members`). Lengths and counts are `u64`, a `DVec3` is three `f64`, a quaternion four
+//! `members`); from version 4 the contacts the mesh limits dropped so far, three `u64`
+//! (`triangle_candidates`, `contacts_per_mesh`, `contacts_per_particle`; read as zero from older
+//! files). Lengths and counts are `u64`, a `DVec3` is three `f64`, a quaternion four
 //! (x, y, z, w), a pair is two `u32`. Version 1 files (written before clumps existed) are
 //! read as worlds without clumps.
 //!
@@ -40,6 +42,7 @@ use dustsim_core::body::clumps::Clumps;
 use dustsim_core::body::{NO_CLUMP, Particles};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::pipeline::WorldState;
+use dustsim_core::wall::DroppedContacts;
 use std::ffi::OsString;
 use std::fs::{self, File};
 use std::io::{self, Write};
@@ -77,7 +80,7 @@ impl RunRecord {
 pub const MAGIC: &[u8; 11] = b"DUSTSIMCKPT";
 
 /// The format version this module writes, and the newest it reads.
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 
 /// Magic, version and payload length.
 const HEADER_LEN: usize = MAGIC.len() + 4 + 8;
@@ -421,6 +424,7 @@ fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
         wall_history,
         mesh_slots,
         mesh_memory,
+        dropped_contacts,
     } = state;
     let Particles {
         id,
@@ -505,6 +509,14 @@ fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
     }
     out.list(member_start, |o, k| o.u32(*k));
     out.list(members, |o, k| o.u32(*k));
+    let DroppedContacts {
+        triangle_candidates,
+        contacts_per_mesh,
+        contacts_per_particle,
+    } = dropped_contacts;
+    out.u64(*triangle_candidates);
+    out.u64(*contacts_per_mesh);
+    out.u64(*contacts_per_particle);
     out.0
 }
 
@@ -595,6 +607,15 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
     } else {
         Clumps::default()
     };
+    let dropped_contacts = if version >= 4 {
+        DroppedContacts {
+            triangle_candidates: r.u64()?,
+            contacts_per_mesh: r.u64()?,
+            contacts_per_particle: r.u64()?,
+        }
+    } else {
+        DroppedContacts::default()
+    };
     if !r.rest().is_empty() {
         return Err(format!("{} unread bytes after the state", r.rest().len()));
     }
@@ -612,6 +633,7 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
         wall_history,
         mesh_slots,
         mesh_memory,
+        dropped_contacts,
     };
     Ok((state, record))
 }

@@ -20,8 +20,10 @@ pub const WALL_COLUMNS: [&str; 7] = [
     "power_W",
 ];
 
-/// The columns before the walls'.
-pub const WORLD_COLUMNS: [&str; 7] = [
+/// The columns before the walls'. `dropped_contacts` is the number of mesh contacts (and
+/// candidate triangles) the fixed limits of the sphere-mesh search dropped since the start of
+/// the run ([`World::dropped_contacts`]): zero unless a sphere touched more than they allow.
+pub const WORLD_COLUMNS: [&str; 8] = [
     "time_s",
     "step",
     "kinetic_translational_J",
@@ -29,10 +31,12 @@ pub const WORLD_COLUMNS: [&str; 7] = [
     "particles",
     "pair_contacts",
     "wall_contacts",
+    "dropped_contacts",
 ];
 
 /// Writes `timeseries.csv`: time and step, kinetic energies (free spheres and clumps), the
-/// number of particles (free spheres plus clumps: a clump counts once), contact counts, and for
+/// number of particles (free spheres plus clumps: a clump counts once), contact counts, the
+/// contacts dropped so far by the mesh contact limits, and for
 /// every wall (analytic walls, then meshes) the [`WALL_COLUMNS`]. Header and rows are made from
 /// the same column lists, so every row has the header's width.
 pub struct TimeSeries {
@@ -113,14 +117,15 @@ impl TimeSeries {
             )));
         }
         let mut row = format!(
-            "{:.9e},{},{:.9e},{:.9e},{},{},{}",
+            "{:.9e},{},{:.9e},{:.9e},{},{},{},{}",
             world.time(),
             world.step_count(),
             world.translational_kinetic_energy(),
             world.rotational_kinetic_energy(),
             world.body_count(),
             world.pair_contact_count(),
-            world.wall_contact_count()
+            world.wall_contact_count(),
+            world.dropped_contacts().total()
         );
         let poses = world
             .walls()

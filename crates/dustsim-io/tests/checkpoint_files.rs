@@ -10,6 +10,7 @@ use dustsim_core::model::rolling::ElasticPlasticSpringDashpot;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldState};
 use dustsim_core::scene::{small_drum, small_filled_drum};
+use dustsim_core::wall::DroppedContacts;
 use dustsim_io::checkpoint::{
     CHECKPOINT, CheckpointError, FORMAT_VERSION, MAGIC, PREVIOUS_CHECKPOINT, RunRecord,
     load_run_checkpoint, read_checkpoint, save_run_checkpoint, write_checkpoint,
@@ -152,7 +153,32 @@ fn small_state() -> WorldState {
             -3e-7,
             0.0,
         ],
+        dropped_contacts: DroppedContacts {
+            triangle_candidates: 12,
+            contacts_per_mesh: 3,
+            contacts_per_particle: 1,
+        },
     }
+}
+
+/// Bytes of the dropped-contact counts at the end of a version 4 payload (three `u64`).
+const DROPPED_BYTES: usize = 24;
+
+/// The payload of `file` (a version 4 checkpoint) as version 3 wrote it: without the
+/// dropped-contact counts at the end.
+fn v3_payload(file: &[u8]) -> Vec<u8> {
+    file[MAGIC.len() + 12..file.len() - 4 - DROPPED_BYTES].to_vec()
+}
+
+/// A checkpoint of format `version` around `payload`, with a correct checksum.
+fn file_of_version(version: u32, payload: &[u8]) -> Vec<u8> {
+    let mut bytes = MAGIC.to_vec();
+    bytes.extend_from_slice(&version.to_le_bytes());
+    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(payload);
+    bytes.extend_from_slice(&[0; 4]);
+    reseal(&mut bytes);
+    bytes
 }
 
 /// The bytes of a valid checkpoint of [`small_state`].
@@ -358,8 +384,7 @@ fn a_version_1_file_reads_as_a_world_without_clumps() {
     state.clumps = Clumps::default();
     let path = dir.join("v2.ckpt");
     write_checkpoint(&path, &state, &RunRecord::new(SCENARIO)).unwrap();
-    let v3 = fs::read(&path).unwrap();
-    let payload = &v3[MAGIC.len() + 12..v3.len() - 4];
+    let payload = &v3_payload(&fs::read(&path).unwrap());
     let scenario_end = 8 + SCENARIO.len();
     let inputs_end = scenario_end + 8;
     // scenario, inputs, 6 scalars and the count, id, 5 vector lists, 4 scalar lists, material.
@@ -371,13 +396,10 @@ fn a_version_1_file_reads_as_a_world_without_clumps() {
     let mut v1_payload = payload[..scenario_end].to_vec();
     v1_payload.extend_from_slice(&payload[inputs_end..clump_lists]);
     v1_payload.extend_from_slice(&payload[clump_lists_end..payload.len() - clump_section]);
-    let mut v1 = MAGIC.to_vec();
-    v1.extend_from_slice(&1u32.to_le_bytes());
-    v1.extend_from_slice(&(v1_payload.len() as u64).to_le_bytes());
-    v1.extend_from_slice(&v1_payload);
-    v1.extend_from_slice(&[0; 4]);
-    reseal(&mut v1);
+    let v1 = file_of_version(1, &v1_payload);
     let (read, metadata) = read_bytes(&dir, &v1).unwrap();
+    // (Version 1 to 3 files count no dropped contacts.)
+    state.dropped_contacts = DroppedContacts::default();
     assert_eq!(read, state);
     assert_eq!(metadata.scenario, SCENARIO);
     let _ = fs::remove_dir_all(&dir);
@@ -386,9 +408,9 @@ fn a_version_1_file_reads_as_a_world_without_clumps() {
 #[test]
 fn a_clump_member_that_is_not_a_particle_is_rejected() {
     let dir = scratch_dir("bad-member");
-    // The last clump member is the last u32 before the checksum.
+    // The last clump member is the last u32 before the dropped-contact counts.
     let mut bytes = small_file().to_vec();
-    let at = bytes.len() - 8;
+    let at = bytes.len() - 8 - DROPPED_BYTES;
     bytes[at..at + 4].copy_from_slice(&7u32.to_le_bytes());
     reseal(&mut bytes);
     let error = read_bytes(&dir, &bytes).unwrap_err();
@@ -536,22 +558,38 @@ fn input_records_round_trip() {
 fn a_version_2_file_reads_with_no_inputs() {
     // Version 2 is version 3 without the input list after the scenario.
     let dir = scratch_dir("version-2");
-    let path = dir.join("v3.ckpt");
+    let path = dir.join("v4.ckpt");
     write_checkpoint(&path, &small_state(), &RunRecord::new(SCENARIO)).unwrap();
-    let v3 = fs::read(&path).unwrap();
-    let payload = &v3[MAGIC.len() + 12..v3.len() - 4];
+    let payload = &v3_payload(&fs::read(&path).unwrap());
     let scenario_end = 8 + SCENARIO.len();
     let mut v2_payload = payload[..scenario_end].to_vec();
     v2_payload.extend_from_slice(&payload[scenario_end + 8..]);
-    let mut v2 = MAGIC.to_vec();
-    v2.extend_from_slice(&2u32.to_le_bytes());
-    v2.extend_from_slice(&(v2_payload.len() as u64).to_le_bytes());
-    v2.extend_from_slice(&v2_payload);
-    v2.extend_from_slice(&[0; 4]);
-    reseal(&mut v2);
-    let (read, record) = read_bytes(&dir, &v2).unwrap();
-    assert_eq!(read, small_state());
+    let (read, record) = read_bytes(&dir, &file_of_version(2, &v2_payload)).unwrap();
+    let mut expected = small_state();
+    expected.dropped_contacts = DroppedContacts::default();
+    assert_eq!(read, expected);
     assert_eq!(record, RunRecord::new(SCENARIO));
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_version_3_file_reads_with_no_dropped_contacts() {
+    // Version 3 is version 4 without the dropped-contact counts at the end.
+    let dir = scratch_dir("version-3");
+    let path = dir.join("v4.ckpt");
+    write_checkpoint(&path, &small_state(), &RunRecord::new(SCENARIO)).unwrap();
+    let v4 = fs::read(&path).unwrap();
+    let (read, _) = read_bytes(&dir, &v4).unwrap();
+    assert_eq!(read.dropped_contacts.total(), 16);
+    let v3 = file_of_version(3, &v3_payload(&v4));
+    let (read, record) = read_bytes(&dir, &v3).unwrap();
+    let mut expected = small_state();
+    expected.dropped_contacts = DroppedContacts::default();
+    assert_eq!(read, expected);
+    assert_eq!(record, RunRecord::new(SCENARIO));
+    // A version 3 header on a version 4 payload leaves the counts unread: refused.
+    let mislabelled = file_of_version(3, &v4[MAGIC.len() + 12..v4.len() - 4]);
+    assert!(read_bytes(&dir, &mislabelled).is_err());
     let _ = fs::remove_dir_all(&dir);
 }
 

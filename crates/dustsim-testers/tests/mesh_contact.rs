@@ -25,7 +25,7 @@ use dustsim_core::scene::{POLYETHYLENE, SplitMix64, lattice};
 use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::validation::hertz_mindlin;
 use dustsim_core::wall::mesh::TriangleMesh;
-use dustsim_core::wall::{MeshWall, Motion, Wall, WallShape};
+use dustsim_core::wall::{DroppedContacts, MeshWall, Motion, Wall, WallShape};
 use dustsim_testers::geometry::{Drum, DrumEnds, plate};
 
 const R: f64 = 1.9e-3;
@@ -131,6 +131,7 @@ fn pressed_sphere_feels_the_plane_force_on_face_edge_and_vertex() {
                 "{nu}x{nv} at ({x}, {y}): {tp} vs {tm}"
             );
             assert_eq!(mesh.wall_contact_count(), 1);
+            assert_eq!(mesh.dropped_contacts(), DroppedContacts::default());
         }
     }
 }
@@ -517,7 +518,87 @@ fn a_sphere_at_the_centre_of_a_drum_end_feels_the_plane_force() {
             "at ({y}, {z}): {fp} vs {fm}"
         );
         assert_eq!(mesh.wall_contact_count(), 1, "at ({y}, {z})");
+        // More triangles than the candidate list holds, but no contact lost.
+        assert_eq!(mesh.dropped_contacts().total(), 0, "at ({y}, {z})");
     }
+}
+
+/// Six separate triangles facing the point `centre` from +-x, +-y, +-z at distance `d` (m).
+fn six_faces_around(centre: DVec3, d: f64) -> TriangleMesh {
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for axis in [DVec3::X, DVec3::Y, DVec3::Z] {
+        for sign in [1.0, -1.0] {
+            let n = axis * sign;
+            let (u, v) = n.any_orthonormal_pair();
+            let c = centre + n * d;
+            let k = vertices.len() as u32;
+            vertices.extend([c - d * (u + v), c + 2.0 * d * u, c + 2.0 * d * v - d * u]);
+            let [a, b, e] = [k, k + 1, k + 2].map(|i| vertices[i as usize]);
+            // Normals towards the centre.
+            let facing = (b - a).cross(e - a).dot(n) < 0.0;
+            triangles.push(if facing {
+                [k, k + 1, k + 2]
+            } else {
+                [k, k + 2, k + 1]
+            });
+        }
+    }
+    TriangleMesh::new(vertices, triangles).unwrap().0
+}
+
+#[test]
+fn contacts_beyond_the_mesh_limits_are_counted() {
+    // A sphere boxed in by six faces of one mesh touches six: four are kept (the per-mesh
+    // limit), two dropped. Two such meshes give eight kept per mesh, of which the particle
+    // remembers six (its slots): two more dropped.
+    let centre = DVec3::new(0.01, 0.02, 0.03);
+    let spec = SphereSpec::at_rest(R, 0, centre);
+    let world_of = |meshes: usize| {
+        let mut world = World::new(
+            materials(0.3, 0.0),
+            hertz_mindlin(false),
+            settings(DVec3::ZERO),
+        )
+        .unwrap();
+        for _ in 0..meshes {
+            let mesh = six_faces_around(centre, 0.999 * R);
+            world
+                .add_mesh(MeshWall::new(Arc::new(mesh), 0, Motion::Fixed))
+                .unwrap();
+        }
+        world.add_sphere(spec).unwrap();
+        world.prepare().unwrap();
+        world
+    };
+    let mut one = world_of(1);
+    assert_eq!(one.wall_contact_count(), 4);
+    assert_eq!(
+        one.dropped_contacts(),
+        DroppedContacts {
+            contacts_per_mesh: 2,
+            ..Default::default()
+        }
+    );
+    // Counted at every force evaluation, summed since the start.
+    one.step().unwrap();
+    assert_eq!(one.dropped_contacts().contacts_per_mesh, 4);
+    let two = world_of(2);
+    assert_eq!(two.wall_contact_count(), 6);
+    assert_eq!(
+        two.dropped_contacts(),
+        DroppedContacts {
+            triangle_candidates: 0,
+            contacts_per_mesh: 4,
+            contacts_per_particle: 2,
+        }
+    );
+    assert_eq!(two.dropped_contacts().total(), 6);
+    // The count goes through a snapshot.
+    let mut copy = world_of(2);
+    let mut original = world_of(2);
+    copy.restore(original.snapshot().unwrap()).unwrap();
+    assert_eq!(copy.dropped_contacts(), original.dropped_contacts());
 }
 
 #[test]

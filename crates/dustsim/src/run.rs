@@ -9,9 +9,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use clap::Args;
+use dustsim_core::geometry::sphere_mesh::{MAX_CANDIDATES, MAX_MESH_CONTACTS, MESH_SLOTS};
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::model::select::LawVisitor;
 use dustsim_core::pipeline::{World, WorldState};
+use dustsim_core::wall::DroppedContacts;
 use dustsim_io::build::{build_world, empty_world};
 use dustsim_io::checkpoint::{
     CHECKPOINT, PREVIOUS_CHECKPOINT, RunRecord, load_run_checkpoint, save_run_checkpoint,
@@ -780,9 +782,24 @@ impl LawVisitor for Runner {
         let start = Instant::now();
         let first_step = world.step_count();
         let extent = extent_of(&scenario);
+        let mut warned_dropped = false;
         loop {
             let step = world.step_count();
             let t = world.time();
+            // Once per process, the first time the mesh contact limits have dropped a contact
+            // (at the start, for a resume whose checkpoint already counts some).
+            if !warned_dropped && world.dropped_contacts().total() > 0 {
+                warned_dropped = true;
+                let message = format!(
+                    "warning: by step {step} (t = {t} s) the mesh contact limits dropped {}; the timeseries.csv column dropped_contacts counts them (a mesh much finer than the particles, or spheres wedged among many faces, touch more triangles than one sphere's search keeps)",
+                    dropped_summary(world.dropped_contacts())
+                );
+                match &progress.bar {
+                    Some(bar) => bar.suspend(|| say!("{message}")),
+                    None => say!("{message}"),
+                }
+                log.append(&format!("{message}\n"))?;
+            }
             if csv_due.due(step) {
                 csv.row(&world).map_err(|e| io_failure(&out, e))?;
             }
@@ -837,9 +854,10 @@ impl LawVisitor for Runner {
                     )
                 };
                 log.append(&format!(
-                    "== stopped at {}: step {step} (t = {} s)\nsteps: {steps}\nwall time: {wall:.3} s\nparticle-steps per second: {rate:.4e}\nstatus: {status}\n",
+                    "== stopped at {}: step {step} (t = {} s)\nsteps: {steps}\nwall time: {wall:.3} s\nparticle-steps per second: {rate:.4e}\ndropped contacts: {}\nstatus: {status}\n",
                     utc_now(),
                     world.time(),
+                    dropped_summary(world.dropped_contacts()),
                 ))?;
                 say!(
                     "{} at t = {:.6} s after {steps} steps in {}: {rate:.3e} particle-steps/s; output in {}",
@@ -872,6 +890,18 @@ impl LawVisitor for Runner {
             progress.update(world.step_count(), world.time());
         }
     }
+}
+
+/// The contacts the mesh contact limits dropped since the start of the run, in words: the total,
+/// then each limit's share.
+fn dropped_summary(d: DroppedContacts) -> String {
+    format!(
+        "{} ({} candidate triangles beyond {MAX_CANDIDATES} per sphere, {} contacts beyond {MAX_MESH_CONTACTS} per sphere and mesh, {} beyond {MESH_SLOTS} per particle)",
+        d.total(),
+        d.triangle_candidates,
+        d.contacts_per_mesh,
+        d.contacts_per_particle
+    )
 }
 
 /// `run.log`: every start, resume and stop of the run in its folder, appended.

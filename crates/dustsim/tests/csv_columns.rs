@@ -74,12 +74,23 @@ fn every_example_writes_a_header_as_wide_as_its_rows() {
         assert!(o.status.success(), "{name}: {}", stderr(&o));
         let table = Table::read(&out);
         assert!(table.rows.len() >= 5, "{name}");
-        // Seven columns per wall, each wall's ending in its power.
-        let walls = (table.names.len() - 7) / 7;
-        assert_eq!(table.names.len(), 7 + 7 * walls, "{name}");
+        // Eight world columns, the last the dropped mesh contacts (none in the examples),
+        // then seven columns per wall, each wall's ending in its power.
+        let world = 8;
+        assert_eq!(table.names[world - 1], "dropped_contacts", "{name}");
+        assert!(
+            table.column("dropped_contacts").iter().all(|&n| n == 0.0),
+            "{name}"
+        );
+        assert!(!stderr(&o).contains("dropped"), "{name}: {}", stderr(&o));
+        let walls = (table.names.len() - world) / 7;
+        assert_eq!(table.names.len(), world + 7 * walls, "{name}");
         for w in 0..walls {
-            assert!(table.names[7 + 7 * w].ends_with("_force_x_N"), "{name}");
-            assert!(table.names[13 + 7 * w].ends_with("_power_W"), "{name}");
+            assert!(table.names[world + 7 * w].ends_with("_force_x_N"), "{name}");
+            assert!(
+                table.names[world + 6 + 7 * w].ends_with("_power_W"),
+                "{name}"
+            );
         }
     }
 }

@@ -33,12 +33,14 @@ pub const MAX_MESH_CONTACTS: usize = 4;
 /// [`DroppedContacts::contacts_per_particle`]).
 pub const MESH_SLOTS: usize = 6;
 
-/// What the fixed limits of the sphere-mesh contact search dropped (counts, dimensionless).
-/// A dropped contact exerts no force; a dropped candidate triangle may hide a contact (or make
-/// the edge and vertex rules refuse one), so each is counted as one possibly lost contact.
+/// The contacts the fixed limits of the sphere-mesh contact search dropped, by limit (counts,
+/// dimensionless). A dropped contact exerts no force and keeps no history.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct DroppedContacts {
-    /// Triangles within reach of a sphere beyond [`MAX_CANDIDATES`] (the farthest are dropped).
+    /// Contacts lost because more triangles were within reach of a sphere than the
+    /// [`MAX_CANDIDATES`] a search keeps (the farthest are dropped): the contacts the rule
+    /// finds among all triangles within reach less those it finds among the kept ones (at the
+    /// centre of a fan the face under the sphere is kept, and nothing is lost).
     pub triangle_candidates: u64,
     /// Contacts of a sphere with one mesh beyond [`MAX_MESH_CONTACTS`].
     pub contacts_per_mesh: u64,
@@ -113,8 +115,8 @@ impl Default for MeshSearch {
 }
 
 impl MeshSearch {
-    /// What the searches with this storage dropped since it was made or last taken from
-    /// (candidate triangles and contacts per mesh; the per-particle limit is the caller's).
+    /// The contacts the searches with this storage dropped since it was made or last taken
+    /// from (to the candidate and the per-mesh limits; the per-particle limit is the caller's).
     pub fn dropped(&self) -> DroppedContacts {
         self.dropped
     }
@@ -144,6 +146,7 @@ pub fn sphere_mesh_contacts<'s>(
         dropped,
     } = search;
     let mut n = 0;
+    let mut overflowed = false;
     for &t in triangles {
         let Some((point, feature, distance_sq)) = mesh.closest_within(t as usize, x, radius) else {
             continue;
@@ -160,8 +163,8 @@ pub fn sphere_mesh_contacts<'s>(
         } else {
             // More triangles within reach than the list holds (the centre of a fan, where many
             // triangles meet): keep the nearest, so that the face under the sphere is never
-            // the one dropped. One triangle is dropped either way.
-            dropped.triangle_candidates += 1;
+            // the one dropped. (The contacts this loses are counted below.)
+            overflowed = true;
             let farthest = (0..n)
                 .max_by(|&i, &j| {
                     candidates[i]
@@ -182,6 +185,7 @@ pub fn sphere_mesh_contacts<'s>(
             .map(|c| c.feature)
     };
     let mut count = 0;
+    let mut accepted_count = 0u64;
     for &Candidate {
         triangle,
         point,
@@ -190,41 +194,10 @@ pub fn sphere_mesh_contacts<'s>(
     } in candidates
     {
         let t = triangle as usize;
-        let accepted = match feature {
-            Feature::Face => true,
-            Feature::Edge(e) => match mesh.neighbour(t, e as usize) {
-                None => true,
-                Some(u) => {
-                    // The neighbour must find its closest point on the same edge; count it once,
-                    // from the triangle with the lower index.
-                    let shared = mesh.triangles[t][e as usize];
-                    let on_same_edge = match feature_of(u) {
-                        Some(Feature::Edge(f)) => {
-                            let ends = [
-                                mesh.triangles[u][f as usize],
-                                mesh.triangles[u][(f as usize + 1) % 3],
-                            ];
-                            ends.contains(&shared)
-                                && ends.contains(&mesh.triangles[t][(e as usize + 1) % 3])
-                        }
-                        _ => false,
-                    };
-                    on_same_edge && t < u
-                }
-            },
-            Feature::Vertex(v) => {
-                let vertex = mesh.triangles[t][v as usize];
-                let around = mesh.triangles_at(vertex);
-                let all_at_vertex = around.iter().all(|&u| match feature_of(u as usize) {
-                    Some(Feature::Vertex(w)) => mesh.triangles[u as usize][w as usize] == vertex,
-                    _ => false,
-                });
-                all_at_vertex && around.iter().all(|&u| u as usize >= t)
-            }
-        };
-        if !accepted {
+        if !accepted(mesh, t, feature, feature_of) {
             continue;
         }
+        accepted_count += 1;
         if count == MAX_MESH_CONTACTS {
             dropped.contacts_per_mesh += 1;
             continue;
@@ -242,7 +215,76 @@ pub fn sphere_mesh_contacts<'s>(
         };
         count += 1;
     }
+    if overflowed {
+        // Rare (the centre of a fan, a mesh finer than the spheres): the rule again over every
+        // triangle within reach, to count the contacts the full list lost. Dropping a triangle
+        // never adds a contact, so the difference is what was lost.
+        dropped.triangle_candidates +=
+            contacts_without_limit(mesh, triangles, x, radius).saturating_sub(accepted_count);
+    }
     &contacts[..count]
+}
+
+/// Whether the closest point of triangle `t`, on `feature`, is a contact by the rule in the
+/// module documentation, given the feature each other triangle within reach finds
+/// (`feature_of`: `None` for a triangle out of reach).
+#[inline(always)]
+fn accepted(
+    mesh: &TriangleMesh,
+    t: usize,
+    feature: Feature,
+    feature_of: impl Fn(usize) -> Option<Feature>,
+) -> bool {
+    match feature {
+        Feature::Face => true,
+        Feature::Edge(e) => match mesh.neighbour(t, e as usize) {
+            None => true,
+            Some(u) => {
+                // The neighbour must find its closest point on the same edge; count it once,
+                // from the triangle with the lower index.
+                let shared = mesh.triangles[t][e as usize];
+                let on_same_edge = match feature_of(u) {
+                    Some(Feature::Edge(f)) => {
+                        let ends = [
+                            mesh.triangles[u][f as usize],
+                            mesh.triangles[u][(f as usize + 1) % 3],
+                        ];
+                        ends.contains(&shared)
+                            && ends.contains(&mesh.triangles[t][(e as usize + 1) % 3])
+                    }
+                    _ => false,
+                };
+                on_same_edge && t < u
+            }
+        },
+        Feature::Vertex(v) => {
+            let vertex = mesh.triangles[t][v as usize];
+            let around = mesh.triangles_at(vertex);
+            let all_at_vertex = around.iter().all(|&u| match feature_of(u as usize) {
+                Some(Feature::Vertex(w)) => mesh.triangles[u as usize][w as usize] == vertex,
+                _ => false,
+            });
+            all_at_vertex && around.iter().all(|&u| u as usize >= t)
+        }
+    }
+}
+
+/// The number of contacts the rule finds for a sphere at `x` (m) of `radius` (m) among every
+/// triangle of `triangles` (ascending) within reach, with no limit on candidates or contacts.
+/// Recomputes each neighbour's closest point instead of storing them: for counting only.
+#[cold]
+fn contacts_without_limit(mesh: &TriangleMesh, triangles: &[u32], x: DVec3, radius: f64) -> u64 {
+    let feature_of = |u: usize| {
+        triangles.binary_search(&(u as u32)).ok()?;
+        mesh.closest_within(u, x, radius).map(|(_, f, _)| f)
+    };
+    triangles
+        .iter()
+        .filter(|&&t| {
+            mesh.closest_within(t as usize, x, radius)
+                .is_some_and(|(_, f, _)| accepted(mesh, t as usize, f, feature_of))
+        })
+        .count() as u64
 }
 
 /// The memory of one sphere-mesh contact of a particle: which mesh, the contact normal in the
@@ -355,20 +397,23 @@ mod tests {
 
     #[test]
     fn candidates_beyond_the_limit_are_counted() {
-        // 48 triangles around a vertex: every one is a candidate, none dropped, one contact.
+        // 48 triangles around a vertex: every one is a candidate, nothing dropped, one contact.
         let (c, dropped) = search_at(&fan(MAX_CANDIDATES), DVec3::new(0.0, 0.0, 0.05), 0.06);
         assert_eq!((c.len(), dropped.total()), (1, 0), "{c:?} {dropped:?}");
         // 60: twelve are dropped, and with them the vertex contact (the vertex rule no longer
-        // sees every triangle around the vertex).
+        // sees every triangle around the vertex): one contact lost.
         let (c, dropped) = search_at(&fan(60), DVec3::new(0.0, 0.0, 0.05), 0.06);
         assert_eq!(c.len(), 0, "{c:?}");
         assert_eq!(
             dropped,
             DroppedContacts {
-                triangle_candidates: 60 - MAX_CANDIDATES as u64,
+                triangle_candidates: 1,
                 ..Default::default()
             }
         );
+        // Off the centre, over one face: the face is kept, nothing is lost.
+        let (c, dropped) = search_at(&fan(60), DVec3::new(0.004, 0.0003, 0.05), 0.06);
+        assert_eq!((c.len(), dropped.total()), (1, 0), "{c:?} {dropped:?}");
     }
 
     /// Six separate triangles facing the origin from +-x, +-y, +-z at distance `d`.

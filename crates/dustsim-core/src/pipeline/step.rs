@@ -6,6 +6,7 @@ use rayon::prelude::*;
 use crate::body::{NO_CLUMP, Particles};
 use crate::contact::{PairContacts, PairOutput, PairUpdate};
 use crate::error::DemError;
+use crate::geometry::sphere_mesh::{MeshSearch, continued_contact, sphere_mesh_contacts};
 use crate::geometry::sphere_sphere::{
     BodyAtContact, BodyAtContact4, sphere_sphere, sphere_sphere4, sphere_surface,
 };
@@ -15,7 +16,6 @@ use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
 use crate::neighbour::VerletList;
 use crate::neighbour::triangle_list::{TriangleList, mesh_runs};
-use crate::geometry::sphere_mesh::{MeshSearch, continued_contact, sphere_mesh_contacts};
 use crate::wall::{DroppedContacts, MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad};
 
 /// Particles per chunk of the per-particle stage. Fixed, so that wall loads are summed in the
@@ -389,84 +389,86 @@ pub fn reduce_to_bodies<L: ForceLaw>(
         .zip(walls.chunk_loads.par_chunks_mut(wall_stride))
         .zip(walls.chunk_dropped.par_iter_mut())
         .enumerate()
-        .for_each(|(c, (((((f_chunk, t_chunk), h_chunk), m_chunk), loads), dropped))| {
-            loads.fill(WallLoad::default());
-            // Working storage of the mesh contacts, made once per chunk (not per particle).
-            let mut scratch = MeshScratch::default();
-            for (k, (f_out, t_out)) in f_chunk.iter_mut().zip(t_chunk.iter_mut()).enumerate() {
-                let p = c * PARTICLE_CHUNK + k;
-                let (f_j, t_j) = contacts.gather_j(p);
-                // Gravity acts on a clump as a whole (its members carry the clump's mass).
-                let weight = if bodies.clump[p] == NO_CLUMP {
-                    bodies.mass[p] * gravity
-                } else {
-                    DVec3::ZERO
-                };
-                let mut f = *f_out + f_j + weight;
-                let mut t = *t_out + t_j;
-                let body = bodies.body(p);
-                for (s, slot) in slots.iter().enumerate() {
-                    let h = &mut h_chunk[k * stride + s];
-                    let wall = &wall_list[slot.wall];
-                    let hit = wall
-                        .current
-                        .nearest(slot.surface, body.position, body.radius)
-                        .and_then(|(point, normal)| {
-                            sphere_surface(
-                                &body,
-                                point,
-                                normal,
-                                wall.pose.velocity_at(point),
-                                wall.pose.angular_velocity,
-                            )
-                        });
-                    let Some((kin, arm)) = hit else {
-                        forget(h);
-                        continue;
+        .for_each(
+            |(c, (((((f_chunk, t_chunk), h_chunk), m_chunk), loads), dropped))| {
+                loads.fill(WallLoad::default());
+                // Working storage of the mesh contacts, made once per chunk (not per particle).
+                let mut scratch = MeshScratch::default();
+                for (k, (f_out, t_out)) in f_chunk.iter_mut().zip(t_chunk.iter_mut()).enumerate() {
+                    let p = c * PARTICLE_CHUNK + k;
+                    let (f_j, t_j) = contacts.gather_j(p);
+                    // Gravity acts on a clump as a whole (its members carry the clump's mass).
+                    let weight = if bodies.clump[p] == NO_CLUMP {
+                        bodies.mass[p] * gravity
+                    } else {
+                        DVec3::ZERO
                     };
-                    let params =
-                        &params[bodies.material[p] as usize * n_materials + wall.material as usize];
-                    let cf = law.evaluate(params, &kin, h, dt);
-                    let torque_on_sphere = arm.cross(cf.force) + cf.rolling_torque;
-                    f += cf.force;
-                    t += torque_on_sphere;
-                    let lever = body.position + arm - wall.pose.current_pivot();
-                    let load = &mut loads[slot.wall];
-                    // The wall takes the reaction of the sphere's rolling torque (whatever the
-                    // model's own torque for j: a wall is not a body with a spin of its own).
-                    load.force -= cf.force;
-                    load.torque += lever.cross(-cf.force) - cf.rolling_torque;
-                    load.contacts += 1;
+                    let mut f = *f_out + f_j + weight;
+                    let mut t = *t_out + t_j;
+                    let body = bodies.body(p);
+                    for (s, slot) in slots.iter().enumerate() {
+                        let h = &mut h_chunk[k * stride + s];
+                        let wall = &wall_list[slot.wall];
+                        let hit = wall
+                            .current
+                            .nearest(slot.surface, body.position, body.radius)
+                            .and_then(|(point, normal)| {
+                                sphere_surface(
+                                    &body,
+                                    point,
+                                    normal,
+                                    wall.pose.velocity_at(point),
+                                    wall.pose.angular_velocity,
+                                )
+                            });
+                        let Some((kin, arm)) = hit else {
+                            forget(h);
+                            continue;
+                        };
+                        let params = &params
+                            [bodies.material[p] as usize * n_materials + wall.material as usize];
+                        let cf = law.evaluate(params, &kin, h, dt);
+                        let torque_on_sphere = arm.cross(cf.force) + cf.rolling_torque;
+                        f += cf.force;
+                        t += torque_on_sphere;
+                        let lever = body.position + arm - wall.pose.current_pivot();
+                        let load = &mut loads[slot.wall];
+                        // The wall takes the reaction of the sphere's rolling torque (whatever the
+                        // model's own torque for j: a wall is not a body with a spin of its own).
+                        load.force -= cf.force;
+                        load.torque += lever.cross(-cf.force) - cf.rolling_torque;
+                        load.contacts += 1;
+                    }
+                    let memory = &mut m_chunk[k * mesh_stride..(k + 1) * mesh_stride];
+                    // NOTE: a particle near no triangle (and so remembering no mesh contact) skips
+                    // the meshes without touching its contact memory.
+                    let (near_meshes, near_triangles) = mesh_list.of(p);
+                    if !near_triangles.is_empty() {
+                        let (f_m, t_m) = mesh_contacts(
+                            law,
+                            params,
+                            n_materials,
+                            bodies,
+                            p,
+                            meshes,
+                            (near_meshes, near_triangles),
+                            memory,
+                            &mut scratch,
+                            &mut loads[n_walls..],
+                            dt,
+                        );
+                        f += f_m;
+                        t += t_m;
+                    }
+                    *f_out = f;
+                    *t_out = t;
                 }
-                let memory = &mut m_chunk[k * mesh_stride..(k + 1) * mesh_stride];
-                // NOTE: a particle near no triangle (and so remembering no mesh contact) skips
-                // the meshes without touching its contact memory.
-                let (near_meshes, near_triangles) = mesh_list.of(p);
-                if !near_triangles.is_empty() {
-                    let (f_m, t_m) = mesh_contacts(
-                        law,
-                        params,
-                        n_materials,
-                        bodies,
-                        p,
-                        meshes,
-                        (near_meshes, near_triangles),
-                        memory,
-                        &mut scratch,
-                        &mut loads[n_walls..],
-                        dt,
-                    );
-                    f += f_m;
-                    t += t_m;
-                }
-                *f_out = f;
-                *t_out = t;
-            }
-            *dropped = DroppedContacts {
-                contacts_per_particle: scratch.beyond_slots,
-                ..scratch.search.take_dropped()
-            };
-        });
+                *dropped = DroppedContacts {
+                    contacts_per_particle: scratch.beyond_slots,
+                    ..scratch.search.take_dropped()
+                };
+            },
+        );
 }
 
 /// Working storage of [`mesh_contacts`], reused from particle to particle: the mesh search (and
