@@ -81,7 +81,7 @@ impl TimeSeries {
             return Err(std::io::Error::new(
                 std::io::ErrorKind::InvalidData,
                 format!(
-                    "{}: the header is not the one this run writes; the file was edited or belongs to another run",
+                    "{}: its columns are not the ones this version writes (written by an older dustsim, or edited)",
                     path.display()
                 ),
             ));

@@ -751,7 +751,22 @@ impl LawVisitor for Runner {
             .collect();
         let csv_path = folder.claim("timeseries.csv").map_err(folder_failure)?;
         let mut csv = match resumed_from {
-            Some(step) => TimeSeries::resume(&csv_path, &wall_names, step),
+            Some(step) => match TimeSeries::resume(&csv_path, &wall_names, step) {
+                // A file with other columns (written by an older dustsim, or edited): kept
+                // under another name, and the rows go on in a new file.
+                Err(e) if e.kind() == std::io::ErrorKind::InvalidData => {
+                    let kept = format!("timeseries-to-step-{step}.csv");
+                    let kept_path = folder.claim(&kept).map_err(folder_failure)?;
+                    std::fs::rename(&csv_path, &kept_path).map_err(|e| io_failure(&out, e))?;
+                    let message = format!(
+                        "{e}; kept as {kept}, and timeseries.csv starts again at step {step} with the columns of this version"
+                    );
+                    say!("warning: {message}");
+                    log.append(&format!("warning: {message}\n"))?;
+                    TimeSeries::create(&csv_path, &wall_names)
+                }
+                other => other,
+            },
             None => TimeSeries::create(&csv_path, &wall_names),
         }
         .map_err(|e| io_failure(&out, e))?;

@@ -530,3 +530,38 @@ fn a_finished_run_can_be_extended() {
     let resolved = fs::read_to_string(out.join("scenario.resolved.toml")).unwrap();
     assert!(resolved.contains("duration = 4e-2"), "{resolved}");
 }
+
+#[test]
+fn a_csv_with_other_columns_is_kept_and_a_new_one_begun() {
+    // As a run folder written by an older dustsim, whose CSV had other columns.
+    let dir = scratch("old-csv");
+    let scenario = short_drop_test(&dir, "20 ms");
+    let out = dir.join("run");
+    let o = dustsim(
+        &[
+            "run",
+            s(&scenario),
+            "--out",
+            s(&out),
+            "--stop-after-steps",
+            "500",
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(130));
+    let old = "time_s,kinetic_translational_J\n0,0\n";
+    fs::write(out.join("timeseries.csv"), old).unwrap();
+    let o = dustsim(&["resume", s(&out)], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("kept as timeseries-to-step-500.csv"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        fs::read_to_string(out.join("timeseries-to-step-500.csv")).unwrap(),
+        old
+    );
+    let steps = csv_steps(&out);
+    assert!(steps[0] > 500 && steps.windows(2).all(|w| w[0] < w[1]));
+}
