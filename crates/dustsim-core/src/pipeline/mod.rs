@@ -1,10 +1,11 @@
 //! The simulation world and its time step, as named stages.
 
 pub mod snapshot;
+mod stages;
 pub mod step;
 pub mod timings;
 pub mod world;
 
 pub use snapshot::WorldState;
-pub use timings::StageTimings;
+pub use timings::{Stage, StageTimings};
 pub use world::{World, WorldSettings};

@@ -31,6 +31,40 @@ pub struct WallSlot {
     pub surface: usize,
 }
 
+/// The contact law with its parameters per material pair and the time step: what every contact
+/// stage evaluates forces with.
+pub struct LawTable<'a, L: ForceLaw> {
+    /// The law.
+    pub law: &'a L,
+    /// Its parameters, `n_materials x n_materials`, row-major.
+    pub params: &'a [L::Params],
+    /// The number of materials.
+    pub n_materials: usize,
+    /// Time step, s.
+    pub dt: f64,
+}
+
+impl<'a, L: ForceLaw> LawTable<'a, L> {
+    /// The table of `law` with `params` (a square number of entries: one per ordered pair of
+    /// materials) and time step `dt` (s).
+    pub fn new(law: &'a L, params: &'a [L::Params], dt: f64) -> Self {
+        let n_materials = params.len().isqrt();
+        debug_assert_eq!(n_materials * n_materials, params.len());
+        Self {
+            law,
+            params,
+            n_materials,
+            dt,
+        }
+    }
+
+    /// The parameters of the contact between materials `a` and `b`.
+    #[inline(always)]
+    pub fn of(&self, a: MaterialId, b: MaterialId) -> &'a L::Params {
+        &self.params[a as usize * self.n_materials + b as usize]
+    }
+}
+
 /// Read-only view of the particle state a contact needs.
 #[derive(Clone, Copy)]
 pub struct BodyView<'a> {
@@ -91,7 +125,7 @@ impl<'a> BodyView<'a> {
     }
 }
 
-/// Stage 1: each wall's and mesh's pose and surface velocity at time `t` (s).
+/// `move_walls`: each wall's and mesh's pose and surface velocity at time `t` (s).
 pub fn move_walls(walls: &mut [Wall], meshes: &mut [MeshWall], t: f64) {
     for wall in walls {
         wall.move_to(t);
@@ -101,7 +135,7 @@ pub fn move_walls(walls: &mut [Wall], meshes: &mut [MeshWall], t: f64) {
     }
 }
 
-/// Stage 3: rebuilds the Verlet list when some particle moved more than half the skin (or
+/// `refresh_neighbours`: rebuilds the Verlet list when some particle moved more than half the skin (or
 /// `force` is set), carrying contact history over. Returns whether it rebuilt.
 pub fn refresh_neighbours<H: Copy + Default + PartialEq>(
     neighbours: &mut VerletList,
@@ -128,20 +162,16 @@ pub fn refresh_neighbours<H: Copy + Default + PartialEq>(
 /// sums its own pairs sequentially).
 const PAIR_GRAIN: usize = 256;
 
-/// Stages 4 and 5 for pairs: contact geometry and force of every candidate pair, in parallel
-/// over particles i. Particle i owns its pairs (contiguous in the sorted list): it sums its
-/// share of force and torque into `force[i]` and `torque[i]`, and stores j's share per pair for
-/// j to gather. A pair that does not touch forgets its history.
-#[allow(clippy::too_many_arguments)]
-pub fn compute_pair_forces<L: ForceLaw>(
-    law: &L,
-    params: &[L::Params],
-    n_materials: usize,
+/// `pair_contacts`: contact geometry and force of every candidate pair, in parallel over
+/// particles i. Particle i owns its pairs (contiguous in the sorted list): it sums its share of
+/// force and torque into `force[i]` and `torque[i]`, and stores j's share per pair for j to
+/// gather. A pair that does not touch forgets its history.
+pub fn pair_contacts<L: ForceLaw>(
+    laws: &LawTable<'_, L>,
     bodies: BodyView<'_>,
     contacts: &mut PairContacts<L::History>,
     force: &mut [DVec3],
     torque: &mut [DVec3],
-    dt: f64,
 ) {
     let n = force.len();
     let PairUpdate {
@@ -156,41 +186,34 @@ pub fn compute_pair_forces<L: ForceLaw>(
         "the pair index is built for these particles"
     );
     let ctx = PairContext {
-        law,
-        params,
-        n_materials,
+        laws,
         bodies,
         pairs,
         i_start,
-        dt,
     };
     pair_range(&ctx, 0, n, history, output, force, torque);
 }
 
 /// Read-only inputs of the pair stage.
 struct PairContext<'a, L: ForceLaw> {
-    law: &'a L,
-    params: &'a [L::Params],
-    n_materials: usize,
+    laws: &'a LawTable<'a, L>,
     bodies: BodyView<'a>,
     pairs: &'a [[u32; 2]],
     i_start: &'a [u32],
-    dt: f64,
 }
 
-impl<L: ForceLaw> PairContext<'_, L> {
+impl<'a, L: ForceLaw> PairContext<'a, L> {
     /// The law's parameters for the pair of particles `i` and `j`.
     #[inline(always)]
-    fn params_of(&self, i: usize, j: usize) -> &L::Params {
-        let b = &self.bodies;
-        &self.params[b.material[i] as usize * self.n_materials + b.material[j] as usize]
+    fn params_of(&self, i: usize, j: usize) -> &'a L::Params {
+        self.laws
+            .of(self.bodies.material[i], self.bodies.material[j])
     }
 }
 
 /// Evaluates the pairs of particles `lo..hi`, whose pairs are `history` and `output` (starting
 /// at pair `i_start[lo]`) and whose sums go to `force` and `torque` (starting at `lo`); splits
 /// in halves with `rayon::join` down to `PAIR_GRAIN` particles.
-#[allow(clippy::too_many_arguments)]
 fn pair_range<L: ForceLaw>(
     ctx: &PairContext<'_, L>,
     lo: usize,
@@ -262,7 +285,10 @@ fn pair_range<L: ForceLaw>(
             *o = PairOutput::default();
             continue;
         };
-        let cf = ctx.law.evaluate(ctx.params_of(i, j), &k, h, ctx.dt);
+        let cf = ctx
+            .laws
+            .law
+            .evaluate(ctx.params_of(i, j), &k, h, ctx.laws.dt);
         out.force[i - lo] += cf.force;
         out.torque[i - lo] += arm_i.cross(cf.force) + cf.rolling_torque;
         // j's rolling torque is its own term (the negative of i's for the relative models):
@@ -303,7 +329,7 @@ fn pair_batch<L: ForceLaw>(
     let (k, arm_i, arm_j) = sphere_sphere4(&body_i, &body_j);
     let params = each(|l| ctx.params_of(i[l], j[l]));
     let mut h = each(|l| out.history[c[l] - first]);
-    let cf = ctx.law.evaluate4(params, &k, &mut h, ctx.dt);
+    let cf = ctx.laws.law.evaluate4(params, &k, &mut h, ctx.laws.dt);
     let torque_i = arm_i.cross(cf.force) + cf.rolling_torque;
     let force_j = -cf.force;
     let torque_j = arm_j.cross(force_j) + cf.rolling_torque_j;
@@ -350,22 +376,20 @@ pub struct WallContext<'a, L: ForceLaw> {
     pub chunk_dropped: &'a mut [DroppedContacts],
 }
 
-/// Stages 4-6 for each particle: adds to its own pair sums (in `force` and `torque`, from
-/// [`compute_pair_forces`]) the shares stored for it as the j of its pairs, gravity (free
-/// spheres only: a clump's weight is added to the clump), and its
-/// contacts with the walls (whose loads are accumulated per chunk), in a fixed order.
-#[allow(clippy::too_many_arguments)]
-pub fn reduce_to_bodies<L: ForceLaw>(
-    law: &L,
-    params: &[L::Params],
-    n_materials: usize,
+/// `surface_contacts`, for each particle in one pass (in parallel over fixed chunks): adds to
+/// its own pair sums (in `force` and `torque`, from [`pair_contacts`]) the shares stored for it
+/// as the j of its pairs, its weight (free spheres only: a clump's weight is added to the
+/// clump), its [`wall_contacts`] and its [`mesh_contacts`], in this order. One pass keeps each
+/// particle's sums in registers and their order fixed; the loads on the walls are accumulated
+/// per chunk.
+pub fn surface_contacts<L: ForceLaw>(
+    laws: &LawTable<'_, L>,
     bodies: BodyView<'_>,
     contacts: &PairContacts<L::History>,
     gravity: DVec3,
     walls: WallContext<'_, L>,
     force: &mut [DVec3],
     torque: &mut [DVec3],
-    dt: f64,
 ) {
     let stride = walls.slots.len().max(1);
     let wall_stride = (walls.walls.len() + walls.meshes.len()).max(1);
@@ -374,9 +398,12 @@ pub fn reduce_to_bodies<L: ForceLaw>(
     } else {
         MESH_SLOTS
     };
-    let (wall_list, slots, meshes) = (walls.walls, walls.slots, walls.meshes);
-    let mesh_list = walls.mesh_list;
-    let n_walls = wall_list.len();
+    let analytic = AnalyticWalls {
+        walls: walls.walls,
+        slots: walls.slots,
+    };
+    let (meshes, mesh_list) = (walls.meshes, walls.mesh_list);
+    let n_walls = analytic.walls.len();
     force
         .par_chunks_mut(PARTICLE_CHUNK)
         .zip(torque.par_chunks_mut(PARTICLE_CHUNK))
@@ -403,65 +430,22 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                     } else {
                         DVec3::ZERO
                     };
-                    let mut f = *f_out + f_j + weight;
-                    let mut t = *t_out + t_j;
-                    let body = bodies.body(p);
-                    for (s, slot) in slots.iter().enumerate() {
-                        let h = &mut h_chunk[k * stride + s];
-                        let wall = &wall_list[slot.wall];
-                        let hit = wall
-                            .current
-                            .nearest(slot.surface, body.position, body.radius)
-                            .and_then(|(point, normal)| {
-                                sphere_surface(
-                                    &body,
-                                    point,
-                                    normal,
-                                    wall.pose.velocity_at(point),
-                                    wall.pose.angular_velocity,
-                                )
-                            });
-                        let Some((kin, arm)) = hit else {
-                            forget(h);
-                            continue;
-                        };
-                        let params = &params
-                            [bodies.material[p] as usize * n_materials + wall.material as usize];
-                        let cf = law.evaluate(params, &kin, h, dt);
-                        let torque_on_sphere = arm.cross(cf.force) + cf.rolling_torque;
-                        f += cf.force;
-                        t += torque_on_sphere;
-                        let lever = body.position + arm - wall.pose.current_pivot();
-                        let load = &mut loads[slot.wall];
-                        // The wall takes the reaction of the sphere's rolling torque (whatever the
-                        // model's own torque for j: a wall is not a body with a spin of its own).
-                        load.force -= cf.force;
-                        load.torque += lever.cross(-cf.force) - cf.rolling_torque;
-                        load.contacts += 1;
-                    }
+                    let mut sums = (*f_out + f_j + weight, *t_out + t_j);
+                    let history = &mut h_chunk[k * stride..(k + 1) * stride];
+                    wall_contacts(laws, bodies, p, &analytic, history, loads, &mut sums);
                     let memory = &mut m_chunk[k * mesh_stride..(k + 1) * mesh_stride];
                     // NOTE: a particle near no triangle (and so remembering no mesh contact) skips
                     // the meshes without touching its contact memory.
-                    let (near_meshes, near_triangles) = mesh_list.of(p);
-                    if !near_triangles.is_empty() {
-                        let (f_m, t_m) = mesh_contacts(
-                            law,
-                            params,
-                            n_materials,
-                            bodies,
-                            p,
-                            meshes,
-                            (near_meshes, near_triangles),
-                            memory,
-                            &mut scratch,
-                            &mut loads[n_walls..],
-                            dt,
-                        );
-                        f += f_m;
-                        t += t_m;
+                    let near = mesh_list.of(p);
+                    if !near.1.is_empty() {
+                        let view = MeshesNear { meshes, near };
+                        let mesh_loads = &mut loads[n_walls..];
+                        let (f_m, t_m) =
+                            mesh_contacts(laws, bodies, p, &view, memory, &mut scratch, mesh_loads);
+                        sums.0 += f_m;
+                        sums.1 += t_m;
                     }
-                    *f_out = f;
-                    *t_out = t;
+                    (*f_out, *t_out) = sums;
                 }
                 *dropped = DroppedContacts {
                     contacts_per_particle: scratch.beyond_slots,
@@ -469,6 +453,66 @@ pub fn reduce_to_bodies<L: ForceLaw>(
                 };
             },
         );
+}
+
+/// The analytic walls and the surfaces of them a sphere can touch.
+struct AnalyticWalls<'a> {
+    walls: &'a [Wall],
+    slots: &'a [WallSlot],
+}
+
+/// `wall_contacts` of particle `p`: its contact with each surface of each analytic wall (one
+/// history per surface in `history`), added to `sums` (force, torque) in surface order; each
+/// wall's load takes the reaction.
+#[inline]
+fn wall_contacts<L: ForceLaw>(
+    laws: &LawTable<'_, L>,
+    bodies: BodyView<'_>,
+    p: usize,
+    analytic: &AnalyticWalls<'_>,
+    history: &mut [L::History],
+    loads: &mut [WallLoad],
+    sums: &mut (DVec3, DVec3),
+) {
+    let body = bodies.body(p);
+    for (slot, h) in analytic.slots.iter().zip(history.iter_mut()) {
+        let wall = &analytic.walls[slot.wall];
+        let hit = wall
+            .current
+            .nearest(slot.surface, body.position, body.radius)
+            .and_then(|(point, normal)| {
+                sphere_surface(
+                    &body,
+                    point,
+                    normal,
+                    wall.pose.velocity_at(point),
+                    wall.pose.angular_velocity,
+                )
+            });
+        let Some((kin, arm)) = hit else {
+            forget(h);
+            continue;
+        };
+        let params = laws.of(bodies.material[p], wall.material);
+        let cf = laws.law.evaluate(params, &kin, h, laws.dt);
+        let torque_on_sphere = arm.cross(cf.force) + cf.rolling_torque;
+        sums.0 += cf.force;
+        sums.1 += torque_on_sphere;
+        let lever = body.position + arm - wall.pose.current_pivot();
+        let load = &mut loads[slot.wall];
+        // The wall takes the reaction of the sphere's rolling torque (whatever the model's own
+        // torque for j: a wall is not a body with a spin of its own).
+        load.force -= cf.force;
+        load.torque += lever.cross(-cf.force) - cf.rolling_torque;
+        load.contacts += 1;
+    }
+}
+
+/// The meshes, and the triangles of them one particle may touch (as parallel slices of mesh
+/// and triangle indices, from the [`TriangleList`]).
+struct MeshesNear<'a> {
+    meshes: &'a [MeshWall],
+    near: (&'a [u32], &'a [u32]),
 }
 
 /// Working storage of [`mesh_contacts`], reused from particle to particle: the mesh search (and
@@ -493,21 +537,17 @@ impl<H: Copy + Default> Default for MeshScratch<H> {
 /// The force and torque of particle `p`'s contacts with the meshes; carries each contact's
 /// history over from the remembered contact with the same mesh and the nearest normal (within
 /// 60 degrees), so that history survives the contact moving onto the next triangle.
-#[allow(clippy::too_many_arguments)]
 #[inline]
 fn mesh_contacts<L: ForceLaw>(
-    law: &L,
-    params: &[L::Params],
-    n_materials: usize,
+    laws: &LawTable<'_, L>,
     bodies: BodyView<'_>,
     p: usize,
-    meshes: &[MeshWall],
-    (near_meshes, near_triangles): (&[u32], &[u32]),
+    view: &MeshesNear<'_>,
     memory: &mut [MeshSlot<L::History>],
     scratch: &mut MeshScratch<L::History>,
     loads: &mut [WallLoad],
-    dt: f64,
 ) -> (DVec3, DVec3) {
+    let (meshes, (near_meshes, near_triangles)) = (view.meshes, view.near);
     let body = bodies.body(p);
     // The remembered contacts are the leading slots (they are always kept at the front); only
     // those are copied aside and cleared.
@@ -551,9 +591,8 @@ fn mesh_contacts<L: ForceLaw>(
                 history = previous[s].history;
                 previous[s].mesh = u32::MAX;
             }
-            let params =
-                &params[bodies.material[p] as usize * n_materials + wall.material as usize];
-            let cf = law.evaluate(params, &kin, &mut history, dt);
+            let params = laws.of(bodies.material[p], wall.material);
+            let cf = laws.law.evaluate(params, &kin, &mut history, laws.dt);
             f += cf.force;
             t += arm.cross(cf.force) + cf.rolling_torque;
             let lever = body.position + arm - wall.pose.current_pivot();
@@ -623,7 +662,7 @@ pub fn sum_wall_loads(chunk_loads: &[WallLoad], loads: &mut [WallLoad]) {
     }
 }
 
-/// Stage 8 check: the first particle (lowest index) with a non-finite position, velocity or
+/// After `kick_drift` or `kick`: the first particle (lowest index) with a non-finite position, velocity or
 /// angular velocity, and which quantity it is.
 pub fn first_non_finite(p: &Particles) -> Option<(usize, &'static str)> {
     let index = (

@@ -1,52 +1,76 @@
 //! Wall-clock time spent in each stage of the time step, for profiling and the benchmark.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+/// The stages of [`super::World::step`], in step order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// First half-kick and drift (spheres and clumps), members placed.
+    KickDrift,
+    /// Wall and mesh poses at the new time.
+    MoveWalls,
+    /// Verlet list rebuild when needed, and the mesh proximity check.
+    RefreshNeighbours,
+    /// Every touching pair: i's share summed, j's stored.
+    PairContacts,
+    /// Per particle: j's shares, weight, analytic wall contacts, mesh contacts.
+    SurfaceContacts,
+    /// Member forces to their clumps.
+    ReduceToBodies,
+    /// Second half-kick.
+    Kick,
+}
+
+impl Stage {
+    /// Every stage, in step order.
+    pub const ALL: [Stage; 7] = [
+        Stage::KickDrift,
+        Stage::MoveWalls,
+        Stage::RefreshNeighbours,
+        Stage::PairContacts,
+        Stage::SurfaceContacts,
+        Stage::ReduceToBodies,
+        Stage::Kick,
+    ];
+
+    /// The stage's name, as `World::step` calls it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::KickDrift => "kick_drift",
+            Stage::MoveWalls => "move_walls",
+            Stage::RefreshNeighbours => "refresh_neighbours",
+            Stage::PairContacts => "pair_contacts",
+            Stage::SurfaceContacts => "surface_contacts",
+            Stage::ReduceToBodies => "reduce_to_bodies",
+            Stage::Kick => "kick",
+        }
+    }
+}
 
 /// Accumulated wall-clock time per stage since the world was created or the timings reset.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StageTimings {
-    /// `kick_drift`: first half-kick and drift.
-    pub kick_drift: Duration,
-    /// `move_walls`: wall poses.
-    pub move_walls: Duration,
-    /// `refresh_neighbours`: displacement check and Verlet list rebuilds.
-    pub refresh_neighbours: Duration,
-    /// Pair contact geometry and forces.
-    pub pair_forces: Duration,
-    /// `reduce_to_bodies`: per-particle sums, gravity, wall contacts.
-    pub reduce_to_bodies: Duration,
-    /// `kick`: second half-kick.
-    pub kick: Duration,
+    spent: [Duration; Stage::ALL.len()],
 }
 
 impl StageTimings {
+    /// Adds `time` to `stage`.
+    pub fn add(&mut self, stage: Stage, time: Duration) {
+        self.spent[stage as usize] += time;
+    }
+
+    /// Time spent in `stage`.
+    pub fn of(&self, stage: Stage) -> Duration {
+        self.spent[stage as usize]
+    }
+
     /// Total over all stages.
     pub fn total(&self) -> Duration {
-        self.kick_drift
-            + self.move_walls
-            + self.refresh_neighbours
-            + self.pair_forces
-            + self.reduce_to_bodies
-            + self.kick
+        self.spent.iter().sum()
     }
 
     /// (stage name, time) for every stage, in step order.
-    pub fn stages(&self) -> [(&'static str, Duration); 6] {
-        [
-            ("kick_drift", self.kick_drift),
-            ("move_walls", self.move_walls),
-            ("refresh_neighbours", self.refresh_neighbours),
-            ("pair_forces", self.pair_forces),
-            ("reduce_to_bodies", self.reduce_to_bodies),
-            ("kick", self.kick),
-        ]
+    pub fn stages(&self) -> [(&'static str, Duration); Stage::ALL.len()] {
+        Stage::ALL.map(|s| (s.name(), self.of(s)))
     }
-}
-
-/// Adds the time since `*mark` to `slot` and moves the mark to now.
-#[inline]
-pub fn lap(mark: &mut Instant, slot: &mut Duration) {
-    let now = Instant::now();
-    *slot += now - *mark;
-    *mark = now;
 }

@@ -10,8 +10,8 @@ use crate::material::{MaterialId, MaterialTable};
 use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
 use crate::neighbour::VerletList;
-use crate::pipeline::step::{self, BodyView, PARTICLE_CHUNK, WallContext, WallSlot};
-use crate::pipeline::timings::{StageTimings, lap};
+use crate::pipeline::step::{self, PARTICLE_CHUNK, WallSlot};
+use crate::pipeline::timings::{Stage, StageTimings};
 use crate::timestep::{self, TimeStepChoice, TimeStepReport};
 use crate::wall::mesh::TriangleGrid;
 use crate::wall::{DroppedContacts, MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad, WallShape};
@@ -304,45 +304,28 @@ impl<L: ForceLaw> World<L> {
         Ok(())
     }
 
-    /// Advances the world by one time step.
+    /// Advances the world by one time step: the stages below, in order (ARCHITECTURE.md, "The
+    /// time step"), each timed into [`Self::stage_timings`].
     pub fn step(&mut self) -> Result<(), DemError> {
         if !self.ready {
             self.prepare()?;
         }
-        let dt = self.time_step;
-        let mut mark = Instant::now();
-        let mut finite = crate::integrate::kick_drift(&mut self.particles, dt);
-        if !self.clumps.is_empty() {
-            finite &= crate::integrate::clumps::kick_drift(&mut self.clumps, dt);
-            self.clumps.place_members(&mut self.particles, true);
-        }
-        self.time += dt;
-        self.step_count += 1;
-        lap(&mut mark, &mut self.timings.kick_drift);
-        if !finite {
-            return Err(self.non_finite_error());
-        }
-        step::move_walls(&mut self.walls, &mut self.meshes, self.time);
-        lap(&mut mark, &mut self.timings.move_walls);
-        let rebuilt = step::refresh_neighbours(
-            &mut self.neighbours,
-            &mut self.contacts,
-            &self.particles,
-            false,
-        );
-        self.refresh_mesh_proximity(rebuilt);
-        lap(&mut mark, &mut self.timings.refresh_neighbours);
-        self.compute_forces(&mut mark);
-        let mut finite = crate::integrate::kick(&mut self.particles, dt);
-        if !self.clumps.is_empty() {
-            finite &= crate::integrate::clumps::kick(&mut self.clumps, dt);
-            self.clumps.place_members(&mut self.particles, false);
-        }
-        lap(&mut mark, &mut self.timings.kick);
-        if !finite {
-            return Err(self.non_finite_error());
-        }
-        Ok(())
+        self.timed(Stage::KickDrift, Self::kick_drift)?;
+        self.timed(Stage::MoveWalls, Self::move_walls);
+        self.timed(Stage::RefreshNeighbours, |w| w.refresh_neighbours(false));
+        self.timed(Stage::PairContacts, Self::pair_contacts);
+        self.timed(Stage::SurfaceContacts, Self::surface_contacts);
+        self.timed(Stage::ReduceToBodies, Self::reduce_to_bodies);
+        self.timed(Stage::Kick, Self::kick)
+    }
+
+    /// Runs `stage` and adds its wall-clock time to the stage timings.
+    #[inline]
+    fn timed<T>(&mut self, stage: Stage, run: impl FnOnce(&mut Self) -> T) -> T {
+        let start = Instant::now();
+        let out = run(self);
+        self.timings.add(stage, start.elapsed());
+        out
     }
 
     /// Wall-clock time spent per stage so far.
@@ -377,46 +360,11 @@ impl<L: ForceLaw> World<L> {
     pub fn prepare(&mut self) -> Result<(), DemError> {
         self.time_step = self.resolve_time_step()?;
         self.size_arrays();
-        step::move_walls(&mut self.walls, &mut self.meshes, self.time);
-        step::refresh_neighbours(
-            &mut self.neighbours,
-            &mut self.contacts,
-            &self.particles,
-            true,
-        );
-        self.refresh_mesh_proximity(true);
-        self.compute_forces(&mut Instant::now());
+        self.move_walls();
+        self.refresh_neighbours(true);
+        self.evaluate_forces();
         self.ready = true;
         Ok(())
-    }
-
-    /// Relists the triangles each particle may touch, after a neighbour rebuild (`rebuilt`) or
-    /// once some mesh point may have moved half a skin since the last check. The check looks
-    /// two skins beyond each sphere: since it, a particle moves at most one skin (half a skin
-    /// since the last rebuild, which the check follows or comes after) and the mesh half a
-    /// skin, so a sphere touches only triangles in its list.
-    pub(crate) fn refresh_mesh_proximity(&mut self, rebuilt: bool) {
-        if self.meshes.is_empty() {
-            return;
-        }
-        let skin = self.neighbours.skin;
-        let moved = self.mesh_checked_at.len() != self.meshes.len()
-            || self
-                .meshes
-                .iter()
-                .zip(&self.mesh_checked_at)
-                .any(|(m, then)| m.displacement_bound(then) > 0.5 * skin);
-        if !(rebuilt || moved) {
-            return;
-        }
-        step::mesh_proximity(
-            &self.meshes,
-            &self.particles,
-            2.0 * skin,
-            &mut self.mesh_list,
-            &mut self.mesh_slots,
-        );
-        self.mesh_checked_at = self.meshes.iter().map(|m| m.pose).collect();
     }
 
     /// Sizes the skin, wall history and load arrays for the current particles and walls.
@@ -459,74 +407,8 @@ impl<L: ForceLaw> World<L> {
         }
     }
 
-    /// Stages 4-6: pair forces, then per-particle sums, gravity and wall contacts.
-    fn compute_forces(&mut self, mark: &mut Instant) {
-        let n_materials = self.materials.len();
-        let Particles {
-            position,
-            velocity,
-            angular_velocity,
-            radius,
-            mass,
-            material,
-            clump,
-            force,
-            torque,
-            ..
-        } = &mut self.particles;
-        let bodies = BodyView::new(
-            position,
-            velocity,
-            angular_velocity,
-            radius,
-            mass,
-            material,
-            clump,
-        );
-        step::compute_pair_forces(
-            &self.law,
-            &self.pair_params,
-            n_materials,
-            bodies,
-            &mut self.contacts,
-            force,
-            torque,
-            self.time_step,
-        );
-        lap(mark, &mut self.timings.pair_forces);
-        let walls = WallContext::<L> {
-            walls: &self.walls,
-            slots: &self.wall_slots,
-            history: &mut self.wall_history,
-            meshes: &self.meshes,
-            mesh_slots: &mut self.mesh_slots,
-            mesh_list: &self.mesh_list,
-            chunk_loads: &mut self.chunk_loads,
-            chunk_dropped: &mut self.chunk_dropped,
-        };
-        step::reduce_to_bodies(
-            &self.law,
-            &self.pair_params,
-            n_materials,
-            bodies,
-            &self.contacts,
-            self.settings.gravity,
-            walls,
-            force,
-            torque,
-            self.time_step,
-        );
-        step::sum_wall_loads(&self.chunk_loads, &mut self.wall_loads);
-        step::sum_dropped(&self.chunk_dropped, &mut self.dropped_contacts);
-        if !self.clumps.is_empty() {
-            self.clumps
-                .gather_forces(&self.particles, self.settings.gravity);
-        }
-        lap(mark, &mut self.timings.reduce_to_bodies);
-    }
-
     /// The error for the first particle whose state is not finite.
-    fn non_finite_error(&self) -> DemError {
+    pub(crate) fn non_finite_error(&self) -> DemError {
         let (index, quantity) = step::first_non_finite(&self.particles).unwrap_or((0, "state"));
         step::non_finite_error(
             self.particles.id[index],

@@ -1,0 +1,176 @@
+//! The stages of [`World::step`], as methods of the world: each takes the parts of the world it
+//! needs and hands them to the stage's function in [`super::step`] (or in `integrate`), so that
+//! the data flow shows in one place. Their order and their names are ARCHITECTURE.md's.
+
+use crate::body::Particles;
+use crate::error::DemError;
+use crate::model::law::ForceLaw;
+use crate::pipeline::World;
+use crate::pipeline::step::{self, BodyView, LawTable, WallContext};
+
+impl<L: ForceLaw> World<L> {
+    /// First half-kick and drift of the spheres and clumps, then the clumps' members placed; the
+    /// clock moves on one step. An error when some state is no longer finite.
+    pub(crate) fn kick_drift(&mut self) -> Result<(), DemError> {
+        let dt = self.time_step;
+        let mut finite = crate::integrate::kick_drift(&mut self.particles, dt);
+        if !self.clumps.is_empty() {
+            finite &= crate::integrate::clumps::kick_drift(&mut self.clumps, dt);
+            self.clumps.place_members(&mut self.particles, true);
+        }
+        self.time += dt;
+        self.step_count += 1;
+        if finite {
+            Ok(())
+        } else {
+            Err(self.non_finite_error())
+        }
+    }
+
+    /// Every wall's and mesh's pose and surface velocity at the current time.
+    pub(crate) fn move_walls(&mut self) {
+        step::move_walls(&mut self.walls, &mut self.meshes, self.time);
+    }
+
+    /// The Verlet list, rebuilt when some particle moved half a skin since the last build (or
+    /// when `force`), with the contact history carried over; then the mesh proximity check.
+    pub(crate) fn refresh_neighbours(&mut self, force: bool) {
+        let rebuilt = step::refresh_neighbours(
+            &mut self.neighbours,
+            &mut self.contacts,
+            &self.particles,
+            force,
+        );
+        self.refresh_mesh_proximity(rebuilt);
+    }
+
+    /// Relists the triangles each particle may touch, after a neighbour rebuild (`rebuilt`) or
+    /// once some mesh point may have moved half a skin since the last check. The check looks
+    /// two skins beyond each sphere: since it, a particle moves at most one skin (half a skin
+    /// since the last rebuild, which the check follows or comes after) and the mesh half a
+    /// skin, so a sphere touches only triangles in its list.
+    fn refresh_mesh_proximity(&mut self, rebuilt: bool) {
+        if self.meshes.is_empty() {
+            return;
+        }
+        let skin = self.neighbours.skin;
+        let moved = self.mesh_checked_at.len() != self.meshes.len()
+            || self
+                .meshes
+                .iter()
+                .zip(&self.mesh_checked_at)
+                .any(|(m, then)| m.displacement_bound(then) > 0.5 * skin);
+        if !(rebuilt || moved) {
+            return;
+        }
+        step::mesh_proximity(
+            &self.meshes,
+            &self.particles,
+            2.0 * skin,
+            &mut self.mesh_list,
+            &mut self.mesh_slots,
+        );
+        self.mesh_checked_at = self.meshes.iter().map(|m| m.pose).collect();
+    }
+
+    /// Every touching pair: geometry, force and torque; i's share summed into its force and
+    /// torque, j's stored with the pair.
+    pub(crate) fn pair_contacts(&mut self) {
+        let laws = LawTable::new(&self.law, &self.pair_params, self.time_step);
+        let (bodies, force, torque) = split_particles(&mut self.particles);
+        step::pair_contacts(&laws, bodies, &mut self.contacts, force, torque);
+    }
+
+    /// Per particle, in one pass: the j shares of its pairs, its weight, its contacts with the
+    /// analytic walls and with the meshes (the loads on the walls summed per chunk, then over
+    /// chunks in order; what the mesh limits dropped, likewise).
+    pub(crate) fn surface_contacts(&mut self) {
+        let laws = LawTable::new(&self.law, &self.pair_params, self.time_step);
+        let (bodies, force, torque) = split_particles(&mut self.particles);
+        let walls = WallContext::<L> {
+            walls: &self.walls,
+            slots: &self.wall_slots,
+            history: &mut self.wall_history,
+            meshes: &self.meshes,
+            mesh_slots: &mut self.mesh_slots,
+            mesh_list: &self.mesh_list,
+            chunk_loads: &mut self.chunk_loads,
+            chunk_dropped: &mut self.chunk_dropped,
+        };
+        step::surface_contacts(
+            &laws,
+            bodies,
+            &self.contacts,
+            self.settings.gravity,
+            walls,
+            force,
+            torque,
+        );
+        step::sum_wall_loads(&self.chunk_loads, &mut self.wall_loads);
+        step::sum_dropped(&self.chunk_dropped, &mut self.dropped_contacts);
+    }
+
+    /// Each clump's force and torque from its members' (about its centre of mass, in member
+    /// order), and its weight.
+    pub(crate) fn reduce_to_bodies(&mut self) {
+        if !self.clumps.is_empty() {
+            self.clumps
+                .gather_forces(&self.particles, self.settings.gravity);
+        }
+    }
+
+    /// Second half-kick of the spheres and clumps with the new forces; the clumps' members take
+    /// their clump's velocities. An error when some velocity is no longer finite.
+    pub(crate) fn kick(&mut self) -> Result<(), DemError> {
+        let dt = self.time_step;
+        let mut finite = crate::integrate::kick(&mut self.particles, dt);
+        if !self.clumps.is_empty() {
+            finite &= crate::integrate::clumps::kick(&mut self.clumps, dt);
+            self.clumps.place_members(&mut self.particles, false);
+        }
+        if finite {
+            Ok(())
+        } else {
+            Err(self.non_finite_error())
+        }
+    }
+
+    /// The forces of the current state (the force stages of a step), for the start of a run.
+    pub(crate) fn evaluate_forces(&mut self) {
+        self.pair_contacts();
+        self.surface_contacts();
+        self.reduce_to_bodies();
+    }
+}
+
+/// The read-only particle state a contact needs, and the force and torque sums, borrowed apart.
+fn split_particles(
+    p: &mut Particles,
+) -> (
+    BodyView<'_>,
+    &mut [crate::math::DVec3],
+    &mut [crate::math::DVec3],
+) {
+    let Particles {
+        position,
+        velocity,
+        angular_velocity,
+        radius,
+        mass,
+        material,
+        clump,
+        force,
+        torque,
+        ..
+    } = p;
+    let bodies = BodyView::new(
+        position,
+        velocity,
+        angular_velocity,
+        radius,
+        mass,
+        material,
+        clump,
+    );
+    (bodies, force, torque)
+}
