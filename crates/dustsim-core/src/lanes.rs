@@ -1,16 +1,320 @@
-//! Four contacts at once: lanes of four f64 (`wide::f64x4`) and three-vectors of them.
+//! Four contacts at once: lanes of four f64 (`wide::f64x4`) and three-vectors of them, and the
+//! [`Lane`] trait that lets a contact model be written once for one contact and for four.
 //!
 //! The pair stage evaluates touching contacts four at a time, lane l holding contact l. Each
 //! lane operation here performs the same IEEE operations, in the same order, as the scalar
 //! `DVec3` operation it mirrors (glam's dot product is (x x' + y y') + z z', its cross product
 //! y z' - y' z and so on), so a lane's result is bitwise that of the scalar code. What the
 //! lanes buy is latency hiding: four square-root and division chains run side by side.
+//!
+//! A model kernel is a generic function over `S: Lane`: `S = f64` (with [`DVec3`]) is one
+//! contact, `S = F4` (with [`V4`]) four. Its parameters and history come as [`Lane::Each`] (the
+//! value itself, or an array of four), gathered into lanes with [`Lane::gather`] and
+//! [`Lane::gather_vec`]. A choice is written as [`Lane::branch`]: one contact takes only the
+//! branch it needs (as an `if`), four compute both and pick lane by lane (the discarded one may
+//! be infinite or NaN). Write `-x` for a negation (a sign flip, as the scalar `-x`; `0 - x`
+//! differs at zero) and no fused multiply-adds: the scalar code has none.
+
+use std::fmt::Debug;
+use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use crate::math::DVec3;
 pub use wide::f64x4 as F4;
 
+/// A value chosen lane by lane under a mask `M` (`bool` for one contact, an [`F4`] of all-ones or
+/// all-zeros lanes for four).
+pub trait Blend<M>: Copy {
+    /// `a` where `mask` is set, else `b`, lane by lane.
+    fn blend(mask: M, a: Self, b: Self) -> Self;
+}
+
+impl Blend<bool> for f64 {
+    #[inline(always)]
+    fn blend(mask: bool, a: f64, b: f64) -> f64 {
+        if mask { a } else { b }
+    }
+}
+
+impl Blend<bool> for DVec3 {
+    #[inline(always)]
+    fn blend(mask: bool, a: DVec3, b: DVec3) -> DVec3 {
+        if mask { a } else { b }
+    }
+}
+
+impl Blend<F4> for F4 {
+    #[inline(always)]
+    fn blend(mask: F4, a: F4, b: F4) -> F4 {
+        mask.select(a, b)
+    }
+}
+
+impl Blend<F4> for V4 {
+    #[inline(always)]
+    fn blend(mask: F4, a: V4, b: V4) -> V4 {
+        V4::select(mask, a, b)
+    }
+}
+
+impl<M: Copy, A: Blend<M>, B: Blend<M>> Blend<M> for (A, B) {
+    #[inline(always)]
+    fn blend(mask: M, a: (A, B), b: (A, B)) -> (A, B) {
+        (A::blend(mask, a.0, b.0), B::blend(mask, a.1, b.1))
+    }
+}
+
+/// The scalar of a contact kernel: `f64` for one contact, [`F4`] for four (lane l is contact l).
+/// Every operation is, lane by lane, the IEEE operation of `f64`.
+pub trait Lane:
+    Copy
+    + Debug
+    + PartialEq
+    + Default
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Blend<Self::Mask>
+{
+    /// The outcome of a comparison: `bool`, or a lane mask.
+    type Mask: Copy;
+    /// Three-vectors of this scalar: `DVec3` or [`V4`].
+    type Vec3: Vec3Lane<Self> + Blend<Self::Mask>;
+    /// One value per contact: `T` itself for one contact, `[T; 4]` for four.
+    type Each<T: Copy>: Copy;
+    /// Zero in every lane.
+    const ZERO: Self;
+    /// `x` in every lane.
+    fn splat(x: f64) -> Self;
+    /// Square root (correctly rounded, as `f64::sqrt`).
+    fn sqrt(self) -> Self;
+    /// Maximum, as `f64::max` (the other value where one is NaN).
+    fn max(self, other: Self) -> Self;
+    /// Where `self > other`.
+    fn greater(self, other: Self) -> Self::Mask;
+    /// Where `self < other`.
+    fn less(self, other: Self) -> Self::Mask;
+    /// Where `self == other`.
+    fn equal(self, other: Self) -> Self::Mask;
+    /// `if mask { a() } else { b() }`: one contact calls only the closure it needs; four call
+    /// both and [`Blend`] the results lane by lane.
+    fn branch<T: Blend<Self::Mask>>(
+        mask: Self::Mask,
+        a: impl FnOnce() -> T,
+        b: impl FnOnce() -> T,
+    ) -> T;
+    /// The lanes `f(each)` (for four contacts, `f` of each of the four in its lane).
+    fn gather<T: Copy>(each: Self::Each<T>, f: impl Fn(T) -> f64) -> Self;
+    /// The vector lanes `f(each)`.
+    fn gather_vec<T: Copy>(each: Self::Each<T>, f: impl Fn(T) -> DVec3) -> Self::Vec3;
+    /// The vector of each contact.
+    fn scatter_vec(v: Self::Vec3) -> Self::Each<DVec3>;
+    /// `f` of each contact's value (for four contacts, in lane order).
+    fn map_each<T: Copy, U: Copy>(each: Self::Each<T>, f: impl FnMut(T) -> U) -> Self::Each<U>;
+    /// `f` of each contact's pair of values (for four contacts, in lane order).
+    fn zip_each<T: Copy, U: Copy, V: Copy>(
+        a: Self::Each<T>,
+        b: Self::Each<U>,
+        f: impl FnMut(T, U) -> V,
+    ) -> Self::Each<V>;
+}
+
+/// A three-vector of lane scalars `S`: `DVec3` for `f64`, [`V4`] for [`F4`]. Each operation is,
+/// lane by lane, glam's `DVec3` operation.
+pub trait Vec3Lane<S>:
+    Copy
+    + Debug
+    + PartialEq
+    + Default
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Neg<Output = Self>
+{
+    /// The zero vector.
+    const ZERO: Self;
+    /// Dot product, (x x' + y y') + z z'.
+    fn dot(self, other: Self) -> S;
+    /// Cross product, as `DVec3::cross`.
+    fn cross(self, other: Self) -> Self;
+    /// Squared length, `self.dot(self)`.
+    fn length_squared(self) -> S;
+    /// Each component times `s`, as `DVec3 * f64`.
+    fn scale(self, s: S) -> Self;
+    /// Each component over `s`, as `DVec3 / f64`.
+    fn over(self, s: S) -> Self;
+}
+
+impl Lane for f64 {
+    type Mask = bool;
+    type Vec3 = DVec3;
+    type Each<T: Copy> = T;
+    const ZERO: f64 = 0.0;
+    #[inline(always)]
+    fn splat(x: f64) -> f64 {
+        x
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn max(self, other: f64) -> f64 {
+        f64::max(self, other)
+    }
+    #[inline(always)]
+    fn greater(self, other: f64) -> bool {
+        self > other
+    }
+    #[inline(always)]
+    fn less(self, other: f64) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn equal(self, other: f64) -> bool {
+        self == other
+    }
+    #[inline(always)]
+    fn branch<T: Blend<bool>>(mask: bool, a: impl FnOnce() -> T, b: impl FnOnce() -> T) -> T {
+        if mask { a() } else { b() }
+    }
+    #[inline(always)]
+    fn gather<T: Copy>(each: T, f: impl Fn(T) -> f64) -> f64 {
+        f(each)
+    }
+    #[inline(always)]
+    fn gather_vec<T: Copy>(each: T, f: impl Fn(T) -> DVec3) -> DVec3 {
+        f(each)
+    }
+    #[inline(always)]
+    fn scatter_vec(v: DVec3) -> DVec3 {
+        v
+    }
+    #[inline(always)]
+    fn map_each<T: Copy, U: Copy>(each: T, mut f: impl FnMut(T) -> U) -> U {
+        f(each)
+    }
+    #[inline(always)]
+    fn zip_each<T: Copy, U: Copy, V: Copy>(a: T, b: U, mut f: impl FnMut(T, U) -> V) -> V {
+        f(a, b)
+    }
+}
+
+impl Vec3Lane<f64> for DVec3 {
+    const ZERO: DVec3 = DVec3::ZERO;
+    #[inline(always)]
+    fn dot(self, other: DVec3) -> f64 {
+        DVec3::dot(self, other)
+    }
+    #[inline(always)]
+    fn cross(self, other: DVec3) -> DVec3 {
+        DVec3::cross(self, other)
+    }
+    #[inline(always)]
+    fn length_squared(self) -> f64 {
+        DVec3::length_squared(self)
+    }
+    #[inline(always)]
+    fn scale(self, s: f64) -> DVec3 {
+        self * s
+    }
+    #[inline(always)]
+    fn over(self, s: f64) -> DVec3 {
+        self / s
+    }
+}
+
+impl Lane for F4 {
+    type Mask = F4;
+    type Vec3 = V4;
+    type Each<T: Copy> = [T; 4];
+    const ZERO: F4 = F4::ZERO;
+    #[inline(always)]
+    fn splat(x: f64) -> F4 {
+        F4::splat(x)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F4 {
+        F4::sqrt(self)
+    }
+    #[inline(always)]
+    fn max(self, other: F4) -> F4 {
+        F4::max(self, other)
+    }
+    #[inline(always)]
+    fn greater(self, other: F4) -> F4 {
+        greater(self, other)
+    }
+    #[inline(always)]
+    fn less(self, other: F4) -> F4 {
+        less(self, other)
+    }
+    #[inline(always)]
+    fn equal(self, other: F4) -> F4 {
+        equal(self, other)
+    }
+    #[inline(always)]
+    fn branch<T: Blend<F4>>(mask: F4, a: impl FnOnce() -> T, b: impl FnOnce() -> T) -> T {
+        T::blend(mask, a(), b())
+    }
+    #[inline(always)]
+    fn gather<T: Copy>(each: [T; 4], f: impl Fn(T) -> f64) -> F4 {
+        gather(|l| f(each[l]))
+    }
+    #[inline(always)]
+    fn gather_vec<T: Copy>(each: [T; 4], f: impl Fn(T) -> DVec3) -> V4 {
+        V4::gather(|l| f(each[l]))
+    }
+    #[inline(always)]
+    fn scatter_vec(v: V4) -> [DVec3; 4] {
+        v.lanes()
+    }
+    #[inline(always)]
+    fn map_each<T: Copy, U: Copy>(each: [T; 4], mut f: impl FnMut(T) -> U) -> [U; 4] {
+        [f(each[0]), f(each[1]), f(each[2]), f(each[3])]
+    }
+    #[inline(always)]
+    fn zip_each<T: Copy, U: Copy, V: Copy>(
+        a: [T; 4],
+        b: [U; 4],
+        mut f: impl FnMut(T, U) -> V,
+    ) -> [V; 4] {
+        [f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])]
+    }
+}
+
+impl Vec3Lane<F4> for V4 {
+    const ZERO: V4 = V4::ZERO;
+    #[inline(always)]
+    fn dot(self, other: V4) -> F4 {
+        V4::dot(self, other)
+    }
+    #[inline(always)]
+    fn cross(self, other: V4) -> V4 {
+        V4::cross(self, other)
+    }
+    #[inline(always)]
+    fn length_squared(self) -> F4 {
+        V4::length_squared(self)
+    }
+    #[inline(always)]
+    fn scale(self, s: F4) -> V4 {
+        V4::scale(self, s)
+    }
+    #[inline(always)]
+    fn over(self, s: F4) -> V4 {
+        V4::over(self, s)
+    }
+}
+
 /// Four three-vectors, one per lane.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct V4 {
     /// x components.
     pub x: F4,
@@ -73,14 +377,6 @@ impl V4 {
             y: F4::from([v[0].y, v[1].y, v[2].y, v[3].y]),
             z: F4::from([v[0].z, v[1].z, v[2].z, v[3].z]),
         }
-    }
-
-    /// Lane l is `f(l)`, called for l = 0, 1, 2, 3 in turn (for scalar fallbacks that update
-    /// per-lane state).
-    #[inline(always)]
-    pub fn per_lane(mut f: impl FnMut(usize) -> DVec3) -> V4 {
-        let v = [f(0), f(1), f(2), f(3)];
-        V4::gather(|l| v[l])
     }
 
     /// The four vectors.
@@ -188,24 +484,27 @@ impl std::ops::Neg for V4 {
     }
 }
 
-/// `DVec3::ZERO` lanes where `mask`, else `v`.
+/// Rotates a history vector (a tangential displacement or a rolling torque) into the plane
+/// perpendicular to the unit `normal`, keeping its length (see
+/// [`crate::math::rotate_into_tangent_plane`], which this is bitwise, lane by lane): the
+/// component along the normal is removed and the remainder rescaled; a zero history stays as it
+/// is, and one along the normal becomes zero.
 #[inline(always)]
-pub fn zero_where(mask: F4, v: V4) -> V4 {
-    V4::select(mask, V4::ZERO, v)
-}
-
-/// [`rotate_into_tangent_plane`](crate::math::rotate_into_tangent_plane) for four histories and normals, bitwise equal to it lane by
-/// lane.
-#[inline(always)]
-pub fn rotate_into_tangent_plane4(history: V4, normal: V4) -> V4 {
+pub fn rotate_into_tangent_plane<S: Lane>(history: S::Vec3, normal: S::Vec3) -> S::Vec3 {
     let length_sq = history.length_squared();
-    let projected = history - normal.scale(history.dot(normal));
-    let projected_sq = projected.length_squared();
-    let rotated = zero_where(
-        equal(projected_sq, F4::ZERO),
-        projected.scale((length_sq / projected_sq).sqrt()),
-    );
-    V4::select(equal(length_sq, F4::ZERO), history, rotated)
+    S::branch(
+        length_sq.equal(S::ZERO),
+        || history,
+        || {
+            let projected = history - normal.scale(history.dot(normal));
+            let projected_sq = projected.length_squared();
+            S::branch(
+                projected_sq.equal(S::ZERO),
+                || <S::Vec3 as Vec3Lane<S>>::ZERO,
+                || projected.scale((length_sq / projected_sq).sqrt()),
+            )
+        },
+    )
 }
 
 #[cfg(test)]

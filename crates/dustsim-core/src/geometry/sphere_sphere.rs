@@ -6,49 +6,51 @@
 //! with lever arms a_i = -(r_i - delta/2) n and a_j = (r_j - delta/2) n; its normal part
 //! `v_n = v_ij . n` is negative while the bodies approach.
 
-use crate::lanes::{F4, V4};
+use crate::lanes::{F4, Lane, V4, Vec3Lane};
 use crate::math::DVec3;
 
-/// Everything a contact model needs to know about one contact.
+/// Everything a contact model needs to know about one contact (`S = f64`, the default) or
+/// about four (`S = F4`, lane l being contact l: [`ContactKinematics4`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactKinematics {
+pub struct ContactKinematics<S: Lane = f64> {
     /// Unit normal from j to i.
-    pub normal: DVec3,
+    pub normal: S::Vec3,
     /// Overlap, m (positive in contact).
-    pub overlap: f64,
+    pub overlap: S,
     /// Normal relative velocity v_ij . n, m/s (negative when approaching).
-    pub normal_velocity: f64,
+    pub normal_velocity: S,
     /// Tangential relative velocity at the contact point, m/s.
-    pub tangential_velocity: DVec3,
+    pub tangential_velocity: S::Vec3,
     /// Relative angular velocity w_i - w_j, rad/s.
-    pub relative_angular_velocity: DVec3,
+    pub relative_angular_velocity: S::Vec3,
     /// Angular velocity of body i, w_i, rad/s.
-    pub angular_velocity_i: DVec3,
+    pub angular_velocity_i: S::Vec3,
     /// Angular velocity of body j, w_j (the wall's for a wall), rad/s.
-    pub angular_velocity_j: DVec3,
+    pub angular_velocity_j: S::Vec3,
     /// Length of i's lever arm |a_i|, from i's centre to the contact point, m.
-    pub arm_length_i: f64,
+    pub arm_length_i: S,
     /// Length of j's lever arm |a_j|, from j's centre to the contact point (0 for a wall), m.
-    pub arm_length_j: f64,
+    pub arm_length_j: S,
     /// Effective radius R* = r_i r_j / (r_i + r_j) (r_i for a wall), m.
-    pub effective_radius: f64,
+    pub effective_radius: S,
     /// Effective mass m* = m_i m_j / (m_i + m_j) (m_i for a wall), kg.
-    pub effective_mass: f64,
+    pub effective_mass: S,
 }
 
-/// State of one body at a contact: centre, velocity, angular velocity, radius, mass.
+/// State of one body at a contact (`S = f64`, the default) or of four (`S = F4`, lane l being
+/// body l: [`BodyAtContact4`]): centre, velocity, angular velocity, radius, mass.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BodyAtContact {
+pub struct BodyAtContact<S: Lane = f64> {
     /// Centre, m.
-    pub position: DVec3,
+    pub position: S::Vec3,
     /// Velocity, m/s.
-    pub velocity: DVec3,
+    pub velocity: S::Vec3,
     /// Angular velocity, rad/s.
-    pub angular_velocity: DVec3,
+    pub angular_velocity: S::Vec3,
     /// Radius, m.
-    pub radius: f64,
+    pub radius: S,
     /// Mass, kg.
-    pub mass: f64,
+    pub mass: S,
 }
 
 /// Kinematics of two spheres, or `None` when they do not overlap. Also returns the lever arms
@@ -58,28 +60,42 @@ pub fn sphere_sphere(
     i: &BodyAtContact,
     j: &BodyAtContact,
 ) -> Option<(ContactKinematics, DVec3, DVec3)> {
-    let d = i.position - j.position;
-    let dist_sq = d.length_squared();
+    let dist_sq = (i.position - j.position).length_squared();
     let sum_r = i.radius + j.radius;
     if dist_sq >= sum_r * sum_r || dist_sq == 0.0 {
         return None;
     }
+    Some(touching_spheres(i, j))
+}
+
+/// Kinematics of two spheres (`S = f64`) or of four pairs (`S = F4`) that overlap: the distance
+/// of the centres is below the sum of the radii and above zero (not checked). Returns the
+/// kinematics and the lever arms a_i and a_j from each centre to the contact point.
+#[inline(always)]
+pub fn touching_spheres<S: Lane>(
+    i: &BodyAtContact<S>,
+    j: &BodyAtContact<S>,
+) -> (ContactKinematics<S>, S::Vec3, S::Vec3) {
+    let d = i.position - j.position;
+    let dist_sq = d.length_squared();
+    let sum_r = i.radius + j.radius;
     let dist = dist_sq.sqrt();
-    let normal = d * (1.0 / dist);
+    let normal = d.scale(S::splat(1.0) / dist);
     let overlap = sum_r - dist;
-    let arm_length_i = i.radius - 0.5 * overlap;
-    let arm_length_j = j.radius - 0.5 * overlap;
-    let arm_i = -arm_length_i * normal;
-    let arm_j = arm_length_j * normal;
+    let half = S::splat(0.5);
+    let arm_length_i = i.radius - half * overlap;
+    let arm_length_j = j.radius - half * overlap;
+    let arm_i = normal.scale(-arm_length_i);
+    let arm_j = normal.scale(arm_length_j);
     let v_ij = (i.velocity + i.angular_velocity.cross(arm_i))
         - (j.velocity + j.angular_velocity.cross(arm_j));
     let normal_velocity = v_ij.dot(normal);
-    Some((
+    (
         ContactKinematics {
             normal,
             overlap,
             normal_velocity,
-            tangential_velocity: v_ij - normal_velocity * normal,
+            tangential_velocity: v_ij - normal.scale(normal_velocity),
             relative_angular_velocity: i.angular_velocity - j.angular_velocity,
             angular_velocity_i: i.angular_velocity,
             angular_velocity_j: j.angular_velocity,
@@ -90,7 +106,7 @@ pub fn sphere_sphere(
         },
         arm_i,
         arm_j,
-    ))
+    )
 }
 
 /// Kinematics of a sphere against a rigid surface whose nearest point is `surface_point` with
@@ -133,31 +149,7 @@ pub fn sphere_surface(
 }
 
 /// The kinematics of four contacts, lane l being contact l (fields as in [`ContactKinematics`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactKinematics4 {
-    /// Unit normals from j to i.
-    pub normal: V4,
-    /// Overlaps, m.
-    pub overlap: F4,
-    /// Normal relative velocities, m/s.
-    pub normal_velocity: F4,
-    /// Tangential relative velocities, m/s.
-    pub tangential_velocity: V4,
-    /// Relative angular velocities, rad/s.
-    pub relative_angular_velocity: V4,
-    /// Angular velocities of bodies i, rad/s.
-    pub angular_velocity_i: V4,
-    /// Angular velocities of bodies j, rad/s.
-    pub angular_velocity_j: V4,
-    /// Lever arm lengths of bodies i, m.
-    pub arm_length_i: F4,
-    /// Lever arm lengths of bodies j, m.
-    pub arm_length_j: F4,
-    /// Effective radii, m.
-    pub effective_radius: F4,
-    /// Effective masses, kg.
-    pub effective_mass: F4,
-}
+pub type ContactKinematics4 = ContactKinematics<F4>;
 
 impl ContactKinematics4 {
     /// Contact `l` (0 to 3).
@@ -181,19 +173,7 @@ impl ContactKinematics4 {
 }
 
 /// Four bodies at their contacts, lane l being body l (fields as in [`BodyAtContact`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BodyAtContact4 {
-    /// Centres, m.
-    pub position: V4,
-    /// Velocities, m/s.
-    pub velocity: V4,
-    /// Angular velocities, rad/s.
-    pub angular_velocity: V4,
-    /// Radii, m.
-    pub radius: F4,
-    /// Masses, kg.
-    pub mass: F4,
-}
+pub type BodyAtContact4 = BodyAtContact<F4>;
 
 impl BodyAtContact4 {
     /// `bodies[l]` in lane l.
@@ -210,41 +190,11 @@ impl BodyAtContact4 {
 }
 
 /// [`sphere_sphere`] for four pairs at once, every one of which must overlap (distance below
-/// the sum of the radii and above zero); lane l is bitwise the scalar result for pair l.
-/// Returns the kinematics and the lever arms a_i and a_j.
+/// the sum of the radii and above zero); lane l is bitwise the scalar result for pair l (both
+/// are [`touching_spheres`]). Returns the kinematics and the lever arms a_i and a_j.
 #[inline(always)]
 pub fn sphere_sphere4(i: &BodyAtContact4, j: &BodyAtContact4) -> (ContactKinematics4, V4, V4) {
-    let d = i.position - j.position;
-    let dist_sq = d.length_squared();
-    let sum_r = i.radius + j.radius;
-    let dist = dist_sq.sqrt();
-    let normal = d.scale(F4::ONE / dist);
-    let overlap = sum_r - dist;
-    let half = F4::splat(0.5);
-    let arm_length_i = i.radius - half * overlap;
-    let arm_length_j = j.radius - half * overlap;
-    let arm_i = normal.scale(-arm_length_i);
-    let arm_j = normal.scale(arm_length_j);
-    let v_ij = (i.velocity + i.angular_velocity.cross(arm_i))
-        - (j.velocity + j.angular_velocity.cross(arm_j));
-    let normal_velocity = v_ij.dot(normal);
-    (
-        ContactKinematics4 {
-            normal,
-            overlap,
-            normal_velocity,
-            tangential_velocity: v_ij - normal.scale(normal_velocity),
-            relative_angular_velocity: i.angular_velocity - j.angular_velocity,
-            angular_velocity_i: i.angular_velocity,
-            angular_velocity_j: j.angular_velocity,
-            arm_length_i,
-            arm_length_j,
-            effective_radius: i.radius * j.radius / sum_r,
-            effective_mass: i.mass * j.mass / (i.mass + j.mass),
-        },
-        arm_i,
-        arm_j,
-    )
+    touching_spheres(i, j)
 }
 
 #[cfg(test)]

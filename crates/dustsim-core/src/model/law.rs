@@ -2,34 +2,26 @@
 
 use crate::contact::history::HistoryWords;
 use crate::geometry::{ContactKinematics, ContactKinematics4};
-use crate::lanes::{V4, each};
+use crate::lanes::{F4, Lane, Vec3Lane};
 use crate::material::PairCoefficients;
-use crate::math::DVec3;
 use crate::model::{NormalModel, RollingModel, TangentialModel};
 
-/// Force and rolling torques of one contact. The force acts on body i (body j receives the
-/// opposite force); the rolling torques are i's and j's own (opposite for the relative rolling
-/// models, each body's own for the own-spin model; j's is unused against a wall).
+/// Force and rolling torques of one contact (`S = f64`, the default) or of four (`S = F4`:
+/// [`ContactForce4`]). The force acts on body i (body j receives the opposite force); the
+/// rolling torques are i's and j's own (opposite for the relative rolling models, each body's
+/// own for the own-spin model; j's is unused against a wall).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ContactForce {
+pub struct ContactForce<S: Lane = f64> {
     /// Normal plus tangential force on body i, N.
-    pub force: DVec3,
+    pub force: S::Vec3,
     /// Rolling resistance torque on body i, N m.
-    pub rolling_torque: DVec3,
+    pub rolling_torque: S::Vec3,
     /// Rolling resistance torque on body j, N m.
-    pub rolling_torque_j: DVec3,
+    pub rolling_torque_j: S::Vec3,
 }
 
 /// [`ContactForce`] of four contacts, lane l being contact l.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactForce4 {
-    /// Forces on bodies i, N.
-    pub force: V4,
-    /// Rolling resistance torques on bodies i, N m.
-    pub rolling_torque: V4,
-    /// Rolling resistance torques on bodies j, N m.
-    pub rolling_torque_j: V4,
-}
+pub type ContactForce4 = ContactForce<F4>;
 
 /// What the force loop needs from a contact law; implemented by [`ContactLaw`].
 pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
@@ -39,16 +31,29 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
     type History: HistoryWords + Send + Sync + std::fmt::Debug;
     /// Builds the parameters of one material pair.
     fn params(&self, pair: &PairCoefficients) -> Self::Params;
+    /// Evaluates one contact (`S = f64`) or four (`S = F4`, lane l is contact l, bitwise the
+    /// one-contact result) and advances each history by `dt` (s).
+    fn evaluate_lanes<S: Lane>(
+        &self,
+        params: S::Each<&Self::Params>,
+        kinematics: &ContactKinematics<S>,
+        history: &mut S::Each<Self::History>,
+        dt: f64,
+    ) -> ContactForce<S>;
     /// Evaluates the contact and advances its history by `dt` (s).
+    /// Evaluates the contact and advances its history by `dt` (s).
+    #[inline(always)]
     fn evaluate(
         &self,
         params: &Self::Params,
         kinematics: &ContactKinematics,
         history: &mut Self::History,
         dt: f64,
-    ) -> ContactForce;
+    ) -> ContactForce {
+        self.evaluate_lanes::<f64>(params, kinematics, history, dt)
+    }
     /// [`ForceLaw::evaluate`] of four contacts (lane l is contact l), bitwise equal to it lane
-    /// by lane; by default contact by contact.
+    /// by lane.
     #[inline(always)]
     fn evaluate4(
         &self,
@@ -57,14 +62,7 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
         history: &mut [Self::History; 4],
         dt: f64,
     ) -> ContactForce4 {
-        let mut evaluate =
-            |l: usize| self.evaluate(params[l], &kinematics.lane(l), &mut history[l], dt);
-        let out = [evaluate(0), evaluate(1), evaluate(2), evaluate(3)];
-        ContactForce4 {
-            force: V4::gather(|l| out[l].force),
-            rolling_torque: V4::gather(|l| out[l].rolling_torque),
-            rolling_torque_j: V4::gather(|l| out[l].rolling_torque_j),
-        }
+        self.evaluate_lanes::<F4>(params, kinematics, history, dt)
     }
 }
 
@@ -112,59 +110,41 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> ForceLaw for ContactLa
     }
 
     #[inline(always)]
-    fn evaluate(
+    fn evaluate_lanes<S: Lane>(
         &self,
-        p: &Self::Params,
-        k: &ContactKinematics,
-        h: &mut Self::History,
+        p: S::Each<&Self::Params>,
+        k: &ContactKinematics<S>,
+        h: &mut S::Each<Self::History>,
         dt: f64,
-    ) -> ContactForce {
-        let normal = self.normal.force(&p.normal, k);
-        let tangential = self
-            .tangential
-            .force(&p.tangential, k, &normal, &mut h.tangential, dt);
-        let rolling = self
-            .rolling
-            .torque(&p.rolling, k, &normal, &mut h.rolling, dt);
-        ContactForce {
-            force: normal.total * k.normal + tangential,
-            rolling_torque: rolling.on_i,
-            rolling_torque_j: rolling.on_j,
-        }
-    }
-
-    #[inline(always)]
-    fn evaluate4(
-        &self,
-        p: [&Self::Params; 4],
-        k: &ContactKinematics4,
-        h: &mut [Self::History; 4],
-        dt: f64,
-    ) -> ContactForce4 {
-        let normal = self.normal.force4(each(|l| &p[l].normal), k);
-        let mut tangential_history = each(|l| h[l].tangential);
-        let mut rolling_history = each(|l| h[l].rolling);
-        let tangential = self.tangential.force4(
-            each(|l| &p[l].tangential),
+    ) -> ContactForce<S> {
+        let normal = self
+            .normal
+            .normal_kernel::<S>(S::map_each(p, |p| &p.normal), k);
+        let mut tangential_history = S::map_each(*h, |h| h.tangential);
+        let mut rolling_history = S::map_each(*h, |h| h.rolling);
+        let tangential = self.tangential.tangential_kernel::<S>(
+            S::map_each(p, |p| &p.tangential),
             k,
             &normal,
             &mut tangential_history,
             dt,
         );
-        let rolling = self.rolling.torque4(
-            each(|l| &p[l].rolling),
+        let rolling = self.rolling.rolling_kernel::<S>(
+            S::map_each(p, |p| &p.rolling),
             k,
             &normal,
             &mut rolling_history,
             dt,
         );
-        for l in 0..4 {
-            h[l] = LawHistory {
-                tangential: tangential_history[l],
-                rolling: rolling_history[l],
-            };
-        }
-        ContactForce4 {
+        *h = S::zip_each(
+            tangential_history,
+            rolling_history,
+            |tangential, rolling| LawHistory {
+                tangential,
+                rolling,
+            },
+        );
+        ContactForce {
             force: k.normal.scale(normal.total) + tangential,
             rolling_torque: rolling.on_i,
             rolling_torque_j: rolling.on_j,

@@ -7,9 +7,11 @@
 //! monomorphised; [`select::ContactModelChoice::visit`] turns a run-time choice into that generic
 //! call once per run.
 //!
-//! Every model also evaluates four contacts at once (`force4`, `torque4`: lane l is contact l,
-//! see [`crate::lanes`]). The default does it contact by contact with the scalar method; a model
-//! that overrides it must give bitwise the scalar results, lane by lane.
+//! Each model is written once, as a kernel generic over the lane scalar ([`crate::lanes::Lane`]):
+//! `S = f64` evaluates one contact, `S = F4` four at once (lane l is contact l), with bitwise
+//! the same results lane by lane (`tests/contact_lanes.rs`). Parameters and histories come as
+//! `S::Each<_>` (the value of the one contact, or an array of four). The scalar `force` and
+//! `torque` methods are that kernel at `S = f64`.
 
 pub mod law;
 pub mod normal;
@@ -20,62 +22,29 @@ pub mod tangential;
 use std::fmt::Debug;
 
 use crate::contact::history::HistoryWords;
-use crate::geometry::{ContactKinematics, ContactKinematics4};
-use crate::lanes::{F4, V4};
+use crate::geometry::ContactKinematics;
+use crate::lanes::{F4, Lane, Vec3Lane};
 use crate::material::PairCoefficients;
 use crate::math::DVec3;
 
-/// Output of a normal model for one contact.
+/// Output of a normal model for one contact (`S = f64`, the default) or for four (`S = F4`:
+/// [`NormalForce4`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NormalForce {
+pub struct NormalForce<S: Lane = f64> {
     /// Normal force on body i along the normal n, N: positive pushes the bodies apart. Includes
     /// damping, and so may be slightly negative (attractive) at the end of a damped contact
     /// unless the model clips it.
-    pub total: f64,
+    pub total: S,
     /// Elastic part of the normal force, N (never negative).
-    pub elastic: f64,
+    pub elastic: S,
     /// Secant stiffness elastic / overlap, N/m.
-    pub secant_stiffness: f64,
+    pub secant_stiffness: S,
     /// Radius of the Hertz contact area sqrt(R* delta), m.
-    pub contact_radius: f64,
+    pub contact_radius: S,
 }
 
 /// [`NormalForce`] of four contacts, lane l being contact l.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NormalForce4 {
-    /// Normal forces, N.
-    pub total: F4,
-    /// Elastic parts, N.
-    pub elastic: F4,
-    /// Secant stiffnesses, N/m.
-    pub secant_stiffness: F4,
-    /// Contact radii, m.
-    pub contact_radius: F4,
-}
-
-impl NormalForce4 {
-    /// The four forces as lanes.
-    #[inline(always)]
-    pub fn from_lanes(f: [NormalForce; 4]) -> Self {
-        Self {
-            total: crate::lanes::gather(|l| f[l].total),
-            elastic: crate::lanes::gather(|l| f[l].elastic),
-            secant_stiffness: crate::lanes::gather(|l| f[l].secant_stiffness),
-            contact_radius: crate::lanes::gather(|l| f[l].contact_radius),
-        }
-    }
-
-    /// Contact `l` (0 to 3).
-    #[inline(always)]
-    pub fn lane(&self, l: usize) -> NormalForce {
-        NormalForce {
-            total: self.total.to_array()[l],
-            elastic: self.elastic.to_array()[l],
-            secant_stiffness: self.secant_stiffness.to_array()[l],
-            contact_radius: self.contact_radius.to_array()[l],
-        }
-    }
-}
+pub type NormalForce4 = NormalForce<F4>;
 
 /// A normal contact model.
 pub trait NormalModel: Copy + Send + Sync + Debug + 'static {
@@ -83,14 +52,17 @@ pub trait NormalModel: Copy + Send + Sync + Debug + 'static {
     type Params: Copy + Send + Sync + Debug;
     /// Builds the parameters of one material pair.
     fn params(&self, pair: &PairCoefficients) -> Self::Params;
+    /// The model's kernel: the normal force of one contact (`S = f64`) or of four (`S = F4`),
+    /// each with its own parameters.
+    fn normal_kernel<S: Lane>(
+        &self,
+        params: S::Each<&Self::Params>,
+        kinematics: &ContactKinematics<S>,
+    ) -> NormalForce<S>;
     /// The normal force of a contact with the given kinematics.
-    fn force(&self, params: &Self::Params, kinematics: &ContactKinematics) -> NormalForce;
-    /// [`NormalModel::force`] of four contacts.
     #[inline(always)]
-    fn force4(&self, params: [&Self::Params; 4], kinematics: &ContactKinematics4) -> NormalForce4 {
-        NormalForce4::from_lanes(crate::lanes::each(|l| {
-            self.force(params[l], &kinematics.lane(l))
-        }))
+    fn force(&self, params: &Self::Params, kinematics: &ContactKinematics) -> NormalForce {
+        self.normal_kernel::<f64>(params, kinematics)
     }
 }
 
@@ -102,7 +74,18 @@ pub trait TangentialModel: Copy + Send + Sync + Debug + 'static {
     type History: HistoryWords + Send + Sync + Debug;
     /// Builds the parameters of one material pair.
     fn params(&self, pair: &PairCoefficients) -> Self::Params;
+    /// The model's kernel: the tangential force on body i, N, of one contact (`S = f64`) or of
+    /// four (`S = F4`); updates each contact's history over the time step `dt` (s).
+    fn tangential_kernel<S: Lane>(
+        &self,
+        params: S::Each<&Self::Params>,
+        kinematics: &ContactKinematics<S>,
+        normal: &NormalForce<S>,
+        history: &mut S::Each<Self::History>,
+        dt: f64,
+    ) -> S::Vec3;
     /// The tangential force on body i, N; updates the history over the time step `dt` (s).
+    #[inline(always)]
     fn force(
         &self,
         params: &Self::Params,
@@ -110,77 +93,43 @@ pub trait TangentialModel: Copy + Send + Sync + Debug + 'static {
         normal: &NormalForce,
         history: &mut Self::History,
         dt: f64,
-    ) -> DVec3;
-    /// [`TangentialModel::force`] of four contacts.
-    #[inline(always)]
-    fn force4(
-        &self,
-        params: [&Self::Params; 4],
-        kinematics: &ContactKinematics4,
-        normal: &NormalForce4,
-        history: &mut [Self::History; 4],
-        dt: f64,
-    ) -> V4 {
-        V4::per_lane(|l| {
-            self.force(
-                params[l],
-                &kinematics.lane(l),
-                &normal.lane(l),
-                &mut history[l],
-                dt,
-            )
-        })
+    ) -> DVec3 {
+        self.tangential_kernel::<f64>(params, kinematics, normal, history, dt)
     }
 }
 
-/// The rolling resistance torques of one contact: on body i and on body j, N m.
+/// The rolling resistance torques of one contact (`S = f64`, the default) or of four (`S = F4`:
+/// [`RollingTorque4`]): on body i and on body j, N m.
 ///
 /// The relative forms give j the negative of i's torque; the own-spin form (the source paper's
 /// eq. 2) gives each body its own, from its own spin and lever arm. For a wall contact `on_j` is
 /// not used (the wall's load takes the negative of `on_i`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct RollingTorque {
+pub struct RollingTorque<S: Lane = f64> {
     /// Torque on body i, N m.
-    pub on_i: DVec3,
+    pub on_i: S::Vec3,
     /// Torque on body j, N m.
-    pub on_j: DVec3,
+    pub on_j: S::Vec3,
 }
 
-impl RollingTorque {
+impl<S: Lane> RollingTorque<S> {
     /// `on_i` on body i and its negative on body j (equal and opposite). The pair stage adds
     /// `on_j` to j's share, so a zero torque of a model without torque on j is best given as
-    /// `opposite(DVec3::ZERO)`: adding -0 leaves every value as it is, a -0 included.
+    /// `opposite(ZERO)`: adding -0 leaves every value as it is, a -0 included.
     #[inline(always)]
-    pub fn opposite(on_i: DVec3) -> Self {
+    pub fn opposite(on_i: S::Vec3) -> Self {
         Self { on_i, on_j: -on_i }
+    }
+
+    /// No torque: zero on i, and -0 on j (see [`RollingTorque::opposite`]).
+    #[inline(always)]
+    pub fn none() -> Self {
+        Self::opposite(<S::Vec3 as Vec3Lane<S>>::ZERO)
     }
 }
 
 /// [`RollingTorque`] of four contacts, lane l being contact l.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RollingTorque4 {
-    /// Torques on bodies i, N m.
-    pub on_i: V4,
-    /// Torques on bodies j, N m.
-    pub on_j: V4,
-}
-
-impl RollingTorque4 {
-    /// `on_i` on bodies i and its negative on bodies j.
-    #[inline(always)]
-    pub fn opposite(on_i: V4) -> Self {
-        Self { on_i, on_j: -on_i }
-    }
-
-    /// The four torques as lanes.
-    #[inline(always)]
-    pub fn from_lanes(t: [RollingTorque; 4]) -> Self {
-        Self {
-            on_i: V4::gather(|l| t[l].on_i),
-            on_j: V4::gather(|l| t[l].on_j),
-        }
-    }
-}
+pub type RollingTorque4 = RollingTorque<F4>;
 
 /// A rolling resistance model.
 pub trait RollingModel: Copy + Send + Sync + Debug + 'static {
@@ -190,8 +139,20 @@ pub trait RollingModel: Copy + Send + Sync + Debug + 'static {
     type History: HistoryWords + Send + Sync + Debug;
     /// Builds the parameters of one material pair.
     fn params(&self, pair: &PairCoefficients) -> Self::Params;
+    /// The model's kernel: the rolling resistance torques on body i and on body j, N m, of one
+    /// contact (`S = f64`) or of four (`S = F4`); updates each contact's history over the time
+    /// step `dt` (s).
+    fn rolling_kernel<S: Lane>(
+        &self,
+        params: S::Each<&Self::Params>,
+        kinematics: &ContactKinematics<S>,
+        normal: &NormalForce<S>,
+        history: &mut S::Each<Self::History>,
+        dt: f64,
+    ) -> RollingTorque<S>;
     /// The rolling resistance torques on body i and on body j, N m; updates the history over
     /// the time step `dt` (s).
+    #[inline(always)]
     fn torque(
         &self,
         params: &Self::Params,
@@ -199,27 +160,7 @@ pub trait RollingModel: Copy + Send + Sync + Debug + 'static {
         normal: &NormalForce,
         history: &mut Self::History,
         dt: f64,
-    ) -> RollingTorque;
-    /// [`RollingModel::torque`] of four contacts.
-    #[inline(always)]
-    fn torque4(
-        &self,
-        params: [&Self::Params; 4],
-        kinematics: &ContactKinematics4,
-        normal: &NormalForce4,
-        history: &mut [Self::History; 4],
-        dt: f64,
-    ) -> RollingTorque4 {
-        let mut torque = |l: usize| {
-            self.torque(
-                params[l],
-                &kinematics.lane(l),
-                &normal.lane(l),
-                &mut history[l],
-                dt,
-            )
-        };
-        let out = [torque(0), torque(1), torque(2), torque(3)];
-        RollingTorque4::from_lanes(out)
+    ) -> RollingTorque {
+        self.rolling_kernel::<f64>(params, kinematics, normal, history, dt)
     }
 }

@@ -8,10 +8,9 @@
 //! clips it at zero instead (which raises the recovered restitution, see docs/validation.md).
 
 use crate::geometry::ContactKinematics;
-use crate::geometry::ContactKinematics4;
-use crate::lanes::{F4, gather, less, select};
+use crate::lanes::Lane;
 use crate::material::PairCoefficients;
-use crate::model::{NormalForce, NormalForce4, NormalModel};
+use crate::model::{NormalForce, NormalModel};
 
 /// sqrt(5/6), the factor of the Hertz damping coefficient.
 const SQRT_5_6: f64 = 0.912_870_929_175_276_8;
@@ -43,39 +42,23 @@ impl NormalModel for Hertz {
     }
 
     #[inline(always)]
-    fn force(&self, p: &HertzParams, k: &ContactKinematics) -> NormalForce {
+    fn normal_kernel<S: Lane>(
+        &self,
+        p: S::Each<&HertzParams>,
+        k: &ContactKinematics<S>,
+    ) -> NormalForce<S> {
+        let modulus = S::gather(p, |p| p.effective_youngs_modulus);
+        let damping_ratio = S::gather(p, |p| p.damping_ratio);
         let contact_radius = (k.effective_radius * k.overlap).sqrt();
-        let secant_stiffness = 4.0 / 3.0 * p.effective_youngs_modulus * contact_radius;
+        let secant_stiffness = S::splat(4.0 / 3.0) * modulus * contact_radius;
         let elastic = secant_stiffness * k.overlap;
-        let s_n = 2.0 * p.effective_youngs_modulus * contact_radius;
-        let gamma_n = 2.0 * SQRT_5_6 * p.damping_ratio * (s_n * k.effective_mass).sqrt();
-        let mut total = elastic - gamma_n * k.normal_velocity;
-        if self.clip_attractive && total < 0.0 {
-            total = 0.0;
-        }
-        NormalForce {
-            total,
-            elastic,
-            secant_stiffness,
-            contact_radius,
-        }
-    }
-
-    #[inline(always)]
-    fn force4(&self, p: [&HertzParams; 4], k: &ContactKinematics4) -> NormalForce4 {
-        // The scalar `force`, operation for operation.
-        let modulus = gather(|l| p[l].effective_youngs_modulus);
-        let damping_ratio = gather(|l| p[l].damping_ratio);
-        let contact_radius = (k.effective_radius * k.overlap).sqrt();
-        let secant_stiffness = F4::splat(4.0 / 3.0) * modulus * contact_radius;
-        let elastic = secant_stiffness * k.overlap;
-        let s_n = F4::splat(2.0) * modulus * contact_radius;
-        let gamma_n = F4::splat(2.0 * SQRT_5_6) * damping_ratio * (s_n * k.effective_mass).sqrt();
+        let s_n = S::splat(2.0) * modulus * contact_radius;
+        let gamma_n = S::splat(2.0 * SQRT_5_6) * damping_ratio * (s_n * k.effective_mass).sqrt();
         let mut total = elastic - gamma_n * k.normal_velocity;
         if self.clip_attractive {
-            total = select(less(total, F4::ZERO), F4::ZERO, total);
+            total = S::branch(total.less(S::ZERO), || S::ZERO, || total);
         }
-        NormalForce4 {
+        NormalForce {
             total,
             elastic,
             secant_stiffness,

@@ -5,6 +5,7 @@
 //! e exactly (the damped harmonic oscillator). Units: k_n in N/m, m* in kg, v_n in m/s, F_n in N.
 
 use crate::geometry::ContactKinematics;
+use crate::lanes::Lane;
 use crate::material::PairCoefficients;
 use crate::model::{NormalForce, NormalModel};
 
@@ -37,17 +38,23 @@ impl NormalModel for LinearSpringDashpot {
     }
 
     #[inline(always)]
-    fn force(&self, p: &LinearParams, k: &ContactKinematics) -> NormalForce {
-        let elastic = p.normal_stiffness * k.overlap;
-        let c_n = 2.0 * p.damping_ratio * (k.effective_mass * p.normal_stiffness).sqrt();
+    fn normal_kernel<S: Lane>(
+        &self,
+        p: S::Each<&LinearParams>,
+        k: &ContactKinematics<S>,
+    ) -> NormalForce<S> {
+        let normal_stiffness = S::gather(p, |p| p.normal_stiffness);
+        let damping_ratio = S::gather(p, |p| p.damping_ratio);
+        let elastic = normal_stiffness * k.overlap;
+        let c_n = S::splat(2.0) * damping_ratio * (k.effective_mass * normal_stiffness).sqrt();
         let mut total = elastic - c_n * k.normal_velocity;
-        if self.clip_attractive && total < 0.0 {
-            total = 0.0;
+        if self.clip_attractive {
+            total = S::branch(total.less(S::ZERO), || S::ZERO, || total);
         }
         NormalForce {
             total,
             elastic,
-            secant_stiffness: p.normal_stiffness,
+            secant_stiffness: normal_stiffness,
             contact_radius: (k.effective_radius * k.overlap).sqrt(),
         }
     }

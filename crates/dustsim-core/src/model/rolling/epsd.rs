@@ -14,11 +14,11 @@
 //! option, not the model). The references agree, so there is no variant with twisting.
 //! Units: mu_r dimensionless, R* in m, k_n in N/m, k_r in N m/rad, w in rad/s, M in N m.
 
-use crate::geometry::{ContactKinematics, ContactKinematics4};
-use crate::lanes::{F4, V4, gather, greater, rotate_into_tangent_plane4};
+use crate::geometry::ContactKinematics;
+use crate::lanes::{Lane, Vec3Lane, rotate_into_tangent_plane};
 use crate::material::PairCoefficients;
-use crate::math::{DVec3, rotate_into_tangent_plane};
-use crate::model::{NormalForce, NormalForce4, RollingModel, RollingTorque, RollingTorque4};
+use crate::math::DVec3;
+use crate::model::{NormalForce, RollingModel, RollingTorque};
 
 /// Elastic-plastic spring rolling resistance.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -33,52 +33,28 @@ impl RollingModel for ElasticPlasticSpringDashpot {
     }
 
     #[inline(always)]
-    fn torque(
+    fn rolling_kernel<S: Lane>(
         &self,
-        rolling_friction: &f64,
-        k: &ContactKinematics,
-        normal: &NormalForce,
-        history: &mut DVec3,
+        rolling_friction: S::Each<&f64>,
+        k: &ContactKinematics<S>,
+        normal: &NormalForce<S>,
+        history: &mut S::Each<DVec3>,
         dt: f64,
-    ) -> RollingTorque {
-        let mu_r_r = rolling_friction * k.effective_radius;
-        let k_r = 2.25 * normal.secant_stiffness * mu_r_r * mu_r_r;
-        let w = k.relative_angular_velocity;
-        let w_roll = w - w.dot(k.normal) * k.normal;
-        let mut m = rotate_into_tangent_plane(*history, k.normal) - k_r * dt * w_roll;
-        let limit = mu_r_r * normal.elastic;
-        let m_sq = m.length_squared();
-        if m_sq > limit * limit {
-            m *= limit / m_sq.sqrt();
-        }
-        *history = m;
-        RollingTorque::opposite(m)
-    }
-
-    #[inline(always)]
-    fn torque4(
-        &self,
-        rolling_friction: [&f64; 4],
-        k: &ContactKinematics4,
-        normal: &NormalForce4,
-        history: &mut [DVec3; 4],
-        dt: f64,
-    ) -> RollingTorque4 {
-        // The scalar `torque`, operation for operation.
-        let mu_r_r = gather(|l| *rolling_friction[l]) * k.effective_radius;
-        let k_r = F4::splat(2.25) * normal.secant_stiffness * mu_r_r * mu_r_r;
+    ) -> RollingTorque<S> {
+        let mu_r_r = S::gather(rolling_friction, |mu_r| *mu_r) * k.effective_radius;
+        let k_r = S::splat(2.25) * normal.secant_stiffness * mu_r_r * mu_r_r;
         let w = k.relative_angular_velocity;
         let w_roll = w - k.normal.scale(w.dot(k.normal));
-        let m = rotate_into_tangent_plane4(V4::gather(|l| history[l]), k.normal)
-            - w_roll.scale(k_r * F4::splat(dt));
+        let m = rotate_into_tangent_plane::<S>(S::gather_vec(*history, |m| m), k.normal)
+            - w_roll.scale(k_r * S::splat(dt));
         let limit = mu_r_r * normal.elastic;
         let m_sq = m.length_squared();
-        let m = V4::select(
-            greater(m_sq, limit * limit),
-            m.scale(limit / m_sq.sqrt()),
-            m,
+        let m = S::branch(
+            m_sq.greater(limit * limit),
+            || m.scale(limit / m_sq.sqrt()),
+            || m,
         );
-        *history = m.lanes();
-        RollingTorque4::opposite(m)
+        *history = S::scatter_vec(m);
+        RollingTorque::opposite(m)
     }
 }

@@ -14,33 +14,24 @@
 //! sphere rolling on a plane at rest decelerates at (5/7) mu_r g, as under the other forms.
 //! Units: mu_r dimensionless, |a| in m, F_n in N, M in N m.
 
-use crate::geometry::{ContactKinematics, ContactKinematics4};
-use crate::lanes::{F4, V4, equal, gather, zero_where};
+use crate::geometry::ContactKinematics;
+use crate::lanes::{Lane, Vec3Lane};
 use crate::material::PairCoefficients;
-use crate::math::DVec3;
-use crate::model::{NormalForce, NormalForce4, RollingModel, RollingTorque, RollingTorque4};
+use crate::model::{NormalForce, RollingModel, RollingTorque};
 
 /// Constant torque against each body's own rotation (the source paper's eq. 2, EDEM).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct OwnSpinConstantTorque;
 
-/// -mu_r |a| F_n w / |w| (zero when w is zero), N m.
+/// -mu_r |a| F_n w / |w| (zero when w is zero), N m, from the angular velocity `w` (rad/s),
+/// mu_r F_n (N) and |a| (m).
 #[inline(always)]
-fn against(w: DVec3, mu_r_f_n: f64, arm_length: f64) -> DVec3 {
-    let w_len = w.length();
-    if w_len == 0.0 {
-        return DVec3::ZERO;
-    }
-    w * (-mu_r_f_n * arm_length / w_len)
-}
-
-/// [`against`] of four contacts, operation for operation.
-#[inline(always)]
-fn against4(w: V4, mu_r_f_n: F4, arm_length: F4) -> V4 {
+fn against<S: Lane>(w: S::Vec3, mu_r_f_n: S, arm_length: S) -> S::Vec3 {
     let w_len = w.length_squared().sqrt();
-    zero_where(
-        equal(w_len, F4::ZERO),
-        w.scale(-mu_r_f_n * arm_length / w_len),
+    S::branch(
+        w_len.equal(S::ZERO),
+        || <S::Vec3 as Vec3Lane<S>>::ZERO,
+        || w.scale(-mu_r_f_n * arm_length / w_len),
     )
 }
 
@@ -53,35 +44,18 @@ impl RollingModel for OwnSpinConstantTorque {
     }
 
     #[inline(always)]
-    fn torque(
+    fn rolling_kernel<S: Lane>(
         &self,
-        rolling_friction: &f64,
-        k: &ContactKinematics,
-        normal: &NormalForce,
-        _: &mut (),
+        rolling_friction: S::Each<&f64>,
+        k: &ContactKinematics<S>,
+        normal: &NormalForce<S>,
+        _: &mut S::Each<()>,
         _: f64,
-    ) -> RollingTorque {
-        let mu_r_f_n = rolling_friction * normal.elastic;
+    ) -> RollingTorque<S> {
+        let mu_r_f_n = S::gather(rolling_friction, |mu_r| *mu_r) * normal.elastic;
         RollingTorque {
-            on_i: against(k.angular_velocity_i, mu_r_f_n, k.arm_length_i),
-            on_j: against(k.angular_velocity_j, mu_r_f_n, k.arm_length_j),
-        }
-    }
-
-    #[inline(always)]
-    fn torque4(
-        &self,
-        rolling_friction: [&f64; 4],
-        k: &ContactKinematics4,
-        normal: &NormalForce4,
-        _: &mut [(); 4],
-        _: f64,
-    ) -> RollingTorque4 {
-        // The scalar `torque`, operation for operation.
-        let mu_r_f_n = gather(|l| *rolling_friction[l]) * normal.elastic;
-        RollingTorque4 {
-            on_i: against4(k.angular_velocity_i, mu_r_f_n, k.arm_length_i),
-            on_j: against4(k.angular_velocity_j, mu_r_f_n, k.arm_length_j),
+            on_i: against::<S>(k.angular_velocity_i, mu_r_f_n, k.arm_length_i),
+            on_j: against::<S>(k.angular_velocity_j, mu_r_f_n, k.arm_length_j),
         }
     }
 }

@@ -12,11 +12,10 @@
 //! r_i - delta/2 there (the same on a wall at rest, up to delta / r). A sphere rolling on a plane
 //! decelerates at (5/7) mu_r g. Units: mu_r dimensionless, R* in m, F_n in N, M in N m.
 
-use crate::geometry::{ContactKinematics, ContactKinematics4};
-use crate::lanes::{F4, equal, gather, zero_where};
+use crate::geometry::ContactKinematics;
+use crate::lanes::{Lane, Vec3Lane};
 use crate::material::PairCoefficients;
-use crate::math::DVec3;
-use crate::model::{NormalForce, NormalForce4, RollingModel, RollingTorque, RollingTorque4};
+use crate::model::{NormalForce, RollingModel, RollingTorque};
 
 /// Constant torque against the relative rotation, twisting removed (LIGGGHTS' `cdt`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -31,38 +30,24 @@ impl RollingModel for RelativeRollingConstantTorque {
     }
 
     #[inline(always)]
-    fn torque(
+    fn rolling_kernel<S: Lane>(
         &self,
-        rolling_friction: &f64,
-        k: &ContactKinematics,
-        normal: &NormalForce,
-        _: &mut (),
+        rolling_friction: S::Each<&f64>,
+        k: &ContactKinematics<S>,
+        normal: &NormalForce<S>,
+        _: &mut S::Each<()>,
         _: f64,
-    ) -> RollingTorque {
-        let w = k.relative_angular_velocity;
-        let w_len = w.length();
-        if w_len == 0.0 {
-            return RollingTorque::opposite(DVec3::ZERO);
-        }
-        let m = w * (-rolling_friction * k.effective_radius * normal.elastic / w_len);
-        RollingTorque::opposite(m - k.normal * m.dot(k.normal))
-    }
-
-    #[inline(always)]
-    fn torque4(
-        &self,
-        rolling_friction: [&f64; 4],
-        k: &ContactKinematics4,
-        normal: &NormalForce4,
-        _: &mut [(); 4],
-        _: f64,
-    ) -> RollingTorque4 {
-        // The scalar `torque`, operation for operation.
+    ) -> RollingTorque<S> {
         let w = k.relative_angular_velocity;
         let w_len = w.length_squared().sqrt();
-        let mu_r = gather(|l| *rolling_friction[l]);
-        let m = w.scale(-mu_r * k.effective_radius * normal.elastic / w_len);
-        let m = m - k.normal.scale(m.dot(k.normal));
-        RollingTorque4::opposite(zero_where(equal(w_len, F4::ZERO), m))
+        let mu_r = S::gather(rolling_friction, |mu_r| *mu_r);
+        RollingTorque::opposite(S::branch(
+            w_len.equal(S::ZERO),
+            || <S::Vec3 as Vec3Lane<S>>::ZERO,
+            || {
+                let m = w.scale(-mu_r * k.effective_radius * normal.elastic / w_len);
+                m - k.normal.scale(m.dot(k.normal))
+            },
+        ))
     }
 }

@@ -6,6 +6,7 @@
 
 use super::coulomb_limited_spring;
 use crate::geometry::ContactKinematics;
+use crate::lanes::Lane;
 use crate::material::PairCoefficients;
 use crate::math::DVec3;
 use crate::model::{NormalForce, TangentialModel};
@@ -49,25 +50,31 @@ impl TangentialModel for LinearTangential {
     }
 
     #[inline(always)]
-    fn force(
+    fn tangential_kernel<S: Lane>(
         &self,
-        p: &LinearTangentialParams,
-        k: &ContactKinematics,
-        normal: &NormalForce,
-        history: &mut DVec3,
+        p: S::Each<&LinearTangentialParams>,
+        k: &ContactKinematics<S>,
+        normal: &NormalForce<S>,
+        history: &mut S::Each<DVec3>,
         dt: f64,
-    ) -> DVec3 {
-        let k_t = p.stiffness_ratio * normal.secant_stiffness;
-        let c_t = 2.0 * p.damping_ratio * (k.effective_mass * k_t).sqrt();
-        let limit = p.friction * normal.total.max(0.0);
-        coulomb_limited_spring(
-            history,
+    ) -> S::Vec3 {
+        let stiffness_ratio = S::gather(p, |p| p.stiffness_ratio);
+        let damping_ratio = S::gather(p, |p| p.damping_ratio);
+        let friction = S::gather(p, |p| p.friction);
+        let k_t = stiffness_ratio * normal.secant_stiffness;
+        let c_t = S::splat(2.0) * damping_ratio * (k.effective_mass * k_t).sqrt();
+        let limit = friction * normal.total.max(S::ZERO);
+        let mut displacement = S::gather_vec(*history, |xi| xi);
+        let force = coulomb_limited_spring::<S>(
+            &mut displacement,
             k.normal,
             k.tangential_velocity,
             k_t,
             c_t,
             limit,
             dt,
-        )
+        );
+        *history = S::scatter_vec(displacement);
+        force
     }
 }

@@ -6,13 +6,12 @@
 //! rotated into the current tangent plane each step and truncated while sliding. Units: G* in Pa,
 //! xi in m, v_t in m/s, F_t in N.
 
-use super::{coulomb_limited_spring, coulomb_limited_spring4};
+use super::coulomb_limited_spring;
 use crate::geometry::ContactKinematics;
-use crate::geometry::ContactKinematics4;
-use crate::lanes::{F4, V4, gather};
+use crate::lanes::Lane;
 use crate::material::PairCoefficients;
 use crate::math::DVec3;
-use crate::model::{NormalForce, NormalForce4, TangentialModel};
+use crate::model::{NormalForce, TangentialModel};
 
 const SQRT_5_6: f64 = 0.912_870_929_175_276_8;
 
@@ -44,46 +43,22 @@ impl TangentialModel for Mindlin {
     }
 
     #[inline(always)]
-    fn force(
+    fn tangential_kernel<S: Lane>(
         &self,
-        p: &MindlinParams,
-        k: &ContactKinematics,
-        normal: &NormalForce,
-        history: &mut DVec3,
+        p: S::Each<&MindlinParams>,
+        k: &ContactKinematics<S>,
+        normal: &NormalForce<S>,
+        history: &mut S::Each<DVec3>,
         dt: f64,
-    ) -> DVec3 {
-        let s_t = 8.0 * p.effective_shear_modulus * normal.contact_radius;
-        let gamma_t = 2.0 * SQRT_5_6 * p.damping_ratio * (s_t * k.effective_mass).sqrt();
-        let limit = p.friction * normal.total.max(0.0);
-        coulomb_limited_spring(
-            history,
-            k.normal,
-            k.tangential_velocity,
-            s_t,
-            gamma_t,
-            limit,
-            dt,
-        )
-    }
-
-    #[inline(always)]
-    fn force4(
-        &self,
-        p: [&MindlinParams; 4],
-        k: &ContactKinematics4,
-        normal: &NormalForce4,
-        history: &mut [DVec3; 4],
-        dt: f64,
-    ) -> V4 {
-        // The scalar `force`, operation for operation.
-        let shear_modulus = gather(|l| p[l].effective_shear_modulus);
-        let damping_ratio = gather(|l| p[l].damping_ratio);
-        let friction = gather(|l| p[l].friction);
-        let s_t = F4::splat(8.0) * shear_modulus * normal.contact_radius;
-        let gamma_t = F4::splat(2.0 * SQRT_5_6) * damping_ratio * (s_t * k.effective_mass).sqrt();
-        let limit = friction * normal.total.max(F4::ZERO);
-        let mut displacement = V4::gather(|l| history[l]);
-        let force = coulomb_limited_spring4(
+    ) -> S::Vec3 {
+        let shear_modulus = S::gather(p, |p| p.effective_shear_modulus);
+        let damping_ratio = S::gather(p, |p| p.damping_ratio);
+        let friction = S::gather(p, |p| p.friction);
+        let s_t = S::splat(8.0) * shear_modulus * normal.contact_radius;
+        let gamma_t = S::splat(2.0 * SQRT_5_6) * damping_ratio * (s_t * k.effective_mass).sqrt();
+        let limit = friction * normal.total.max(S::ZERO);
+        let mut displacement = S::gather_vec(*history, |xi| xi);
+        let force = coulomb_limited_spring::<S>(
             &mut displacement,
             k.normal,
             k.tangential_velocity,
@@ -92,7 +67,7 @@ impl TangentialModel for Mindlin {
             limit,
             dt,
         );
-        *history = displacement.lanes();
+        *history = S::scatter_vec(displacement);
         force
     }
 }
