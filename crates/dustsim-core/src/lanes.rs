@@ -554,4 +554,53 @@ mod tests {
             0
         );
     }
+
+    /// The one `rotate_into_tangent_plane` is, at `f64`, bitwise the scalar one of `math`, and
+    /// at `F4` that lane by lane: for random histories, zero ones and ones along the normal.
+    #[test]
+    fn history_rotation_is_one_for_one_contact_and_four() {
+        let mut rng = SplitMix64::new(2);
+        let mut v = || {
+            DVec3::new(
+                rng.range(-2.0, 2.0),
+                rng.range(-2.0, 2.0),
+                rng.range(-2.0, 2.0),
+            )
+        };
+        for round in 0..1000 {
+            let normal: [DVec3; 4] = std::array::from_fn(|_| v().normalize());
+            let history: [DVec3; 4] = std::array::from_fn(|l| match (round + l) % 5 {
+                0 => DVec3::ZERO,
+                1 => normal[l] * 1.5,
+                _ => v(),
+            });
+            let lanes = rotate_into_tangent_plane::<F4>(
+                V4::gather(|l| history[l]),
+                V4::gather(|l| normal[l]),
+            )
+            .lanes();
+            for l in 0..4 {
+                let scalar = crate::math::rotate_into_tangent_plane(history[l], normal[l]);
+                let one = rotate_into_tangent_plane::<f64>(history[l], normal[l]);
+                let bits = |v: DVec3| v.to_array().map(f64::to_bits);
+                assert_eq!(bits(one), bits(scalar), "round {round}, lane {l}");
+                assert_eq!(bits(lanes[l]), bits(scalar), "round {round}, lane {l}");
+            }
+        }
+    }
+
+    /// `Lane::branch` of one contact takes only the branch it needs; of four, both, chosen
+    /// lane by lane.
+    #[test]
+    fn branch_is_an_if_for_one_contact_and_a_select_for_four() {
+        let one = <f64 as Lane>::branch(
+            1.0_f64.greater(0.0),
+            || 2.0,
+            || unreachable!("the other branch"),
+        );
+        assert_eq!(one, 2.0);
+        let mask = F4::from([1.0, -1.0, 0.0, 3.0]).greater(F4::ZERO);
+        let four = <F4 as Lane>::branch(mask, || (F4::ONE, V4::ZERO), || (F4::ZERO, V4::ZERO));
+        assert_eq!(four.0.to_array(), [1.0, 0.0, 0.0, 1.0]);
+    }
 }

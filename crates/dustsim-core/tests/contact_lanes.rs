@@ -1,10 +1,10 @@
 //! Four contacts at once give bitwise the results of four contacts one by one: the lane
-//! kinematics (`sphere_sphere4`) and every contact law's `evaluate4` (Hertz, Mindlin, the three
-//! constant rolling torques (own spin, relative rolling, relative), the elastic-plastic spring
-//! and no rolling resistance have lane versions; the linear models fall back to the scalar
-//! code), over random touching pairs with random velocities, spins and histories, sticking and
-//! sliding, new contacts and old. The torques on i and on j are compared apart (the own-spin
-//! form gives j a torque of its own).
+//! kinematics (`sphere_sphere4`) and every contact law's `evaluate4` (each model's one kernel,
+//! at `F4` against `f64`: Hertz and linear normal forces, clipped or not, Mindlin and linear
+//! tangential springs, the three constant rolling torques (own spin, relative rolling,
+//! relative), the elastic-plastic spring and no rolling resistance), over random touching pairs
+//! with random velocities, spins and histories, sticking and sliding, new contacts and old. The
+//! torques on i and on j are compared apart (the own-spin form gives j a torque of its own).
 
 use dustsim_core::geometry::sphere_sphere::{
     BodyAtContact, BodyAtContact4, sphere_sphere, sphere_sphere4,
@@ -224,6 +224,34 @@ fn linear_lanes_match_the_scalar_law() {
             normal,
             tangential,
             rolling: ElasticPlasticSpringDashpot,
+        },
+        500,
+    );
+    lanes_match_scalar(
+        ContactLaw {
+            normal,
+            tangential,
+            rolling: RelativeConstantTorque,
+        },
+        500,
+    );
+    lanes_match_scalar(
+        ContactLaw {
+            normal,
+            tangential,
+            rolling: NoRollingResistance,
+        },
+        500,
+    );
+    let clipped = LinearSpringDashpot {
+        clip_attractive: true,
+        ..normal
+    };
+    lanes_match_scalar(
+        ContactLaw {
+            normal: clipped,
+            tangential,
+            rolling: OwnSpinConstantTorque,
         },
         500,
     );
