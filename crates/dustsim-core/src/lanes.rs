@@ -88,6 +88,8 @@ pub trait Lane:
     type Each<T: Copy>: Copy;
     /// Zero in every lane.
     const ZERO: Self;
+    /// The zero vector in every lane.
+    const ZERO_VEC: Self::Vec3;
     /// `x` in every lane.
     fn splat(x: f64) -> Self;
     /// Square root (correctly rounded, as `f64::sqrt`).
@@ -156,6 +158,7 @@ impl Lane for f64 {
     type Vec3 = DVec3;
     type Each<T: Copy> = T;
     const ZERO: f64 = 0.0;
+    const ZERO_VEC: DVec3 = DVec3::ZERO;
     #[inline(always)]
     fn splat(x: f64) -> f64 {
         x
@@ -235,6 +238,7 @@ impl Lane for F4 {
     type Vec3 = V4;
     type Each<T: Copy> = [T; 4];
     const ZERO: F4 = F4::ZERO;
+    const ZERO_VEC: V4 = V4::ZERO;
     #[inline(always)]
     fn splat(x: f64) -> F4 {
         F4::splat(x)
@@ -500,7 +504,7 @@ pub fn rotate_into_tangent_plane<S: Lane>(history: S::Vec3, normal: S::Vec3) -> 
             let projected_sq = projected.length_squared();
             S::branch(
                 projected_sq.equal(S::ZERO),
-                || <S::Vec3 as Vec3Lane<S>>::ZERO,
+                || S::ZERO_VEC,
                 || projected.scale((length_sq / projected_sq).sqrt()),
             )
         },

@@ -23,7 +23,7 @@ use std::fmt::Debug;
 
 use crate::contact::history::HistoryWords;
 use crate::geometry::ContactKinematics;
-use crate::lanes::{F4, Lane, Vec3Lane};
+use crate::lanes::{F4, Lane};
 use crate::material::PairCoefficients;
 use crate::math::DVec3;
 
@@ -124,7 +124,7 @@ impl<S: Lane> RollingTorque<S> {
     /// No torque: zero on i, and -0 on j (see [`RollingTorque::opposite`]).
     #[inline(always)]
     pub fn none() -> Self {
-        Self::opposite(<S::Vec3 as Vec3Lane<S>>::ZERO)
+        Self::opposite(S::ZERO_VEC)
     }
 }
 

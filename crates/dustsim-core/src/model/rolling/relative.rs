@@ -40,7 +40,7 @@ impl RollingModel for RelativeConstantTorque {
         let mu_r = S::gather(rolling_friction, |mu_r| *mu_r);
         RollingTorque::opposite(S::branch(
             w_len.equal(S::ZERO),
-            || <S::Vec3 as Vec3Lane<S>>::ZERO,
+            || S::ZERO_VEC,
             || w.scale(-mu_r * k.effective_radius * normal.elastic / w_len),
         ))
     }
