@@ -40,6 +40,33 @@ pub enum RollingChoice {
     ElasticPlasticSpring,
 }
 
+impl RollingChoice {
+    /// Every rolling model, in the order the scenario documentation lists them.
+    pub const ALL: [RollingChoice; 5] = [
+        RollingChoice::OwnSpin,
+        RollingChoice::RelativeRolling,
+        RollingChoice::Relative,
+        RollingChoice::ElasticPlasticSpring,
+        RollingChoice::None,
+    ];
+
+    /// The model's name in scenario files (`contact.rolling`).
+    pub fn name(self) -> &'static str {
+        match self {
+            RollingChoice::None => "none",
+            RollingChoice::OwnSpin => "own-spin",
+            RollingChoice::RelativeRolling => "relative-rolling",
+            RollingChoice::Relative => "relative",
+            RollingChoice::ElasticPlasticSpring => "epsd",
+        }
+    }
+
+    /// The model named `name` in a scenario file, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+}
+
 /// A complete choice of contact model for a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactModelChoice {

@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use dustsim_core::math::DVec3;
-use dustsim_core::model::select::{ContactLawChoice, RollingChoice};
+use dustsim_core::model::select::ContactLawChoice;
 use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::{Motion, WallShape};
 
@@ -92,13 +92,7 @@ impl Scenario {
         }
         let _ = writeln!(o, "gravity = {}", v(s.gravity));
         // Always named: a scenario read back (a checkpoint's) must not depend on the default.
-        let rolling = match s.contact.rolling {
-            RollingChoice::None => "none",
-            RollingChoice::OwnSpin => "own-spin",
-            RollingChoice::RelativeRolling => "relative-rolling",
-            RollingChoice::Relative => "relative",
-            RollingChoice::ElasticPlasticSpring => "epsd",
-        };
+        let rolling = s.contact.rolling.name();
         match s.contact.law {
             ContactLawChoice::HertzMindlin => {
                 let _ = writeln!(

@@ -175,19 +175,10 @@ fn read_contact(sim: &Node<'_>, d: &mut Diagnostics) -> Option<ContactModelChoic
 /// twisting (`"relative"`), so that scenarios and checkpoints written then run as they did; it
 /// warns, since LIGGGHTS' `cdt` is `"relative-rolling"`.
 fn read_rolling(node: &Node<'_>, d: &mut Diagnostics) -> RollingChoice {
-    let names = [
-        "own-spin",
-        "relative-rolling",
-        "relative",
-        "epsd",
-        "none",
-        "cdt",
-    ];
-    match node.choice(d, "rolling", &names).as_deref() {
-        Some("none") => RollingChoice::None,
-        Some("relative-rolling") => RollingChoice::RelativeRolling,
-        Some("relative") => RollingChoice::Relative,
-        Some("epsd") => RollingChoice::ElasticPlasticSpring,
+    let mut names: Vec<&str> = RollingChoice::ALL.iter().map(|c| c.name()).collect();
+    names.push("cdt");
+    let name = node.choice(d, "rolling", &names);
+    match name.as_deref() {
         Some("cdt") => {
             let span = node.value("rolling").and_then(|found| found.span);
             d.warning(
@@ -200,7 +191,8 @@ fn read_rolling(node: &Node<'_>, d: &mut Diagnostics) -> RollingChoice {
             );
             RollingChoice::Relative
         }
-        _ => RollingChoice::default(),
+        Some(name) => RollingChoice::from_name(name).unwrap_or_default(),
+        None => RollingChoice::default(),
     }
 }
 
