@@ -489,10 +489,10 @@ impl std::ops::Neg for V4 {
 }
 
 /// Rotates a history vector (a tangential displacement or a rolling torque) into the plane
-/// perpendicular to the unit `normal`, keeping its length (see
-/// [`crate::math::rotate_into_tangent_plane`], which this is bitwise, lane by lane): the
-/// component along the normal is removed and the remainder rescaled; a zero history stays as it
-/// is, and one along the normal becomes zero.
+/// perpendicular to the unit `normal`, keeping its length: the component along the normal is
+/// removed and the remainder rescaled; a zero history stays as it is, and one along the normal
+/// becomes zero. At `F4` each lane is bitwise the `f64` result (tested against the plain scalar
+/// code).
 #[inline(always)]
 pub fn rotate_into_tangent_plane<S: Lane>(history: S::Vec3, normal: S::Vec3) -> S::Vec3 {
     let length_sq = history.length_squared();
@@ -515,6 +515,23 @@ pub fn rotate_into_tangent_plane<S: Lane>(history: S::Vec3, normal: S::Vec3) -> 
 mod tests {
     use super::*;
     use crate::random::SplitMix64;
+
+    /// The scalar history rotation as first written (the oracle): rotates a history vector (a tangential displacement or a rolling torque) into the plane
+    /// perpendicular to the unit `normal`, keeping its length: the component along the normal is
+    /// removed and the remainder rescaled, so that a contact that turns does not lose or gain
+    /// stored elastic energy.
+    fn reference_rotation(history: DVec3, normal: DVec3) -> DVec3 {
+        let length_sq = history.length_squared();
+        if length_sq == 0.0 {
+            return history;
+        }
+        let projected = history - history.dot(normal) * normal;
+        let projected_sq = projected.length_squared();
+        if projected_sq == 0.0 {
+            return DVec3::ZERO;
+        }
+        projected * (length_sq / projected_sq).sqrt()
+    }
 
     /// Every lane operation gives bitwise the scalar operation's result.
     #[test]
@@ -584,7 +601,7 @@ mod tests {
             )
             .lanes();
             for l in 0..4 {
-                let scalar = crate::math::rotate_into_tangent_plane(history[l], normal[l]);
+                let scalar = reference_rotation(history[l], normal[l]);
                 let one = rotate_into_tangent_plane::<f64>(history[l], normal[l]);
                 let bits = |v: DVec3| v.to_array().map(f64::to_bits);
                 assert_eq!(bits(one), bits(scalar), "round {round}, lane {l}");
