@@ -2,7 +2,6 @@
 //! needs and hands them to the stage's function in [`super::step`] (or in `integrate`), so that
 //! the data flow shows in one place. Their order and their names are ARCHITECTURE.md's.
 
-use crate::body::Particles;
 use crate::error::DemError;
 use crate::model::law::ForceLaw;
 use crate::pipeline::World;
@@ -77,7 +76,7 @@ impl<L: ForceLaw> World<L> {
     /// torque, j's stored with the pair.
     pub(crate) fn pair_contacts(&mut self) {
         let laws = LawTable::new(&self.law, &self.pair_params, self.time_step);
-        let (bodies, force, torque) = split_particles(&mut self.particles);
+        let (bodies, force, torque) = BodyView::with_sums(&mut self.particles);
         step::pair_contacts(&laws, bodies, &mut self.contacts, force, torque);
     }
 
@@ -86,7 +85,7 @@ impl<L: ForceLaw> World<L> {
     /// chunks in order; what the mesh limits dropped, likewise).
     pub(crate) fn surface_contacts(&mut self) {
         let laws = LawTable::new(&self.law, &self.pair_params, self.time_step);
-        let (bodies, force, torque) = split_particles(&mut self.particles);
+        let (bodies, force, torque) = BodyView::with_sums(&mut self.particles);
         let walls = WallContext::<L> {
             walls: &self.walls,
             slots: &self.wall_slots,
@@ -141,36 +140,4 @@ impl<L: ForceLaw> World<L> {
         self.surface_contacts();
         self.reduce_to_bodies();
     }
-}
-
-/// The read-only particle state a contact needs, and the force and torque sums, borrowed apart.
-fn split_particles(
-    p: &mut Particles,
-) -> (
-    BodyView<'_>,
-    &mut [crate::math::DVec3],
-    &mut [crate::math::DVec3],
-) {
-    let Particles {
-        position,
-        velocity,
-        angular_velocity,
-        radius,
-        mass,
-        material,
-        clump,
-        force,
-        torque,
-        ..
-    } = p;
-    let bodies = BodyView::new(
-        position,
-        velocity,
-        angular_velocity,
-        radius,
-        mass,
-        material,
-        clump,
-    );
-    (bodies, force, torque)
 }

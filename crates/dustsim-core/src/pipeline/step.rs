@@ -78,31 +78,9 @@ pub struct BodyView<'a> {
 }
 
 impl<'a> BodyView<'a> {
-    /// The view of `p`'s state.
-    pub fn of(p: &'a Particles) -> Self {
-        Self::new(
-            &p.position,
-            &p.velocity,
-            &p.angular_velocity,
-            &p.radius,
-            &p.mass,
-            &p.material,
-            &p.clump,
-        )
-    }
-
-    /// A view built from the individual particle arrays (`clump`: each particle's clump, or
-    /// [`NO_CLUMP`] for a free sphere).
-    pub fn new(
-        position: &'a [DVec3],
-        velocity: &'a [DVec3],
-        angular_velocity: &'a [DVec3],
-        radius: &'a [f64],
-        mass: &'a [f64],
-        material: &'a [MaterialId],
-        clump: &'a [u32],
-    ) -> Self {
-        Self {
+    /// The view of `p`'s state, with its force and torque sums borrowed apart for writing.
+    pub fn with_sums(p: &'a mut Particles) -> (Self, &'a mut [DVec3], &'a mut [DVec3]) {
+        let Particles {
             position,
             velocity,
             angular_velocity,
@@ -110,7 +88,20 @@ impl<'a> BodyView<'a> {
             mass,
             material,
             clump,
-        }
+            force,
+            torque,
+            ..
+        } = p;
+        let view = Self {
+            position,
+            velocity,
+            angular_velocity,
+            radius,
+            mass,
+            material,
+            clump,
+        };
+        (view, force, torque)
     }
 
     #[inline]
