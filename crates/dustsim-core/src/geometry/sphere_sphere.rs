@@ -1,4 +1,5 @@
-//! Sphere-sphere and sphere-surface contact kinematics.
+//! Sphere-sphere contact kinematics, and the kinematics types every contact shares (a sphere
+//! against a rigid surface: `geometry::sphere_wall::sphere_surface`).
 //!
 //! Conventions: the unit normal `n` points from body j (or the wall) to body i; the overlap is
 //! `delta = r_i + r_j - |x_i - x_j|` (positive in contact); the relative velocity is that of i's
@@ -107,45 +108,6 @@ pub fn touching_spheres<S: Lane>(
         arm_i,
         arm_j,
     )
-}
-
-/// Kinematics of a sphere against a rigid surface whose nearest point is `surface_point` with
-/// outward unit `normal` (pointing into the sphere's side) and which moves there at
-/// `surface_velocity` with angular velocity `surface_angular_velocity`. `None` when the sphere
-/// does not reach the surface. The lever arm is a_i = -(r_i - delta) n (the wall is rigid, so the
-/// contact lies on its surface). Returns the kinematics and the lever arm.
-#[inline(always)]
-pub fn sphere_surface(
-    i: &BodyAtContact,
-    surface_point: DVec3,
-    normal: DVec3,
-    surface_velocity: DVec3,
-    surface_angular_velocity: DVec3,
-) -> Option<(ContactKinematics, DVec3)> {
-    let gap = (i.position - surface_point).dot(normal);
-    let overlap = i.radius - gap;
-    if overlap <= 0.0 {
-        return None;
-    }
-    let arm_i = -gap * normal;
-    let v_ij = i.velocity + i.angular_velocity.cross(arm_i) - surface_velocity;
-    let normal_velocity = v_ij.dot(normal);
-    Some((
-        ContactKinematics {
-            normal,
-            overlap,
-            normal_velocity,
-            tangential_velocity: v_ij - normal_velocity * normal,
-            relative_angular_velocity: i.angular_velocity - surface_angular_velocity,
-            angular_velocity_i: i.angular_velocity,
-            angular_velocity_j: surface_angular_velocity,
-            arm_length_i: gap.abs(),
-            arm_length_j: 0.0,
-            effective_radius: i.radius,
-            effective_mass: i.mass,
-        },
-        arm_i,
-    ))
 }
 
 /// The kinematics of four contacts, lane l being contact l (fields as in [`ContactKinematics`]).

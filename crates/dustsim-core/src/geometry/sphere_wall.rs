@@ -2,14 +2,53 @@
 //! surface of a cylinder and of its two end discs, with the unit normal there pointing to the
 //! particle side. [`WallShape::nearest`](crate::wall::WallShape::nearest) picks the function for
 //! a wall; the contact kinematics at that point (overlap, lever arm, relative velocity) are the
-//! rigid-surface kinematics shared with the meshes,
-//! [`sphere_surface`](crate::geometry::sphere_sphere::sphere_surface).
+//! rigid-surface kinematics shared with the meshes, [`sphere_surface`].
 //!
 //! Convention: each function returns a point of the surface and the normal such that the gap
 //! from the surface to the centre `x` is `(x - point) . normal`, or `None` when `x` is not in
 //! front of the surface or the gap is `reach` or more (so distant surfaces cost a comparison).
 
+use crate::geometry::sphere_sphere::{BodyAtContact, ContactKinematics};
 use crate::math::DVec3;
+
+/// Kinematics of a sphere against a rigid surface whose nearest point is `surface_point` with
+/// outward unit `normal` (pointing into the sphere's side) and which moves there at
+/// `surface_velocity` with angular velocity `surface_angular_velocity`. `None` when the sphere
+/// does not reach the surface. The lever arm is a_i = -(r_i - delta) n (the wall is rigid, so the
+/// contact lies on its surface). Returns the kinematics and the lever arm.
+#[inline(always)]
+pub fn sphere_surface(
+    i: &BodyAtContact,
+    surface_point: DVec3,
+    normal: DVec3,
+    surface_velocity: DVec3,
+    surface_angular_velocity: DVec3,
+) -> Option<(ContactKinematics, DVec3)> {
+    let gap = (i.position - surface_point).dot(normal);
+    let overlap = i.radius - gap;
+    if overlap <= 0.0 {
+        return None;
+    }
+    let arm_i = -gap * normal;
+    let v_ij = i.velocity + i.angular_velocity.cross(arm_i) - surface_velocity;
+    let normal_velocity = v_ij.dot(normal);
+    Some((
+        ContactKinematics {
+            normal,
+            overlap,
+            normal_velocity,
+            tangential_velocity: v_ij - normal_velocity * normal,
+            relative_angular_velocity: i.angular_velocity - surface_angular_velocity,
+            angular_velocity_i: i.angular_velocity,
+            angular_velocity_j: surface_angular_velocity,
+            arm_length_i: gap.abs(),
+            arm_length_j: 0.0,
+            effective_radius: i.radius,
+            effective_mass: i.mass,
+        },
+        arm_i,
+    ))
+}
 
 /// The infinite plane through `point` (m) with unit `normal` (towards the particles): the foot
 /// of `x` (m) on the plane and the normal, when `x` is in front and closer than `reach` (m).

@@ -8,8 +8,9 @@ use crate::contact::{PairContacts, PairOutput, PairUpdate};
 use crate::error::DemError;
 use crate::geometry::sphere_mesh::{MeshSearch, continued_contact, sphere_mesh_contacts};
 use crate::geometry::sphere_sphere::{
-    BodyAtContact, BodyAtContact4, sphere_sphere, sphere_sphere4, sphere_surface,
+    BodyAtContact, BodyAtContact4, sphere_sphere, sphere_sphere4,
 };
+use crate::geometry::sphere_wall::sphere_surface;
 use crate::lanes::each;
 use crate::material::MaterialId;
 use crate::math::{DVec3, is_finite};
