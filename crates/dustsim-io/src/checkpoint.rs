@@ -53,6 +53,10 @@ use crate::run_folder::{ContentHash, InputFile};
 /// The latest checkpoint of a run folder.
 pub const CHECKPOINT: &str = "checkpoint.dsc";
 
+/// Where [`write_checkpoint`] writes the latest checkpoint before renaming it into place (its
+/// name and `.tmp`).
+pub const TEMPORARY_CHECKPOINT: &str = "checkpoint.dsc.tmp";
+
 /// The checkpoint before the latest, kept so that a damaged latest one loses one interval.
 pub const PREVIOUS_CHECKPOINT: &str = "checkpoint.prev.dsc";
 

@@ -28,8 +28,8 @@ pub const INPUTS: &str = "inputs";
 const LEGACY_FILES: [&str; 6] = [
     "scenario.toml",
     "scenario.resolved.toml",
-    "checkpoint.dsc",
-    "checkpoint.dsc.tmp",
+    crate::checkpoint::CHECKPOINT,
+    crate::checkpoint::TEMPORARY_CHECKPOINT,
     "timeseries.csv",
     "run.log",
 ];
@@ -215,27 +215,27 @@ impl RunFolder {
             });
         }
         let lock = lock(dir)?;
-        let mut recorded = read_manifest(dir)?;
+        let recorded = read_manifest(dir)?;
         let manifest_path = dir.join(MANIFEST);
-        let mut manifest = OpenOptions::new()
+        let manifest = OpenOptions::new()
             .create(true)
             .append(true)
             .open(&manifest_path)
             .map_err(io_error(&manifest_path, "open"))?;
-        if recorded.is_empty() {
-            // A folder from before the manifest: what dustsim wrote there is known by name.
-            recorded = legacy_files(dir)?;
-            for path in &recorded {
-                writeln!(manifest, "{}", path.display())
-                    .map_err(io_error(&manifest_path, "write"))?;
-            }
-        }
-        Ok(Self {
+        let legacy = recorded.is_empty();
+        let mut folder = Self {
             dir: dir.to_path_buf(),
             _lock: lock,
             manifest,
             recorded,
-        })
+        };
+        if legacy {
+            // A folder from before the manifest: what dustsim wrote there is known by name.
+            for path in legacy_files(dir)? {
+                folder.record(&path)?;
+            }
+        }
+        Ok(folder)
     }
 
     /// The folder.
@@ -255,11 +255,20 @@ impl RunFolder {
         if path.exists() {
             return Err(RunFolderError::Foreign { path });
         }
+        self.record(relative)?;
+        Ok(path)
+    }
+
+    /// Adds `relative` to the manifest (once).
+    fn record(&mut self, relative: &Path) -> Result<(), RunFolderError> {
+        if self.recorded.contains(relative) {
+            return Ok(());
+        }
         let manifest_path = self.dir.join(MANIFEST);
         writeln!(self.manifest, "{}", relative.display())
             .map_err(io_error(&manifest_path, "write"))?;
         self.recorded.insert(relative.to_path_buf());
-        Ok(path)
+        Ok(())
     }
 
     /// Claims `relative` and writes `bytes` to it.
@@ -280,12 +289,7 @@ impl RunFolder {
     pub fn create_dir(&mut self, relative: impl AsRef<Path>) -> Result<PathBuf, RunFolderError> {
         let relative = relative.as_ref();
         let path = self.dir.join(relative);
-        if !self.recorded.contains(relative) {
-            let manifest_path = self.dir.join(MANIFEST);
-            writeln!(self.manifest, "{}", relative.display())
-                .map_err(io_error(&manifest_path, "write"))?;
-            self.recorded.insert(relative.to_path_buf());
-        }
+        self.record(relative)?;
         fs::create_dir_all(&path).map_err(io_error(&path, "create the folder"))?;
         Ok(path)
     }

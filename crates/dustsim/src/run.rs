@@ -16,7 +16,8 @@ use dustsim_core::pipeline::{World, WorldState};
 use dustsim_core::wall::DroppedContacts;
 use dustsim_io::build::{build_world, empty_world};
 use dustsim_io::checkpoint::{
-    CHECKPOINT, PREVIOUS_CHECKPOINT, RunRecord, load_run_checkpoint, save_run_checkpoint,
+    CHECKPOINT, PREVIOUS_CHECKPOINT, RunRecord, TEMPORARY_CHECKPOINT, load_run_checkpoint,
+    save_run_checkpoint,
 };
 use dustsim_io::csv::TimeSeries;
 use dustsim_io::run_folder::{ContentHash, InputChange, InputFile, RunFolder, RunFolderError};
@@ -777,7 +778,7 @@ impl LawVisitor for Runner {
             .iter()
             .map(|n| open_pvd(&mut folder, &format!("vtk/wall-{n}.pvd"), resumed_at))
             .collect::<Result<Vec<_>, _>>()?;
-        for name in [CHECKPOINT, PREVIOUS_CHECKPOINT, "checkpoint.dsc.tmp"] {
+        for name in [CHECKPOINT, PREVIOUS_CHECKPOINT, TEMPORARY_CHECKPOINT] {
             folder.claim(name).map_err(folder_failure)?;
         }
         let mut csv_due = Schedule::new(Some(scenario.output.csv_every), dt, resumed_from);

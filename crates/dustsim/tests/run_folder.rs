@@ -62,6 +62,22 @@ fn scenario_with_checkpoints(dir: &Path) -> PathBuf {
     path
 }
 
+/// Runs `scenario` into `out` and stops it (as a Ctrl-C would) after `steps` steps.
+fn stop_after(dir: &Path, scenario: &Path, out: &Path, steps: u64) {
+    let o = dustsim(
+        &[
+            "run",
+            s(scenario),
+            "--out",
+            s(out),
+            "--stop-after-steps",
+            &steps.to_string(),
+        ],
+        dir,
+    );
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+}
+
 fn run_whole(dir: &Path, scenario: &Path) -> PathBuf {
     let whole = dir.join("whole");
     let o = dustsim(&["run", s(scenario), "--out", s(&whole)], dir);
@@ -467,18 +483,7 @@ fn one_log_per_folder_tells_every_start_and_stop() {
     let dir = scratch("log");
     let scenario = short_drop_test(&dir, "20 ms");
     let out = dir.join("run");
-    let o = dustsim(
-        &[
-            "run",
-            s(&scenario),
-            "--out",
-            s(&out),
-            "--stop-after-steps",
-            "500",
-        ],
-        &dir,
-    );
-    assert_eq!(o.status.code(), Some(130));
+    stop_after(&dir, &scenario, &out, 500);
     let o = dustsim(&["resume", s(&out)], &dir);
     assert!(o.status.success(), "{}", stderr(&o));
     let log = fs::read_to_string(out.join("run.log")).unwrap();
@@ -537,18 +542,7 @@ fn a_csv_with_other_columns_is_kept_and_a_new_one_begun() {
     let dir = scratch("old-csv");
     let scenario = short_drop_test(&dir, "20 ms");
     let out = dir.join("run");
-    let o = dustsim(
-        &[
-            "run",
-            s(&scenario),
-            "--out",
-            s(&out),
-            "--stop-after-steps",
-            "500",
-        ],
-        &dir,
-    );
-    assert_eq!(o.status.code(), Some(130));
+    stop_after(&dir, &scenario, &out, 500);
     let old = "time_s,kinetic_translational_J\n0,0\n";
     fs::write(out.join("timeseries.csv"), old).unwrap();
     let o = dustsim(&["resume", s(&out)], &dir);

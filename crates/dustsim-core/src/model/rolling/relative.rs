@@ -35,13 +35,25 @@ impl RollingModel for RelativeConstantTorque {
         _: &mut S::Each<()>,
         _: f64,
     ) -> RollingTorque<S> {
-        let w = k.relative_angular_velocity;
-        let w_len = w.length_squared().sqrt();
-        let mu_r = S::gather(rolling_friction, |mu_r| *mu_r);
-        RollingTorque::opposite(S::branch(
-            w_len.equal(S::ZERO),
-            || S::ZERO_VEC,
-            || w.scale(-mu_r * k.effective_radius * normal.elastic / w_len),
-        ))
+        RollingTorque::opposite(against_relative_rotation(rolling_friction, k, normal))
     }
+}
+
+/// M = -mu_r R* F_n w_hat, the constant torque on i against the relative rotation
+/// w_i - w_j (zero when there is none), N m; shared with the LIGGGHTS form, which then removes
+/// its normal part.
+#[inline(always)]
+pub(super) fn against_relative_rotation<S: Lane>(
+    rolling_friction: S::Each<&f64>,
+    k: &ContactKinematics<S>,
+    normal: &NormalForce<S>,
+) -> S::Vec3 {
+    let w = k.relative_angular_velocity;
+    let w_len = w.length_squared().sqrt();
+    let mu_r = S::gather(rolling_friction, |mu_r| *mu_r);
+    S::branch(
+        w_len.equal(S::ZERO),
+        || S::ZERO_VEC,
+        || w.scale(-mu_r * k.effective_radius * normal.elastic / w_len),
+    )
 }

@@ -12,6 +12,7 @@
 //! r_i - delta/2 there (the same on a wall at rest, up to delta / r). A sphere rolling on a plane
 //! decelerates at (5/7) mu_r g. Units: mu_r dimensionless, R* in m, F_n in N, M in N m.
 
+use super::relative::against_relative_rotation;
 use crate::geometry::ContactKinematics;
 use crate::lanes::{Lane, Vec3Lane};
 use crate::material::PairCoefficients;
@@ -38,16 +39,8 @@ impl RollingModel for RelativeRollingConstantTorque {
         _: &mut S::Each<()>,
         _: f64,
     ) -> RollingTorque<S> {
-        let w = k.relative_angular_velocity;
-        let w_len = w.length_squared().sqrt();
-        let mu_r = S::gather(rolling_friction, |mu_r| *mu_r);
-        RollingTorque::opposite(S::branch(
-            w_len.equal(S::ZERO),
-            || S::ZERO_VEC,
-            || {
-                let m = w.scale(-mu_r * k.effective_radius * normal.elastic / w_len);
-                m - k.normal.scale(m.dot(k.normal))
-            },
-        ))
+        // With no relative rotation M is zero, and so is its tangential part.
+        let m = against_relative_rotation(rolling_friction, k, normal);
+        RollingTorque::opposite(m - k.normal.scale(m.dot(k.normal)))
     }
 }
