@@ -1,0 +1,180 @@
+//! The drum tester as the analysis sees it: where the drum is, how it turns, where its vanes
+//! are, and which walls of the run are its shell, vanes and end walls. A run writes it into the
+//! header of its frames (`frames.bin`), so that the metrics never need the scenario file.
+
+use dustsim_core::math::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// A rotating drum with longitudinal vanes (lifters), in SI units.
+///
+/// Angles about the axis are measured from `down` (the 6 o'clock direction: gravity projected
+/// on the plane normal to the axis) in the drum's direction of rotation, so that a vane climbs
+/// from 0 through 90 degrees (its face horizontal) towards 180 degrees (the top).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DrumSpec {
+    /// Centre of the front (inlet) end of the cylindrical part, m.
+    pub origin: [f64; 3],
+    /// Unit vector along the axis, from the front end to the back (outlet) end.
+    pub axis: [f64; 3],
+    /// Unit vector normal to the axis pointing to the bottom of the drum (gravity's direction
+    /// projected on the cross-section).
+    pub down: [f64; 3],
+    /// Inner radius of the shell, m.
+    pub radius: f64,
+    /// Length of the cylindrical part, m.
+    pub length: f64,
+    /// Angular position of each vane's centre plane when the drum's rotation angle is 0, rad,
+    /// from `down` in the direction of rotation.
+    pub vane_angles: Vec<f64>,
+    /// Radial height of the vanes, m.
+    pub vane_height: f64,
+    /// Thickness of a vane, m.
+    pub vane_thickness: f64,
+    /// +1 when the drum turns positively (right hand) about `axis`, -1 when negatively.
+    pub sense: f64,
+    /// Nominal speed once the drum has started, rad/s (positive).
+    pub speed: f64,
+    /// Time at which the drum starts to turn, s.
+    pub start: f64,
+    /// Time over which its speed ramps linearly up to `speed`, s.
+    pub ramp: f64,
+    /// Names of the run's walls that are the drum's shell (cylinder).
+    pub shell_walls: Vec<String>,
+    /// Names of the run's walls that are its vanes.
+    pub vane_walls: Vec<String>,
+    /// Names of the run's walls that are its end walls.
+    pub end_walls: Vec<String>,
+}
+
+impl DrumSpec {
+    /// The axis as a vector.
+    pub fn axis(&self) -> DVec3 {
+        DVec3::from_array(self.axis)
+    }
+
+    /// The 6 o'clock direction as a vector.
+    pub fn down(&self) -> DVec3 {
+        DVec3::from_array(self.down)
+    }
+
+    /// The direction in which a point at the bottom moves as the drum turns (the 9 o'clock
+    /// direction for a drum turning counter-clockwise as seen looking along -axis).
+    pub fn forward(&self) -> DVec3 {
+        self.sense * self.axis().cross(self.down())
+    }
+
+    /// A point in drum coordinates: (axial distance from the front end, m; distance from the
+    /// axis, m; angle from the bottom in the direction of rotation, rad, in (-pi, pi]).
+    pub fn cylindrical(&self, p: DVec3) -> (f64, f64, f64) {
+        let d = p - DVec3::from_array(self.origin);
+        let s = d.dot(self.axis());
+        let radial = d - s * self.axis();
+        let angle = radial.dot(self.forward()).atan2(radial.dot(self.down()));
+        (s, radial.length(), angle)
+    }
+
+    /// Angular position of vane `k` at drum rotation angle `phi` (rad, positive in the direction
+    /// of rotation), rad, wrapped to [0, 2 pi).
+    pub fn vane_angle(&self, k: usize, phi: f64) -> f64 {
+        (self.vane_angles[k] + phi).rem_euclid(std::f64::consts::TAU)
+    }
+
+    /// The nominal rotation angle at time `t` (s): zero before the start, a linear speed ramp,
+    /// then the constant speed, rad.
+    pub fn nominal_angle(&self, t: f64) -> f64 {
+        let t = t - self.start;
+        if t <= 0.0 {
+            0.0
+        } else if t < self.ramp {
+            0.5 * self.speed * t * t / self.ramp
+        } else {
+            self.speed * (t - 0.5 * self.ramp)
+        }
+    }
+
+    /// Time between two vanes passing one angle at full speed, s.
+    pub fn vane_period(&self) -> f64 {
+        std::f64::consts::TAU / (self.speed * self.vane_angles.len().max(1) as f64)
+    }
+
+    /// Whether a wall (by name) belongs to the drum, and which part of it.
+    pub fn part_of(&self, wall: &str) -> Option<DrumPart> {
+        let has = |v: &[String]| v.iter().any(|w| w == wall);
+        if has(&self.shell_walls) {
+            Some(DrumPart::Shell)
+        } else if has(&self.vane_walls) {
+            Some(DrumPart::Vanes)
+        } else if has(&self.end_walls) {
+            Some(DrumPart::Ends)
+        } else {
+            None
+        }
+    }
+}
+
+/// A part of the drum, for sorting its walls' loads and contacts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DrumPart {
+    /// The cylindrical shell.
+    Shell,
+    /// The vanes (lifters).
+    Vanes,
+    /// The end walls.
+    Ends,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn en15051() -> DrumSpec {
+        DrumSpec {
+            origin: [0.0; 3],
+            axis: [1.0, 0.0, 0.0],
+            down: [0.0, 0.0, -1.0],
+            radius: 0.15,
+            length: 0.23,
+            vane_angles: (0..8)
+                .map(|k| k as f64 * std::f64::consts::TAU / 8.0)
+                .collect(),
+            vane_height: 0.025,
+            vane_thickness: 0.002,
+            sense: 1.0,
+            speed: 4.0 * std::f64::consts::TAU / 60.0,
+            start: 1.0,
+            ramp: 0.5,
+            shell_walls: vec!["drum".into()],
+            vane_walls: vec!["drum-vanes".into()],
+            end_walls: vec!["drum-ends".into()],
+        }
+    }
+
+    #[test]
+    fn angles_grow_in_the_direction_of_rotation() {
+        let d = en15051();
+        // Turning positively about +x, the bottom point (0, 0, -R) moves along x cross (-z) = +y,
+        // so the point at +y level with the axis is at 90 degrees.
+        let (s, r, a) = d.cylindrical(DVec3::new(0.1, 0.15, 0.0));
+        assert_eq!((s, r), (0.1, 0.15));
+        assert!((a - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        let (_, _, a) = d.cylindrical(DVec3::new(0.0, 0.0, -0.1));
+        assert_eq!(a, 0.0);
+        let mut reversed = d.clone();
+        reversed.sense = -1.0;
+        let (_, _, a) = reversed.cylindrical(DVec3::new(0.1, -0.15, 0.0));
+        assert!((a - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_vane_period_at_4_rpm_with_8_vanes_is_1_875_s() {
+        let d = en15051();
+        assert!((d.vane_period() - 1.875).abs() < 1e-12);
+        // After the ramp the angle grows at exactly the speed.
+        let (a, b) = (
+            d.nominal_angle(10.0),
+            d.nominal_angle(10.0 + d.vane_period()),
+        );
+        assert!((b - a - std::f64::consts::TAU / 8.0).abs() < 1e-12);
+        assert_eq!(d.nominal_angle(0.5), 0.0);
+    }
+}
