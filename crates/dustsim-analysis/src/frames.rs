@@ -60,6 +60,9 @@ pub struct FramesHeader {
     pub gravity: [f64; 3],
     /// Names of the run's walls, in the order of the CSV's wall columns.
     pub walls: Vec<String>,
+    /// The thresholds of the drum metrics the run asked for.
+    #[serde(default)]
+    pub metrics: crate::tester::MetricSettings,
 }
 
 impl FramesHeader {
@@ -372,6 +375,7 @@ mod tests {
             drum: None,
             gravity: [0.0, 0.0, -9.81],
             walls: vec!["plate".into()],
+            metrics: Default::default(),
         }
     }
 

@@ -5,5 +5,8 @@
 //! reads a scenario file: everything it needs is in the run's own output, so `dustsim analyse`
 //! recomputes the results of any finished or stopped run.
 
+pub mod analyse;
+pub mod drum;
 pub mod frames;
 pub mod tester;
+pub mod timeline;

@@ -63,6 +63,35 @@ impl DrumSpec {
         self.sense * self.axis().cross(self.down())
     }
 
+    /// The centre of the front end as a vector, m.
+    pub fn origin_vec(&self) -> DVec3 {
+        DVec3::from_array(self.origin)
+    }
+
+    /// The unit vector from the axis towards angle `theta` (rad, from the bottom in the
+    /// direction of rotation).
+    pub fn down_at(&self, theta: f64) -> DVec3 {
+        theta.cos() * self.down() + theta.sin() * self.forward()
+    }
+
+    /// The unit vector along which the drum's wall moves at angle `theta` (rad).
+    pub fn forward_at(&self, theta: f64) -> DVec3 {
+        -theta.sin() * self.down() + theta.cos() * self.forward()
+    }
+
+    /// The nominal angular speed at time `t` (s), rad/s: zero before the start, the linear
+    /// ramp, then `speed`.
+    pub fn angular_speed(&self, t: f64) -> f64 {
+        let t = t - self.start;
+        if t <= 0.0 {
+            0.0
+        } else if t < self.ramp {
+            self.speed * t / self.ramp
+        } else {
+            self.speed
+        }
+    }
+
     /// A point in drum coordinates: (axial distance from the front end, m; distance from the
     /// axis, m; angle from the bottom in the direction of rotation, rad, in (-pi, pi]).
     pub fn cylindrical(&self, p: DVec3) -> (f64, f64, f64) {
@@ -108,6 +137,43 @@ impl DrumSpec {
             Some(DrumPart::Ends)
         } else {
             None
+        }
+    }
+}
+
+/// The thresholds of the drum metrics (docs/drum-test.md defines each metric).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct MetricSettings {
+    /// A particle is held by a vane when its tangential speed is within this share of the
+    /// wall's speed at its radius (0.3: within 30 %).
+    pub holdup_speed_tolerance: f64,
+    /// Size of a particle in the holdup annulus r > R - h - d, m (None: each body's
+    /// volume-equivalent diameter).
+    pub holdup_particle_size: Option<f64>,
+    /// Discharge starts when a vane's holdup falls below this share of its passage's peak.
+    pub discharge_start: f64,
+    /// A vane is empty when its holdup falls below this share of its passage's peak.
+    pub discharge_empty: f64,
+    /// Width of the axial bins, m.
+    pub axial_bin: f64,
+    /// A bin is covered when it holds at least this share of the particles.
+    pub coverage_share: f64,
+    /// A particle is in flight when it touches nothing: no other particle's sphere and no wall
+    /// of the drum within this share of its size (the frames hold positions, not contacts).
+    pub flight_gap: f64,
+}
+
+impl Default for MetricSettings {
+    fn default() -> Self {
+        Self {
+            holdup_speed_tolerance: 0.3,
+            holdup_particle_size: None,
+            discharge_start: 0.9,
+            discharge_empty: 0.05,
+            axial_bin: 0.01,
+            coverage_share: 0.01,
+            flight_gap: 0.05,
         }
     }
 }

@@ -12,12 +12,13 @@ fn validation_law() -> dustsim_validation::HertzMindlin {
 }
 use proptest::prelude::*;
 
-const EXAMPLES: [&str; 5] = [
+const EXAMPLES: [&str; 6] = [
     include_str!("../../../examples/drop-test/scenario.toml"),
     include_str!("../../../examples/poured-bed/scenario.toml"),
     include_str!("../../../examples/rotating-drum/scenario.toml"),
     include_str!("../../../examples/en15051-drum/scenario.toml"),
     include_str!("../../../examples/en15051-pellets/scenario.toml"),
+    include_str!("../../../examples/en15051-test/scenario.toml"),
 ];
 
 fn problems(source: &str) -> Diagnostics {
@@ -279,15 +280,28 @@ fn the_en15051_preset_is_the_standard_drum_with_eight_vanes() {
     let names: Vec<&str> = scenario.meshes.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(
         names,
-        ["drum", "drum-vanes"],
-        "the vanes' load is reported apart"
+        ["drum", "drum-ends", "drum-vanes"],
+        "the shell's, the end walls' and the vanes' loads are reported apart"
     );
     let (lo, hi) = scenario.meshes[0].1.mesh.bounds();
     assert!(
         (hi.x - lo.x - 0.23).abs() < 1e-9 && (hi.y - lo.y - 0.3).abs() < 1e-3,
         "{lo} {hi}"
     );
-    let (vlo, vhi) = scenario.meshes[1].1.mesh.bounds();
+    // The ends are two discs at x = 0 and x = 0.23, the shell has none.
+    let (elo, ehi) = scenario.meshes[1].1.mesh.bounds();
+    assert!(elo.x == 0.0 && ehi.x == 0.23 && (ehi.y - elo.y - 0.3).abs() < 1e-3);
+    let ends_at_x = |x: f64| {
+        let m = &scenario.meshes[0].1.mesh;
+        m.triangles
+            .iter()
+            .all(|t| !t.iter().all(|&v| m.vertices[v as usize].x == x))
+    };
+    assert!(
+        ends_at_x(0.0) && ends_at_x(0.23),
+        "the shell holds no end disc"
+    );
+    let (vlo, vhi) = scenario.meshes[2].1.mesh.bounds();
     assert!((vhi.x - vlo.x - 0.23).abs() < 1e-9 && vhi.z < 0.15 && vlo.z > -0.15 - 1e-9);
     let world = build_world(&scenario, validation_law()).unwrap();
     let mass: f64 = world.particles.mass.iter().sum();
@@ -295,7 +309,7 @@ fn the_en15051_preset_is_the_standard_drum_with_eight_vanes() {
     let without_vanes =
         EXAMPLES[3].replace("preset = \"en15051\"", "preset = \"en15051\"\nlifters = 0");
     let (plain, _) = parse(&without_vanes).unwrap();
-    assert_eq!(plain.meshes.len(), 1);
+    assert_eq!(plain.meshes.len(), 2);
 }
 
 #[test]
@@ -547,4 +561,112 @@ fn rolling_models_by_name_the_default_and_cdt_as_it_was() {
         "contact = { law = \"hertz-mindlin\", rolling = \"own-spn\" }",
     ));
     assert!(text.contains("did you mean \"own-spin\"?"), "{text}");
+}
+
+#[test]
+fn the_tester_takes_the_generated_drum_s_axis_vanes_and_speed() {
+    let (scenario, _) = parse(EXAMPLES[5]).unwrap();
+    let t = scenario.tester.as_ref().expect("the test names its drum");
+    let d = &t.drum;
+    assert_eq!((t.geometry.as_str(), t.generated), ("drum", true));
+    assert_eq!(
+        (d.axis, d.down, d.origin),
+        ([1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0; 3])
+    );
+    assert_eq!((d.radius, d.length, d.vane_height), (0.15, 0.23, 0.025));
+    assert!((d.speed - 4.0 * std::f64::consts::TAU / 60.0).abs() < 1e-15);
+    assert_eq!((d.sense, d.start, d.ramp), (1.0, 1.0, 0.1));
+    for (k, a) in d.vane_angles.iter().enumerate() {
+        assert!(
+            (a - k as f64 * std::f64::consts::FRAC_PI_4).abs() < 1e-12,
+            "vane {k}: {a}"
+        );
+    }
+    assert_eq!(
+        (
+            d.shell_walls.clone(),
+            d.vane_walls.clone(),
+            d.end_walls.clone()
+        ),
+        (
+            vec!["drum".to_string()],
+            vec!["drum-vanes".to_string()],
+            vec!["drum-ends".to_string()]
+        )
+    );
+    assert_eq!(scenario.output.frames_every, Some(0.05));
+    // Turning the other way, the vanes count their angles the other way round: the vane at
+    // 45 degrees (towards +y) is then 315 degrees from the bottom in the direction of rotation.
+    let reversed = EXAMPLES[5].replace("speed = \"4 rpm\"", "speed = \"-4 rpm\"");
+    let (scenario, _) = parse(&reversed).unwrap();
+    let d = &scenario.tester.unwrap().drum;
+    assert_eq!(d.sense, -1.0);
+    assert!((d.vane_angles[1] - 7.0 * std::f64::consts::FRAC_PI_4).abs() < 1e-12);
+}
+
+#[test]
+fn placements_put_the_sample_at_the_front_the_end_the_middle_or_along_the_length() {
+    let centre = |placement: &str| {
+        let source = EXAMPLES[5].replace(
+            "placement = \"front\"",
+            &format!("placement = \"{placement}\""),
+        );
+        let (scenario, _) = parse(&source).unwrap_or_else(|d| panic!("{}", d.render("p", &source)));
+        let world = build_world(&scenario, validation_law()).unwrap();
+        let x: Vec<f64> = world.particles.position.iter().map(|p| p.x).collect();
+        let mean = x.iter().sum::<f64>() / x.len() as f64;
+        let lo = x.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (mean, lo, hi)
+    };
+    let front = centre("front");
+    let end = centre("end");
+    let middle = centre("middle");
+    let length = centre("length");
+    assert!(front.0 < 0.03 && front.1 < 0.01, "{front:?}");
+    assert!(end.0 > 0.2 && end.2 > 0.22, "{end:?}");
+    assert!(
+        (middle.0 - 0.115).abs() < 0.01 && middle.2 - middle.1 < 0.05,
+        "{middle:?}"
+    );
+    assert!(
+        (length.0 - 0.115).abs() < 0.01 && length.1 < 0.01 && length.2 > 0.22,
+        "{length:?}"
+    );
+}
+
+#[test]
+fn a_placement_needs_a_tester_and_no_region_and_the_tester_a_turning_drum() {
+    let without = EXAMPLES[5].replace("[tester]\ndrum = \"drum\"", "[unused]\ndrum = \"drum\"");
+    let cut = without.split("[unused]").next().unwrap().to_string()
+        + &without
+            .split("[[fill]]")
+            .nth(1)
+            .map(|f| format!("[[fill]]{f}"))
+            .unwrap();
+    let message = rendered(&cut);
+    assert!(
+        message.contains("fill[0].placement") && message.contains("no [tester]"),
+        "{message}"
+    );
+    let both = EXAMPLES[5].replace(
+        "placement = \"front\"",
+        "placement = \"front\"\nregion = { box = { min = [0, 0, 0], max = [0.1, 0.1, 0.1] } }",
+    );
+    assert!(rendered(&both).contains("and region are both given"));
+    let unknown = EXAMPLES[5].replace("placement = \"front\"", "placement = \"frnt\"");
+    assert!(rendered(&unknown).contains("did you mean \"front\""));
+    let fixed = EXAMPLES[5].replace(
+        "motion = { rotate = { axis = [1, 0, 0], speed = \"4 rpm\", start = \"1 s\", ramp = \"0.1 s\" } }",
+        "",
+    );
+    let message = rendered(&fixed);
+    assert!(
+        message.contains("tester.drum") && message.contains("does not turn"),
+        "{message}"
+    );
+    let misnamed = EXAMPLES[5].replace("[tester]\ndrum = \"drum\"", "[tester]\ndrum = \"drun\"");
+    assert!(rendered(&misnamed).contains("did you mean \"drum\""));
+    let dimension = EXAMPLES[5].replace("[tester]\n", "[tester]\nradius = \"1 m\"\n");
+    assert!(rendered(&dimension).contains("generated drum whose dimensions the tester takes"));
 }

@@ -128,6 +128,17 @@ impl Drum {
         self.shell()
     }
 
+    /// The cylindrical shell alone (an open tube, normals inward), so that contacts with it are
+    /// told apart from those with the end walls.
+    pub fn cylinder_mesh(&self) -> Result<TriangleMesh, MeshError> {
+        self.surfaces(true, false).build()
+    }
+
+    /// The two end walls alone (flat discs or cones, normals inward).
+    pub fn ends_mesh(&self) -> Result<TriangleMesh, MeshError> {
+        self.surfaces(false, true).build()
+    }
+
     /// All lifters as one mesh (None without lifters), so that the load on the vanes is reported
     /// apart from the shell's.
     pub fn lifters_mesh(&self) -> Result<Option<TriangleMesh>, MeshError> {
@@ -151,11 +162,16 @@ impl Drum {
     }
 
     fn shell(&self) -> Result<TriangleMesh, MeshError> {
+        self.surfaces(true, true).build()
+    }
+
+    /// The cylinder and/or the ends, assembled.
+    fn surfaces(&self, cylinder: bool, ends: bool) -> Builder {
         let r = 0.5 * self.inner_diameter;
         let n = self.segments.max(8);
         let angle = |i: usize| TAU * i as f64 / n as f64;
         let mut b = Builder::default();
-        for i in 0..n {
+        for i in (0..n).filter(|_| cylinder) {
             let (a0, a1) = (angle(i), angle(i + 1));
             // Inward normals: counter-clockwise seen from the axis.
             b.quad(
@@ -165,7 +181,10 @@ impl Drum {
                 Self::around(0.0, r, a1),
             );
         }
-        for (x, outward) in [(0.0, -1.0), (self.length, 1.0)] {
+        for (x, outward) in [(0.0, -1.0), (self.length, 1.0)]
+            .into_iter()
+            .filter(|_| ends)
+        {
             match self.ends {
                 DrumEnds::Flat => {
                     // Rings of cells about as wide as they are long, so that no sliver triangle
@@ -223,7 +242,7 @@ impl Drum {
                 }
             }
         }
-        b.build()
+        b
     }
 
     fn lifter(&self, k: usize) -> Result<TriangleMesh, MeshError> {

@@ -4,4 +4,5 @@
 
 pub mod geometry;
 pub mod pellets;
+pub mod placement;
 pub mod scene;

@@ -29,8 +29,10 @@ macro_rules! tell {
     }};
 }
 
+mod analyse;
 mod bench;
 mod export;
+mod frames;
 mod new;
 mod run;
 mod validate;
@@ -72,6 +74,15 @@ enum Command {
     ///   dustsim resume runs/bed
     #[command(verbatim_doc_comment)]
     Resume(run::ResumeArgs),
+    /// Recompute a drum run's metrics from its frames (vane holdup and discharge angles, axial
+    /// spreading and coverage times, the bed), optionally with other thresholds; writes the
+    /// tables into DIR/analysis.
+    ///
+    /// Examples:
+    ///   dustsim analyse runs/front
+    ///   dustsim analyse runs/front --discharge-start 0.8
+    #[command(verbatim_doc_comment)]
+    Analyse(analyse::AnalyseArgs),
     /// Write a scenario's mesh walls (generated drums, meshes from files) as STL files.
     ///
     /// Example:
@@ -113,6 +124,7 @@ fn main() -> ExitCode {
         Command::Resume(args) => run::resume(&args),
         Command::New(args) => new::run(&args),
         Command::Export(args) => export::run(&args),
+        Command::Analyse(args) => analyse::run(&args),
         Command::Bench(args) => {
             bench::run(&args).map_err(|message| run::Failure { code: 1, message })
         }

@@ -20,6 +20,9 @@ pub enum Template {
     En15051Drum,
     /// The EN 15051 drum with the sample as 4-sphere pellets (rigid clumps).
     En15051Pellets,
+    /// The EN 15051 dustiness test: the drum as a tester (metrics), a 35 cm^3 pellet sample
+    /// heaped at the front, settled, 4 rpm for 60 s.
+    En15051Test,
 }
 
 impl Template {
@@ -33,6 +36,7 @@ impl Template {
             Template::En15051Pellets => {
                 include_str!("../../../examples/en15051-pellets/scenario.toml")
             }
+            Template::En15051Test => include_str!("../../../examples/en15051-test/scenario.toml"),
         }
     }
 
@@ -43,6 +47,7 @@ impl Template {
             Template::RotatingDrum => "rotating-drum.toml",
             Template::En15051Drum => "en15051-drum.toml",
             Template::En15051Pellets => "en15051-pellets.toml",
+            Template::En15051Test => "en15051-test.toml",
         }
     }
 }

@@ -9,7 +9,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use clap::Args;
+use dustsim_analysis::frames::FramesWriter;
 use dustsim_core::geometry::sphere_mesh::{MAX_CANDIDATES, MAX_MESH_CONTACTS, MESH_SLOTS};
+use dustsim_core::math::DQuat;
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::model::select::LawVisitor;
 use dustsim_core::pipeline::{World, WorldState};
@@ -25,6 +27,8 @@ use dustsim_io::scenario::{Scenario, parse_in};
 use dustsim_io::units::{Dimension, parse_quantity};
 use dustsim_io::vtk::{PvdIndex, write_mesh, write_particles, write_wall};
 use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::frames::{Bodies, drum_angle};
 
 /// The scenario run when `dustsim run` is given no file.
 pub const DEFAULT_SCENARIO: &str = include_str!("../../../examples/drop-test/scenario.toml");
@@ -90,14 +94,14 @@ pub struct Failure {
 }
 
 impl Failure {
-    fn input(message: impl Into<String>) -> Self {
+    pub fn input(message: impl Into<String>) -> Self {
         Self {
             code: EXIT_BAD_INPUT,
             message: message.into(),
         }
     }
 
-    fn run(message: impl Into<String>) -> Self {
+    pub fn run(message: impl Into<String>) -> Self {
         Self {
             code: 1,
             message: message.into(),
@@ -771,6 +775,16 @@ impl LawVisitor for Runner {
             None => TimeSeries::create(&csv_path, &wall_names),
         }
         .map_err(|e| io_failure(&out, e))?;
+        let mut frames = match scenario.output.frames_every {
+            Some(_) => Some(open_frames(
+                &mut folder,
+                &world,
+                &scenario,
+                wall_names.clone(),
+                resumed_from,
+            )?),
+            None => None,
+        };
         folder.create_dir("vtk").map_err(folder_failure)?;
         let resumed_at = resumed_from.map(|_| world.time());
         let mut particles_pvd = open_pvd(&mut folder, "vtk/particles.pvd", resumed_at)?;
@@ -783,6 +797,7 @@ impl LawVisitor for Runner {
         }
         let mut csv_due = Schedule::new(Some(scenario.output.csv_every), dt, resumed_from);
         let mut vtk_due = Schedule::new(scenario.output.vtk_every, dt, resumed_from);
+        let mut frames_due = Schedule::new(scenario.output.frames_every, dt, resumed_from);
         let mut checkpoint_due = Schedule::new(
             scenario.output.checkpoint_every,
             dt,
@@ -819,6 +834,10 @@ impl LawVisitor for Runner {
             if csv_due.due(step) {
                 csv.row(&world).map_err(|e| io_failure(&out, e))?;
             }
+            if let Some(f) = frames.as_mut().filter(|_| frames_due.due(step)) {
+                f.append(&world, &scenario, &wall_names)
+                    .map_err(|e| io_failure(&out, e))?;
+            }
             if vtk_due.due(step) {
                 let file = format!("particles-{step:010}.vtu");
                 let path = folder
@@ -854,6 +873,9 @@ impl LawVisitor for Runner {
                 || stop_after.is_some_and(|n| step - first_step >= n);
             if finished || stop || checkpoint_due.due(step) {
                 csv.flush().map_err(|e| io_failure(&out, e))?;
+                if let Some(f) = frames.as_mut() {
+                    f.writer.flush().map_err(|e| io_failure(&out, e))?;
+                }
                 save(&mut world, &out, &record)?;
             }
             if finished || stop {
@@ -907,6 +929,67 @@ impl LawVisitor for Runner {
         }
     }
 }
+
+/// The frames file of a run and the bodies it describes.
+struct FramesOutput {
+    writer: FramesWriter,
+    bodies: Bodies,
+}
+
+impl FramesOutput {
+    /// Appends the world's state now.
+    fn append<L: ForceLaw>(
+        &mut self,
+        world: &World<L>,
+        scenario: &Scenario,
+        wall_names: &[String],
+    ) -> std::io::Result<()> {
+        let angle = match &scenario.tester {
+            Some(t) => {
+                let n_walls = world.walls().len();
+                let rotation = wall_names
+                    .iter()
+                    .position(|n| *n == t.drum.shell_walls[0])
+                    .map_or(DQuat::IDENTITY, |k| match world.walls().get(k) {
+                        Some(w) => w.pose.rotation,
+                        None => world.meshes()[k - n_walls].pose.rotation,
+                    });
+                drum_angle(&t.drum, rotation, world.time())
+            }
+            None => 0.0,
+        };
+        let impacts: Vec<u64> = Vec::new();
+        self.writer.append(
+            world.step_count(),
+            world.time(),
+            angle,
+            &impacts,
+            self.bodies.states(world),
+        )
+    }
+}
+
+/// `frames.bin`, new or continued after the resume step.
+fn open_frames<L: ForceLaw>(
+    folder: &mut RunFolder,
+    world: &World<L>,
+    scenario: &Scenario,
+    wall_names: Vec<String>,
+    resumed_from: Option<u64>,
+) -> Result<FramesOutput, Failure> {
+    let path = folder.claim(FRAMES).map_err(folder_failure)?;
+    let mut bodies = Bodies::of(world);
+    let header = bodies.header(world, scenario, Vec::new(), wall_names);
+    let writer = match resumed_from {
+        Some(step) if path.exists() => FramesWriter::resume(&path, header, step),
+        _ => FramesWriter::create(&path, header),
+    }
+    .map_err(|e| Failure::run(e.to_string()))?;
+    Ok(FramesOutput { writer, bodies })
+}
+
+/// The frames file's name in a run folder.
+pub const FRAMES: &str = "frames.bin";
 
 /// The contacts the mesh contact limits dropped since the start of the run, in words: the total,
 /// then each limit's share.

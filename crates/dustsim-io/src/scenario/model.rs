@@ -1,6 +1,7 @@
 //! The scenario as the program uses it: every value resolved to SI, every name to an index,
 //! every default filled in.
 
+use dustsim_analysis::tester::{DrumSpec, MetricSettings};
 use dustsim_core::body::clump::{ClumpTemplate, DensityConvention};
 use dustsim_core::material::{InteractionProperties, Material};
 use dustsim_core::math::DVec3;
@@ -9,6 +10,7 @@ use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::mesh::TriangleMesh;
 use dustsim_core::wall::{Motion, Wall};
 use dustsim_testers::geometry::Drum;
+use dustsim_testers::placement::SamplePlacement;
 
 use crate::stl::Placement;
 
@@ -36,8 +38,10 @@ pub enum MeshSource {
 pub enum MeshPart {
     /// All of it (a file).
     Whole,
-    /// A drum's shell with its ends.
+    /// A drum's cylindrical shell.
     DrumShell,
+    /// A drum's end walls, reported apart as `<name>-ends`.
+    DrumEnds,
     /// A drum's lifters, reported apart as `<name>-vanes`.
     DrumLifters,
 }
@@ -76,6 +80,23 @@ pub struct Scenario {
     pub fills: Vec<Fill>,
     /// What is written and how often.
     pub output: Output,
+    /// The drum tester whose metrics the run records, if any: `[tester]`.
+    pub tester: Option<Tester>,
+}
+
+/// The drum tester of a scenario: which geometry is the drum, its description for the
+/// metrics, and the metrics' thresholds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tester {
+    /// The `[geometry.NAME]` entry that is the drum.
+    pub geometry: String,
+    /// The drum as the analysis sees it (axis, bottom, vanes, speed, its walls by part).
+    pub drum: DrumSpec,
+    /// Whether the drum's description comes from a generated drum (`true`: written back as
+    /// the geometry's name alone) or from the section's own keys.
+    pub generated: bool,
+    /// Thresholds of the metrics.
+    pub metrics: MetricSettings,
 }
 
 /// Run settings: `[simulation]`.
@@ -391,6 +412,19 @@ pub struct Fill {
     pub seed: u64,
     /// How the particles are arranged in the region.
     pub arrangement: Arrangement,
+    /// The named starting location in the drum the region was derived from, if any.
+    pub placement: Option<SamplePlacement>,
+}
+
+impl Fill {
+    /// The fill's label in the metrics and pictures: its placement's name, or `fill N`
+    /// (counting from 1).
+    pub fn label(&self, index: usize) -> String {
+        match self.placement {
+            Some(p) => p.name().to_string(),
+            None => format!("fill {}", index + 1),
+        }
+    }
 }
 
 /// How a fill places its particles.
@@ -414,4 +448,7 @@ pub struct Output {
     pub csv_every: f64,
     /// Interval of checkpoints, s (None: only at the end and when interrupted).
     pub checkpoint_every: Option<f64>,
+    /// Interval of the frames (`frames.bin`) the metrics and pictures are made from, s
+    /// (None: none; default 0.05 s with a `[tester]`, none without).
+    pub frames_every: Option<f64>,
 }

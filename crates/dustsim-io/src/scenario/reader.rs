@@ -210,6 +210,61 @@ impl<'a> Node<'a> {
         ok.then(|| DVec3::from_array(out))
     }
 
+    /// A list of quantities of `dimension`, e.g. `["0 deg", "45 deg"]`.
+    pub fn quantities(
+        &self,
+        d: &mut Diagnostics,
+        key: &str,
+        dimension: Dimension,
+    ) -> Option<Vec<f64>> {
+        let found = self.value(key)?;
+        let Some(array) = found.item.as_array() else {
+            d.error(
+                &found.path,
+                found.span.clone(),
+                format!("= {} is not a list", found.text()),
+                Some(format!(
+                    "write it as [a, b, ...] in {}",
+                    dimension.si_unit()
+                )),
+            );
+            return None;
+        };
+        let mut out = Vec::with_capacity(array.len());
+        let mut ok = true;
+        for (k, v) in array.iter().enumerate() {
+            let component = Found {
+                item: found.item,
+                path: format!("{}[{k}]", found.path),
+                span: v.span().or_else(|| found.span.clone()),
+            };
+            match quantity_of(d, &component, Some(v), dimension) {
+                Some(x) => out.push(x),
+                None => ok = false,
+            }
+        }
+        ok.then_some(out)
+    }
+
+    /// A list of strings.
+    pub fn strings(&self, d: &mut Diagnostics, key: &str) -> Option<Vec<String>> {
+        let found = self.value(key)?;
+        let list = found.item.as_array().and_then(|a| {
+            a.iter()
+                .map(|v| v.as_str().map(str::to_string))
+                .collect::<Option<Vec<_>>>()
+        });
+        if list.is_none() {
+            d.error(
+                &found.path,
+                found.span.clone(),
+                format!("= {} is not a list of strings", found.text()),
+                Some("e.g. [\"drum\", \"drum-vanes\"]".into()),
+            );
+        }
+        list
+    }
+
     /// The table (or inline table) at `key`.
     pub fn child(&self, d: &mut Diagnostics, key: &str) -> Option<Node<'a>> {
         let found = self.value(key)?;

@@ -210,7 +210,7 @@ impl Scenario {
         for (name, m) in self
             .meshes
             .iter()
-            .filter(|(_, m)| m.part != MeshPart::DrumLifters)
+            .filter(|(_, m)| !matches!(m.part, MeshPart::DrumLifters | MeshPart::DrumEnds))
         {
             let _ = writeln!(o, "[geometry.{name}]");
             match &m.source {
@@ -276,6 +276,10 @@ impl Scenario {
                 }
             }
             match f.region {
+                // The region follows from the placement again when the file is read.
+                _ if f.placement.is_some() => {
+                    let _ = writeln!(o, "placement = \"{}\"", f.placement.unwrap().name());
+                }
                 Region::Box { min, max } => {
                     let _ = writeln!(
                         o,
@@ -313,11 +317,57 @@ impl Scenario {
         let opt = |x: Option<f64>| x.map_or("false".to_string(), |t| format!("{t:e}"));
         let _ = writeln!(
             o,
-            "[output]\nvtk_every = {}\ncsv_every = {:e}\ncheckpoint_every = {}",
+            "[output]\nvtk_every = {}\ncsv_every = {:e}\ncheckpoint_every = {}\nframes_every = {}",
             opt(out.vtk_every),
             out.csv_every,
-            opt(out.checkpoint_every)
+            opt(out.checkpoint_every),
+            opt(out.frames_every)
         );
+        if let Some(t) = &self.tester {
+            let _ = writeln!(o, "\n[tester]\ndrum = \"{}\"", t.geometry);
+            if !t.generated {
+                let spec = &t.drum;
+                let list = |v: &[f64]| {
+                    v.iter()
+                        .map(|x| format!("{x:e}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                let names = |v: &[String]| {
+                    v.iter()
+                        .map(|x| format!("{x:?}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                let _ = writeln!(
+                    o,
+                    "origin = {}\naxis = {}\nradius = {:e}\nlength = {:e}\nvane_angles = [{}]\nvane_height = {:e}\nvane_thickness = {:e}\nvane_walls = [{}]\nend_walls = [{}]",
+                    v(DVec3::from_array(spec.origin)),
+                    v(DVec3::from_array(spec.axis)),
+                    spec.radius,
+                    spec.length,
+                    list(&spec.vane_angles),
+                    spec.vane_height,
+                    spec.vane_thickness,
+                    names(&spec.vane_walls),
+                    names(&spec.end_walls),
+                );
+            }
+            let m = &t.metrics;
+            let size = m
+                .holdup_particle_size
+                .map_or(String::new(), |s| format!(", holdup_particle_size = {s:e}"));
+            let _ = writeln!(
+                o,
+                "metrics = {{ holdup_speed_tolerance = {:e}, discharge_start = {:e}, discharge_empty = {:e}, axial_bin = {:e}, coverage_share = {:e}, flight_gap = {:e}{size} }}",
+                m.holdup_speed_tolerance,
+                m.discharge_start,
+                m.discharge_empty,
+                m.axial_bin,
+                m.coverage_share,
+                m.flight_gap
+            );
+        }
         o
     }
 }

@@ -1,6 +1,6 @@
-//! `[[fill]]`: the shape, the amount (count, mass or bulk volume), the region (box or cylinder),
-//! velocity, seed and arrangement; and the fills against the geometry (inside the walls, room
-//! for their particles).
+//! `[[fill]]`: the shape, the amount (count, mass or bulk volume), the region (box or cylinder,
+//! or a named placement in the tester's drum), velocity, seed and arrangement; and the fills
+//! against the geometry (inside the walls, room for their particles).
 
 use dustsim_core::material::Material;
 use dustsim_core::math::DVec3;
@@ -9,10 +9,26 @@ use dustsim_core::wall::{Wall, WallShape};
 use super::common::{positive, radius_of, unit_vector};
 use crate::scenario::diagnostics::{Diagnostics, Severity, closest};
 use crate::scenario::model::{
-    Amount, Arrangement, Fill, MeshGeometry, MeshPart, MeshSource, Region, Shape,
+    Amount, Arrangement, Fill, MeshGeometry, MeshPart, MeshSource, Region, Shape, Tester,
 };
 use crate::scenario::reader::Node;
 use crate::units::Dimension::*;
+use dustsim_testers::placement::{DrumFrame, SamplePlacement, region_box};
+
+/// What the fills are read against: the shapes and materials (a placement's size follows from
+/// the amount) and the tester's drum (placements).
+pub(super) struct FillContext<'a> {
+    /// The shapes by name.
+    pub shapes: &'a [(String, Shape)],
+    /// The materials by name.
+    pub materials: &'a [(String, Material)],
+    /// The drum tester, if any.
+    pub tester: Option<&'a Tester>,
+}
+
+/// The share of a region random insertion fills at most, and how much room a placement leaves
+/// beyond that, so that insertion never struggles.
+const PLACEMENT_ROOM: f64 = 2.0;
 
 /// The `[[fill]]` entries; a fill without a valid shape, amount or region is left out (its
 /// problems are reported). `seed` is the simulation's seed, from which each fill's default
@@ -20,9 +36,11 @@ use crate::units::Dimension::*;
 pub(super) fn read_fills(
     root: &Node<'_>,
     d: &mut Diagnostics,
-    shapes: &[&str],
+    context: &FillContext<'_>,
     seed: u64,
 ) -> Vec<Fill> {
+    let shape_list: Vec<&str> = context.shapes.iter().map(|(n, _)| n.as_str()).collect();
+    let shapes = shape_list.as_slice();
     let mut out = Vec::new();
     for (k, node) in root.children(d, "fill").into_iter().enumerate() {
         let shape = if node.has("shape") {
@@ -52,11 +70,6 @@ pub(super) fn read_fills(
             None
         };
         let amount = read_amount(&node, d);
-        let region = read_region(&node, d);
-        let velocity = node.vector(d, "velocity", Velocity).unwrap_or(DVec3::ZERO);
-        let fill_seed = node
-            .count(d, "seed")
-            .unwrap_or(seed.wrapping_add(k as u64 * 7919));
         let arrangement = match node
             .choice(d, "arrangement", &["random", "lattice"])
             .as_deref()
@@ -64,6 +77,35 @@ pub(super) fn read_fills(
             Some("lattice") => Arrangement::Lattice,
             _ => Arrangement::Random,
         };
+        let placement = node
+            .has("placement")
+            .then(|| {
+                node.choice(d, "placement", &SamplePlacement::ALL.map(|p| p.name()))
+                    .and_then(|n| SamplePlacement::from_name(&n))
+            })
+            .flatten();
+        let region = match (node.has("placement"), node.has("region")) {
+            (true, true) => {
+                d.error(
+                    &node.path_of("placement"),
+                    node.value("placement").and_then(|f| f.span),
+                    "and region are both given",
+                    Some("give placement = \"front\" (a named location in the tester's drum) or a region".into()),
+                );
+                None
+            }
+            (true, false) => placement
+                .zip(shape)
+                .zip(amount)
+                .and_then(|((p, shape), amount)| {
+                    placement_region(&node, d, context, p, shape, amount, arrangement)
+                }),
+            _ => read_region(&node, d),
+        };
+        let velocity = node.vector(d, "velocity", Velocity).unwrap_or(DVec3::ZERO);
+        let fill_seed = node
+            .count(d, "seed")
+            .unwrap_or(seed.wrapping_add(k as u64 * 7919));
         node.finish(
             d,
             &[
@@ -73,6 +115,7 @@ pub(super) fn read_fills(
                 "bulk_volume",
                 "bulk_density",
                 "region",
+                "placement",
                 "velocity",
                 "seed",
                 "arrangement",
@@ -86,10 +129,85 @@ pub(super) fn read_fills(
                 velocity,
                 seed: fill_seed,
                 arrangement,
+                placement,
             });
         }
     }
     out
+}
+
+/// The region of a named placement in the tester's drum, sized for the fill.
+fn placement_region(
+    node: &Node<'_>,
+    d: &mut Diagnostics,
+    context: &FillContext<'_>,
+    placement: SamplePlacement,
+    shape: usize,
+    amount: Amount,
+    arrangement: Arrangement,
+) -> Option<Region> {
+    let span = node.value("placement").and_then(|f| f.span);
+    let Some(tester) = context.tester else {
+        d.error(
+            &node.path_of("placement"),
+            span,
+            format!(
+                "= \"{}\" is a place in a drum, but the scenario has no [tester] naming one",
+                placement.name()
+            ),
+            Some(
+                "add [tester] with drum = \"NAME\" (the [geometry.NAME] drum), or give a region"
+                    .into(),
+            ),
+        );
+        return None;
+    };
+    let (_, shape) = &context.shapes[shape];
+    let material = &context.materials.get(shape.material)?.1;
+    let probe = Fill {
+        shape: 0,
+        amount,
+        region: Region::Box {
+            min: DVec3::ZERO,
+            max: DVec3::ONE,
+        },
+        velocity: DVec3::ZERO,
+        seed: 0,
+        arrangement,
+        placement: None,
+    };
+    let solid = match arrangement {
+        Arrangement::Random => 0.3,
+        Arrangement::Lattice => 0.5,
+    };
+    let volume =
+        PLACEMENT_ROOM * particle_count(&probe, shape, material) as f64 * shape.mean_volume()
+            / solid;
+    let spec = &tester.drum;
+    let frame = DrumFrame {
+        origin: DVec3::from_array(spec.origin),
+        axis: DVec3::from_array(spec.axis),
+        down: DVec3::from_array(spec.down),
+        radius: spec.radius,
+        length: spec.length,
+    };
+    match region_box(&frame, placement, volume, 2.0 * shape.bounding_radius()) {
+        Some((min, max)) => Some(Region::Box { min, max }),
+        None => {
+            d.error(
+                &node.path_of("placement"),
+                span,
+                format!(
+                    "= \"{}\" cannot be placed in geometry.{}: the drum's axis (or its bottom) does not lie along a coordinate axis, or the drum is too small for {:.3e} m^3 of loose sample",
+                    placement.name(),
+                    tester.geometry,
+                    volume
+                ),
+                Some("give a region instead".into()),
+            );
+            None
+        }
+    }
 }
 
 fn read_amount(node: &Node<'_>, d: &mut Diagnostics) -> Option<Amount> {
@@ -201,7 +319,7 @@ pub(super) fn check_fills(
         let path = format!("fill[{k}]");
         let span = fill_nodes
             .get(k)
-            .and_then(|n| n.value("region"))
+            .and_then(|n| n.value("region").or_else(|| n.value("placement")))
             .and_then(|f| f.span);
         let (shape_name, shape) = &shapes[fill.shape];
         // A shape with an error is a stand-in: checking a fill of it would report a second,

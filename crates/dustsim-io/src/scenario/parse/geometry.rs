@@ -94,10 +94,10 @@ pub(super) fn read_geometry(
             }
             (Some(Geometry::Mesh(source, parts)), Some(material), Some(motion)) => {
                 for (part, mesh) in parts {
-                    let wall_name = if part == MeshPart::DrumLifters {
-                        format!("{name}-vanes")
-                    } else {
-                        name.clone()
+                    let wall_name = match part {
+                        MeshPart::DrumLifters => format!("{name}-vanes"),
+                        MeshPart::DrumEnds => format!("{name}-ends"),
+                        MeshPart::Whole | MeshPart::DrumShell => name.clone(),
                     };
                     meshes.push((
                         wall_name,
@@ -282,8 +282,13 @@ fn read_drum(node: &Node<'_>, d: &mut Diagnostics, preset: bool) -> Option<Geome
         )
         .map(|(m, _)| m)
     };
-    let parts = drum.shell_mesh().and_then(moved).and_then(|shell| {
-        let mut parts = vec![(MeshPart::DrumShell, shell)];
+    // The shell, the ends and the lifters are walls of their own, so that the contacts and
+    // loads of each are reported apart (they move together).
+    let parts = drum.cylinder_mesh().and_then(moved).and_then(|shell| {
+        let mut parts = vec![
+            (MeshPart::DrumShell, shell),
+            (MeshPart::DrumEnds, moved(drum.ends_mesh()?)?),
+        ];
         if let Some(lifters) = drum.lifters_mesh()? {
             parts.push((MeshPart::DrumLifters, moved(lifters)?));
         }

@@ -14,6 +14,7 @@ mod materials;
 mod output;
 mod shapes;
 mod simulation;
+mod tester;
 
 use std::path::Path;
 
@@ -60,6 +61,7 @@ pub fn parse_in(source: &str, base_dir: &Path) -> Result<(Scenario, Diagnostics)
             "geometry",
             "fill",
             "output",
+            "tester",
         ],
     );
     match scenario {
@@ -75,14 +77,29 @@ fn read(root: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Option<Scenari
     let shapes = shapes::read_shapes(root, d, &names, base_dir);
     let (walls, meshes) = geometry::read_geometry(root, d, &names, base_dir);
     let simulation = simulation::read_simulation(root, d);
-    let shape_names: Vec<&str> = shapes.iter().map(|(n, _)| n.as_str()).collect();
+    let tester = tester::read_tester(
+        root,
+        d,
+        &walls,
+        &meshes,
+        simulation.as_ref().map(|s| s.gravity),
+    );
     let fills = fills::read_fills(
         root,
         d,
-        &shape_names,
+        &fills::FillContext {
+            shapes: &shapes,
+            materials: &materials,
+            tester: tester.as_ref(),
+        },
         simulation.as_ref().map_or(1, |s| s.seed),
     );
-    let output = output::read_output(root, d, simulation.as_ref().map_or(1.0, |s| s.duration));
+    let output = output::read_output(
+        root,
+        d,
+        simulation.as_ref().map_or(1.0, |s| s.duration),
+        root.has("tester"),
+    );
     fills::check_fills(root, d, &fills, &shapes, &materials, &walls, &meshes);
     if let Some(sim) = &simulation {
         simulation::check_time_step(root, d, sim, &shapes, &materials);
@@ -96,6 +113,7 @@ fn read(root: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Option<Scenari
         meshes,
         fills,
         output: output?,
+        tester,
     };
     Some(scenario)
 }

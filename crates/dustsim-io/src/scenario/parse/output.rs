@@ -1,18 +1,27 @@
-//! `[output]`: the VTK, CSV and checkpoint intervals (each a time, or `false` for none), with
-//! defaults from the duration.
+//! `[output]`: the VTK, CSV, checkpoint and frames intervals (each a time, or `false` for none),
+//! with defaults from the duration (frames: 0.05 s with a `[tester]`).
 
 use crate::scenario::diagnostics::Diagnostics;
 use crate::scenario::model::Output;
 use crate::scenario::reader::Node;
 use crate::units::Dimension::*;
 
+/// The default interval of the frames of a drum tester, s.
+pub const DEFAULT_FRAMES_EVERY: f64 = 0.05;
+
 /// The `[output]` section, or its defaults (a hundredth, a thousandth and a tenth of
-/// `duration`) when it is not given.
-pub(super) fn read_output(root: &Node<'_>, d: &mut Diagnostics, duration: f64) -> Option<Output> {
+/// `duration`; frames every 0.05 s when the scenario has a tester) when it is not given.
+pub(super) fn read_output(
+    root: &Node<'_>,
+    d: &mut Diagnostics,
+    duration: f64,
+    tester: bool,
+) -> Option<Output> {
     let default = Output {
         vtk_every: Some(duration / 100.0),
         csv_every: duration / 1000.0,
         checkpoint_every: Some(duration / 10.0),
+        frames_every: tester.then_some(DEFAULT_FRAMES_EVERY),
     };
     if !root.has("output") {
         return Some(default);
@@ -54,10 +63,19 @@ pub(super) fn read_output(root: &Node<'_>, d: &mut Diagnostics, duration: f64) -
     } else {
         default.checkpoint_every
     };
-    node.finish(d, &["vtk_every", "csv_every", "checkpoint_every"]);
+    let frames = if node.has("frames_every") {
+        interval("frames_every", d)?
+    } else {
+        default.frames_every
+    };
+    node.finish(
+        d,
+        &["vtk_every", "csv_every", "checkpoint_every", "frames_every"],
+    );
     Some(Output {
         vtk_every: vtk,
         csv_every: csv,
         checkpoint_every: checkpoint,
+        frames_every: frames,
     })
 }

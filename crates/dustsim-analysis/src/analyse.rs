@@ -1,0 +1,235 @@
+//! The analysis of a run folder: its frames turned into the drum metrics, written as tables
+//! under `analysis/` (`metrics.csv`, `discharge.csv`, `axial.csv`, `summary.json`). The same
+//! code runs at the end of a run and in `dustsim analyse`, so the two always agree.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::drum::{FrameMetrics, frame_metrics};
+use crate::frames::{Frame, FramesError, FramesHeader, FramesReader};
+use crate::tester::{DrumSpec, MetricSettings};
+use crate::timeline::{DrumSummary, Passage, discharges, summarise};
+
+/// The folder of a run's analysis, inside the run folder.
+pub const ANALYSIS_DIR: &str = "analysis";
+/// The frames file of a run folder.
+pub const FRAMES_FILE: &str = "frames.bin";
+
+/// Problems analysing a run.
+#[derive(Debug, thiserror::Error)]
+pub enum AnalysisError {
+    /// The frames cannot be read.
+    #[error(transparent)]
+    Frames(#[from] FramesError),
+    /// A file cannot be written.
+    #[error("{path}: {source}")]
+    Write {
+        /// The file.
+        path: String,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// The run has nothing to analyse.
+    #[error("{0}")]
+    Nothing(String),
+}
+
+/// The drum metrics of a whole run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DrumAnalysis {
+    /// The frames' header.
+    pub header: FramesHeader,
+    /// The drum.
+    pub drum: DrumSpec,
+    /// The thresholds used.
+    pub settings: MetricSettings,
+    /// The metrics of each frame.
+    pub metrics: Vec<FrameMetrics>,
+    /// Every complete discharge.
+    pub passages: Vec<Passage>,
+    /// The summary.
+    pub summary: DrumSummary,
+}
+
+/// What `summary.json` holds: the summary with the thresholds that produced it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SummaryFile {
+    /// The thresholds.
+    pub settings: MetricSettings,
+    /// Number of frames analysed.
+    pub frames: u64,
+    /// Number of particles.
+    pub particles: usize,
+    /// Total sample mass, kg.
+    pub sample_mass: f64,
+    /// The results.
+    pub summary: DrumSummary,
+    /// Every complete discharge.
+    pub passages: Vec<Passage>,
+}
+
+/// Reads every frame of a run folder.
+pub fn read_frames(dir: &Path) -> Result<(FramesHeader, Vec<Frame>), AnalysisError> {
+    let mut reader = FramesReader::open(&dir.join(FRAMES_FILE))?;
+    let frames = reader.read_all()?;
+    Ok((reader.header.clone(), frames))
+}
+
+/// The drum metrics of a run folder's frames, with `settings` (None: the run's own).
+pub fn analyse_drum(
+    dir: &Path,
+    settings: Option<MetricSettings>,
+) -> Result<DrumAnalysis, AnalysisError> {
+    let (header, frames) = read_frames(dir)?;
+    let Some(drum) = header.drum.clone() else {
+        return Err(AnalysisError::Nothing(format!(
+            "{}: the run has no drum tester (add a [tester] section naming the drum)",
+            dir.display()
+        )));
+    };
+    if frames.is_empty() {
+        return Err(AnalysisError::Nothing(format!(
+            "{}: {FRAMES_FILE} holds no frame yet",
+            dir.display()
+        )));
+    }
+    let settings = settings.unwrap_or(header.metrics);
+    let metrics: Vec<FrameMetrics> = frames
+        .iter()
+        .map(|f| frame_metrics(f, &header, &drum, &settings))
+        .collect();
+    let passages = discharges(&metrics, &drum, &settings);
+    let summary = summarise(&metrics, &passages, &drum);
+    Ok(DrumAnalysis {
+        header,
+        drum,
+        settings,
+        metrics,
+        passages,
+        summary,
+    })
+}
+
+fn write(path: &Path, text: &str) -> Result<(), AnalysisError> {
+    // Written beside and renamed, so that a reader never sees half a file.
+    let temporary = path.with_extension("partial");
+    std::fs::write(&temporary, text)
+        .and_then(|()| std::fs::rename(&temporary, path))
+        .map_err(|source| AnalysisError::Write {
+            path: path.display().to_string(),
+            source,
+        })
+}
+
+/// The column names of `metrics.csv` for a drum of `vanes` vanes.
+pub fn metrics_columns(vanes: usize) -> Vec<String> {
+    let mut c: Vec<String> = [
+        "time_s",
+        "time_since_drum_start_s",
+        "drum_angle_deg",
+        "axial_mean_m",
+        "axial_std_m",
+        "coverage",
+        "bed_centre_angle_deg",
+        "bed_surface_angle_deg",
+        "in_flight_share",
+        "held_mass_kg",
+    ]
+    .map(String::from)
+    .to_vec();
+    for k in 0..vanes {
+        c.push(format!("vane{k}_angle_deg"));
+        c.push(format!("vane{k}_holdup_kg"));
+        c.push(format!("vane{k}_holdup_count"));
+    }
+    c
+}
+
+impl DrumAnalysis {
+    /// Writes the tables into `dir/analysis/`; returns the files written.
+    pub fn write_tables(&self, dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
+        let out = dir.join(ANALYSIS_DIR);
+        std::fs::create_dir_all(&out).map_err(|source| AnalysisError::Write {
+            path: out.display().to_string(),
+            source,
+        })?;
+        let mut written = Vec::new();
+        let vanes = self.drum.vane_angles.len();
+
+        let mut t = metrics_columns(vanes).join(",");
+        t.push('\n');
+        for m in &self.metrics {
+            let held: f64 = m.holdup.iter().map(|h| h.mass).sum();
+            let _ = write!(
+                t,
+                "{},{},{},{},{},{},{},{},{},{}",
+                m.time,
+                m.time - self.drum.start,
+                m.drum_angle.to_degrees(),
+                m.axial.mean,
+                m.axial.std_dev,
+                m.axial.coverage,
+                m.bed.centre_angle.to_degrees(),
+                m.bed.surface_angle.to_degrees(),
+                m.bed.in_flight,
+                held
+            );
+            for h in &m.holdup {
+                let _ = write!(t, ",{},{},{}", h.angle.to_degrees(), h.mass, h.count);
+            }
+            t.push('\n');
+        }
+        let path = out.join("metrics.csv");
+        write(&path, &t)?;
+        written.push(path);
+
+        let mut t = String::from(
+            "vane,turn,peak_holdup_kg,peak_angle_deg,start_time_s,start_angle_deg,empty_time_s,empty_angle_deg\n",
+        );
+        for p in &self.passages {
+            let _ = writeln!(
+                t,
+                "{},{},{},{},{},{},{},{}",
+                p.vane,
+                p.turn,
+                p.peak_mass,
+                p.peak_angle,
+                p.start_time,
+                p.start_angle,
+                p.empty_time,
+                p.empty_angle
+            );
+        }
+        let path = out.join("discharge.csv");
+        write(&path, &t)?;
+        written.push(path);
+
+        let bin = self.settings.axial_bin;
+        let mut t = String::from("time_s,bin_from_m,bin_to_m,mass_kg,count\n");
+        for m in &self.metrics {
+            for (k, (mass, count)) in m.axial.mass.iter().zip(&m.axial.count).enumerate() {
+                let to = ((k + 1) as f64 * bin).min(self.drum.length);
+                let _ = writeln!(t, "{},{},{},{},{}", m.time, k as f64 * bin, to, mass, count);
+            }
+        }
+        let path = out.join("axial.csv");
+        write(&path, &t)?;
+        written.push(path);
+
+        let file = SummaryFile {
+            settings: self.settings,
+            frames: self.metrics.len() as u64,
+            particles: self.header.bodies(),
+            sample_mass: self.header.mass.iter().sum(),
+            summary: self.summary.clone(),
+            passages: self.passages.clone(),
+        };
+        let path = out.join("summary.json");
+        let json = serde_json::to_string_pretty(&file).expect("the summary serialises");
+        write(&path, &json)?;
+        written.push(path);
+        Ok(written)
+    }
+}

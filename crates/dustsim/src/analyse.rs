@@ -1,0 +1,163 @@
+//! `dustsim analyse`: the drum metrics of a run folder recomputed from its frames, with the
+//! run's thresholds or others given on the command line.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::Args;
+use dustsim_analysis::analyse::{DrumAnalysis, analyse_drum};
+use dustsim_analysis::frames::FramesReader;
+use dustsim_analysis::timeline::Spread;
+
+use crate::run::Failure;
+
+/// Options of `dustsim analyse`.
+#[derive(Debug, Args)]
+pub struct AnalyseArgs {
+    /// The run folder (written by `dustsim run`, finished or stopped).
+    dir: PathBuf,
+    /// Held by a vane: tangential speed within this share of the wall's (default: the run's).
+    #[arg(long)]
+    holdup_speed_tolerance: Option<f64>,
+    /// Discharge starts below this share of the passage's peak holdup.
+    #[arg(long)]
+    discharge_start: Option<f64>,
+    /// The vane is empty below this share of the peak.
+    #[arg(long)]
+    discharge_empty: Option<f64>,
+    /// Width of the axial bins, m.
+    #[arg(long)]
+    axial_bin: Option<f64>,
+    /// A bin is covered when it holds at least this share of the particles.
+    #[arg(long)]
+    coverage_share: Option<f64>,
+}
+
+/// Runs the analysis and prints the summary.
+pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
+    let header = FramesReader::open(&args.dir.join(dustsim_analysis::analyse::FRAMES_FILE))
+        .map_err(|e| {
+            Failure::input(format!(
+                "{e}\n(the run writes frames when its scenario has a [tester] section, or [output] frames_every)"
+            ))
+        })?
+        .header;
+    let mut settings = header.metrics;
+    let shares = [
+        (
+            "--holdup-speed-tolerance",
+            args.holdup_speed_tolerance,
+            &mut settings.holdup_speed_tolerance,
+        ),
+        (
+            "--discharge-start",
+            args.discharge_start,
+            &mut settings.discharge_start,
+        ),
+        (
+            "--discharge-empty",
+            args.discharge_empty,
+            &mut settings.discharge_empty,
+        ),
+        (
+            "--coverage-share",
+            args.coverage_share,
+            &mut settings.coverage_share,
+        ),
+    ];
+    for (flag, given, into) in shares {
+        if let Some(x) = given {
+            if !(x > 0.0 && x < 1.0) {
+                return Err(Failure::input(format!(
+                    "{flag} {x}: give a share between 0 and 1"
+                )));
+            }
+            *into = x;
+        }
+    }
+    if let Some(b) = args.axial_bin {
+        if b.is_nan() || b <= 0.0 {
+            return Err(Failure::input(format!(
+                "--axial-bin {b}: give a positive width in m"
+            )));
+        }
+        settings.axial_bin = b;
+    }
+    if settings.discharge_empty >= settings.discharge_start {
+        return Err(Failure::input(format!(
+            "the empty share {} is not below the discharge start share {}",
+            settings.discharge_empty, settings.discharge_start
+        )));
+    }
+    let analysis =
+        analyse_drum(&args.dir, Some(settings)).map_err(|e| Failure::input(e.to_string()))?;
+    let written = write_analysis(&analysis, &args.dir)?;
+    say!("{}", summary_text(&analysis));
+    say!(
+        "wrote {}",
+        written
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Writes the analysis's tables into the run folder.
+pub fn write_analysis(analysis: &DrumAnalysis, dir: &Path) -> Result<Vec<PathBuf>, Failure> {
+    analysis
+        .write_tables(dir)
+        .map_err(|e| Failure::run(e.to_string()))
+}
+
+fn spread(s: &Spread, unit: &str, digits: usize) -> String {
+    if s.n == 0 {
+        return "none".into();
+    }
+    format!(
+        "{:.digits$} {unit} (sd {:.digits$}, n = {})",
+        s.mean, s.std_dev, s.n
+    )
+}
+
+/// The summary in words, a line per result.
+pub fn summary_text(a: &DrumAnalysis) -> String {
+    let s = &a.summary;
+    let time = |t: Option<f64>| t.map_or("not reached".into(), |t| format!("{t:.2} s"));
+    format!(
+        "drum metrics of {} particles ({:.2} g), {} frames to t = {:.2} s (drum started at {:.2} s)\n\
+         discharge starts at:   {}\n\
+         vane empty at:         {}\n\
+         between discharges:    {}\n\
+         coverage 50 % after:   {}\n\
+         coverage 90 % after:   {}\n\
+         coverage first / last: {:.0} % / {:.0} %\n\
+         bed centre angle:      {}\n\
+         bed surface angle:     {}\n\
+         in flight:             {}",
+        a.header.bodies(),
+        1e3 * a.header.mass.iter().sum::<f64>(),
+        a.metrics.len(),
+        s.last_time,
+        s.drum_start,
+        spread(&s.discharge_start_angle, "deg", 1),
+        spread(&s.discharge_empty_angle, "deg", 1),
+        spread(&s.discharge_interval, "s", 3),
+        time(s.coverage_50),
+        time(s.coverage_90),
+        100.0 * s.coverage_first_last.0,
+        100.0 * s.coverage_first_last.1,
+        spread(&s.bed_centre_angle, "deg", 1),
+        spread(&s.bed_surface_angle, "deg", 1),
+        spread(
+            &Spread {
+                mean: 100.0 * s.in_flight.mean,
+                std_dev: 100.0 * s.in_flight.std_dev,
+                n: s.in_flight.n,
+            },
+            "%",
+            2
+        ),
+    )
+}
