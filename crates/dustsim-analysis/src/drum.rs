@@ -340,3 +340,199 @@ pub fn frame_metrics(
         bed: bed(frame, header, drum, &held, &flying),
     }
 }
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::frames::BodyShape;
+    use dustsim_core::math::DQuat;
+
+    pub(crate) fn en15051() -> DrumSpec {
+        DrumSpec {
+            origin: [0.0; 3],
+            axis: [1.0, 0.0, 0.0],
+            down: [0.0, 0.0, -1.0],
+            radius: 0.15,
+            length: 0.23,
+            vane_angles: (0..8).map(|k| k as f64 * std::f64::consts::FRAC_PI_4).collect(),
+            vane_height: 0.025,
+            vane_thickness: 0.002,
+            sense: 1.0,
+            speed: 4.0 * std::f64::consts::TAU / 60.0,
+            start: 1.0,
+            ramp: 0.0,
+            shell_walls: vec!["drum".into()],
+            vane_walls: vec!["drum-vanes".into()],
+            end_walls: vec!["drum-ends".into()],
+        }
+    }
+
+    /// Spheres of 4 mm and 1 g each (mass 1 + k mg for body k, to tell them apart).
+    pub(crate) fn header(n: usize) -> FramesHeader {
+        FramesHeader {
+            shapes: vec![BodyShape {
+                name: "ball".into(),
+                members: vec![[0.0, 0.0, 0.0, 0.002]],
+                sphere: true,
+            }],
+            shape: vec![0; n],
+            mass: (0..n).map(|k| 1e-3 + 1e-6 * k as f64).collect(),
+            size: vec![0.004; n],
+            group: vec![0; n],
+            groups: vec!["all".into()],
+            impact_kinds: Vec::new(),
+            drum: Some(en15051()),
+            gravity: [0.0, 0.0, -9.81],
+            walls: Vec::new(),
+            metrics: MetricSettings::default(),
+        }
+    }
+
+    /// A body at axial position s, radius r, angle theta (from the bottom in the direction of
+    /// rotation), moving tangentially at `v` m/s.
+    pub(crate) fn at(drum: &DrumSpec, s: f64, r: f64, theta: f64, v: f64) -> (DVec3, DVec3) {
+        (
+            drum.origin_vec() + s * drum.axis() + r * drum.down_at(theta),
+            v * drum.forward_at(theta),
+        )
+    }
+
+    pub(crate) fn frame(time: f64, drum_angle: f64, bodies: &[(DVec3, DVec3)]) -> Frame {
+        Frame {
+            step: 0,
+            time,
+            drum_angle,
+            impacts: Vec::new(),
+            position: bodies.iter().map(|b| b.0).collect(),
+            velocity: bodies.iter().map(|b| b.1).collect(),
+            orientation: vec![DQuat::IDENTITY; bodies.len()],
+        }
+    }
+
+    #[test]
+    fn a_vane_holds_what_lies_ahead_of_it_near_the_shell_and_moves_with_the_drum() {
+        let drum = en15051();
+        let settings = MetricSettings::default();
+        let phi = 0.3;
+        let vane2 = drum.vane_angle(2, phi); // 90 deg + 0.3 rad
+        let omega = drum.speed;
+        let r = 0.14; // in the annulus r > 0.15 - 0.025 - 0.004 = 0.121
+        let wall = |r: f64| omega * r;
+        let bodies = [
+            // Three held by vane 2: just ahead of it, in the middle of its sector, near the next.
+            at(&drum, 0.1, r, vane2 + 0.05, wall(r)),
+            at(&drum, 0.05, 0.125, vane2 + 0.4, 1.2 * wall(0.125)),
+            at(&drum, 0.2, r, vane2 + 0.75, 0.8 * wall(r)),
+            // In the sector but at rest (sliding off): not held.
+            at(&drum, 0.1, r, vane2 + 0.2, 0.0),
+            // In the sector but too near the axis: not held.
+            at(&drum, 0.1, 0.11, vane2 + 0.2, wall(0.11)),
+            // Behind vane 2: held by vane 1.
+            at(&drum, 0.1, r, vane2 - 0.05, wall(r)),
+            // Too fast (1.35 times the wall): not held.
+            at(&drum, 0.1, r, vane2 + 0.3, 1.35 * wall(r)),
+        ];
+        let h = header(bodies.len());
+        let f = frame(5.0, phi, &bodies);
+        let held = held_by(&f, &h, &drum, &settings);
+        assert_eq!(
+            held,
+            vec![Some(2), Some(2), Some(2), None, None, Some(1), None]
+        );
+        let holdup = holdup(&f, &h, &drum, &held);
+        assert_eq!(holdup[2].count, 3);
+        assert!((holdup[2].mass - (3e-3 + 3e-6)).abs() < 1e-15);
+        assert!((holdup[2].angle - (std::f64::consts::FRAC_PI_2 + 0.3)).abs() < 1e-12);
+        assert_eq!((holdup[1].count, holdup[0].count), (1, 0));
+        // Before the drum starts nothing is held.
+        let still = frame(0.5, 0.0, &bodies);
+        assert!(held_by(&still, &h, &drum, &settings).iter().all(Option::is_none));
+    }
+
+    #[test]
+    fn axial_bins_mean_spread_and_coverage_of_a_known_distribution() {
+        let drum = en15051();
+        let settings = MetricSettings::default();
+        // 10 bodies in the first bin (s = 5 mm), 10 in bin 11 (s = 115 mm): 2 of 23 bins.
+        let mut bodies: Vec<(DVec3, DVec3)> = (0..10)
+            .map(|_| at(&drum, 0.005, 0.1, 0.0, 0.0))
+            .collect();
+        bodies.extend((0..10).map(|_| at(&drum, 0.115, 0.1, 0.0, 0.0)));
+        let mut h = header(bodies.len());
+        h.mass = vec![1e-3; bodies.len()];
+        let a = axial(&frame(0.0, 0.0, &bodies), &h, &drum, &settings);
+        assert_eq!(a.mass.len(), 23);
+        assert_eq!((a.count[0], a.count[11], a.count.iter().sum::<usize>()), (10, 10, 20));
+        assert!((a.mean - 0.06).abs() < 1e-12);
+        assert!((a.std_dev - 0.055).abs() < 1e-12);
+        assert!((a.coverage - 2.0 / 23.0).abs() < 1e-15);
+        // A bin holding less than 1 % of the particles is not covered: one body of 200.
+        let mut many: Vec<(DVec3, DVec3)> = (0..199)
+            .map(|_| at(&drum, 0.005, 0.1, 0.0, 0.0))
+            .collect();
+        many.push(at(&drum, 0.225, 0.1, 0.0, 0.0));
+        let a = axial(&frame(0.0, 0.0, &many), &header(200), &drum, &settings);
+        assert_eq!(a.count[22], 1);
+        assert!((a.coverage - 1.0 / 23.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn in_flight_means_touching_no_particle_and_no_wall() {
+        let drum = en15051();
+        let settings = MetricSettings::default();
+        let bodies = [
+            // Alone near the axis: in flight.
+            at(&drum, 0.1, 0.02, 1.0, 0.0),
+            // Two touching (centres 4.1 mm apart, within 5 % of 4 mm): not in flight.
+            at(&drum, 0.1, 0.08, 0.0, 0.0),
+            (at(&drum, 0.1, 0.08, 0.0, 0.0).0 + DVec3::new(0.0041, 0.0, 0.0), DVec3::ZERO),
+            // On the shell.
+            at(&drum, 0.1, 0.148, 2.0, 0.0),
+            // Against the back end wall.
+            at(&drum, 0.2281, 0.05, 2.5, 0.0),
+            // On the face of vane 4 (at 180 degrees, the top): 1 mm + 2 mm from its centre
+            // plane, within the annulus of the vane.
+            (
+                drum.origin_vec()
+                    + 0.1 * drum.axis()
+                    + 0.135 * drum.down_at(std::f64::consts::PI)
+                    + 0.003 * drum.forward_at(std::f64::consts::PI),
+                DVec3::ZERO,
+            ),
+            // 6 mm from the vane's face: clear of it and of the sphere on the face.
+            (
+                drum.origin_vec()
+                    + 0.1 * drum.axis()
+                    + 0.135 * drum.down_at(std::f64::consts::PI)
+                    + 0.009 * drum.forward_at(std::f64::consts::PI),
+                DVec3::ZERO,
+            ),
+        ];
+        let flying = in_flight(&frame(2.0, 0.0, &bodies), &header(bodies.len()), &drum, &settings);
+        assert_eq!(flying, vec![true, false, false, false, false, false, true]);
+    }
+
+    #[test]
+    fn the_surface_slope_is_that_of_the_highest_points() {
+        // A bed whose top follows w = 0.5 u - 0.1, with points below it.
+        let mut points = Vec::new();
+        for k in 0..100 {
+            let u = -0.1 + 0.002 * k as f64;
+            points.push((u, 0.5 * u - 0.1));
+            points.push((u, 0.5 * u - 0.13));
+        }
+        assert!((surface_slope(&points, 0.002) - 0.5).abs() < 1e-9);
+        assert!(surface_slope(&points[..4], 0.002).is_nan());
+    }
+
+    #[test]
+    fn the_bed_centre_angle_is_that_of_the_centre_of_mass() {
+        let drum = en15051();
+        let bodies = [at(&drum, 0.1, 0.1, 0.5, 0.0), at(&drum, 0.1, 0.1, 0.7, 0.0)];
+        let h = header(2);
+        let f = frame(2.0, 0.0, &bodies);
+        let b = bed(&f, &h, &drum, &[None, None], &[false, false]);
+        // Nearly equal masses: the centre lies at about 0.6 rad.
+        assert!((b.centre_angle - 0.6).abs() < 1e-3, "{}", b.centre_angle);
+    }
+}

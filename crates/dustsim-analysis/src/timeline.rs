@@ -233,3 +233,97 @@ pub fn summarise(metrics: &[FrameMetrics], passages: &[Passage], drum: &DrumSpec
         in_flight: Spread::of(turning.iter().map(|m| m.bed.in_flight)),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::drum::tests::en15051;
+    use crate::drum::{Axial, Bed, Holdup};
+
+    /// A drum whose every vane holds 10 g from the bottom to 100 degrees, then loses it
+    /// linearly to nothing at 140 degrees; sampled every `dt` s from the drum's start.
+    fn constructed(dt: f64, duration: f64) -> Vec<FrameMetrics> {
+        let drum = en15051();
+        let held = |angle_deg: f64| {
+            let a = angle_deg.rem_euclid(360.0);
+            if a < 100.0 {
+                0.01
+            } else if a < 140.0 {
+                0.01 * (140.0 - a) / 40.0
+            } else {
+                0.0
+            }
+        };
+        let n = (duration / dt).round() as usize;
+        (0..=n)
+            .map(|k| {
+                let time = drum.start + k as f64 * dt;
+                let phi = drum.nominal_angle(time);
+                FrameMetrics {
+                    time,
+                    drum_angle: phi,
+                    holdup: (0..8)
+                        .map(|v| {
+                            let angle = drum.vane_angle(v, phi);
+                            Holdup {
+                                angle,
+                                mass: held(angle.to_degrees()),
+                                count: 0,
+                            }
+                        })
+                        .collect(),
+                    axial: Axial {
+                        coverage: (k as f64 * dt / 20.0).min(1.0),
+                        ..Axial::default()
+                    },
+                    bed: Bed::default(),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn discharge_angles_and_intervals_of_a_constructed_drum() {
+        let drum = en15051();
+        let settings = MetricSettings::default();
+        let metrics = constructed(0.05, 30.0);
+        let passages = discharges(&metrics, &drum, &settings);
+        // Vanes leave the bottom every 1.875 s; each needs 140 / 24 = 5.83 s to be empty.
+        assert!(passages.len() >= 12, "{}", passages.len());
+        for p in &passages {
+            // 90 % of the peak at 100 + 4 degrees, 5 % at 100 + 38 degrees; the holdup is
+            // linear in the angle between samples, so the interpolation is exact.
+            assert!((p.start_angle - 104.0).abs() < 1e-6, "{p:?}");
+            assert!((p.empty_angle - 138.0).abs() < 1e-6, "{p:?}");
+            assert!((p.peak_mass - 0.01).abs() < 1e-15);
+            let expected = drum.start + (p.turn as f64 * 360.0 + 104.0 - drum.vane_angles[p.vane].to_degrees()) / 24.0;
+            assert!((p.start_time - expected).abs() < 1e-6, "{p:?} {expected}");
+        }
+        let summary = summarise(&metrics, &passages, &drum);
+        assert!((summary.discharge_interval.mean - 1.875).abs() < 1e-6);
+        assert!(summary.discharge_interval.std_dev < 1e-6);
+        // Coverage grows by 5 % a second from the start.
+        assert!((summary.coverage_50.unwrap() - 10.0).abs() < 1e-9);
+        assert!((summary.coverage_90.unwrap() - 18.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_vane_that_started_above_the_bottom_or_never_empties_gives_no_passage() {
+        let drum = en15051();
+        let settings = MetricSettings::default();
+        // 4 s: vane 0 reaches 96 degrees but is not empty (needs 5.83 s).
+        let metrics = constructed(0.05, 4.5);
+        assert!(discharges(&metrics, &drum, &settings).is_empty());
+        // Vane 3 starts at 135 degrees with 10 g in this construction, yet its first passage
+        // does not start at the bottom: it is left out.
+        let metrics = constructed(0.05, 8.0);
+        assert!(discharges(&metrics, &drum, &settings).iter().all(|p| p.vane != 3 || p.turn > 0));
+    }
+
+    #[test]
+    fn first_reach_interpolates() {
+        assert_eq!(first_reach(&[0.0, 1.0, 2.0], &[0.0, 0.4, 0.8], 0.6), Some(1.5));
+        assert_eq!(first_reach(&[0.0, 1.0], &[0.7, 0.8], 0.6), Some(0.0));
+        assert_eq!(first_reach(&[0.0, 1.0], &[0.1, 0.2], 0.6), None);
+    }
+}
