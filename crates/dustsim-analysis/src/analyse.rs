@@ -123,6 +123,14 @@ fn write(path: &Path, text: &str) -> Result<(), AnalysisError> {
         })
 }
 
+/// The tables [`DrumAnalysis::write_tables`] writes, relative to the run folder.
+pub const TABLE_FILES: [&str; 4] = [
+    "analysis/metrics.csv",
+    "analysis/discharge.csv",
+    "analysis/axial.csv",
+    "analysis/summary.json",
+];
+
 /// The column names of `metrics.csv` for a drum of `vanes` vanes.
 pub fn metrics_columns(vanes: usize) -> Vec<String> {
     let mut c: Vec<String> = [
@@ -181,7 +189,7 @@ impl DrumAnalysis {
             }
             t.push('\n');
         }
-        let path = out.join("metrics.csv");
+        let path = dir.join(TABLE_FILES[0]);
         write(&path, &t)?;
         written.push(path);
 
@@ -202,7 +210,7 @@ impl DrumAnalysis {
                 p.empty_angle
             );
         }
-        let path = out.join("discharge.csv");
+        let path = dir.join(TABLE_FILES[1]);
         write(&path, &t)?;
         written.push(path);
 
@@ -214,7 +222,7 @@ impl DrumAnalysis {
                 let _ = writeln!(t, "{},{},{},{},{}", m.time, k as f64 * bin, to, mass, count);
             }
         }
-        let path = out.join("axial.csv");
+        let path = dir.join(TABLE_FILES[2]);
         write(&path, &t)?;
         written.push(path);
 
@@ -226,7 +234,7 @@ impl DrumAnalysis {
             summary: self.summary.clone(),
             passages: self.passages.clone(),
         };
-        let path = out.join("summary.json");
+        let path = dir.join(TABLE_FILES[3]);
         let json = serde_json::to_string_pretty(&file).expect("the summary serialises");
         write(&path, &json)?;
         written.push(path);

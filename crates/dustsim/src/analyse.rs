@@ -1,11 +1,12 @@
 //! `dustsim analyse`: the drum metrics of a run folder recomputed from its frames, with the
 //! run's thresholds or others given on the command line.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use dustsim_analysis::analyse::{DrumAnalysis, analyse_drum};
+use dustsim_analysis::analyse::{ANALYSIS_DIR, DrumAnalysis, TABLE_FILES, analyse_drum};
+use dustsim_io::run_folder::RunFolder;
 use dustsim_analysis::frames::FramesReader;
 use dustsim_analysis::timeline::Spread;
 
@@ -91,7 +92,9 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
     }
     let analysis =
         analyse_drum(&args.dir, Some(settings)).map_err(|e| Failure::input(e.to_string()))?;
-    let written = write_analysis(&analysis, &args.dir)?;
+    // The folder is locked while its files are written: a run still writing it refuses.
+    let mut folder = RunFolder::open(&args.dir).map_err(|e| Failure::input(e.to_string()))?;
+    let written = write_analysis(&analysis, &mut folder)?;
     say!("{}", summary_text(&analysis));
     say!(
         "wrote {}",
@@ -104,10 +107,19 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Writes the analysis's tables into the run folder.
-pub fn write_analysis(analysis: &DrumAnalysis, dir: &Path) -> Result<Vec<PathBuf>, Failure> {
+/// Writes the analysis's tables into the run folder (each recorded in its manifest first).
+pub fn write_analysis(
+    analysis: &DrumAnalysis,
+    folder: &mut RunFolder,
+) -> Result<Vec<PathBuf>, Failure> {
+    folder
+        .create_dir(ANALYSIS_DIR)
+        .map_err(|e| Failure::run(e.to_string()))?;
+    for name in TABLE_FILES {
+        folder.claim(name).map_err(|e| Failure::run(e.to_string()))?;
+    }
     analysis
-        .write_tables(dir)
+        .write_tables(folder.dir())
         .map_err(|e| Failure::run(e.to_string()))
 }
 

@@ -9,6 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use clap::Args;
+use dustsim_analysis::analyse::analyse_drum;
 use dustsim_analysis::frames::FramesWriter;
 use dustsim_core::geometry::sphere_mesh::{MAX_CANDIDATES, MAX_MESH_CONTACTS, MESH_SLOTS};
 use dustsim_core::math::DQuat;
@@ -880,6 +881,20 @@ impl LawVisitor for Runner {
             }
             if finished || stop {
                 progress.finish();
+                if let Some(f) = frames.as_mut() {
+                    f.writer.flush().map_err(|e| io_failure(&out, e))?;
+                }
+                if scenario.tester.is_some() {
+                    match analyse_drum(&out, None) {
+                        Ok(analysis) => {
+                            crate::analyse::write_analysis(&analysis, &mut folder)?;
+                            let text = crate::analyse::summary_text(&analysis);
+                            say!("{text}");
+                            log.append(&format!("{text}\n"))?;
+                        }
+                        Err(e) => say!("warning: no drum metrics: {e}"),
+                    }
+                }
                 let steps = step - first_step;
                 let wall = start.elapsed().as_secs_f64();
                 let rate = world.particles.len() as f64 * steps as f64 / wall.max(1e-9);

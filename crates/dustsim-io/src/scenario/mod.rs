@@ -5,6 +5,7 @@
 //! and a hint.
 
 pub mod diagnostics;
+pub mod edit;
 pub mod model;
 pub mod parse;
 pub mod reader;
