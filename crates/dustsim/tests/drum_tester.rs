@@ -1,0 +1,132 @@
+//! The drum tester end to end: a run of the EN 15051 test with single spheres, its frames and
+//! its metrics read back, and their meaning checked against the drum's kinematics.
+
+mod common;
+
+use common::{dustsim, s, scratch, stderr};
+use dustsim_analysis::analyse::SummaryFile;
+use dustsim_analysis::frames::FramesReader;
+
+/// The EN 15051 test with `count` spheres of 3.7 mm spread along the length, for `duration`.
+fn sphere_test(duration: &str, count: u32, frames_every: &str) -> String {
+    include_str!("../../../examples/en15051-test/scenario.toml")
+        .replace(
+            "duration = \"61 s\"          # 1 s of settling, then 60 s of turning",
+            &format!("duration = \"{duration}\""),
+        )
+        .replace(
+            "kind = \"clump\"\ntemplate = \"pellet-4s\"     # the paper's models: \"pellet-1s\", \"pellet-2s\", \"pellet-3s\", \"pellet-4s\"\nparticle_mass = \"47 mg\"    # each model keeps the pellet's mass",
+            "kind = \"sphere\"\ndiameter = \"3.7 mm\"",
+        )
+        .replace(
+            "bulk_volume = \"35 cm^3\"\nbulk_density = \"560 kg/m^3\"\nplacement = \"front\"",
+            &format!("count = {count}\nplacement = \"length\""),
+        )
+        .replace("vtk_every = \"0.5 s\"", "vtk_every = false")
+        .replace(
+            "frames_every = \"0.05 s\"",
+            &format!("frames_every = \"{frames_every}\""),
+        )
+}
+
+#[test]
+fn the_drum_angle_of_every_frame_is_the_drum_speed_s_and_a_resume_continues_the_frames() {
+    let dir = scratch("drum-frames");
+    let file = dir.join("test.toml");
+    std::fs::write(&file, sphere_test("1.3 s", 100, "0.01 s")).unwrap();
+    let whole = dir.join("whole");
+    let o = dustsim(&["run", s(&file), "--out", s(&whole)], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut frames = FramesReader::open(&whole.join("frames.bin")).unwrap();
+    assert_eq!(frames.len(), 131, "a frame every 0.01 s from 0 to 1.3 s");
+    let header = frames.header.clone();
+    assert_eq!(header.bodies(), 100);
+    let drum = header.drum.clone().unwrap();
+    let all = frames.read_all().unwrap();
+    for f in &all {
+        // The frame's angle comes from the drum wall's pose; the nominal angle from the
+        // motion (start 1 s, 0.1 s ramp, 4 rpm).
+        let nominal = drum.nominal_angle(f.time);
+        assert!(
+            (f.drum_angle - nominal).abs() < 1e-9,
+            "t = {}: {} against {nominal}",
+            f.time,
+            f.drum_angle
+        );
+        assert!((f.time - f.step as f64 * all[1].time / all[1].step as f64).abs() < 1e-12);
+    }
+    // Between two frames after the ramp the vanes turn by exactly speed * dt.
+    let (a, b) = (&all[120], &all[121]);
+    let turned = b.drum_angle - a.drum_angle;
+    assert!((turned - drum.speed * (b.time - a.time)).abs() < 1e-12);
+
+    // Stopped and resumed, the frames are those of the uninterrupted run, byte for byte.
+    let parts = dir.join("parts");
+    let o = dustsim(
+        &["run", s(&file), "--out", s(&parts), "--stop-after-steps", "50000"],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    let o = dustsim(&["resume", s(&parts)], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(parts.join("frames.bin")).unwrap(),
+        std::fs::read(whole.join("frames.bin")).unwrap()
+    );
+    // The analysis of both is the same, and dustsim analyse recomputes it.
+    let summary = |d: &std::path::Path| {
+        std::fs::read_to_string(d.join("analysis/summary.json")).unwrap()
+    };
+    assert_eq!(summary(&parts), summary(&whole));
+    let o = dustsim(&["analyse", s(&whole), "--axial-bin", "0.02"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let axial = std::fs::read_to_string(whole.join("analysis/axial.csv")).unwrap();
+    assert!(axial.starts_with("time_s,bin_from_m,bin_to_m,mass_kg,count\n"));
+    let first: Vec<&str> = axial.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!((first[1], first[2]), ("0", "0.02"), "bins of the width asked for");
+    // Every frame's bins hold every particle.
+    let frame_count: usize = axial
+        .lines()
+        .skip(1)
+        .take(12)
+        .map(|l| l.split(',').nth(4).unwrap().parse::<usize>().unwrap())
+        .sum();
+    assert_eq!(frame_count, 100);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn single_spheres_leave_the_vanes_once_per_vane_pitch() {
+    let dir = scratch("drum-discharge");
+    let file = dir.join("test.toml");
+    // The drum starts at 1 s; vane 0 leaves the bottom then and is empty about 4.5 s later,
+    // the next every 1.875 s: by 9.5 s three passages are complete.
+    std::fs::write(&file, sphere_test("9.5 s", 400, "0.05 s")).unwrap();
+    let out = dir.join("run");
+    let o = dustsim(&["run", s(&file), "--out", s(&out)], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(out.join("analysis/summary.json")).unwrap();
+    let summary: SummaryFile = serde_json::from_str(&text).unwrap();
+    let passages = &summary.passages;
+    assert!(passages.len() >= 3, "{text}");
+    // Consecutive vanes: 0, then 7, 6 (turning positively, the vane behind comes next).
+    assert_eq!(
+        passages.iter().take(3).map(|p| p.vane).collect::<Vec<_>>(),
+        vec![0, 7, 6]
+    );
+    // The discharges follow each other at the vane period of 15 s / 8 = 1.875 s, within 5 %
+    // (each passage's start is read between frames 0.05 s apart, by linear interpolation).
+    let interval = summary.summary.discharge_interval;
+    assert!(
+        (interval.mean - 1.875).abs() < 0.094,
+        "{interval:?}: {text}"
+    );
+    // Each vane discharges after its face has turned past horizontal (90 degrees) and is
+    // empty before the top (180 degrees); the sample fills the length at once.
+    for p in passages {
+        assert!(p.start_angle > 60.0 && p.start_angle < p.empty_angle && p.empty_angle < 180.0, "{p:?}");
+        assert!(p.peak_mass > 0.0 && p.peak_mass < 400.0 * 2.5e-5);
+    }
+    assert_eq!(summary.summary.coverage_90, Some(0.0));
+    let _ = std::fs::remove_dir_all(&dir);
+}
