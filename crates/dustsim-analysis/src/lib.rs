@@ -6,4 +6,8 @@
 //! recomputes the results of any finished or stopped run.
 
 pub mod frames;
+mod numbers;
+pub mod raster;
+pub mod render;
 pub mod tester;
+mod text;
