@@ -7,6 +7,7 @@
 
 pub mod frames;
 mod numbers;
+pub mod plot;
 pub mod raster;
 pub mod render;
 pub mod tester;

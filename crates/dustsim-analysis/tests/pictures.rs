@@ -8,6 +8,7 @@ use std::f64::consts::TAU;
 use std::path::PathBuf;
 
 use dustsim_analysis::frames::{BodyShape, Frame, FramesHeader};
+use dustsim_analysis::plot::{Axis, Histogram, LinePlot};
 use dustsim_analysis::raster::{Image, WHITE};
 use dustsim_analysis::render::{
     Colouring, RenderOptions, Scene, SheetRow, View, contact_sheet, render,
@@ -149,6 +150,50 @@ fn check_png(path: &std::path::Path, width: u32, height: u32) -> Image {
         "{path:?} is nearly blank"
     );
     image
+}
+
+#[test]
+fn sample_plots() {
+    let dir = out_dir();
+    let t: Vec<f64> = (0..=400).map(|k| k as f64 * 0.05).collect();
+    let drum = en15051();
+    let plot = LinePlot::new(
+        "Vane holdup",
+        Axis::new("time", "s"),
+        Axis::new("holdup", "g"),
+    )
+    .series(
+        "vane 1",
+        t.iter()
+            .map(|t| (*t, 3.0 * (drum.nominal_angle(*t).sin().max(0.0)))),
+    )
+    .series(
+        "vane 2",
+        t.iter()
+            .map(|t| (*t, 2.5 * ((drum.nominal_angle(*t) - 0.8).sin().max(0.0)))),
+    );
+    let path = dir.join("plot-holdup.png");
+    plot.save(&path).unwrap();
+    check_png(&path, 900, 560);
+    let edges: Vec<f64> = (0..=40)
+        .map(|k| 1e-3 * 10f64.powf(k as f64 / 10.0))
+        .collect();
+    let spectrum = |peak: f64, n: f64| -> Vec<f64> {
+        (0..40)
+            .map(|k| (n * (-(k as f64 - peak).powi(2) / 30.0).exp()).round())
+            .collect()
+    };
+    let histogram = Histogram::new(
+        "Impact speeds",
+        Axis::new("normal impact speed", "m/s"),
+        Axis::new("impacts per bin", ""),
+    )
+    .series("particle-particle", &edges, &spectrum(14.0, 900.0))
+    .series("particle-vanes", &edges, &spectrum(22.0, 300.0))
+    .series("particle-shell", &edges, &spectrum(19.0, 450.0));
+    let path = dir.join("plot-impact-speeds.png");
+    histogram.save(&path).unwrap();
+    check_png(&path, 900, 560);
 }
 
 #[test]
