@@ -10,5 +10,6 @@ mod numbers;
 pub mod plot;
 pub mod raster;
 pub mod render;
+pub mod report;
 pub mod tester;
 mod text;

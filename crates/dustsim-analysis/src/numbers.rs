@@ -4,7 +4,7 @@
 /// Round tick values (1, 2 or 5 times a power of ten apart) in [`lo`, `hi`], about `count` of
 /// them, and their spacing.
 pub(crate) fn ticks(lo: f64, hi: f64, count: usize) -> (Vec<f64>, f64) {
-    if !(hi > lo) || !lo.is_finite() || !hi.is_finite() {
+    if hi <= lo || !lo.is_finite() || !hi.is_finite() {
         return (vec![lo], 1.0);
     }
     let raw = (hi - lo) / count.max(1) as f64;

@@ -122,9 +122,9 @@ impl Image {
         }
         let a = alpha.clamp(0.0, 1.0);
         let i = self.index(x as u32, y as u32);
-        for c in 0..3 {
+        for (c, &target) in colour.iter().enumerate() {
             let old = self.data[i + c] as f32;
-            self.data[i + c] = (old + (colour[c] as f32 - old) * a).round() as u8;
+            self.data[i + c] = (old + (target as f32 - old) * a).round() as u8;
         }
     }
 

@@ -383,7 +383,7 @@ impl Canvas {
     fn sphere(&mut self, camera: &Camera, centre: DVec3, radius: f64, colour: [u8; 3]) {
         let (sx, sy, sz) = camera.project(centre);
         let rp = radius * camera.scale;
-        if !(rp > 0.0) || !sx.is_finite() || !sy.is_finite() {
+        if rp <= 0.0 || !rp.is_finite() || !sx.is_finite() || !sy.is_finite() {
             return;
         }
         if rp < 0.75 {
@@ -640,7 +640,7 @@ fn downsample(image: &Image, s: u32) -> Image {
     }
     let (w, h) = (image.width() / s, image.height() / s);
     let mut data = Vec::with_capacity(3 * (w * h) as usize);
-    let n = (s * s) as u32;
+    let n = s * s;
     for y in 0..h {
         for x in 0..w {
             let mut sum = [0u32; 3];
@@ -824,12 +824,12 @@ impl Legend {
     }
 }
 
+/// Each scene's values (none when coloured by group) and the colour range over all of them.
+type SharedValues = (Vec<Option<Vec<f64>>>, Option<(f64, f64)>);
+
 /// The colour range and each scene's values for `options` over `scenes` (shared, so that one
 /// colour bar serves them all).
-fn shared_values(
-    scenes: &[&Scene],
-    options: &RenderOptions,
-) -> Result<(Vec<Option<Vec<f64>>>, Option<(f64, f64)>), PictureError> {
+fn shared_values(scenes: &[&Scene], options: &RenderOptions) -> Result<SharedValues, PictureError> {
     let mut all = Vec::new();
     let mut each = Vec::with_capacity(scenes.len());
     for s in scenes {

@@ -53,7 +53,6 @@ pub(crate) struct Anchor(pub f32, pub f32);
 impl Anchor {
     pub const LEFT_TOP: Anchor = Anchor(0.0, 0.0);
     pub const LEFT_MIDDLE: Anchor = Anchor(0.0, 0.5);
-    pub const CENTRE: Anchor = Anchor(0.5, 0.5);
     pub const CENTRE_BOTTOM: Anchor = Anchor(0.5, 1.0);
     pub const RIGHT_MIDDLE: Anchor = Anchor(1.0, 0.5);
 }
