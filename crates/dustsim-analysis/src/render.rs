@@ -143,7 +143,8 @@ pub struct RenderOptions {
     /// Whether the top view draws the vanes (the axial view always does).
     pub vanes: bool,
     /// Samples per pixel along each direction (1 to 8): the drum is drawn this many times
-    /// larger and averaged down, for smooth edges.
+    /// larger and averaged down, for smooth edges (lowered for large pictures, so that a
+    /// picture takes at most 8 million samples).
     pub supersampling: u32,
     /// Whether a single rendering carries the time label and the colour bar or legend (a
     /// contact sheet labels its grid instead).
@@ -590,6 +591,9 @@ enum BodyColours<'a> {
     Groups(&'a [usize]),
 }
 
+/// Most samples a cell is drawn with (its supersampling is lowered for large pictures).
+const MAX_SAMPLES: u64 = 8_000_000;
+
 /// The drum and its bodies, without labels, in a picture of [`cell_size`], drawn at
 /// `options.supersampling` times the size and averaged down (smooth edges, small spheres that
 /// keep their shading).
@@ -597,7 +601,9 @@ fn draw_cell(scene: &Scene, options: &RenderOptions, colours: BodyColours) -> Im
     let drum = scene.drum;
     let diameter = options.diameter_px.max(1);
     let (w, h) = cell_size(drum, options.view, diameter);
-    let s = options.supersampling.clamp(1, 8);
+    // At most MAX_SAMPLES samples (depth and colour) at a time.
+    let fit = ((MAX_SAMPLES as f64 / (w as f64 * h as f64)).sqrt() as u32).max(1);
+    let s = options.supersampling.clamp(1, 8).min(fit);
     let scale = (s * diameter) as f64 / (2.0 * drum.radius);
     let (sw, sh) = (s * w, s * h);
     let camera = Camera::new(drum, options.view, scale, 0.5 * sw as f64, 0.5 * sh as f64);
@@ -1201,45 +1207,48 @@ mod tests {
 
     #[test]
     fn vanes_stand_at_their_angle() {
-        let d = drum(8);
-        let h = header(&[]);
-        let angle = 0.3;
-        let f = frame(&[], &[], angle);
-        let image = render(
-            &Scene::new(&h, &d, &f),
-            &bare(View::Axial, Colouring::Speed),
-        )
-        .unwrap();
-        let (w, hgt) = (image.width() as f64, image.height() as f64);
-        let scale = 800.0 / 0.3;
-        // Angle theta from down in the direction of rotation: seen from the front end, down is
-        // down in the picture and forward (axis x down = +y) is to the left.
-        let at = |theta: f64, rho: f64| {
-            (
-                (w / 2.0 - rho * theta.sin() * scale) as u32,
-                (hgt / 2.0 + rho * theta.cos() * scale) as u32,
+        for sense in [1.0, -1.0] {
+            let d = DrumSpec { sense, ..drum(8) };
+            let h = header(&[]);
+            let angle = 0.3;
+            let f = frame(&[], &[], angle);
+            let image = render(
+                &Scene::new(&h, &d, &f),
+                &bare(View::Axial, Colouring::Speed),
             )
-        };
-        for k in 0..8 {
-            let theta = d.vane_angle(k, angle);
-            for i in 1..10 {
-                let rho = d.radius - d.vane_height * i as f64 / 10.0;
-                let (x, y) = at(theta, rho);
-                assert_eq!(image.pixel(x, y), VANE, "vane {k} at {rho} m");
+            .unwrap();
+            let (w, hgt) = (image.width() as f64, image.height() as f64);
+            let scale = 800.0 / 0.3;
+            // Angle theta from down in the direction of rotation: seen from the front end, down
+            // is down in the picture and forward (sense times axis x down = +y) is to the left
+            // for a positive sense, to the right for a negative one.
+            let at = |theta: f64, rho: f64| {
+                (
+                    (w / 2.0 - sense * rho * theta.sin() * scale) as u32,
+                    (hgt / 2.0 + rho * theta.cos() * scale) as u32,
+                )
+            };
+            for k in 0..8 {
+                let theta = d.vane_angle(k, angle);
+                for i in 1..10 {
+                    let rho = d.radius - d.vane_height * i as f64 / 10.0;
+                    let (x, y) = at(theta, rho);
+                    assert_eq!(image.pixel(x, y), VANE, "vane {k} at {rho} m");
+                }
+                // Halfway between two vanes, nothing.
+                let (x, y) = at(theta + TAU / 16.0, d.radius - 0.5 * d.vane_height);
+                assert_eq!(image.pixel(x, y), WHITE);
             }
-            // Halfway between two vanes, nothing.
-            let (x, y) = at(theta + TAU / 16.0, d.radius - 0.5 * d.vane_height);
+            // The bottom vane at angle 0.3 has moved forward from the bottom.
+            let (x, y) = at(0.3, 0.14);
+            assert_eq!((x < w as u32 / 2, y > hgt as u32 / 2), (sense > 0.0, true));
+            assert_eq!(image.pixel(x, y), VANE);
+            // The shell's circle at the top, just outside the radius; the inside white.
+            let (x, y) = at(std::f64::consts::PI + 0.2, d.radius + 1.5 / scale);
+            assert_eq!(image.pixel(x, y), SHELL);
+            let (x, y) = at(FRAC_PI_2 + 0.2, 0.05);
             assert_eq!(image.pixel(x, y), WHITE);
         }
-        // The bottom vane at angle 0.3 sits left of the bottom centre (it moved forward).
-        let (x, y) = at(0.3, 0.14);
-        assert!(x < w as u32 / 2 && y > hgt as u32 / 2);
-        assert_eq!(image.pixel(x, y), VANE);
-        // The shell's circle at the top, just outside the radius; the inside white.
-        let (x, y) = at(std::f64::consts::PI + 0.2, d.radius + 1.5 / scale);
-        assert_eq!(image.pixel(x, y), SHELL);
-        let (x, y) = at(FRAC_PI_2 + 0.2, 0.05);
-        assert_eq!(image.pixel(x, y), WHITE);
     }
 
     #[test]
