@@ -354,7 +354,9 @@ pub(crate) mod tests {
             down: [0.0, 0.0, -1.0],
             radius: 0.15,
             length: 0.23,
-            vane_angles: (0..8).map(|k| k as f64 * std::f64::consts::FRAC_PI_4).collect(),
+            vane_angles: (0..8)
+                .map(|k| k as f64 * std::f64::consts::FRAC_PI_4)
+                .collect(),
             vane_height: 0.025,
             vane_thickness: 0.002,
             sense: 1.0,
@@ -446,7 +448,11 @@ pub(crate) mod tests {
         assert_eq!((holdup[1].count, holdup[0].count), (1, 0));
         // Before the drum starts nothing is held.
         let still = frame(0.5, 0.0, &bodies);
-        assert!(held_by(&still, &h, &drum, &settings).iter().all(Option::is_none));
+        assert!(
+            held_by(&still, &h, &drum, &settings)
+                .iter()
+                .all(Option::is_none)
+        );
     }
 
     #[test]
@@ -454,22 +460,23 @@ pub(crate) mod tests {
         let drum = en15051();
         let settings = MetricSettings::default();
         // 10 bodies in the first bin (s = 5 mm), 10 in bin 11 (s = 115 mm): 2 of 23 bins.
-        let mut bodies: Vec<(DVec3, DVec3)> = (0..10)
-            .map(|_| at(&drum, 0.005, 0.1, 0.0, 0.0))
-            .collect();
+        let mut bodies: Vec<(DVec3, DVec3)> =
+            (0..10).map(|_| at(&drum, 0.005, 0.1, 0.0, 0.0)).collect();
         bodies.extend((0..10).map(|_| at(&drum, 0.115, 0.1, 0.0, 0.0)));
         let mut h = header(bodies.len());
         h.mass = vec![1e-3; bodies.len()];
         let a = axial(&frame(0.0, 0.0, &bodies), &h, &drum, &settings);
         assert_eq!(a.mass.len(), 23);
-        assert_eq!((a.count[0], a.count[11], a.count.iter().sum::<usize>()), (10, 10, 20));
+        assert_eq!(
+            (a.count[0], a.count[11], a.count.iter().sum::<usize>()),
+            (10, 10, 20)
+        );
         assert!((a.mean - 0.06).abs() < 1e-12);
         assert!((a.std_dev - 0.055).abs() < 1e-12);
         assert!((a.coverage - 2.0 / 23.0).abs() < 1e-15);
         // A bin holding less than 1 % of the particles is not covered: one body of 200.
-        let mut many: Vec<(DVec3, DVec3)> = (0..199)
-            .map(|_| at(&drum, 0.005, 0.1, 0.0, 0.0))
-            .collect();
+        let mut many: Vec<(DVec3, DVec3)> =
+            (0..199).map(|_| at(&drum, 0.005, 0.1, 0.0, 0.0)).collect();
         many.push(at(&drum, 0.225, 0.1, 0.0, 0.0));
         let a = axial(&frame(0.0, 0.0, &many), &header(200), &drum, &settings);
         assert_eq!(a.count[22], 1);
@@ -485,7 +492,10 @@ pub(crate) mod tests {
             at(&drum, 0.1, 0.02, 1.0, 0.0),
             // Two touching (centres 4.1 mm apart, within 5 % of 4 mm): not in flight.
             at(&drum, 0.1, 0.08, 0.0, 0.0),
-            (at(&drum, 0.1, 0.08, 0.0, 0.0).0 + DVec3::new(0.0041, 0.0, 0.0), DVec3::ZERO),
+            (
+                at(&drum, 0.1, 0.08, 0.0, 0.0).0 + DVec3::new(0.0041, 0.0, 0.0),
+                DVec3::ZERO,
+            ),
             // On the shell.
             at(&drum, 0.1, 0.148, 2.0, 0.0),
             // Against the back end wall.
@@ -508,7 +518,12 @@ pub(crate) mod tests {
                 DVec3::ZERO,
             ),
         ];
-        let flying = in_flight(&frame(2.0, 0.0, &bodies), &header(bodies.len()), &drum, &settings);
+        let flying = in_flight(
+            &frame(2.0, 0.0, &bodies),
+            &header(bodies.len()),
+            &drum,
+            &settings,
+        );
         assert_eq!(flying, vec![true, false, false, false, false, false, true]);
     }
 

@@ -1084,6 +1084,7 @@ mod tests {
             drum: None,
             gravity: [0.0, 0.0, -9.81],
             walls: vec![],
+            metrics: Default::default(),
         }
     }
 

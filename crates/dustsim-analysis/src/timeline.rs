@@ -296,7 +296,8 @@ mod tests {
             assert!((p.start_angle - 104.0).abs() < 1e-6, "{p:?}");
             assert!((p.empty_angle - 138.0).abs() < 1e-6, "{p:?}");
             assert!((p.peak_mass - 0.01).abs() < 1e-15);
-            let expected = drum.start + (p.turn as f64 * 360.0 + 104.0 - drum.vane_angles[p.vane].to_degrees()) / 24.0;
+            let expected = drum.start
+                + (p.turn as f64 * 360.0 + 104.0 - drum.vane_angles[p.vane].to_degrees()) / 24.0;
             assert!((p.start_time - expected).abs() < 1e-6, "{p:?} {expected}");
         }
         let summary = summarise(&metrics, &passages, &drum);
@@ -317,12 +318,19 @@ mod tests {
         // Vane 3 starts at 135 degrees with 10 g in this construction, yet its first passage
         // does not start at the bottom: it is left out.
         let metrics = constructed(0.05, 8.0);
-        assert!(discharges(&metrics, &drum, &settings).iter().all(|p| p.vane != 3 || p.turn > 0));
+        assert!(
+            discharges(&metrics, &drum, &settings)
+                .iter()
+                .all(|p| p.vane != 3 || p.turn > 0)
+        );
     }
 
     #[test]
     fn first_reach_interpolates() {
-        assert_eq!(first_reach(&[0.0, 1.0, 2.0], &[0.0, 0.4, 0.8], 0.6), Some(1.5));
+        assert_eq!(
+            first_reach(&[0.0, 1.0, 2.0], &[0.0, 0.4, 0.8], 0.6),
+            Some(1.5)
+        );
         assert_eq!(first_reach(&[0.0, 1.0], &[0.7, 0.8], 0.6), Some(0.0));
         assert_eq!(first_reach(&[0.0, 1.0], &[0.1, 0.2], 0.6), None);
     }

@@ -105,6 +105,7 @@ fn synthetic(
         drum: Some(drum.clone()),
         gravity: [0.0, 0.0, -9.81],
         walls: vec![],
+        metrics: Default::default(),
     };
     let frame = Frame {
         step: (time / 1e-5) as u64,

@@ -65,6 +65,7 @@ fn report() -> Report {
         drum: Some(drum.clone()),
         gravity: [0.0, 0.0, -9.81],
         walls: vec![],
+        metrics: Default::default(),
     };
     let position: Vec<DVec3> = (0..n)
         .map(|k| {

@@ -6,9 +6,9 @@ use std::process::ExitCode;
 
 use clap::Args;
 use dustsim_analysis::analyse::{ANALYSIS_DIR, DrumAnalysis, TABLE_FILES, analyse_drum};
-use dustsim_io::run_folder::RunFolder;
 use dustsim_analysis::frames::FramesReader;
 use dustsim_analysis::timeline::Spread;
+use dustsim_io::run_folder::RunFolder;
 
 use crate::run::Failure;
 
@@ -116,7 +116,9 @@ pub fn write_analysis(
         .create_dir(ANALYSIS_DIR)
         .map_err(|e| Failure::run(e.to_string()))?;
     for name in TABLE_FILES {
-        folder.claim(name).map_err(|e| Failure::run(e.to_string()))?;
+        folder
+            .claim(name)
+            .map_err(|e| Failure::run(e.to_string()))?;
     }
     analysis
         .write_tables(folder.dir())

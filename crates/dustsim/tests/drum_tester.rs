@@ -63,7 +63,14 @@ fn the_drum_angle_of_every_frame_is_the_drum_speed_s_and_a_resume_continues_the_
     // Stopped and resumed, the frames are those of the uninterrupted run, byte for byte.
     let parts = dir.join("parts");
     let o = dustsim(
-        &["run", s(&file), "--out", s(&parts), "--stop-after-steps", "50000"],
+        &[
+            "run",
+            s(&file),
+            "--out",
+            s(&parts),
+            "--stop-after-steps",
+            "50000",
+        ],
         &dir,
     );
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
@@ -74,16 +81,19 @@ fn the_drum_angle_of_every_frame_is_the_drum_speed_s_and_a_resume_continues_the_
         std::fs::read(whole.join("frames.bin")).unwrap()
     );
     // The analysis of both is the same, and dustsim analyse recomputes it.
-    let summary = |d: &std::path::Path| {
-        std::fs::read_to_string(d.join("analysis/summary.json")).unwrap()
-    };
+    let summary =
+        |d: &std::path::Path| std::fs::read_to_string(d.join("analysis/summary.json")).unwrap();
     assert_eq!(summary(&parts), summary(&whole));
     let o = dustsim(&["analyse", s(&whole), "--axial-bin", "0.02"], &dir);
     assert!(o.status.success(), "{}", stderr(&o));
     let axial = std::fs::read_to_string(whole.join("analysis/axial.csv")).unwrap();
     assert!(axial.starts_with("time_s,bin_from_m,bin_to_m,mass_kg,count\n"));
     let first: Vec<&str> = axial.lines().nth(1).unwrap().split(',').collect();
-    assert_eq!((first[1], first[2]), ("0", "0.02"), "bins of the width asked for");
+    assert_eq!(
+        (first[1], first[2]),
+        ("0", "0.02"),
+        "bins of the width asked for"
+    );
     // Every frame's bins hold every particle.
     let frame_count: usize = axial
         .lines()
@@ -124,7 +134,10 @@ fn single_spheres_leave_the_vanes_once_per_vane_pitch() {
     // Each vane discharges after its face has turned past horizontal (90 degrees) and is
     // empty before the top (180 degrees); the sample fills the length at once.
     for p in passages {
-        assert!(p.start_angle > 60.0 && p.start_angle < p.empty_angle && p.empty_angle < 180.0, "{p:?}");
+        assert!(
+            p.start_angle > 60.0 && p.start_angle < p.empty_angle && p.empty_angle < 180.0,
+            "{p:?}"
+        );
         assert!(p.peak_mass > 0.0 && p.peak_mass < 400.0 * 2.5e-5);
     }
     assert_eq!(summary.summary.coverage_90, Some(0.0));

@@ -45,7 +45,11 @@ fn segments(path: &str) -> Result<Vec<Segment>, EditError> {
                 }
                 None => (part, None),
             };
-            if key.is_empty() || !key.chars().all(|c| c.is_alphanumeric() || c == '_' || c == '-') {
+            if key.is_empty()
+                || !key
+                    .chars()
+                    .all(|c| c.is_alphanumeric() || c == '_' || c == '-')
+            {
                 return Err(bad());
             }
             Ok(Segment {
@@ -78,7 +82,9 @@ fn set_in(
         path: path.to_string(),
         what,
     };
-    let (seg, rest) = segs.split_first().ok_or_else(|| EditError::BadPath(path.into()))?;
+    let (seg, rest) = segs
+        .split_first()
+        .ok_or_else(|| EditError::BadPath(path.into()))?;
     if rest.is_empty() && seg.index.is_none() {
         match table.get_mut(&seg.key) {
             Some(existing) => {
@@ -108,7 +114,10 @@ fn set_in(
         let len = tables.len();
         let entry = tables.get_mut(i).ok_or_else(|| entries(len))?;
         if rest.is_empty() {
-            return Err(missing(format!("`{}[{i}]` is a table, not a value", seg.key)));
+            return Err(missing(format!(
+                "`{}[{i}]` is a table, not a value",
+                seg.key
+            )));
         }
         return set_in(entry, rest, value, path);
     }
@@ -156,12 +165,18 @@ count = 10
         let out = set_key(BASE, "shapes.pellet.template", Value::from("pellet-1s")).unwrap();
         assert!(out.contains("template = \"pellet-1s\"") && out.starts_with("# a comment kept"));
         let out = set_key(&out, "simulation.duration", Value::from("20 s")).unwrap();
-        assert!(out.contains("duration = \"20 s\"   # the duration"), "{out}");
+        assert!(
+            out.contains("duration = \"20 s\"   # the duration"),
+            "{out}"
+        );
         let out = set_key(&out, "simulation.contact.rolling", Value::from("relative")).unwrap();
         assert!(out.contains("rolling = \"relative\""), "{out}");
         let out = set_key(&out, "fill[1].count", Value::from(20)).unwrap();
         let out = set_key(&out, "fill[0].placement", Value::from("middle")).unwrap();
-        assert!(out.contains("placement = \"middle\"") && out.contains("count = 20"), "{out}");
+        assert!(
+            out.contains("placement = \"middle\"") && out.contains("count = 20"),
+            "{out}"
+        );
         let out = set_key(&out, "simulation.seed", Value::from(7)).unwrap();
         assert!(out.contains("seed = 7"));
         let doc: DocumentMut = out.parse().unwrap();
@@ -178,7 +193,13 @@ count = 10
             set_key(BASE, "geometry.drum.material", Value::from("x")),
             Err(EditError::Missing { what, .. }) if what.contains("no `geometry`")
         ));
-        assert!(matches!(set_key(BASE, "fill[x].count", Value::from(1)), Err(EditError::BadPath(_))));
-        assert!(matches!(set_key(BASE, "a..b", Value::from(1)), Err(EditError::BadPath(_))));
+        assert!(matches!(
+            set_key(BASE, "fill[x].count", Value::from(1)),
+            Err(EditError::BadPath(_))
+        ));
+        assert!(matches!(
+            set_key(BASE, "a..b", Value::from(1)),
+            Err(EditError::BadPath(_))
+        ));
     }
 }
