@@ -82,24 +82,28 @@ pub fn analyse_drum(
     dir: &Path,
     settings: Option<MetricSettings>,
 ) -> Result<DrumAnalysis, AnalysisError> {
-    let (header, frames) = read_frames(dir)?;
+    let mut reader = FramesReader::open(&dir.join(FRAMES_FILE))?;
+    let header = reader.header.clone();
     let Some(drum) = header.drum.clone() else {
         return Err(AnalysisError::Nothing(format!(
             "{}: the run has no drum tester (add a [tester] section naming the drum)",
             dir.display()
         )));
     };
-    if frames.is_empty() {
+    if reader.is_empty() {
         return Err(AnalysisError::Nothing(format!(
             "{}: {FRAMES_FILE} holds no frame yet",
             dir.display()
         )));
     }
     let settings = settings.unwrap_or(header.metrics);
-    let metrics: Vec<FrameMetrics> = frames
-        .iter()
-        .map(|f| frame_metrics(f, &header, &drum, &settings))
-        .collect();
+    // Frame by frame: a long run's frames need not fit in memory at once.
+    let mut frame = Frame::default();
+    let mut metrics = Vec::with_capacity(reader.len() as usize);
+    for k in 0..reader.len() {
+        reader.read_into(k, &mut frame)?;
+        metrics.push(frame_metrics(&frame, &header, &drum, &settings));
+    }
     let passages = discharges(&metrics, &drum, &settings);
     let summary = summarise(&metrics, &passages, &drum);
     Ok(DrumAnalysis {

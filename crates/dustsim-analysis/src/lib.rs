@@ -41,6 +41,7 @@
 
 pub mod analyse;
 pub mod drum;
+pub mod figures;
 pub mod frames;
 mod numbers;
 pub mod plot;

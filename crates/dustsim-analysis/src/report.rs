@@ -35,8 +35,9 @@ pub struct SummaryRow {
     pub value: f64,
     /// Its unit (empty for a pure number).
     pub unit: String,
-    /// The source paper's value of the same metric, in `unit`, where it gives one.
-    pub paper: Option<f64>,
+    /// The source paper's figure for the same metric, in `unit`, where it gives one, as text
+    /// (a value, or a range such as "13.5-15.5").
+    pub paper: Option<String>,
     /// A note (where the paper's value comes from, e.g. its figure; how the value was found).
     pub note: String,
 }
@@ -91,14 +92,14 @@ impl Report {
         metric: impl Into<String>,
         value: f64,
         unit: impl Into<String>,
-        paper: Option<f64>,
+        paper: Option<&str>,
         note: impl Into<String>,
     ) -> &mut Self {
         self.summary.push(SummaryRow {
             metric: metric.into(),
             value,
             unit: unit.into(),
-            paper,
+            paper: paper.map(str::to_string),
             note: note.into(),
         });
         self
@@ -217,9 +218,7 @@ impl Report {
                     escape(&r.metric),
                     escape(&significant(r.value, 4)),
                     escape(&r.unit),
-                    r.paper
-                        .map(|p| escape(&significant(p, 4)))
-                        .unwrap_or_default(),
+                    r.paper.as_deref().map(escape).unwrap_or_default(),
                     escape(&r.note)
                 );
             }
@@ -319,7 +318,7 @@ mod tests {
         r.paragraph("An EN 15051 drum, 4 rpm.")
             .parameter("drum speed", 4, "rpm")
             .parameter("particles", 400, "")
-            .summary("mean holdup", 1.23456, "g", Some(1.1), "paper's Fig. 7")
+            .summary("mean holdup", 1.23456, "g", Some("1.1"), "paper's Fig. 7")
             .summary("discharge angle", 97.0, "degree", None, "");
         r.section("Pictures")
             .figure(&image, "The drum at t = 1 s")

@@ -123,7 +123,7 @@ fn report() -> Report {
         .parameter("drum", "EN 15051", "")
         .parameter("inner diameter", 0.3, "m")
         .parameter("speed", 4, "rpm")
-        .summary("mean vane holdup", 1.2345, "g", Some(1.1), "Fig. 7")
+        .summary("mean vane holdup", 1.2345, "g", Some("1.1"), "Fig. 7")
         .summary("discharge angle", 97.5, "degree", None, "first vane")
         .summary("impact energy", 2.5e-7, "J", None, "");
     r.section("Pictures")

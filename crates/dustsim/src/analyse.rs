@@ -5,7 +5,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use dustsim_analysis::analyse::{ANALYSIS_DIR, DrumAnalysis, TABLE_FILES, analyse_drum};
+use dustsim_analysis::analyse::{
+    ANALYSIS_DIR, DrumAnalysis, FRAMES_FILE, TABLE_FILES, analyse_drum,
+};
+use dustsim_analysis::figures::{DEFAULT_PICTURE_TIMES, PLOT_FILES, picture_files, picture_frames};
+use dustsim_analysis::frames::Frame;
 use dustsim_analysis::frames::FramesReader;
 use dustsim_analysis::timeline::Spread;
 use dustsim_io::run_folder::RunFolder;
@@ -32,6 +36,9 @@ pub struct AnalyseArgs {
     /// A bin is covered when it holds at least this share of the particles.
     #[arg(long)]
     coverage_share: Option<f64>,
+    /// Times of the pictures, s after the drum's start (the last frame is always drawn).
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_PICTURE_TIMES)]
+    pictures_at: Vec<f64>,
 }
 
 /// Runs the analysis and prints the summary.
@@ -94,35 +101,62 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
         analyse_drum(&args.dir, Some(settings)).map_err(|e| Failure::input(e.to_string()))?;
     // The folder is locked while its files are written: a run still writing it refuses.
     let mut folder = RunFolder::open(&args.dir).map_err(|e| Failure::input(e.to_string()))?;
-    let written = write_analysis(&analysis, &mut folder)?;
+    let written = write_analysis(&analysis, &mut folder, &args.pictures_at)?;
     say!("{}", summary_text(&analysis));
     say!(
-        "wrote {}",
-        written
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
+        "wrote {} files in {} (tables, plots, pictures)",
+        written.len(),
+        args.dir.join(ANALYSIS_DIR).display()
     );
     Ok(ExitCode::SUCCESS)
 }
 
-/// Writes the analysis's tables into the run folder (each recorded in its manifest first).
+/// Writes the analysis's tables, plots and pictures (of the frames nearest `picture_times`, s
+/// after the drum's start, and of the last frame) into the run folder, each recorded in its
+/// manifest first.
 pub fn write_analysis(
     analysis: &DrumAnalysis,
     folder: &mut RunFolder,
+    picture_times: &[f64],
 ) -> Result<Vec<PathBuf>, Failure> {
-    folder
-        .create_dir(ANALYSIS_DIR)
-        .map_err(|e| Failure::run(e.to_string()))?;
-    for name in TABLE_FILES {
-        folder
-            .claim(name)
-            .map_err(|e| Failure::run(e.to_string()))?;
+    let fail = |e: &dyn std::fmt::Display| Failure::run(e.to_string());
+    let mut times = picture_times.to_vec();
+    if let Some(last) = analysis.metrics.last() {
+        times.push(last.time - analysis.drum.start);
     }
-    analysis
-        .write_tables(folder.dir())
-        .map_err(|e| Failure::run(e.to_string()))
+    let chosen = picture_frames(analysis, &times);
+    let mut reader = FramesReader::open(&folder.dir().join(FRAMES_FILE)).map_err(|e| fail(&e))?;
+    let frames = chosen
+        .iter()
+        .map(|&k| {
+            let mut f = Frame::default();
+            reader.read_into(k as u64, &mut f).map(|()| f)
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| fail(&e))?;
+    let frame_times: Vec<f64> = frames.iter().map(|f| f.time).collect();
+    folder.create_dir(ANALYSIS_DIR).map_err(|e| fail(&e))?;
+    folder
+        .create_dir(format!("{ANALYSIS_DIR}/pictures"))
+        .map_err(|e| fail(&e))?;
+    let names: Vec<String> = TABLE_FILES
+        .iter()
+        .chain(PLOT_FILES.iter())
+        .map(|s| s.to_string())
+        .chain(picture_files(&frame_times))
+        .collect();
+    for name in &names {
+        folder.claim(name).map_err(|e| fail(&e))?;
+    }
+    let dir = folder.dir();
+    let mut written = analysis.write_tables(dir).map_err(|e| fail(&e))?;
+    written.extend(analysis.write_plots(dir).map_err(|e| fail(&e))?);
+    written.extend(
+        analysis
+            .write_pictures(dir, &frames)
+            .map_err(|e| fail(&e))?,
+    );
+    Ok(written)
 }
 
 fn spread(s: &Spread, unit: &str, digits: usize) -> String {

@@ -34,6 +34,7 @@ mod bench;
 mod export;
 mod frames;
 mod new;
+mod report;
 mod run;
 mod validate;
 
@@ -83,6 +84,13 @@ enum Command {
     ///   dustsim analyse runs/front --discharge-start 0.8
     #[command(verbatim_doc_comment)]
     Analyse(analyse::AnalyseArgs),
+    /// Write a self-contained HTML page of a drum run (parameters, pictures, plots, the summary
+    /// beside the source paper's figures) as DIR/report.html, viewable offline.
+    ///
+    /// Example:
+    ///   dustsim report runs/front
+    #[command(verbatim_doc_comment)]
+    Report(report::ReportArgs),
     /// Write a scenario's mesh walls (generated drums, meshes from files) as STL files.
     ///
     /// Example:
@@ -125,6 +133,7 @@ fn main() -> ExitCode {
         Command::New(args) => new::run(&args),
         Command::Export(args) => export::run(&args),
         Command::Analyse(args) => analyse::run(&args),
+        Command::Report(args) => report::run(&args),
         Command::Bench(args) => {
             bench::run(&args).map_err(|message| run::Failure { code: 1, message })
         }

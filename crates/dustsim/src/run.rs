@@ -887,7 +887,11 @@ impl LawVisitor for Runner {
                 if scenario.tester.is_some() {
                     match analyse_drum(&out, None) {
                         Ok(analysis) => {
-                            crate::analyse::write_analysis(&analysis, &mut folder)?;
+                            crate::analyse::write_analysis(
+                                &analysis,
+                                &mut folder,
+                                &dustsim_analysis::figures::DEFAULT_PICTURE_TIMES,
+                            )?;
                             let text = crate::analyse::summary_text(&analysis);
                             say!("{text}");
                             log.append(&format!("{text}\n"))?;

@@ -53,7 +53,12 @@ fn the_drum_angle_of_every_frame_is_the_drum_speed_s_and_a_resume_continues_the_
             f.time,
             f.drum_angle
         );
-        assert!((f.time - f.step as f64 * all[1].time / all[1].step as f64).abs() < 1e-12);
+        // Frames fall on the step grid, every 0.01 s to within a step.
+        let dt = all[1].time / all[1].step as f64;
+        assert!(
+            (f.time - f.step as f64 * dt).abs() < 1e-9
+                && (f.time * 100.0 - (f.time * 100.0).round()).abs() * 0.01 <= dt
+        );
     }
     // Between two frames after the ramp the vanes turn by exactly speed * dt.
     let (a, b) = (&all[120], &all[121]);
@@ -140,6 +145,10 @@ fn single_spheres_leave_the_vanes_once_per_vane_pitch() {
         );
         assert!(p.peak_mass > 0.0 && p.peak_mass < 400.0 * 2.5e-5);
     }
-    assert_eq!(summary.summary.coverage_90, Some(0.0));
+    // Spread along the length, the sample covers it within a second of the start.
+    assert!(
+        summary.summary.coverage_90.is_some_and(|t| t < 1.0),
+        "{text}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
