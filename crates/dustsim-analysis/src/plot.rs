@@ -122,17 +122,24 @@ impl LinePlot {
             ),
             |(a, b, c, d), p| (a.min(p.0), b.max(p.0), c.min(p.1), d.max(p.1)),
         );
-        if !(x0.is_finite() && y0.is_finite()) {
-            return Err(PictureError::Invalid(format!(
-                "\"{}\" has no point to plot",
-                self.title
-            )));
-        }
+        // Without a point (a run too short for what the plot shows) the axes are drawn empty,
+        // the title saying so.
+        let empty = !(x0.is_finite() && y0.is_finite());
+        let (x0, x1, y0, y1) = if empty {
+            (0.0, 1.0, 0.0, 1.0)
+        } else {
+            (x0, x1, y0, y1)
+        };
+        let title = if empty {
+            format!("{} (no data)", self.title)
+        } else {
+            self.title.clone()
+        };
         let (x0, x1) = widen(x0, x1, 0.0);
         let (y0, y1) = widen(y0, y1, 0.05);
         draw(self.width, self.height, |root, fs| {
             let mut chart = ChartBuilder::on(root)
-                .caption(&self.title, (FAMILY, 1.25 * fs))
+                .caption(&title, (FAMILY, 1.25 * fs))
                 .margin((0.9 * fs) as i32)
                 .x_label_area_size((3.2 * fs) as i32)
                 .y_label_area_size((4.8 * fs) as i32)
@@ -449,11 +456,12 @@ mod tests {
             "{} coloured pixels",
             coloured(&image)
         );
-        assert!(
-            LinePlot::new("empty", Axis::new("t", "s"), Axis::new("y", ""))
-                .render()
-                .is_err()
-        );
+        // No data: empty axes, titled so, still a picture.
+        let empty = LinePlot::new("empty", Axis::new("t", "s"), Axis::new("y", ""))
+            .series("nothing", [(f64::NAN, 1.0)])
+            .render()
+            .unwrap();
+        assert!(empty.count_not(WHITE) > 500);
         std::fs::remove_file(&path).unwrap();
     }
 

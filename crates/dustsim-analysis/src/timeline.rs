@@ -122,6 +122,12 @@ fn nan_from_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error
     Option::<f64>::deserialize(d).map(|x| x.unwrap_or(f64::NAN))
 }
 
+/// A pair of numbers that JSON writes with `null` for NaN, read back as NaN.
+fn nan_pair_from_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<(f64, f64), D::Error> {
+    <(Option<f64>, Option<f64>)>::deserialize(d)
+        .map(|(a, b)| (a.unwrap_or(f64::NAN), b.unwrap_or(f64::NAN)))
+}
+
 /// Mean, standard deviation and number of values (NaN for none).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Spread {
@@ -181,8 +187,10 @@ pub struct DrumSummary {
     /// Time after the drum's start at which the coverage first reached 90 %, s.
     pub coverage_90: Option<f64>,
     /// Coverage at the start of the drum and at the last frame.
+    #[serde(deserialize_with = "nan_pair_from_null")]
     pub coverage_first_last: (f64, f64),
     /// Axial standard deviation at the drum's start and at the last frame, m.
+    #[serde(deserialize_with = "nan_pair_from_null")]
     pub axial_std_first_last: (f64, f64),
     /// Centre-of-mass angle of the bed while the drum turns at full speed, degrees.
     pub bed_centre_angle: Spread,
@@ -323,6 +331,16 @@ mod tests {
                 .iter()
                 .all(|p| p.vane != 3 || p.turn > 0)
         );
+    }
+
+    #[test]
+    fn a_summary_with_nothing_measured_reads_back_from_json() {
+        let drum = en15051();
+        let summary = summarise(&[], &[], &drum);
+        let json = serde_json::to_string(&summary).unwrap();
+        let back: DrumSummary = serde_json::from_str(&json).unwrap();
+        assert!(back.discharge_start_angle.mean.is_nan() && back.coverage_first_last.0.is_nan());
+        assert_eq!(back.discharge_start_angle.n, 0);
     }
 
     #[test]

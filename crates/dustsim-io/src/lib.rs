@@ -8,5 +8,6 @@ pub mod csv;
 pub mod run_folder;
 pub mod scenario;
 pub mod stl;
+pub mod study;
 pub mod units;
 pub mod vtk;

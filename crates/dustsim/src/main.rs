@@ -36,6 +36,7 @@ mod frames;
 mod new;
 mod report;
 mod run;
+mod study;
 mod validate;
 
 use std::process::ExitCode;
@@ -91,6 +92,16 @@ enum Command {
     ///   dustsim report runs/front
     #[command(verbatim_doc_comment)]
     Report(report::ReportArgs),
+    /// Run a grid of scenarios (any scenario keys as axes: placements, shape models,
+    /// friction...) as independent single-threaded runs, as many at once as there are cores;
+    /// finished runs are skipped, stopped ones resumed. Writes study.csv, study.md and contact
+    /// sheets.
+    ///
+    /// Examples:
+    ///   dustsim study examples/drum-study/study.toml
+    ///   dustsim study study.toml --list
+    #[command(verbatim_doc_comment)]
+    Study(study::StudyArgs),
     /// Write a scenario's mesh walls (generated drums, meshes from files) as STL files.
     ///
     /// Example:
@@ -134,6 +145,7 @@ fn main() -> ExitCode {
         Command::Export(args) => export::run(&args),
         Command::Analyse(args) => analyse::run(&args),
         Command::Report(args) => report::run(&args),
+        Command::Study(args) => study::run(&args),
         Command::Bench(args) => {
             bench::run(&args).map_err(|message| run::Failure { code: 1, message })
         }

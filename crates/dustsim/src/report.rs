@@ -253,14 +253,10 @@ fn build(
             "From above (front end at the left), coloured by speed, at the last frame.",
         ),
     ] {
-        if let Some(last) = written
-            .iter()
-            .filter(|p| {
-                p.file_name()
-                    .is_some_and(|n| n.to_string_lossy().starts_with(prefix))
-            })
-            .next_back()
-        {
+        if let Some(last) = written.iter().rfind(|p| {
+            p.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with(prefix))
+        }) {
             r.figure_file(last, caption).map_err(|e| fail(&e))?;
         }
     }

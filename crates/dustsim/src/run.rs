@@ -52,6 +52,9 @@ pub struct RunArgs {
     /// holds the scenario file or the current directory.
     #[arg(long)]
     force: bool,
+    /// Threads to step the world on (default: every core; results are the same for any).
+    #[arg(long)]
+    threads: Option<usize>,
     /// Stop as if interrupted after this many steps (writes the checkpoint; for testing resume).
     #[arg(long, hide = true)]
     stop_after_steps: Option<u64>,
@@ -70,6 +73,9 @@ pub struct ResumeArgs {
     /// a finished run.
     #[arg(long)]
     until: Option<String>,
+    /// Threads to step the world on (default: every core; results are the same for any).
+    #[arg(long)]
+    threads: Option<usize>,
     /// Stop as if interrupted after this many steps (writes the checkpoint; for testing resume).
     #[arg(long, hide = true)]
     stop_after_steps: Option<u64>,
@@ -142,8 +148,21 @@ fn read_file(path: &Path) -> Result<String, Failure> {
         .map_err(|e| Failure::input(format!("cannot read {}: {e}", path.display())))
 }
 
+/// Sets the number of threads the world steps on (None: every core).
+fn use_threads(threads: Option<usize>) -> Result<(), Failure> {
+    match threads {
+        Some(0) => Err(Failure::input("--threads 0: give 1 or more")),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| Failure::run(format!("cannot start {n} threads: {e}"))),
+        None => Ok(()),
+    }
+}
+
 /// `dustsim run`.
 pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
+    use_threads(args.threads)?;
     let (name, source) = match &args.file {
         Some(path) => (path.display().to_string(), read_file(path)?),
         None => {
@@ -187,6 +206,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
 
 /// `dustsim resume`.
 pub fn resume(args: &ResumeArgs) -> Result<ExitCode, Failure> {
+    use_threads(args.threads)?;
     let folder = RunFolder::open(&args.dir).map_err(|e| Failure::input(e.to_string()))?;
     let loaded = load_run_checkpoint(&args.dir).map_err(|e| {
         Failure::input(format!(
@@ -884,21 +904,6 @@ impl LawVisitor for Runner {
                 if let Some(f) = frames.as_mut() {
                     f.writer.flush().map_err(|e| io_failure(&out, e))?;
                 }
-                if scenario.tester.is_some() {
-                    match analyse_drum(&out, None) {
-                        Ok(analysis) => {
-                            crate::analyse::write_analysis(
-                                &analysis,
-                                &mut folder,
-                                &dustsim_analysis::figures::DEFAULT_PICTURE_TIMES,
-                            )?;
-                            let text = crate::analyse::summary_text(&analysis);
-                            say!("{text}");
-                            log.append(&format!("{text}\n"))?;
-                        }
-                        Err(e) => say!("warning: no drum metrics: {e}"),
-                    }
-                }
                 let steps = step - first_step;
                 let wall = start.elapsed().as_secs_f64();
                 let rate = world.particles.len() as f64 * steps as f64 / wall.max(1e-9);
@@ -916,6 +921,35 @@ impl LawVisitor for Runner {
                     world.time(),
                     dropped_summary(world.dropped_contacts()),
                 ))?;
+                // The drum metrics, after the run's end is on record: a problem drawing them
+                // is a warning, never a failed run (`dustsim analyse` redoes them).
+                if scenario.tester.is_some() {
+                    let analysed = analyse_drum(&out, None)
+                        .map_err(|e| Failure::run(e.to_string()))
+                        .and_then(|analysis| {
+                            crate::analyse::write_analysis(
+                                &analysis,
+                                &mut folder,
+                                &dustsim_analysis::figures::DEFAULT_PICTURE_TIMES,
+                            )
+                            .map(|_| crate::analyse::summary_text(&analysis))
+                        });
+                    match analysed {
+                        Ok(text) => {
+                            say!("{text}");
+                            log.append(&format!("{text}\n"))?;
+                        }
+                        Err(e) => {
+                            let message = format!(
+                                "warning: no drum metrics: {}; try again with: dustsim analyse {}",
+                                e.message,
+                                out.display()
+                            );
+                            say!("{message}");
+                            log.append(&format!("{message}\n"))?;
+                        }
+                    }
+                }
                 say!(
                     "{} at t = {:.6} s after {steps} steps in {}: {rate:.3e} particle-steps/s; output in {}",
                     if finished { "finished" } else { "interrupted" },

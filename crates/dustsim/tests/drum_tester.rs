@@ -152,3 +152,66 @@ fn single_spheres_leave_the_vanes_once_per_vane_pitch() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_study_runs_its_grid_once_and_tabulates_it() {
+    let dir = scratch("drum-study");
+    std::fs::write(dir.join("test.toml"), sphere_test("0.4 s", 30, "0.05 s")).unwrap();
+    std::fs::write(
+        dir.join("study.toml"),
+        "base = \"test.toml\"\njobs = 2\nset = { \"simulation.seed\" = 3 }\n\n[[axis]]\nname = \"placement\"\nkey = \"fill[0].placement\"\nvalues = [\"front\", \"middle\"]\n",
+    )
+    .unwrap();
+    let o = dustsim(&["study", "study.toml", "--out", "out"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(dir.join("out/study.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    assert_eq!(&header[..4], ["point", "placement", "state", "particles"]);
+    assert_eq!(lines.len(), 3, "{csv}");
+    for (line, placement) in lines[1..].iter().zip(["front", "middle"]) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), header.len(), "{line}");
+        assert_eq!(
+            (cells[1], cells[2], cells[3]),
+            (placement, "finished", "30")
+        );
+        // Each point is a scenario a user can run alone, and its run used it.
+        let point =
+            std::fs::read_to_string(dir.join(format!("out/points/{}.toml", cells[0]))).unwrap();
+        assert!(
+            point.contains(&format!("placement = \"{placement}\"")) && point.contains("seed = 3")
+        );
+        let used =
+            std::fs::read_to_string(dir.join(format!("out/{}/scenario.toml", cells[0]))).unwrap();
+        assert_eq!(used, point);
+    }
+    // The front heap sits nearer the front end than the middle one: their axial means differ.
+    let mean = |name: &str| {
+        let m =
+            std::fs::read_to_string(dir.join(format!("out/{name}/analysis/metrics.csv"))).unwrap();
+        m.lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .nth(3)
+            .unwrap()
+            .parse::<f64>()
+            .unwrap()
+    };
+    assert!(mean("placement-front") < 0.05 && (mean("placement-middle") - 0.115).abs() < 0.02);
+    // Run again: nothing to do.
+    let o = dustsim(&["study", "study.toml", "--out", "out"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("2 points already finished: skipped"),
+        "{}",
+        stderr(&o)
+    );
+    // A point whose scenario changed is refused rather than mixed into the table.
+    std::fs::write(dir.join("test.toml"), sphere_test("0.5 s", 30, "0.05 s")).unwrap();
+    let o = dustsim(&["study", "study.toml", "--out", "out"], &dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("differs from the one its run"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

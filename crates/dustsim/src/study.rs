@@ -1,0 +1,507 @@
+//! `dustsim study`: a grid of runs (any scenario keys as axes) as independent single-threaded
+//! processes, as many at once as there are cores, each in its own folder with its own scenario
+//! file and command line; finished runs are skipped and stopped ones resumed, so a study that
+//! was stopped goes on where it was. It ends with one comparison table (CSV and Markdown) and
+//! contact sheets of the drum pictures.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitCode, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use clap::Args;
+use dustsim_analysis::analyse::{FRAMES_FILE, SummaryFile};
+use dustsim_analysis::figures::DEFAULT_PICTURE_TIMES;
+use dustsim_analysis::frames::{Frame, FramesHeader, FramesReader};
+use dustsim_analysis::render::{Colouring, RenderOptions, Scene, SheetRow, View, contact_sheet};
+use dustsim_io::study::{StudyPoint, absolute_inputs, read_study};
+
+use crate::run::{Failure, human_time};
+
+/// Options of `dustsim study`.
+#[derive(Debug, Args)]
+pub struct StudyArgs {
+    /// The study file (TOML: base scenario, axes, keys set in every run; docs/drum-study.md).
+    file: PathBuf,
+    /// Folder of the study's runs and tables (default: `runs/<study file name>`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Runs at once (default: the study's `jobs`, else the number of cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Only list the points and their state; run nothing.
+    #[arg(long)]
+    list: bool,
+}
+
+/// Where a point stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum State {
+    /// Not started.
+    New,
+    /// Started and stopped: it resumes.
+    Stopped,
+    /// Finished.
+    Finished,
+}
+
+impl State {
+    fn of(dir: &Path) -> State {
+        let log = std::fs::read_to_string(dir.join("run.log")).unwrap_or_default();
+        match log.lines().rev().find(|l| l.starts_with("status: ")) {
+            Some("status: finished") => State::Finished,
+            Some(_) => State::Stopped,
+            None if dir.join("checkpoint.dsc").exists() => State::Stopped,
+            None => State::New,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            State::New => "to run",
+            State::Stopped => "stopped (resumes)",
+            State::Finished => "finished",
+        }
+    }
+}
+
+/// Runs the study.
+pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
+    let text = std::fs::read_to_string(&args.file)
+        .map_err(|e| Failure::input(format!("cannot read {}: {e}", args.file.display())))?;
+    let dir = args
+        .file
+        .parent()
+        .map_or(PathBuf::from("."), Path::to_path_buf);
+    let study = read_study(&text, &dir)
+        .map_err(|e| Failure::input(format!("{}: {e}", args.file.display())))?;
+    let base = std::fs::read_to_string(&study.base).map_err(|e| {
+        Failure::input(format!(
+            "{}: base = {}: {e}",
+            args.file.display(),
+            study.base.display()
+        ))
+    })?;
+    let base_dir = study
+        .base
+        .parent()
+        .map_or(PathBuf::from("."), Path::to_path_buf);
+    let base = absolute_inputs(&base, &base_dir.canonicalize().unwrap_or(base_dir.clone()))
+        .map_err(|e| Failure::input(format!("{}: {e}", study.base.display())))?;
+    let points = study
+        .points(&base)
+        .map_err(|e| Failure::input(format!("{}: {e}", args.file.display())))?;
+    let stem = args
+        .file
+        .file_stem()
+        .map_or("study".into(), |s| s.to_string_lossy().to_string());
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(stem));
+    let scenarios = out.join("points");
+    std::fs::create_dir_all(&scenarios)
+        .map_err(|e| Failure::run(format!("{}: {e}", scenarios.display())))?;
+
+    // Each point's scenario file; a point whose file changed since its run is refused (its
+    // results would not be those of the study as it now reads).
+    let mut states = Vec::new();
+    for p in &points {
+        let file = scenarios.join(format!("{}.toml", p.name));
+        let run_dir = out.join(&p.name);
+        let state = State::of(&run_dir);
+        if state != State::New {
+            let used = std::fs::read_to_string(run_dir.join("scenario.toml")).unwrap_or_default();
+            if used != p.scenario {
+                return Err(Failure::input(format!(
+                    "point {}: its scenario differs from the one its run in {} used; remove that folder to run it again, or give the study another --out",
+                    p.name,
+                    run_dir.display()
+                )));
+            }
+        }
+        std::fs::write(&file, &p.scenario)
+            .map_err(|e| Failure::run(format!("{}: {e}", file.display())))?;
+        states.push(state);
+    }
+    let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
+    say!(
+        "study of {} points ({}) in {}",
+        points.len(),
+        study
+            .axes
+            .iter()
+            .map(|a| format!("{} x {}", a.values.len(), a.name))
+            .collect::<Vec<_>>()
+            .join(", "),
+        out.display()
+    );
+    if args.list {
+        for (p, s) in points.iter().zip(&states) {
+            say!("  {:<40} {}", p.name, s.name());
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let jobs = args
+        .jobs
+        .or(study.jobs)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let flag = interrupted.clone();
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+
+    let exe = std::env::current_exe().map_err(|e| Failure::run(e.to_string()))?;
+    let mut queue: Vec<usize> = (0..points.len())
+        .filter(|&k| states[k] != State::Finished)
+        .collect();
+    queue.reverse();
+    let skipped = points.len() - queue.len();
+    if skipped > 0 {
+        say!("{skipped} points already finished: skipped");
+    }
+    let mut running: Vec<(usize, Child, Instant)> = Vec::new();
+    let mut failed = Vec::new();
+    let started = Instant::now();
+    let mut last_report = Instant::now();
+    loop {
+        while running.len() < jobs && !interrupted.load(Ordering::SeqCst) {
+            let Some(k) = queue.pop() else { break };
+            let p = &points[k];
+            let run_dir = out.join(&p.name);
+            let log_path = out.join(format!("{}.log", p.name));
+            let log = std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(&log_path)
+                .map_err(|e| Failure::run(format!("{}: {e}", log_path.display())))?;
+            let mut command = Command::new(&exe);
+            let file = scenarios.join(format!("{}.toml", p.name));
+            match State::of(&run_dir) {
+                State::New => command
+                    .arg("run")
+                    .arg(&file)
+                    .arg("--out")
+                    .arg(&run_dir)
+                    .arg("--force"),
+                _ => command.arg("resume").arg(&run_dir),
+            };
+            command.args(["--threads", "1"]);
+            let line = format!("{command:?}");
+            let _ = std::fs::write(out.join(format!("{}.command", p.name)), format!("{line}\n"));
+            let child = command
+                .stdin(Stdio::null())
+                .stdout(log.try_clone().map_err(|e| Failure::run(e.to_string()))?)
+                .stderr(log)
+                .spawn()
+                .map_err(|e| Failure::run(format!("cannot start {line}: {e}")))?;
+            say!("started  {} ({} of {})", p.name, k + 1, points.len());
+            running.push((k, child, Instant::now()));
+        }
+        if running.is_empty() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(200));
+        let mut k = 0;
+        while k < running.len() {
+            let status = running[k]
+                .1
+                .try_wait()
+                .map_err(|e| Failure::run(e.to_string()))?;
+            match status {
+                None => k += 1,
+                Some(status) => {
+                    let (index, _, since) = running.swap_remove(k);
+                    let p = &points[index];
+                    let took = human_time(since.elapsed().as_secs_f64());
+                    if status.success() {
+                        say!(
+                            "finished {} in {took}: {}",
+                            p.name,
+                            one_line(&out.join(&p.name))
+                        );
+                    } else if status.code() == Some(130) {
+                        say!("stopped  {} after {took} (resumes with the study)", p.name);
+                    } else {
+                        say!(
+                            "failed   {} after {took} (exit {:?}); see {}",
+                            p.name,
+                            status.code(),
+                            out.join(format!("{}.log", p.name)).display()
+                        );
+                        failed.push(p.name.clone());
+                    }
+                }
+            }
+        }
+        if last_report.elapsed() > Duration::from_secs(60) && !running.is_empty() {
+            last_report = Instant::now();
+            let now: Vec<String> = running
+                .iter()
+                .map(|(k, _, _)| {
+                    let name = &points[*k].name;
+                    format!("{name} at t = {}", simulated_time(&out.join(name)))
+                })
+                .collect();
+            say!(
+                "after {}: {} to start; running {}",
+                human_time(started.elapsed().as_secs_f64()),
+                queue.len(),
+                now.join(", ")
+            );
+        }
+    }
+    let table = write_tables(&out, &axes, &points)?;
+    say!("{table}");
+    match write_sheets(&out, &points, study.axes.len()) {
+        Ok(sheets) if !sheets.is_empty() => say!(
+            "contact sheets: {}",
+            sheets
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        Ok(_) => {}
+        Err(e) => say!("warning: no contact sheets: {}", e.message),
+    }
+    if interrupted.load(Ordering::SeqCst) || !queue.is_empty() {
+        say!(
+            "study stopped; continue with: dustsim study {}{}",
+            args.file.display(),
+            args.out
+                .as_ref()
+                .map_or(String::new(), |o| format!(" --out {}", o.display()))
+        );
+        return Ok(ExitCode::from(130));
+    }
+    if !failed.is_empty() {
+        return Err(Failure::run(format!(
+            "{} of {} runs failed: {}",
+            failed.len(),
+            points.len(),
+            failed.join(", ")
+        )));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The simulated time a run has reached, from the last row of its time series.
+fn simulated_time(dir: &Path) -> String {
+    let text = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap_or_default();
+    text.lines()
+        .last()
+        .and_then(|l| l.split(',').next())
+        .and_then(|t| t.parse::<f64>().ok())
+        .map_or("?".into(), |t| format!("{t:.1} s"))
+}
+
+fn summary_of(dir: &Path) -> Option<SummaryFile> {
+    let text = std::fs::read_to_string(dir.join("analysis/summary.json")).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+fn one_line(dir: &Path) -> String {
+    match summary_of(dir) {
+        Some(s) => {
+            let s = s.summary;
+            let discharge = if s.discharge_start_angle.n == 0 {
+                "no complete discharge".to_string()
+            } else {
+                format!(
+                    "discharge {:.0}-{:.0} deg",
+                    s.discharge_start_angle.mean, s.discharge_empty_angle.mean
+                )
+            };
+            format!(
+                "{discharge}, coverage 90 % after {}",
+                s.coverage_90
+                    .map_or("(not reached)".into(), |t| format!("{t:.1} s"))
+            )
+        }
+        None => "no drum metrics".into(),
+    }
+}
+
+/// The comparison table's columns after the axes.
+const COLUMNS: [&str; 13] = [
+    "state",
+    "particles",
+    "discharge_start_deg",
+    "discharge_start_sd_deg",
+    "discharge_empty_deg",
+    "discharge_empty_sd_deg",
+    "passages",
+    "discharge_interval_s",
+    "coverage_50_s",
+    "coverage_90_s",
+    "bed_centre_angle_deg",
+    "bed_surface_angle_deg",
+    "in_flight_percent",
+];
+
+/// Writes `study.csv` and `study.md`; returns the Markdown table.
+fn write_tables(out: &Path, axes: &[String], points: &[StudyPoint]) -> Result<String, Failure> {
+    let mut csv = String::new();
+    let header: Vec<String> = std::iter::once("point".to_string())
+        .chain(axes.iter().cloned())
+        .chain(COLUMNS.iter().map(|c| c.to_string()))
+        .collect();
+    let _ = writeln!(csv, "{}", header.join(","));
+    let mut md = format!(
+        "| {} |\n|{}\n",
+        header[1..].join(" | "),
+        "---|".repeat(header.len() - 1)
+    );
+    for p in points {
+        let dir = out.join(&p.name);
+        let state = State::of(&dir).name();
+        let cells: Vec<String> = match summary_of(&dir) {
+            Some(f) => {
+                let s = &f.summary;
+                let num = |x: f64, d: usize| {
+                    if x.is_finite() {
+                        format!("{x:.d$}")
+                    } else {
+                        String::new()
+                    }
+                };
+                let opt = |x: Option<f64>| x.map_or(String::new(), |t| format!("{t:.2}"));
+                vec![
+                    state.to_string(),
+                    f.particles.to_string(),
+                    num(s.discharge_start_angle.mean, 1),
+                    num(s.discharge_start_angle.std_dev, 1),
+                    num(s.discharge_empty_angle.mean, 1),
+                    num(s.discharge_empty_angle.std_dev, 1),
+                    s.discharge_start_angle.n.to_string(),
+                    num(s.discharge_interval.mean, 3),
+                    opt(s.coverage_50),
+                    opt(s.coverage_90),
+                    num(s.bed_centre_angle.mean, 1),
+                    num(s.bed_surface_angle.mean, 1),
+                    num(100.0 * s.in_flight.mean, 2),
+                ]
+            }
+            None => std::iter::once(state.to_string())
+                .chain(std::iter::repeat_n(String::new(), COLUMNS.len() - 1))
+                .collect(),
+        };
+        let row: Vec<String> = std::iter::once(p.name.clone())
+            .chain(p.values.iter().cloned())
+            .chain(cells)
+            .collect();
+        let _ = writeln!(csv, "{}", row.join(","));
+        let _ = writeln!(md, "| {} |", row[1..].join(" | "));
+    }
+    for (name, text) in [("study.csv", &csv), ("study.md", &md)] {
+        let path = out.join(name);
+        std::fs::write(&path, text)
+            .map_err(|e| Failure::run(format!("{}: {e}", path.display())))?;
+    }
+    Ok(md)
+}
+
+/// The frame of `dir` nearest `time` s after its drum's start.
+fn frame_at(dir: &Path, time: f64) -> Option<(FramesHeader, Frame)> {
+    let mut reader = FramesReader::open(&dir.join(FRAMES_FILE)).ok()?;
+    let start = reader.header.drum.as_ref()?.start;
+    let n = reader.len();
+    if n == 0 {
+        return None;
+    }
+    let mut f = Frame::default();
+    reader.read_into(n - 1, &mut f).ok()?;
+    if f.time + 1e-9 < start + time {
+        return None;
+    }
+    // Frames are evenly spaced: find the nearest by the first two.
+    let mut first = Frame::default();
+    reader.read_into(0, &mut first).ok()?;
+    let every = if n > 1 {
+        (f.time - first.time) / (n - 1) as f64
+    } else {
+        1.0
+    };
+    let k = (((start + time - first.time) / every).round().max(0.0) as u64).min(n - 1);
+    reader.read_into(k, &mut f).ok()?;
+    Some((reader.header.clone(), f))
+}
+
+/// One contact sheet per value of every axis but the last, rows of the last axis's values,
+/// columns of the default picture times that every run of the sheet reached.
+fn write_sheets(out: &Path, points: &[StudyPoint], axes: usize) -> Result<Vec<PathBuf>, Failure> {
+    let fail = |e: &dyn std::fmt::Display| Failure::run(e.to_string());
+    let mut groups: Vec<(String, Vec<&StudyPoint>)> = Vec::new();
+    for p in points {
+        let key = p.values[..axes - 1].join(", ");
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, list)) => list.push(p),
+            None => groups.push((key, vec![p])),
+        }
+    }
+    let sheets = out.join("sheets");
+    let mut written = Vec::new();
+    for (key, list) in groups {
+        let times: Vec<f64> = DEFAULT_PICTURE_TIMES
+            .iter()
+            .copied()
+            .filter(|&t| {
+                list.iter()
+                    .all(|p| frame_at(&out.join(&p.name), t).is_some())
+            })
+            .collect();
+        if times.is_empty() {
+            continue;
+        }
+        let loaded: Vec<Vec<(FramesHeader, Frame)>> = list
+            .iter()
+            .map(|p| {
+                times
+                    .iter()
+                    .filter_map(|&t| frame_at(&out.join(&p.name), t))
+                    .collect()
+            })
+            .collect();
+        let rows: Vec<SheetRow> = list
+            .iter()
+            .zip(&loaded)
+            .filter_map(|(p, frames)| {
+                let scenes = frames
+                    .iter()
+                    .map(|(h, f)| h.drum.as_ref().map(|d| Scene::new(h, d, f)))
+                    .collect::<Option<Vec<_>>>()?;
+                Some(SheetRow {
+                    label: p.values.last().cloned().unwrap_or_default(),
+                    scenes,
+                })
+            })
+            .collect();
+        if rows.is_empty() {
+            continue;
+        }
+        let labels: Vec<String> = times.iter().map(|t| format!("{t} s")).collect();
+        let options = RenderOptions {
+            view: View::Axial,
+            colouring: Colouring::Speed,
+            diameter_px: 260,
+            annotations: false,
+            ..RenderOptions::default()
+        };
+        std::fs::create_dir_all(&sheets).map_err(|e| fail(&e))?;
+        let name = if key.is_empty() {
+            "sheet".to_string()
+        } else {
+            key.replace(", ", "_")
+        };
+        let path = sheets.join(format!("{}.png", name.replace(['/', ' '], "-")));
+        contact_sheet(&rows, &labels, &options)
+            .and_then(|image| image.save_png(&path))
+            .map_err(|e| fail(&e))?;
+        written.push(path);
+    }
+    Ok(written)
+}
