@@ -8,9 +8,10 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::drum::{FrameMetrics, frame_metrics};
+use crate::energy::{DriveSeries, Revolution, read_drive, revolutions};
 use crate::frames::{Frame, FramesError, FramesHeader, FramesReader};
 use crate::tester::{DrumSpec, MetricSettings};
-use crate::timeline::{DrumSummary, Passage, discharges, summarise};
+use crate::timeline::{DrumSummary, Passage, Spread, discharges, summarise};
 
 /// The folder of a run's analysis, inside the run folder.
 pub const ANALYSIS_DIR: &str = "analysis";
@@ -51,6 +52,10 @@ pub struct DrumAnalysis {
     pub passages: Vec<Passage>,
     /// The summary.
     pub summary: DrumSummary,
+    /// The drive over time (empty without `timeseries.csv`).
+    pub drive: DriveSeries,
+    /// The complete revolutions after the ramp.
+    pub revolutions: Vec<Revolution>,
 }
 
 /// What `summary.json` holds: the summary with the thresholds that produced it.
@@ -105,7 +110,19 @@ pub fn analyse_drum(
         metrics.push(frame_metrics(&frame, &header, &drum, &settings));
     }
     let passages = discharges(&metrics, &drum, &settings);
-    let summary = summarise(&metrics, &passages, &drum);
+    let mut summary = summarise(&metrics, &passages, &drum);
+    // The drive, when the run's time series is there; the potential energy from the frames.
+    let drive = read_drive(dir, &drum).unwrap_or_default();
+    let potential = |t: f64| {
+        metrics
+            .iter()
+            .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
+            .map_or(0.0, |m| m.potential_energy)
+    };
+    let revolutions = revolutions(&drive, &drum, potential);
+    summary.drive_torque = Spread::of(revolutions.iter().map(|r| r.mean_torque));
+    summary.drive_work_per_revolution = Spread::of(revolutions.iter().map(|r| r.drive_work));
+    summary.dissipated_per_revolution = Spread::of(revolutions.iter().map(|r| r.dissipated));
     Ok(DrumAnalysis {
         header,
         drum,
@@ -113,6 +130,8 @@ pub fn analyse_drum(
         metrics,
         passages,
         summary,
+        drive,
+        revolutions,
     })
 }
 
@@ -128,11 +147,12 @@ fn write(path: &Path, text: &str) -> Result<(), AnalysisError> {
 }
 
 /// The tables [`DrumAnalysis::write_tables`] writes, relative to the run folder.
-pub const TABLE_FILES: [&str; 4] = [
+pub const TABLE_FILES: [&str; 5] = [
     "analysis/metrics.csv",
     "analysis/discharge.csv",
     "analysis/axial.csv",
     "analysis/summary.json",
+    "analysis/revolutions.csv",
 ];
 
 /// The column names of `metrics.csv` for a drum of `vanes` vanes.
@@ -227,6 +247,20 @@ impl DrumAnalysis {
             }
         }
         let path = dir.join(TABLE_FILES[2]);
+        write(&path, &t)?;
+        written.push(path);
+
+        let mut t = String::from(
+            "revolution,from_s,to_s,drive_work_J,energy_change_J,dissipated_J,mean_drive_torque_Nm\n",
+        );
+        for r in &self.revolutions {
+            let _ = writeln!(
+                t,
+                "{},{},{},{},{},{},{}",
+                r.number, r.from, r.to, r.drive_work, r.energy_change, r.dissipated, r.mean_torque
+            );
+        }
+        let path = dir.join(TABLE_FILES[4]);
         write(&path, &t)?;
         written.push(path);
 

@@ -61,6 +61,8 @@ pub struct FrameMetrics {
     pub axial: Axial,
     /// The bed.
     pub bed: Bed,
+    /// The sample's potential energy in gravity (zero at the drum's front-end centre), J.
+    pub potential_energy: f64,
 }
 
 /// Whether each body is held by a vane (the vane's index) at this frame.
@@ -338,6 +340,12 @@ pub fn frame_metrics(
         holdup: holdup(frame, header, drum, &held),
         axial: axial(frame, header, drum, settings),
         bed: bed(frame, header, drum, &held, &flying),
+        potential_energy: {
+            let g = DVec3::from_array(header.gravity);
+            (0..header.bodies())
+                .map(|b| -header.mass[b] * g.dot(frame.position[b] - drum.origin_vec()))
+                .sum()
+        },
     }
 }
 

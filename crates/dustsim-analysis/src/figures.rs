@@ -15,13 +15,14 @@ use crate::render::{Colouring, RenderOptions, Scene, SheetRow, View, contact_she
 pub const DEFAULT_PICTURE_TIMES: [f64; 6] = [0.0, 2.0, 5.0, 15.0, 30.0, 60.0];
 
 /// The plots written, relative to the run folder.
-pub const PLOT_FILES: [&str; 6] = [
+pub const PLOT_FILES: [&str; 7] = [
     "analysis/holdup.png",
     "analysis/discharge.png",
     "analysis/coverage.png",
     "analysis/axial.png",
     "analysis/bed.png",
     "analysis/in-flight.png",
+    "analysis/drive.png",
 ];
 
 /// The index of the frame nearest each time (s after the drum's start) that lies within the
@@ -184,6 +185,21 @@ impl DrumAnalysis {
             m.iter().map(|f| (since(f.time), 100.0 * f.bed.in_flight)),
         );
         save(flight, PLOT_FILES[5])?;
+
+        let d = &self.drive;
+        let drive = LinePlot::new(
+            "The drive: torque on the sample about the axis",
+            time(),
+            Axis::new("drive torque", "mN m"),
+        )
+        .series(
+            "torque",
+            d.time
+                .iter()
+                .zip(&d.torque)
+                .map(|(&t, &q)| (since(t), 1e3 * q)),
+        );
+        save(drive, PLOT_FILES[6])?;
         Ok(written)
     }
 

@@ -41,6 +41,7 @@
 
 pub mod analyse;
 pub mod drum;
+pub mod energy;
 pub mod figures;
 pub mod frames;
 mod numbers;

@@ -198,6 +198,19 @@ pub struct DrumSummary {
     pub bed_surface_angle: Spread,
     /// Share of particles in flight while the drum turns at full speed.
     pub in_flight: Spread,
+    /// Mean drive torque per complete revolution after the ramp, N m.
+    #[serde(default = "no_spread")]
+    pub drive_torque: Spread,
+    /// Work the drive does per revolution, J.
+    #[serde(default = "no_spread")]
+    pub drive_work_per_revolution: Spread,
+    /// Energy dissipated per revolution, J.
+    #[serde(default = "no_spread")]
+    pub dissipated_per_revolution: Spread,
+}
+
+fn no_spread() -> Spread {
+    Spread::of([])
 }
 
 /// The summary of a run's frame metrics.
@@ -239,6 +252,9 @@ pub fn summarise(metrics: &[FrameMetrics], passages: &[Passage], drum: &DrumSpec
         bed_centre_angle: Spread::of(turning.iter().map(|m| m.bed.centre_angle.to_degrees())),
         bed_surface_angle: Spread::of(turning.iter().map(|m| m.bed.surface_angle.to_degrees())),
         in_flight: Spread::of(turning.iter().map(|m| m.bed.in_flight)),
+        drive_torque: no_spread(),
+        drive_work_per_revolution: no_spread(),
+        dissipated_per_revolution: no_spread(),
     }
 }
 
@@ -285,6 +301,7 @@ mod tests {
                         ..Axial::default()
                     },
                     bed: Bed::default(),
+                    potential_energy: 0.0,
                 }
             })
             .collect()

@@ -183,7 +183,9 @@ pub fn summary_text(a: &DrumAnalysis) -> String {
          coverage first / last: {:.0} % / {:.0} %\n\
          bed centre angle:      {}\n\
          bed surface angle:     {}\n\
-         in flight:             {}",
+         in flight:             {}\n\
+         drive torque:          {}\n\
+         dissipated per turn:   {}",
         a.header.bodies(),
         1e3 * a.header.mass.iter().sum::<f64>(),
         a.metrics.len(),
@@ -206,6 +208,24 @@ pub fn summary_text(a: &DrumAnalysis) -> String {
             },
             "%",
             2
+        ),
+        spread(
+            &Spread {
+                mean: 1e3 * s.drive_torque.mean,
+                std_dev: 1e3 * s.drive_torque.std_dev,
+                n: s.drive_torque.n,
+            },
+            "mN m",
+            2
+        ),
+        spread(
+            &Spread {
+                mean: 1e3 * s.dissipated_per_revolution.mean,
+                std_dev: 1e3 * s.dissipated_per_revolution.std_dev,
+                n: s.dissipated_per_revolution.n,
+            },
+            "mJ",
+            3
         ),
     )
 }

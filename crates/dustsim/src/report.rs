@@ -231,6 +231,23 @@ fn build(
         "%",
         None,
         "share of particles touching nothing, mean while turning",
+    )
+    .summary(
+        "drive torque",
+        1e3 * mean_or_nan(&s.drive_torque),
+        "mN m",
+        None,
+        "on the sample about the axis, mean over each complete revolution after the ramp",
+    )
+    .summary(
+        "energy dissipated per revolution",
+        1e3 * mean_or_nan(&s.dissipated_per_revolution),
+        "mJ",
+        None,
+        format!(
+            "drive work less the change of the sample's kinetic and potential energy; {} revolutions",
+            s.dissipated_per_revolution.n
+        ),
     );
 
     let find = |suffix: &str| {
@@ -291,5 +308,11 @@ fn build(
     .map_err(|e| fail(&e))?;
     r.figure_file(&plot(PLOT_FILES[5]), "Share of the particles in flight.")
         .map_err(|e| fail(&e))?;
+    r.section("The drive");
+    r.figure_file(
+        &plot(PLOT_FILES[6]),
+        "Torque the drum exerts on the sample about its axis.",
+    )
+    .map_err(|e| fail(&e))?;
     Ok(r)
 }
