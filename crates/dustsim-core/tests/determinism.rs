@@ -1,5 +1,6 @@
 //! Determinism across thread counts: the same input gives bitwise the same particle and clump
-//! state, wall loads and contact count after N steps on 1, 2 and 4 threads. The scene pours
+//! state, wall loads, contact count and impact statistics (counts, histograms, and the speed
+//! and energy sums to the bit) after N steps on 1, 2 and 4 threads. The scene pours
 //! 1 000 spheres and 500 two-sphere clumps into a rotating drum, so the neighbour list is rebuilt many times and contact history is
 //! carried across rebuilds. Run with the elastic-plastic spring (history, equal and opposite
 //! torques) and with the own-spin constant torque (the default: each sphere of a pair gets its
@@ -110,6 +111,13 @@ fn same_on_1_2_and_4_threads<L: ForceLaw + Default>(steps: u64) {
         reference.pair_contact_count() > 300,
         "the scene must have many contacts"
     );
+    let impacts = reference.impacts();
+    assert!(
+        impacts.total_new_contacts(0) > 1000 && impacts.total_new_contacts(1) > 100,
+        "and many impacts, of pairs and on the drum: {} and {}",
+        impacts.total_new_contacts(0),
+        impacts.total_new_contacts(1)
+    );
     for threads in [2, 4] {
         let other = run_on::<L>(threads, steps);
         let (a, b) = (&reference.particles, &other.particles);
@@ -143,6 +151,23 @@ fn same_on_1_2_and_4_threads<L: ForceLaw + Default>(steps: u64) {
             reference.clumps(),
             other.clumps(),
             "clumps differ on {threads} threads"
+        );
+        assert_eq!(
+            reference.impacts(),
+            other.impacts(),
+            "impact statistics differ on {threads} threads"
+        );
+        let sums = |w: &World<L>| {
+            w.impacts()
+                .per_kind()
+                .iter()
+                .map(|k| [k.speed_sum.to_bits(), k.energy_sum.to_bits()])
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(
+            sums(&reference),
+            sums(&other),
+            "impact sums differ in their bits on {threads} threads"
         );
     }
 }

@@ -51,4 +51,8 @@ fn restored_world_continues_bit_for_bit() {
     assert_eq!(original.wall_loads(), resumed.wall_loads());
     assert!(!original.clumps().is_empty(), "the drum holds clumps");
     assert_eq!(original.clumps(), resumed.clumps());
+    // The impact counts go on from the snapshot's, and the contacts that touched at the
+    // snapshot are not counted again after it.
+    assert!(original.impacts().total_new_contacts(0) > 0);
+    assert_eq!(original.impacts(), resumed.impacts());
 }

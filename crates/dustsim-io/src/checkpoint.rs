@@ -24,9 +24,15 @@
 //! `angular_velocity`, `inertia`, `mass`, `density`, `force`, `torque`, `member_start`,
 //! `members`); from version 4 the contacts the mesh limits dropped so far, three `u64`
 //! (`triangle_candidates`, `contacts_per_mesh`, `contacts_per_particle`; read as zero from older
-//! files). Lengths and counts are `u64`, a `DVec3` is three `f64`, a quaternion four
-//! (x, y, z, w), a pair is two `u32`. Version 1 files (written before clumps existed) are
-//! read as worlds without clumps.
+//! files); from version 5 `wall_touching` (its length, then one byte, 0 or 1, per particle and
+//! wall surface) and the impact statistics: the number of kinds, then per kind `new_contacts`
+//! (`u64`), the speed histogram and the energy histogram (each its length, then `u64` counts)
+//! and `speed_sum`, `energy_sum` (`f64`). Lengths and counts are `u64`, a `DVec3` is three
+//! `f64`, a quaternion four (x, y, z, w), a pair is two `u32`. Version 1 files (written before
+//! clumps existed) are read as worlds without clumps. Files older than version 5 are read with
+//! the impact statistics at zero, and with a wall surface touching where its history is not
+//! zero (the pairs they store are those with history, taken as touching): a contact that
+//! touched with no history then counts as an impact once more after the resume.
 //!
 //! [`write_checkpoint`] writes a temporary file beside the target, syncs it and renames it over
 //! the target, so a crash mid-write leaves the previous checkpoint in place.
@@ -40,6 +46,7 @@
 
 use dustsim_core::body::clumps::Clumps;
 use dustsim_core::body::{NO_CLUMP, Particles};
+use dustsim_core::contact::impacts::{ENERGY_BINS, ImpactStatistics, KindImpacts, SPEED_BINS};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::pipeline::WorldState;
 use dustsim_core::wall::DroppedContacts;
@@ -84,7 +91,7 @@ impl RunRecord {
 pub const MAGIC: &[u8; 11] = b"DUSTSIMCKPT";
 
 /// The format version this module writes, and the newest it reads.
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 
 /// Magic, version and payload length.
 const HEADER_LEN: usize = MAGIC.len() + 4 + 8;
@@ -426,9 +433,11 @@ fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
         pair_history,
         wall_slots,
         wall_history,
+        wall_touching,
         mesh_slots,
         mesh_memory,
         dropped_contacts,
+        impacts,
     } = state;
     let Particles {
         id,
@@ -521,7 +530,49 @@ fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
     out.u64(*triangle_candidates);
     out.u64(*contacts_per_mesh);
     out.u64(*contacts_per_particle);
+    out.list(wall_touching, |o, t| o.bytes(&[u8::from(*t)]));
+    out.list(impacts.per_kind(), |o, kind| {
+        let KindImpacts {
+            new_contacts,
+            speed_histogram,
+            energy_histogram,
+            speed_sum,
+            energy_sum,
+        } = kind;
+        o.u64(*new_contacts);
+        o.list(speed_histogram, |o, n| o.u64(*n));
+        o.list(energy_histogram, |o, n| o.u64(*n));
+        o.f64(*speed_sum);
+        o.f64(*energy_sum);
+    });
     out.0
+}
+
+/// One kind's impact statistics (format 5), its histograms checked to have this build's bins.
+fn read_kind_impacts(r: &mut Reader<'_>) -> Result<KindImpacts, String> {
+    let new_contacts = r.u64()?;
+    let histogram = |r: &mut Reader<'_>, what: &str, bins: usize| {
+        let counts = r.list(8, Reader::u64)?;
+        if counts.len() == bins {
+            Ok(counts)
+        } else {
+            Err(format!(
+                "{what} histogram of {} bins, this build has {bins}",
+                counts.len()
+            ))
+        }
+    };
+    let speed = histogram(r, "impact speed", SPEED_BINS)?;
+    let energy = histogram(r, "impact energy", ENERGY_BINS)?;
+    let mut kind = KindImpacts {
+        new_contacts,
+        speed_sum: r.f64()?,
+        energy_sum: r.f64()?,
+        ..KindImpacts::default()
+    };
+    kind.speed_histogram.copy_from_slice(&speed);
+    kind.energy_histogram.copy_from_slice(&energy);
+    Ok(kind)
 }
 
 /// The inverse of [`encode_payload`] for format `version`; the reason as text when the bytes
@@ -620,6 +671,26 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
     } else {
         DroppedContacts::default()
     };
+    let (wall_touching, impacts) = if version >= 5 {
+        let touching = r.list(1, |r| match r.array::<1>()? {
+            [0] => Ok(false),
+            [1] => Ok(true),
+            [b] => Err(format!("wall_touching holds {b}, not 0 or 1")),
+        })?;
+        let kinds = r.list(8, read_kind_impacts)?;
+        (touching, ImpactStatistics::from_kinds(kinds))
+    } else {
+        // A surface with history touched; one without may have (then counted once more).
+        let touching = if history_words == 0 {
+            vec![false; particle_count.saturating_mul(wall_slots)]
+        } else {
+            wall_history
+                .chunks(history_words)
+                .map(|words| words.iter().any(|w| *w != 0.0))
+                .collect()
+        };
+        (touching, ImpactStatistics::default())
+    };
     if !r.rest().is_empty() {
         return Err(format!("{} unread bytes after the state", r.rest().len()));
     }
@@ -635,9 +706,11 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
         pair_history,
         wall_slots,
         wall_history,
+        wall_touching,
         mesh_slots,
         mesh_memory,
         dropped_contacts,
+        impacts,
     };
     Ok((state, record))
 }
@@ -721,6 +794,11 @@ fn check_consistency(state: &WorldState) -> Result<(), String> {
         "wall_history",
         state.wall_history.len(),
         &[n, state.wall_slots, words],
+    )?;
+    expect_len(
+        "wall_touching",
+        state.wall_touching.len(),
+        &[n, state.wall_slots],
     )?;
     expect_len(
         "mesh_memory",

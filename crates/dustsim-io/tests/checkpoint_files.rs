@@ -3,6 +3,9 @@
 
 use dustsim_core::body::clumps::Clumps;
 use dustsim_core::body::{NO_CLUMP, Particles};
+use dustsim_core::contact::impacts::{
+    ENERGY_BINS, ImpactStatistics, KindImpacts, SPEED_BINS, energy_bin, speed_bin,
+};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::model::law::ContactLaw;
 use dustsim_core::model::normal::Hertz;
@@ -75,6 +78,16 @@ fn assert_bitwise_equal(a: &WorldState, b: &WorldState) {
     assert_eq!(bits(&p.inverse_inertia), bits(&q.inverse_inertia));
     assert_eq!(bits(&a.pair_history), bits(&b.pair_history));
     assert_eq!(bits(&a.wall_history), bits(&b.wall_history));
+    assert_eq!(a.wall_touching, b.wall_touching);
+    let sums = |s: &WorldState| -> Vec<u64> {
+        s.impacts
+            .per_kind()
+            .iter()
+            .flat_map(|k| [k.speed_sum.to_bits(), k.energy_sum.to_bits()])
+            .collect()
+    };
+    assert_eq!(sums(a), sums(b));
+    assert_eq!(a.impacts, b.impacts);
     assert_eq!(p.clump, q.clump);
     assert_eq!(bits3(&p.clump_offset), bits3(&q.clump_offset));
     let (c, d) = (&a.clumps, &b.clumps);
@@ -132,6 +145,8 @@ fn small_state() -> WorldState {
         pair_history: vec![1e-7, -2e-7, f64::EPSILON, 0.0],
         wall_slots: 1,
         wall_history: vec![0.5, -0.5, 0.0, 0.0, 1e-6, 2e-6],
+        // (As a version 4 file's history gives it: touching where the history is not zero.)
+        wall_touching: vec![true, false, true],
         mesh_slots: 1,
         mesh_memory: vec![
             0.0,
@@ -158,16 +173,51 @@ fn small_state() -> WorldState {
             contacts_per_mesh: 3,
             contacts_per_particle: 1,
         },
+        impacts: small_impacts(),
     }
 }
+
+/// Impact statistics of two kinds (pairs and one wall), with counts and sums.
+fn small_impacts() -> ImpactStatistics {
+    let mut pairs = KindImpacts::default();
+    for (v, m) in [(-0.25, 1e-5), (-3e-5, 2e-5), (-12.0, 1e-5)] {
+        pairs.record(v, m);
+    }
+    let mut wall = KindImpacts::default();
+    wall.record(-0.1, 3e-5);
+    assert_eq!(pairs.speed_histogram[speed_bin(0.25)], 1);
+    assert_eq!(wall.energy_histogram[energy_bin(0.5 * 3e-5 * 0.01)], 1);
+    ImpactStatistics::from_kinds(vec![pairs, wall])
+}
+
+/// Bytes of what version 5 added at the end of the payload of [`small_state`]: the wall
+/// touching flags (length and one byte per particle and surface) and the impact statistics (the
+/// kind count, and per kind the count, two histograms with their lengths, two sums).
+const V5_BYTES: usize = (8 + 3) + 8 + 2 * (8 + (8 + 8 * SPEED_BINS) + (8 + 8 * ENERGY_BINS) + 16);
 
 /// Bytes of the dropped-contact counts at the end of a version 4 payload (three `u64`).
 const DROPPED_BYTES: usize = 24;
 
-/// The payload of `file` (a version 4 checkpoint) as version 3 wrote it: without the
-/// dropped-contact counts at the end.
+/// The payload of `file` (a version 5 checkpoint of [`small_state`]) as version 4 wrote it:
+/// without the wall touching flags and the impact statistics at the end.
+fn v4_payload(file: &[u8]) -> Vec<u8> {
+    file[MAGIC.len() + 12..file.len() - 4 - V5_BYTES].to_vec()
+}
+
+/// The payload of `file` (a version 5 checkpoint of [`small_state`]) as version 3 wrote it:
+/// without the dropped-contact counts either.
 fn v3_payload(file: &[u8]) -> Vec<u8> {
-    file[MAGIC.len() + 12..file.len() - 4 - DROPPED_BYTES].to_vec()
+    let v4 = v4_payload(file);
+    v4[..v4.len() - DROPPED_BYTES].to_vec()
+}
+
+/// [`small_state`] as a file older than version 5 reads: no impact statistics (and the wall
+/// touching flags from the history, as `small_state` has them).
+fn small_state_before_v5() -> WorldState {
+    WorldState {
+        impacts: ImpactStatistics::default(),
+        ..small_state()
+    }
 }
 
 /// A checkpoint of format `version` around `payload`, with a correct checksum.
@@ -220,6 +270,10 @@ fn a_real_state_round_trips_bit_for_bit() {
     assert!(
         state.wall_history.iter().any(|w| *w != 0.0),
         "and wall history"
+    );
+    assert!(
+        state.impacts.total_new_contacts(0) > 0 && state.wall_touching.contains(&true),
+        "and impacts, and walls touched"
     );
 
     let path = dir.join("drum.ckpt");
@@ -398,8 +452,9 @@ fn a_version_1_file_reads_as_a_world_without_clumps() {
     v1_payload.extend_from_slice(&payload[clump_lists_end..payload.len() - clump_section]);
     let v1 = file_of_version(1, &v1_payload);
     let (read, metadata) = read_bytes(&dir, &v1).unwrap();
-    // (Version 1 to 3 files count no dropped contacts.)
+    // (Version 1 to 3 files count no dropped contacts, version 1 to 4 no impacts.)
     state.dropped_contacts = DroppedContacts::default();
+    state.impacts = ImpactStatistics::default();
     assert_eq!(read, state);
     assert_eq!(metadata.scenario, SCENARIO);
     let _ = fs::remove_dir_all(&dir);
@@ -410,7 +465,7 @@ fn a_clump_member_that_is_not_a_particle_is_rejected() {
     let dir = scratch_dir("bad-member");
     // The last clump member is the last u32 before the dropped-contact counts.
     let mut bytes = small_file().to_vec();
-    let at = bytes.len() - 8 - DROPPED_BYTES;
+    let at = bytes.len() - 8 - DROPPED_BYTES - V5_BYTES;
     bytes[at..at + 4].copy_from_slice(&7u32.to_le_bytes());
     reseal(&mut bytes);
     let error = read_bytes(&dir, &bytes).unwrap_err();
@@ -565,7 +620,7 @@ fn a_version_2_file_reads_with_no_inputs() {
     let mut v2_payload = payload[..scenario_end].to_vec();
     v2_payload.extend_from_slice(&payload[scenario_end + 8..]);
     let (read, record) = read_bytes(&dir, &file_of_version(2, &v2_payload)).unwrap();
-    let mut expected = small_state();
+    let mut expected = small_state_before_v5();
     expected.dropped_contacts = DroppedContacts::default();
     assert_eq!(read, expected);
     assert_eq!(record, RunRecord::new(SCENARIO));
@@ -576,14 +631,15 @@ fn a_version_2_file_reads_with_no_inputs() {
 fn a_version_3_file_reads_with_no_dropped_contacts() {
     // Version 3 is version 4 without the dropped-contact counts at the end.
     let dir = scratch_dir("version-3");
-    let path = dir.join("v4.ckpt");
+    let path = dir.join("v5.ckpt");
     write_checkpoint(&path, &small_state(), &RunRecord::new(SCENARIO)).unwrap();
-    let v4 = fs::read(&path).unwrap();
+    let v5 = fs::read(&path).unwrap();
+    let v4 = file_of_version(4, &v4_payload(&v5));
     let (read, _) = read_bytes(&dir, &v4).unwrap();
     assert_eq!(read.dropped_contacts.total(), 16);
-    let v3 = file_of_version(3, &v3_payload(&v4));
+    let v3 = file_of_version(3, &v3_payload(&v5));
     let (read, record) = read_bytes(&dir, &v3).unwrap();
-    let mut expected = small_state();
+    let mut expected = small_state_before_v5();
     expected.dropped_contacts = DroppedContacts::default();
     assert_eq!(read, expected);
     assert_eq!(record, RunRecord::new(SCENARIO));
@@ -591,6 +647,57 @@ fn a_version_3_file_reads_with_no_dropped_contacts() {
     let mislabelled = file_of_version(3, &v4[MAGIC.len() + 12..v4.len() - 4]);
     assert!(read_bytes(&dir, &mislabelled).is_err());
     let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_version_4_file_reads_with_impacts_at_zero_and_touching_walls_from_their_history() {
+    // Version 4 is version 5 without the wall touching flags and the impact statistics.
+    let dir = scratch_dir("version-4");
+    let path = dir.join("v5.ckpt");
+    let mut state = small_state();
+    // Flags other than the history gives, so that the version 5 file is seen to keep them.
+    state.wall_touching = vec![true, true, false];
+    write_checkpoint(&path, &state, &RunRecord::new(SCENARIO)).unwrap();
+    let v5 = fs::read(&path).unwrap();
+    let (read, _) = read_bytes(&dir, &v5).unwrap();
+    assert_eq!(read, state);
+    assert_eq!(read.impacts.total_new_contacts(0), 3);
+    let (read, record) = read_bytes(&dir, &file_of_version(4, &v4_payload(&v5))).unwrap();
+    assert_eq!(read.wall_touching, vec![true, false, true]);
+    assert_eq!(read.impacts.kinds(), 0);
+    assert_eq!(read, small_state_before_v5());
+    assert_eq!(record, RunRecord::new(SCENARIO));
+    // A version 4 header on a version 5 payload leaves the new parts unread: refused.
+    let mislabelled = file_of_version(4, &v5[MAGIC.len() + 12..v5.len() - 4]);
+    assert!(read_bytes(&dir, &mislabelled).is_err());
+    // A flag that is neither 0 nor 1 is refused.
+    let mut bad = v5.clone();
+    let flags_at = bad.len() - 4 - V5_BYTES + 8;
+    assert_eq!(bad[flags_at..flags_at + 3], [1, 1, 0]);
+    bad[flags_at + 1] = 2;
+    reseal(&mut bad);
+    let error = read_bytes(&dir, &bad).unwrap_err();
+    assert!(
+        matches!(error, CheckpointError::Malformed { .. }),
+        "{error:?}"
+    );
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_world_restored_from_a_version_4_state_starts_its_impacts_at_zero() {
+    let mut world = filled_drum();
+    world.run_steps(SETTLING_STEPS).unwrap();
+    assert!(world.impacts().all_new_contacts() > 0);
+    let mut state = world.snapshot().unwrap();
+    state.impacts = ImpactStatistics::default();
+    let mut resumed = empty_drum();
+    resumed.restore(state).unwrap();
+    assert_eq!(resumed.impacts(), &ImpactStatistics::new(2));
+    // Statistics of another world's kinds are refused.
+    let mut state = world.snapshot().unwrap();
+    state.impacts = ImpactStatistics::new(5);
+    assert!(empty_drum().restore(state).is_err());
 }
 
 #[test]

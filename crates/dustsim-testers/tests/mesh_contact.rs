@@ -630,6 +630,14 @@ fn a_mesh_drum_runs_bitwise_identically_on_1_2_and_4_threads() {
     let contacts: Vec<u32> = reference.wall_loads().iter().map(|l| l.contacts).collect();
     // The bed lies on the shell and the lifters (199 contacts, 43 of them on the lifters).
     assert!(contacts[0] > 100 && contacts[1] > 10, "{contacts:?}");
+    // Impacts on the shell and on the lifters (the meshes' kinds, after the pairs').
+    let impacts = reference.impacts();
+    assert!(
+        impacts.total_new_contacts(1) > 100 && impacts.total_new_contacts(2) > 10,
+        "{} on the shell, {} on the lifters",
+        impacts.total_new_contacts(1),
+        impacts.total_new_contacts(2)
+    );
     for threads in [2, 4] {
         let other = run_on(threads);
         let (a, b) = (&reference.particles, &other.particles);
@@ -648,6 +656,17 @@ fn a_mesh_drum_runs_bitwise_identically_on_1_2_and_4_threads() {
         assert!(
             reference.wall_loads() == other.wall_loads(),
             "mesh loads differ on {threads} threads"
+        );
+        let bits = |w: &World<EpsdLaw>| {
+            w.impacts()
+                .per_kind()
+                .iter()
+                .map(|k| [k.speed_sum.to_bits(), k.energy_sum.to_bits()])
+                .collect::<Vec<_>>()
+        };
+        assert!(
+            reference.impacts() == other.impacts() && bits(&reference) == bits(&other),
+            "impact statistics differ on {threads} threads"
         );
     }
 }

@@ -9,6 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use clap::Args;
+use dustsim_core::contact::impacts::ImpactStatistics;
 use dustsim_core::geometry::sphere_mesh::{MAX_CANDIDATES, MAX_MESH_CONTACTS, MESH_SLOTS};
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::model::select::LawVisitor;
@@ -20,6 +21,7 @@ use dustsim_io::checkpoint::{
     save_run_checkpoint,
 };
 use dustsim_io::csv::TimeSeries;
+use dustsim_io::impacts::{IMPACTS_FILE, IMPACTS_SUMMARY_FILE, kind_names, write_impacts};
 use dustsim_io::run_folder::{ContentHash, InputChange, InputFile, RunFolder, RunFolderError};
 use dustsim_io::scenario::{Scenario, parse_in};
 use dustsim_io::units::{Dimension, parse_quantity};
@@ -781,6 +783,11 @@ impl LawVisitor for Runner {
         for name in [CHECKPOINT, PREVIOUS_CHECKPOINT, TEMPORARY_CHECKPOINT] {
             folder.claim(name).map_err(folder_failure)?;
         }
+        let impact_tables = ImpactTables {
+            histograms: folder.claim(IMPACTS_FILE).map_err(folder_failure)?,
+            summary: folder.claim(IMPACTS_SUMMARY_FILE).map_err(folder_failure)?,
+            kinds: kind_names(&wall_names),
+        };
         let mut csv_due = Schedule::new(Some(scenario.output.csv_every), dt, resumed_from);
         let mut vtk_due = Schedule::new(scenario.output.vtk_every, dt, resumed_from);
         let mut checkpoint_due = Schedule::new(
@@ -855,6 +862,7 @@ impl LawVisitor for Runner {
             if finished || stop || checkpoint_due.due(step) {
                 csv.flush().map_err(|e| io_failure(&out, e))?;
                 save(&mut world, &out, &record)?;
+                impact_tables.write(&world)?;
             }
             if finished || stop {
                 progress.finish();
@@ -870,10 +878,11 @@ impl LawVisitor for Runner {
                     )
                 };
                 log.append(&format!(
-                    "== stopped at {}: step {step} (t = {} s)\nsteps: {steps}\nwall time: {wall:.3} s\nparticle-steps per second: {rate:.4e}\ndropped contacts: {}\nstatus: {status}\n",
+                    "== stopped at {}: step {step} (t = {} s)\nsteps: {steps}\nwall time: {wall:.3} s\nparticle-steps per second: {rate:.4e}\ndropped contacts: {}\nnew contacts (impacts): {}\nstatus: {status}\n",
                     utc_now(),
                     world.time(),
                     dropped_summary(world.dropped_contacts()),
+                    impact_tables.summary_line(world.impacts()),
                 ))?;
                 say!(
                     "{} at t = {:.6} s after {steps} steps in {}: {rate:.3e} particle-steps/s; output in {}",
@@ -1006,6 +1015,39 @@ fn extent_of(s: &Scenario) -> f64 {
         extent = extent.max(2.0 * lo.abs().max(hi.abs()).max_element());
     }
     extent
+}
+
+/// `impacts.csv` and `impacts-summary.csv` of a run folder, and the names of the contact kinds.
+struct ImpactTables {
+    histograms: PathBuf,
+    summary: PathBuf,
+    kinds: Vec<String>,
+}
+
+impl ImpactTables {
+    /// Writes the world's impact statistics (since the start of the run) over both files.
+    fn write<L: ForceLaw>(&self, world: &World<L>) -> Result<(), Failure> {
+        write_impacts(
+            &self.histograms,
+            &self.summary,
+            world.impacts(),
+            &self.kinds,
+            world.step_count(),
+            world.time(),
+        )
+        .map_err(|e| io_failure(&self.histograms, e))
+    }
+
+    /// The new contacts since the start of the run in words: the total, then each kind's.
+    fn summary_line(&self, impacts: &ImpactStatistics) -> String {
+        let kinds: Vec<String> = self
+            .kinds
+            .iter()
+            .enumerate()
+            .map(|(k, name)| format!("{} {name}", impacts.total_new_contacts(k)))
+            .collect();
+        format!("{} ({})", impacts.all_new_contacts(), kinds.join(", "))
+    }
 }
 
 fn save<L: ForceLaw>(world: &mut World<L>, out: &Path, record: &RunRecord) -> Result<(), Failure> {

@@ -1,7 +1,10 @@
 //! `timeseries.csv` says what it holds: for every example the header is as wide as every row,
 //! and the named columns hold what their names say (the step of the row's time, the weight of a
 //! bed at rest on the plate it rests on, zero power from a wall at rest, and a rotating drum's
-//! drive power equal to minus its torque times its angular velocity).
+//! drive power equal to minus its torque times its angular velocity). `impacts.csv` and
+//! `impacts-summary.csv` likewise: each histogram's counts sum to its kind's new contacts, the
+//! bins tile the range, and the spheres dropped on the plate hit it, no faster than their fall
+//! allows.
 
 mod common;
 
@@ -125,6 +128,72 @@ fn the_columns_hold_what_their_names_say_on_a_plate() {
     assert!(table.column("plate_force_x_N")[last].abs() < 1e-3 * weight);
     assert!(table.column("wall_contacts")[last] >= 25.0);
     assert!(table.column("kinetic_translational_J")[last] < 1e-9);
+
+    // The impact tables, at the last step.
+    let read = |file: &str| -> Vec<Vec<String>> {
+        let text = fs::read_to_string(out.join(file)).unwrap();
+        let mut lines = text.lines();
+        let width = lines.next().unwrap().split(',').count();
+        lines
+            .map(|l| {
+                let row: Vec<String> = l.split(',').map(String::from).collect();
+                assert_eq!(row.len(), width, "{file}: {l}");
+                row
+            })
+            .collect()
+    };
+    let header = |file: &str| {
+        fs::read_to_string(out.join(file))
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(
+        header("impacts.csv"),
+        "kind,quantity,bin_low,bin_high,count"
+    );
+    assert_eq!(
+        header("impacts-summary.csv"),
+        "kind,new_contacts,speed_sum_m_per_s,energy_sum_J,step,time_s"
+    );
+    let summary = read("impacts-summary.csv");
+    let histograms = read("impacts.csv");
+    let kinds: Vec<&str> = summary.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(kinds, ["particle-particle", "plate"]);
+    for row in &summary {
+        assert_eq!(row[4].parse::<f64>().unwrap(), step[last]);
+        let total: u64 = row[1].parse().unwrap();
+        for quantity in ["normal_speed_m_per_s", "impact_energy_J"] {
+            let bins: Vec<&Vec<String>> = histograms
+                .iter()
+                .filter(|r| r[0] == row[0] && r[1] == quantity)
+                .collect();
+            let counts: u64 = bins.iter().map(|r| r[4].parse::<u64>().unwrap()).sum();
+            assert_eq!(counts, total, "{} {quantity}", row[0]);
+            assert_eq!(bins[0][2], "0e0");
+            assert_eq!(bins[bins.len() - 1][3], "inf");
+            for w in bins.windows(2) {
+                assert_eq!(w[0][3], w[1][2], "the bins tile the range");
+            }
+        }
+    }
+    let plate = &summary[1];
+    let hits: u64 = plate[1].parse().unwrap();
+    assert!(hits >= 25, "every sphere hits the plate: {hits}");
+    // Falls of at most 12 mm: below sqrt(2 g h) = 0.49 m/s.
+    let fastest = histograms
+        .iter()
+        .filter(|r| r[0] == "plate" && r[1] == "normal_speed_m_per_s" && r[4] != "0")
+        .map(|r| r[2].parse::<f64>().unwrap())
+        .fold(0.0, f64::max);
+    assert!(
+        fastest < 0.49,
+        "a plate impact in the bin from {fastest} m/s"
+    );
+    let mean = plate[2].parse::<f64>().unwrap() / hits as f64;
+    assert!(mean > 0.0 && mean < 0.49, "mean impact speed {mean} m/s");
 }
 
 #[test]

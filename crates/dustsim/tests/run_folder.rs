@@ -12,11 +12,13 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
 /// The files that must be identical between an interrupted and an uninterrupted run.
-const COMPARED: [&str; 4] = [
+const COMPARED: [&str; 6] = [
     "timeseries.csv",
     "vtk/particles.pvd",
     "vtk/wall-plate.pvd",
     "checkpoint.dsc",
+    "impacts.csv",
+    "impacts-summary.csv",
 ];
 
 fn assert_same_output(whole: &Path, parts: &Path, what: &str) {
@@ -82,6 +84,14 @@ fn run_whole(dir: &Path, scenario: &Path) -> PathBuf {
     let whole = dir.join("whole");
     let o = dustsim(&["run", s(scenario), "--out", s(&whole)], dir);
     assert!(o.status.success(), "{}", stderr(&o));
+    // The spheres hit the plate and each other before the end (so that the impact tables
+    // compared hold counts).
+    let summary = fs::read_to_string(whole.join("impacts-summary.csv")).unwrap();
+    for kind in ["particle-particle", "plate"] {
+        let row = summary.lines().find(|l| l.starts_with(kind)).unwrap();
+        let count: u64 = row.split(',').nth(1).unwrap().parse().unwrap();
+        assert!(count > 0, "no impacts of {kind}");
+    }
     whole
 }
 

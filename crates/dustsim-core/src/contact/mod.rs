@@ -7,6 +7,7 @@
 //! pair ([`PairOutput`]) and gathered later by j through `j_pairs`.
 
 pub mod history;
+pub mod impacts;
 
 use crate::math::DVec3;
 
@@ -27,6 +28,8 @@ pub struct PairUpdate<'a, H> {
     pub i_start: &'a [u32],
     /// History per pair.
     pub history: &'a mut [H],
+    /// Whether each pair touched in the last force evaluation.
+    pub touching: &'a mut [bool],
     /// j's share per pair.
     pub output: &'a mut [PairOutput],
 }
@@ -38,6 +41,9 @@ pub struct PairContacts<H> {
     pub pairs: Vec<[u32; 2]>,
     /// History per pair (default while the pair does not touch).
     pub history: Vec<H>,
+    /// Per pair, whether it touched in the last force evaluation (so that the pair stage knows
+    /// a first touch: [`impacts`]). Carried over rebuilds with the history.
+    pub touching: Vec<bool>,
     /// Results per pair.
     pub output: Vec<PairOutput>,
     /// Pairs where particle p is i: `i_start[p]..i_start[p + 1]`.
@@ -48,6 +54,7 @@ pub struct PairContacts<H> {
     j_cursor: Vec<u32>,
     old_pairs: Vec<[u32; 2]>,
     old_history: Vec<H>,
+    old_touching: Vec<bool>,
 }
 
 impl<H: Copy + Default + PartialEq> PairContacts<H> {
@@ -65,25 +72,30 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
     pub fn begin_rebuild(&mut self) -> &mut Vec<[u32; 2]> {
         std::mem::swap(&mut self.pairs, &mut self.old_pairs);
         std::mem::swap(&mut self.history, &mut self.old_history);
+        std::mem::swap(&mut self.touching, &mut self.old_touching);
         &mut self.pairs
     }
 
-    /// Completes a rebuild for `n_particles`: carries the history of every pair present before
-    /// and after over (both lists are sorted, so one merge walk), and rebuilds the gather index.
+    /// Completes a rebuild for `n_particles`: carries the history and the touching flag of
+    /// every pair present before and after over (both lists are sorted, so one merge walk), and
+    /// rebuilds the gather index.
     pub fn finish_rebuild(&mut self, n_particles: usize) {
         self.history.clear();
         self.history.reserve(self.pairs.len());
+        self.touching.clear();
+        self.touching.reserve(self.pairs.len());
         let mut k = 0;
         for pair in &self.pairs {
             while k < self.old_pairs.len() && self.old_pairs[k] < *pair {
                 k += 1;
             }
-            let carried = if k < self.old_pairs.len() && self.old_pairs[k] == *pair {
-                self.old_history[k]
+            let (history, touching) = if k < self.old_pairs.len() && self.old_pairs[k] == *pair {
+                (self.old_history[k], self.old_touching[k])
             } else {
-                H::default()
+                (H::default(), false)
             };
-            self.history.push(carried);
+            self.history.push(history);
+            self.touching.push(touching);
         }
         self.output.clear();
         self.output.resize(self.pairs.len(), PairOutput::default());
@@ -113,6 +125,13 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
         }
         self.old_pairs.clear();
         self.old_history.clear();
+        self.old_touching.clear();
+    }
+
+    /// Forgets every pair's history and touching flag (as if no pair had touched).
+    pub fn forget_all(&mut self) {
+        self.history.fill(H::default());
+        self.touching.fill(false);
     }
 
     /// The pair list and i-offsets (read-only) with the history and outputs (mutable), borrowed
@@ -122,6 +141,7 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
             pairs: &self.pairs,
             i_start: &self.i_start,
             history: &mut self.history,
+            touching: &mut self.touching,
             output: &mut self.output,
         }
     }
@@ -179,9 +199,11 @@ mod tests {
         c.begin_rebuild().extend([[0, 1], [0, 2], [1, 2]]);
         c.finish_rebuild(3);
         c.history = vec![10, 20, 30];
+        c.touching = vec![true, false, true];
         c.begin_rebuild().extend([[0, 2], [1, 2], [1, 3], [2, 3]]);
         c.finish_rebuild(4);
         assert_eq!(c.history, vec![20, 30, 0, 0]);
+        assert_eq!(c.touching, vec![false, true, false, false]);
         assert_eq!(c.pairs_of(2).collect::<Vec<_>>(), vec![3, 0, 1]);
         assert_eq!(c.pairs_of(3).collect::<Vec<_>>(), vec![2, 3]);
         assert_eq!(c.i_range(2), 3..4);

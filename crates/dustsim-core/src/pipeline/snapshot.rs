@@ -5,11 +5,15 @@
 //! original's, but pairs that are not touching contribute exactly zero and carry no history, so
 //! the forces and the trajectory are unchanged), takes the forces of the last evaluation from the
 //! snapshot (the next half-kick needs them) and does not evaluate them again, which would advance
-//! the contact history twice.
+//! the contact history twice. Which contacts touched in the last evaluation is part of the state
+//! (the touching pairs are stored, the wall surfaces have flags, the mesh memory says it), so
+//! that a contact that goes on after the restore is not counted as an impact again; the impact
+//! statistics themselves go on from the snapshot's.
 
 use crate::body::clumps::Clumps;
 use crate::body::{NO_CLUMP, Particles};
 use crate::contact::history::HistoryWords;
+use crate::contact::impacts::ImpactStatistics;
 use crate::error::DemError;
 use crate::math::DVec3;
 use crate::model::law::ForceLaw;
@@ -32,7 +36,7 @@ pub struct WorldState {
     pub clumps: Clumps,
     /// f64 words per contact history.
     pub history_words: usize,
-    /// The touching pairs (i < j, sorted).
+    /// The pairs that touched in the last force evaluation (i < j, sorted).
     pub pairs: Vec<[u32; 2]>,
     /// Their histories, `history_words` each, in pair order.
     pub pair_history: Vec<f64>,
@@ -40,6 +44,9 @@ pub struct WorldState {
     pub wall_slots: usize,
     /// Wall history, `wall_slots * history_words` per particle, in particle order.
     pub wall_history: Vec<f64>,
+    /// Whether each particle touched each wall surface in the last force evaluation,
+    /// `wall_slots` per particle, in particle order.
+    pub wall_touching: Vec<bool>,
     /// Mesh contact memory slots per particle (0 without meshes).
     pub mesh_slots: usize,
     /// Mesh contact memory, `mesh_slots` per particle, each as the mesh index (u32::MAX when
@@ -47,6 +54,9 @@ pub struct WorldState {
     pub mesh_memory: Vec<f64>,
     /// What the mesh contact limits dropped so far ([`World::dropped_contacts`]), counts.
     pub dropped_contacts: crate::wall::DroppedContacts,
+    /// The impact statistics so far ([`World::impacts`]); with no kinds (a state from before
+    /// they existed) a restored world starts them at zero.
+    pub impacts: ImpactStatistics,
 }
 
 impl<L: ForceLaw> World<L> {
@@ -60,8 +70,15 @@ impl<L: ForceLaw> World<L> {
         let mut pairs = Vec::new();
         let mut pair_history = Vec::new();
         let mut buffer = vec![0.0; words];
-        for (pair, history) in self.contacts.pairs.iter().zip(&self.contacts.history) {
-            if *history != L::History::default() {
+        let contacts = &self.contacts;
+        for ((pair, history), touching) in contacts
+            .pairs
+            .iter()
+            .zip(&contacts.history)
+            .zip(&contacts.touching)
+        {
+            // (A pair with history touches; the test keeps the history whatever happens.)
+            if *touching || *history != L::History::default() {
                 pairs.push(*pair);
                 history.write_words(&mut buffer);
                 pair_history.extend_from_slice(&buffer);
@@ -69,11 +86,13 @@ impl<L: ForceLaw> World<L> {
         }
         let wall_slots = self.wall_slots.len();
         let mut wall_history = vec![0.0; self.particles.len() * wall_slots * words];
+        let mut wall_touching = vec![false; self.particles.len() * wall_slots];
         let stride = wall_slots.max(1);
         for p in 0..self.particles.len() {
             for s in 0..wall_slots {
                 let at = (p * wall_slots + s) * words;
                 self.wall_history[p * stride + s].write_words(&mut wall_history[at..at + words]);
+                wall_touching[p * wall_slots + s] = self.wall_touching[p * stride + s];
             }
         }
         let mesh_slots = if self.meshes.is_empty() {
@@ -103,9 +122,11 @@ impl<L: ForceLaw> World<L> {
             pair_history,
             wall_slots,
             wall_history,
+            wall_touching,
             mesh_slots,
             mesh_memory,
             dropped_contacts: self.dropped_contacts,
+            impacts: self.impacts.clone(),
         })
     }
 
@@ -130,6 +151,7 @@ impl<L: ForceLaw> World<L> {
         }
         let n = state.particles.len();
         if state.wall_history.len() != n * state.wall_slots * words
+            || state.wall_touching.len() != n * state.wall_slots
             || state.pair_history.len() != state.pairs.len() * words
         {
             return Err(mismatch(
@@ -140,6 +162,10 @@ impl<L: ForceLaw> World<L> {
         }
         if let Some(bad) = state.pairs.iter().find(|[i, j]| i >= j || *j as usize >= n) {
             return Err(mismatch("pair", bad[1] as usize, n));
+        }
+        let kinds = 1 + self.walls.len() + self.meshes.len();
+        if state.impacts.kinds() != 0 && state.impacts.kinds() != kinds {
+            return Err(mismatch("impact kinds", state.impacts.kinds(), kinds));
         }
         let clumps = state.clumps.len();
         if let Some(&bad) = state
@@ -173,6 +199,9 @@ impl<L: ForceLaw> World<L> {
             &self.particles,
             true,
         );
+        // Only the snapshot's pairs touched (pairs carried over from this world's own earlier
+        // list do not).
+        self.contacts.forget_all();
         let mut k = 0;
         for (c, pair) in self.contacts.pairs.iter().enumerate() {
             while k < state.pairs.len() && state.pairs[k] < *pair {
@@ -181,6 +210,7 @@ impl<L: ForceLaw> World<L> {
             if k < state.pairs.len() && state.pairs[k] == *pair {
                 self.contacts.history[c] =
                     L::History::read_words(&state.pair_history[k * words..(k + 1) * words]);
+                self.contacts.touching[c] = true;
             }
         }
         let stride = self.wall_slots.len().max(1);
@@ -189,6 +219,7 @@ impl<L: ForceLaw> World<L> {
                 let at = (p * state.wall_slots + s) * words;
                 self.wall_history[p * stride + s] =
                     L::History::read_words(&state.wall_history[at..at + words]);
+                self.wall_touching[p * stride + s] = state.wall_touching[p * state.wall_slots + s];
             }
         }
         let expected_slots = if self.meshes.is_empty() {
@@ -216,6 +247,11 @@ impl<L: ForceLaw> World<L> {
             };
         }
         self.dropped_contacts = state.dropped_contacts;
+        self.impacts = if state.impacts.kinds() == 0 {
+            ImpactStatistics::new(kinds)
+        } else {
+            state.impacts
+        };
         self.ready = true;
         Ok(())
     }

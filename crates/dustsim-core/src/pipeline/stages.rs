@@ -73,28 +73,39 @@ impl<L: ForceLaw> World<L> {
     }
 
     /// Every touching pair: geometry, force and torque; i's share summed into its force and
-    /// torque, j's stored with the pair.
+    /// torque, j's stored with the pair; first touches tallied per chunk.
     pub(crate) fn pair_contacts(&mut self) {
         let laws = LawTable::new(&self.law, &self.pair_params, self.time_step);
         let (bodies, force, torque) = BodyView::with_sums(&mut self.particles);
-        step::pair_contacts(&laws, bodies, &mut self.contacts, force, torque);
+        step::pair_contacts(
+            &laws,
+            bodies,
+            &mut self.contacts,
+            force,
+            torque,
+            &mut self.chunk_pair_impacts,
+        );
     }
 
     /// Per particle, in one pass: the j shares of its pairs, its weight, its contacts with the
     /// analytic walls and with the meshes (the loads on the walls summed per chunk, then over
-    /// chunks in order; what the mesh limits dropped, likewise).
-    pub(crate) fn surface_contacts(&mut self) {
+    /// chunks in order; what the mesh limits dropped, likewise). Then the impacts of this
+    /// evaluation (the pairs' and the walls'), chunk by chunk in order, into the world's
+    /// statistics when `count_impacts` (not for the evaluation that prepares a world).
+    pub(crate) fn surface_contacts(&mut self, count_impacts: bool) {
         let laws = LawTable::new(&self.law, &self.pair_params, self.time_step);
         let (bodies, force, torque) = BodyView::with_sums(&mut self.particles);
         let walls = WallContext::<L> {
             walls: &self.walls,
             slots: &self.wall_slots,
             history: &mut self.wall_history,
+            touching: &mut self.wall_touching,
             meshes: &self.meshes,
             mesh_slots: &mut self.mesh_slots,
             mesh_list: &self.mesh_list,
             chunk_loads: &mut self.chunk_loads,
             chunk_dropped: &mut self.chunk_dropped,
+            chunk_impacts: &mut self.chunk_wall_impacts,
         };
         step::surface_contacts(
             &laws,
@@ -107,6 +118,12 @@ impl<L: ForceLaw> World<L> {
         );
         step::sum_wall_loads(&self.chunk_loads, &mut self.wall_loads);
         step::sum_dropped(&self.chunk_dropped, &mut self.dropped_contacts);
+        step::sum_impacts(
+            &mut self.chunk_pair_impacts,
+            &mut self.chunk_wall_impacts,
+            self.walls.len() + self.meshes.len(),
+            count_impacts.then_some(&mut self.impacts),
+        );
     }
 
     /// Each clump's force and torque from its members' (about its centre of mass, in member
@@ -134,10 +151,11 @@ impl<L: ForceLaw> World<L> {
         }
     }
 
-    /// The forces of the current state (the force stages of a step), for the start of a run.
+    /// The forces of the current state (the force stages of a step), for the start of a run:
+    /// the contacts it finds are marked touching but are not impacts.
     pub(crate) fn evaluate_forces(&mut self) {
         self.pair_contacts();
-        self.surface_contacts();
+        self.surface_contacts(false);
         self.reduce_to_bodies();
     }
 }

@@ -4,6 +4,7 @@
 use rayon::prelude::*;
 
 use crate::body::{NO_CLUMP, Particles};
+use crate::contact::impacts::{ImpactStatistics, KindImpacts, PAIR_KIND};
 use crate::contact::{PairContacts, PairOutput, PairUpdate};
 use crate::error::DemError;
 use crate::geometry::sphere_mesh::{MeshSearch, continued_contact, sphere_mesh_contacts};
@@ -149,27 +150,32 @@ pub fn refresh_neighbours<H: Copy + Default + PartialEq>(
     true
 }
 
-/// Particles per leaf of the pair stage's recursive split (fixed, so the work division does
-/// not depend on the thread count; it would not change the results anyway, since each particle
-/// sums its own pairs sequentially).
-const PAIR_GRAIN: usize = 256;
+/// Particles per leaf of the pair stage's recursive split: the particle chunks of the
+/// per-particle stage (fixed, so the work division does not depend on the thread count; the
+/// forces would not change anyway, since each particle sums its own pairs sequentially, but the
+/// impact sums are kept per leaf).
+const PAIR_GRAIN: usize = PARTICLE_CHUNK;
 
 /// `pair_contacts`: contact geometry and force of every candidate pair, in parallel over
 /// particles i. Particle i owns its pairs (contiguous in the sorted list): it sums its share of
 /// force and torque into `force[i]` and `torque[i]`, and stores j's share per pair for j to
-/// gather. A pair that does not touch forgets its history.
+/// gather. A pair that does not touch forgets its history. A pair that touches and did not in
+/// the last evaluation (its touching flag) is an impact, counted into `impacts` (one tally per
+/// chunk of [`PARTICLE_CHUNK`] particles i, at least one, in pair order within it).
 pub fn pair_contacts<L: ForceLaw>(
     laws: &LawTable<'_, L>,
     bodies: BodyView<'_>,
     contacts: &mut PairContacts<L::History>,
     force: &mut [DVec3],
     torque: &mut [DVec3],
+    impacts: &mut [KindImpacts],
 ) {
     let n = force.len();
     let PairUpdate {
         pairs,
         i_start,
         history,
+        touching,
         output,
     } = contacts.split_for_update();
     debug_assert_eq!(
@@ -177,13 +183,33 @@ pub fn pair_contacts<L: ForceLaw>(
         n + 1,
         "the pair index is built for these particles"
     );
+    debug_assert!(impacts.len() >= n.div_ceil(PAIR_GRAIN).max(1));
     let ctx = PairContext {
         laws,
         bodies,
         pairs,
         i_start,
     };
-    pair_range(&ctx, 0, n, history, output, force, torque);
+    let out = PairSlices {
+        history,
+        touching,
+        output,
+        force,
+        torque,
+        impacts,
+    };
+    pair_range(&ctx, 0, n, out);
+}
+
+/// The pair stage's output for a range of particles and their pairs, split with the range.
+struct PairSlices<'a, H> {
+    history: &'a mut [H],
+    touching: &'a mut [bool],
+    output: &'a mut [PairOutput],
+    force: &'a mut [DVec3],
+    torque: &'a mut [DVec3],
+    /// One impact tally per [`PAIR_GRAIN`] particles.
+    impacts: &'a mut [KindImpacts],
 }
 
 /// Read-only inputs of the pair stage.
@@ -203,33 +229,59 @@ impl<'a, L: ForceLaw> PairContext<'a, L> {
     }
 }
 
-/// Evaluates the pairs of particles `lo..hi`, whose pairs are `history` and `output` (starting
-/// at pair `i_start[lo]`) and whose sums go to `force` and `torque` (starting at `lo`); splits
-/// in halves with `rayon::join` down to `PAIR_GRAIN` particles.
+/// Evaluates the pairs of particles `lo..hi` (`lo` a multiple of `PAIR_GRAIN`), whose pairs
+/// are `out`'s history, touching flags and outputs (starting at pair `i_start[lo]`), whose sums
+/// go to its `force` and `torque` (starting at `lo`) and whose impacts to its tallies (starting
+/// at chunk `lo / PAIR_GRAIN`); splits at a chunk boundary near the middle with `rayon::join`
+/// down to one chunk of `PAIR_GRAIN` particles.
 fn pair_range<L: ForceLaw>(
     ctx: &PairContext<'_, L>,
     lo: usize,
     hi: usize,
-    history: &mut [L::History],
-    output: &mut [PairOutput],
-    force: &mut [DVec3],
-    torque: &mut [DVec3],
+    out: PairSlices<'_, L::History>,
 ) {
-    if hi - lo > PAIR_GRAIN {
-        let mid = lo + (hi - lo) / 2;
+    let chunks = (hi - lo).div_ceil(PAIR_GRAIN);
+    if chunks > 1 {
+        let mid = lo + chunks / 2 * PAIR_GRAIN;
         let split = (ctx.i_start[mid] - ctx.i_start[lo]) as usize;
-        let (h_lo, h_hi) = history.split_at_mut(split);
-        let (o_lo, o_hi) = output.split_at_mut(split);
-        let (f_lo, f_hi) = force.split_at_mut(mid - lo);
-        let (t_lo, t_hi) = torque.split_at_mut(mid - lo);
+        let (h_lo, h_hi) = out.history.split_at_mut(split);
+        let (c_lo, c_hi) = out.touching.split_at_mut(split);
+        let (o_lo, o_hi) = out.output.split_at_mut(split);
+        let (f_lo, f_hi) = out.force.split_at_mut(mid - lo);
+        let (t_lo, t_hi) = out.torque.split_at_mut(mid - lo);
+        let (i_lo, i_hi) = out.impacts.split_at_mut(chunks / 2);
+        let low = PairSlices {
+            history: h_lo,
+            touching: c_lo,
+            output: o_lo,
+            force: f_lo,
+            torque: t_lo,
+            impacts: i_lo,
+        };
+        let high = PairSlices {
+            history: h_hi,
+            touching: c_hi,
+            output: o_hi,
+            force: f_hi,
+            torque: t_hi,
+            impacts: i_hi,
+        };
         rayon::join(
-            || pair_range(ctx, lo, mid, h_lo, o_lo, f_lo, t_lo),
-            || pair_range(ctx, mid, hi, h_hi, o_hi, f_hi, t_hi),
+            || pair_range(ctx, lo, mid, low),
+            || pair_range(ctx, mid, hi, high),
         );
         return;
     }
     let b = &ctx.bodies;
     let first = ctx.i_start[lo] as usize;
+    let PairSlices {
+        history,
+        touching,
+        output,
+        force,
+        torque,
+        impacts,
+    } = out;
     force.fill(DVec3::ZERO);
     torque.fill(DVec3::ZERO);
     // Touching pairs are evaluated four at a time, across particles (most particles have fewer
@@ -241,9 +293,11 @@ fn pair_range<L: ForceLaw>(
     let mut filled = 0;
     let mut out = PairSums {
         history,
+        touching,
         output,
         force,
         torque,
+        impacts: &mut impacts[0],
         first,
         lo,
     };
@@ -257,6 +311,7 @@ fn pair_range<L: ForceLaw>(
             let dist_sq = x_i.distance_squared(b.position[j]);
             if dist_sq >= reach * reach || dist_sq == 0.0 {
                 forget(&mut out.history[c - first]);
+                forget(&mut out.touching[c - first]);
                 out.output[c - first] = PairOutput::default();
                 continue;
             }
@@ -271,12 +326,18 @@ fn pair_range<L: ForceLaw>(
     for &(c, i) in &batch[..filled] {
         let j = ctx.pairs[c][1] as usize;
         let (h, o) = (&mut out.history[c - first], &mut out.output[c - first]);
+        let touched = &mut out.touching[c - first];
         let Some((k, arm_i, arm_j)) = sphere_sphere(&b.body(i), &b.body(j)) else {
             // (Cannot happen: the pair passed the same test above.)
             forget(h);
+            forget(touched);
             *o = PairOutput::default();
             continue;
         };
+        if !*touched {
+            *touched = true;
+            out.impacts.record(k.normal_velocity, k.effective_mass);
+        }
         let cf = ctx
             .laws
             .law
@@ -292,12 +353,15 @@ fn pair_range<L: ForceLaw>(
     }
 }
 
-/// What the pair stage writes for the particles `lo..` and their pairs (from pair `first`).
+/// What the pair stage writes for the particles `lo..` and their pairs (from pair `first`),
+/// and the impact tally of their chunk.
 struct PairSums<'a, H> {
     history: &'a mut [H],
+    touching: &'a mut [bool],
     output: &'a mut [PairOutput],
     force: &'a mut [DVec3],
     torque: &'a mut [DVec3],
+    impacts: &'a mut KindImpacts,
     first: usize,
     lo: usize,
 }
@@ -327,6 +391,18 @@ fn pair_batch<L: ForceLaw>(
     let torque_j = arm_j.cross(force_j) + cf.rolling_torque_j;
     let (force_i, torque_i) = (cf.force.lanes(), torque_i.lanes());
     let (force_j, torque_j) = (force_j.lanes(), torque_j.lanes());
+    // First touches, in pair order (the lanes'). The kinematics go to arrays only when one
+    // lane's pair is new.
+    if c.iter().any(|&c| !out.touching[c - first]) {
+        let (v_n, m) = (k.normal_velocity.to_array(), k.effective_mass.to_array());
+        for l in 0..4 {
+            let touched = &mut out.touching[c[l] - first];
+            if !*touched {
+                *touched = true;
+                out.impacts.record(v_n[l], m[l]);
+            }
+        }
+    }
     for l in 0..4 {
         out.history[c[l] - first] = h[l];
         out.output[c[l] - first] = PairOutput {
@@ -355,6 +431,9 @@ pub struct WallContext<'a, L: ForceLaw> {
     pub slots: &'a [WallSlot],
     /// History per particle and slot (`slots.len().max(1)` entries per particle).
     pub history: &'a mut [L::History],
+    /// Per particle and slot (as `history`), whether the sphere touched the surface in the last
+    /// force evaluation.
+    pub touching: &'a mut [bool],
     /// The mesh walls at their current pose.
     pub meshes: &'a [MeshWall],
     /// Mesh contact memory per particle (`MESH_SLOTS` per particle when there are meshes, else
@@ -366,14 +445,16 @@ pub struct WallContext<'a, L: ForceLaw> {
     pub chunk_loads: &'a mut [WallLoad],
     /// What the mesh contact limits dropped, per chunk (one entry per chunk).
     pub chunk_dropped: &'a mut [DroppedContacts],
+    /// Impacts per chunk and wall, analytic walls then meshes (as `chunk_loads`).
+    pub chunk_impacts: &'a mut [KindImpacts],
 }
 
 /// `surface_contacts`, for each particle in one pass (in parallel over fixed chunks): adds to
 /// its own pair sums (in `force` and `torque`, from [`pair_contacts`]) the shares stored for it
 /// as the j of its pairs, its weight (free spheres only: a clump's weight is added to the
 /// clump), its [`wall_contacts`] and its [`mesh_contacts`], in this order. One pass keeps each
-/// particle's sums in registers and their order fixed; the loads on the walls are accumulated
-/// per chunk.
+/// particle's sums in registers and their order fixed; the loads on the walls, and the impacts
+/// (first touches) on them, are accumulated per chunk.
 pub fn surface_contacts<L: ForceLaw>(
     laws: &LawTable<'_, L>,
     bodies: BodyView<'_>,
@@ -400,6 +481,7 @@ pub fn surface_contacts<L: ForceLaw>(
         .par_chunks_mut(PARTICLE_CHUNK)
         .zip(torque.par_chunks_mut(PARTICLE_CHUNK))
         .zip(walls.history.par_chunks_mut(PARTICLE_CHUNK * stride))
+        .zip(walls.touching.par_chunks_mut(PARTICLE_CHUNK * stride))
         .zip(
             walls
                 .mesh_slots
@@ -407,9 +489,13 @@ pub fn surface_contacts<L: ForceLaw>(
         )
         .zip(walls.chunk_loads.par_chunks_mut(wall_stride))
         .zip(walls.chunk_dropped.par_iter_mut())
+        .zip(walls.chunk_impacts.par_chunks_mut(wall_stride))
         .enumerate()
         .for_each(
-            |(c, (((((f_chunk, t_chunk), h_chunk), m_chunk), loads), dropped))| {
+            |(
+                c,
+                (((((((f_chunk, t_chunk), h_chunk), touching), m_chunk), loads), dropped), impacts),
+            )| {
                 loads.fill(WallLoad::default());
                 // Working storage of the mesh contacts, made once per chunk (not per particle).
                 let mut scratch = MeshScratch::default();
@@ -424,16 +510,25 @@ pub fn surface_contacts<L: ForceLaw>(
                     };
                     let mut sums = (*f_out + f_j + weight, *t_out + t_j);
                     let history = &mut h_chunk[k * stride..(k + 1) * stride];
-                    wall_contacts(laws, bodies, p, &analytic, history, loads, &mut sums);
+                    let touched = &mut touching[k * stride..(k + 1) * stride];
+                    let memory = WallMemory {
+                        history,
+                        touching: touched,
+                    };
+                    let wall_out = ChunkOut { loads, impacts };
+                    wall_contacts(laws, bodies, p, &analytic, memory, wall_out, &mut sums);
                     let memory = &mut m_chunk[k * mesh_stride..(k + 1) * mesh_stride];
                     // NOTE: a particle near no triangle (and so remembering no mesh contact) skips
                     // the meshes without touching its contact memory.
                     let near = mesh_list.of(p);
                     if !near.1.is_empty() {
                         let view = MeshesNear { meshes, near };
-                        let mesh_loads = &mut loads[n_walls..];
+                        let mesh_out = ChunkOut {
+                            loads: &mut loads[n_walls..],
+                            impacts: &mut impacts[n_walls..],
+                        };
                         let (f_m, t_m) =
-                            mesh_contacts(laws, bodies, p, &view, memory, &mut scratch, mesh_loads);
+                            mesh_contacts(laws, bodies, p, &view, memory, &mut scratch, mesh_out);
                         sums.0 += f_m;
                         sums.1 += t_m;
                     }
@@ -453,21 +548,42 @@ struct AnalyticWalls<'a> {
     slots: &'a [WallSlot],
 }
 
+/// One particle's memory of its analytic wall contacts: per wall surface, the history and
+/// whether it touched in the last force evaluation.
+struct WallMemory<'a, H> {
+    history: &'a mut [H],
+    touching: &'a mut [bool],
+}
+
+/// What a chunk of the per-particle stage sums per wall (from the first wall the slices cover):
+/// the loads and the impacts.
+struct ChunkOut<'a> {
+    loads: &'a mut [WallLoad],
+    impacts: &'a mut [KindImpacts],
+}
+
 /// `wall_contacts` of particle `p`: its contact with each surface of each analytic wall (one
-/// history per surface in `history`), added to `sums` (force, torque) in surface order; each
-/// wall's load takes the reaction.
+/// history and touching flag per surface in `memory`), added to `sums` (force, torque) in
+/// surface order; each wall's load takes the reaction, and a first touch counts as an impact on
+/// the wall.
 #[inline]
 fn wall_contacts<L: ForceLaw>(
     laws: &LawTable<'_, L>,
     bodies: BodyView<'_>,
     p: usize,
     analytic: &AnalyticWalls<'_>,
-    history: &mut [L::History],
-    loads: &mut [WallLoad],
+    memory: WallMemory<'_, L::History>,
+    out: ChunkOut<'_>,
     sums: &mut (DVec3, DVec3),
 ) {
     let body = bodies.body(p);
-    for (slot, h) in analytic.slots.iter().zip(history.iter_mut()) {
+    let ChunkOut { loads, impacts } = out;
+    for ((slot, h), touched) in analytic
+        .slots
+        .iter()
+        .zip(memory.history.iter_mut())
+        .zip(memory.touching.iter_mut())
+    {
         let wall = &analytic.walls[slot.wall];
         let hit = wall
             .current
@@ -483,8 +599,13 @@ fn wall_contacts<L: ForceLaw>(
             });
         let Some((kin, arm)) = hit else {
             forget(h);
+            forget(touched);
             continue;
         };
+        if !*touched {
+            *touched = true;
+            impacts[slot.wall].record(kin.normal_velocity, kin.effective_mass);
+        }
         let params = laws.of(bodies.material[p], wall.material);
         let cf = laws.law.evaluate(params, &kin, h, laws.dt);
         let torque_on_sphere = arm.cross(cf.force) + cf.rolling_torque;
@@ -528,7 +649,8 @@ impl<H: Copy + Default> Default for MeshScratch<H> {
 
 /// The force and torque of particle `p`'s contacts with the meshes; carries each contact's
 /// history over from the remembered contact with the same mesh and the nearest normal (within
-/// 60 degrees), so that history survives the contact moving onto the next triangle.
+/// 60 degrees), so that history survives the contact moving onto the next triangle. A contact
+/// that continues no remembered one is an impact on its mesh. `out` covers the meshes.
 #[inline]
 fn mesh_contacts<L: ForceLaw>(
     laws: &LawTable<'_, L>,
@@ -537,8 +659,9 @@ fn mesh_contacts<L: ForceLaw>(
     view: &MeshesNear<'_>,
     memory: &mut [MeshSlot<L::History>],
     scratch: &mut MeshScratch<L::History>,
-    loads: &mut [WallLoad],
+    out: ChunkOut<'_>,
 ) -> (DVec3, DVec3) {
+    let ChunkOut { loads, impacts } = out;
     let (meshes, (near_meshes, near_triangles)) = (view.meshes, view.near);
     let body = bodies.body(p);
     // The remembered contacts are the leading slots (they are always kept at the front); only
@@ -582,6 +705,8 @@ fn mesh_contacts<L: ForceLaw>(
             if let Some(s) = continued_contact(&previous[..remembered], m, contact.normal) {
                 history = previous[s].history;
                 previous[s].mesh = u32::MAX;
+            } else {
+                impacts[m as usize].record(kin.normal_velocity, kin.effective_mass);
             }
             let params = laws.of(bodies.material[p], wall.material);
             let cf = laws.law.evaluate(params, &kin, &mut history, laws.dt);
@@ -638,6 +763,37 @@ pub fn mesh_proximity<H: Copy + Default + Send>(
 pub fn sum_dropped(chunk_dropped: &[DroppedContacts], total: &mut DroppedContacts) {
     for chunk in chunk_dropped {
         total.add(chunk);
+    }
+}
+
+/// Adds the impacts of the last force evaluation, tallied per chunk (`pair_chunks`: one per
+/// chunk, pairs; `wall_chunks`: per chunk one per wall, analytic walls then meshes, `walls` of
+/// them, at least one entry), chunk by chunk in order into `total` (kind order: pairs, then the
+/// walls), and clears the tallies for the next evaluation. With `total` `None` the tallies are
+/// only cleared (the evaluation that prepares a world counts no impacts). Only tallies that
+/// counted something are read twice or written.
+pub fn sum_impacts(
+    pair_chunks: &mut [KindImpacts],
+    wall_chunks: &mut [KindImpacts],
+    walls: usize,
+    mut total: Option<&mut ImpactStatistics>,
+) {
+    let mut take = |tally: &mut KindImpacts, kind: usize| {
+        if tally.new_contacts == 0 {
+            return;
+        }
+        if let Some(total) = total.as_deref_mut() {
+            total.kind_mut(kind).add(tally);
+        }
+        *tally = KindImpacts::default();
+    };
+    for tally in pair_chunks.iter_mut() {
+        take(tally, PAIR_KIND);
+    }
+    for chunk in wall_chunks.chunks_mut(walls.max(1)) {
+        for (w, tally) in chunk.iter_mut().take(walls).enumerate() {
+            take(tally, PAIR_KIND + 1 + w);
+        }
     }
 }
 

@@ -5,6 +5,7 @@ use crate::body::clump::ClumpTemplate;
 use crate::body::clumps::{ClumpSpec, ClumpState, Clumps};
 use crate::body::{NO_CLUMP, ParticleId, Particles, SphereSpec};
 use crate::contact::PairContacts;
+use crate::contact::impacts::{ImpactStatistics, KindImpacts};
 use crate::error::DemError;
 use crate::material::{MaterialId, MaterialTable};
 use crate::math::{DVec3, is_finite};
@@ -65,12 +66,23 @@ pub struct World<L: ForceLaw> {
     pub(crate) neighbours: VerletList,
     pub(crate) wall_slots: Vec<WallSlot>,
     pub(crate) wall_history: Vec<L::History>,
+    /// Per particle and wall surface (as `wall_history`), whether they touched in the last
+    /// force evaluation.
+    pub(crate) wall_touching: Vec<bool>,
     pub(crate) wall_loads: Vec<WallLoad>,
     pub(crate) chunk_loads: Vec<WallLoad>,
     /// What the mesh contact limits dropped, per chunk of the last force evaluation.
     pub(crate) chunk_dropped: Vec<DroppedContacts>,
     /// What the mesh contact limits dropped over every force evaluation so far.
     pub(crate) dropped_contacts: DroppedContacts,
+    /// Impacts (first touches) of the pairs in the last force evaluation, per chunk of
+    /// particles; cleared as they are added to `impacts`.
+    pub(crate) chunk_pair_impacts: Vec<KindImpacts>,
+    /// Impacts on each wall (analytic walls, then meshes) in the last force evaluation, per
+    /// chunk of particles; cleared as they are added to `impacts`.
+    pub(crate) chunk_wall_impacts: Vec<KindImpacts>,
+    /// Impacts since the start of the run, per contact kind.
+    pub(crate) impacts: ImpactStatistics,
     pub(crate) timings: StageTimings,
     pub(crate) ready: bool,
 }
@@ -119,10 +131,14 @@ impl<L: ForceLaw> World<L> {
             neighbours: VerletList::new(0.0),
             wall_slots: Vec::new(),
             wall_history: Vec::new(),
+            wall_touching: Vec::new(),
             wall_loads: Vec::new(),
             chunk_loads: Vec::new(),
             chunk_dropped: Vec::new(),
             dropped_contacts: DroppedContacts::default(),
+            chunk_pair_impacts: Vec::new(),
+            chunk_wall_impacts: Vec::new(),
+            impacts: ImpactStatistics::default(),
             timings: StageTimings::default(),
             ready: false,
         })
@@ -314,7 +330,7 @@ impl<L: ForceLaw> World<L> {
         self.timed(Stage::MoveWalls, Self::move_walls);
         self.timed(Stage::RefreshNeighbours, |w| w.refresh_neighbours(false));
         self.timed(Stage::PairContacts, Self::pair_contacts);
-        self.timed(Stage::SurfaceContacts, Self::surface_contacts);
+        self.timed(Stage::SurfaceContacts, |w| w.surface_contacts(true));
         self.timed(Stage::ReduceToBodies, Self::reduce_to_bodies);
         self.timed(Stage::Kick, Self::kick)
     }
@@ -376,6 +392,7 @@ impl<L: ForceLaw> World<L> {
             .unwrap_or(0.25 * self.particles.max_radius());
         let stride = self.wall_slots.len().max(1);
         self.wall_history.resize(n * stride, L::History::default());
+        self.wall_touching.resize(n * stride, false);
         let mesh_stride = if self.meshes.is_empty() {
             1
         } else {
@@ -391,6 +408,13 @@ impl<L: ForceLaw> World<L> {
         );
         self.chunk_dropped
             .resize(n.div_ceil(PARTICLE_CHUNK), DroppedContacts::default());
+        // The impact tallies are cleared after every evaluation, so resizing keeps them zero.
+        let chunks = n.div_ceil(PARTICLE_CHUNK).max(1);
+        self.chunk_pair_impacts
+            .resize(chunks, KindImpacts::default());
+        self.chunk_wall_impacts
+            .resize(chunks * loads.max(1), KindImpacts::default());
+        self.impacts.resize(1 + loads);
         let r_max = self.particles.max_radius();
         // Triangles are listed with a margin of the largest radius plus the proximity check's
         // reach (two skins), so a sphere finds all its triangles in the cell of its centre.
@@ -575,6 +599,14 @@ impl<L: ForceLaw> World<L> {
     /// the limits allow.
     pub fn dropped_contacts(&self) -> DroppedContacts {
         self.dropped_contacts
+    }
+
+    /// Impacts since the start of the run (carried through a snapshot): per contact kind
+    /// (particle-particle, then each analytic wall, then each mesh), the contacts that began
+    /// (first touch) and the distributions of their normal impact speeds and energies; see
+    /// [`crate::contact::impacts`]. Sized to the world's kinds once it is prepared.
+    pub fn impacts(&self) -> &ImpactStatistics {
+        &self.impacts
     }
 
     /// Candidate pairs in the Verlet list.
