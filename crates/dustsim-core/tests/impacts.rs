@@ -301,9 +301,11 @@ fn a_clump_s_impact_energy_takes_the_clump_s_mass() {
 
 #[test]
 fn a_settled_bed_adds_no_impacts_while_its_list_is_rebuilt_every_step() {
-    let mut s = WorldSettings::default();
     // Half a micrometre of motion rebuilds the list.
-    s.skin = Some(1e-6);
+    let s = WorldSettings {
+        skin: Some(1e-6),
+        ..WorldSettings::default()
+    };
     let mut world = settled_bed(Law::default(), 300, s, 0.25, 7).unwrap();
     // A sphere high above the bed, moving fast: it rebuilds the list at every step.
     let mut fast = SphereSpec::at_rest(R, PE, world.particles.position[0] + DVec3::Z);

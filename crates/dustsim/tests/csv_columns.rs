@@ -165,7 +165,10 @@ fn the_columns_hold_what_their_names_say_on_a_plate() {
     for row in &summary {
         // At the end of the run: the step of 0.4 s (the last row falls on the step nearest to
         // its time).
-        let (at_step, at_time) = (row[4].parse::<f64>().unwrap(), row[5].parse::<f64>().unwrap());
+        let (at_step, at_time) = (
+            row[4].parse::<f64>().unwrap(),
+            row[5].parse::<f64>().unwrap(),
+        );
         assert!(at_step >= step[last] && (at_time - at_step * dt).abs() < 1e-9);
         assert!((0.4..0.4 + dt).contains(&at_time), "{at_time} s");
         let total: u64 = row[1].parse().unwrap();
