@@ -4,8 +4,8 @@
 //! 1. A sphere dropped onto an analytic plate: one impact on the plate's kind at the first touch,
 //!    its speed the integrator's own half-step velocity (1e-12 relative) and sqrt(2 g h') for
 //!    the fall height h' of the centre (1e-3), its energy m v^2 / 2 (1e-12); each bounce another
-//!    impact at e times the previous speed (3 %: gravity acts during the contact), after a
-//!    flight, not at once.
+//!    impact at e times the previous speed (1 %: gravity acts during the contact; 0.4 % seen),
+//!    after a flight of 2 v / g (2 %), not at once.
 //! 2. The same on a mesh plate, counted on the mesh's kind.
 //! 3. Two spheres head-on: one pair impact at their relative speed (1e-15), energy with the
 //!    effective mass; a clump onto a plate: the clump's mass in the energy (1e-12).
@@ -171,7 +171,7 @@ fn check_drop(mut world: World<Law>, kind: usize, h: f64) {
         let (a, b) = (pair[0].0, pair[1].0);
         let ratio = b.speed / a.speed;
         assert!(
-            (ratio / e - 1.0).abs() < 0.03,
+            (ratio / e - 1.0).abs() < 0.01,
             "bounce at {} of the previous speed, e = {e}",
             ratio
         );
@@ -179,7 +179,7 @@ fn check_drop(mut world: World<Law>, kind: usize, h: f64) {
         let flight = (b.step - a.step) as f64 * DT;
         let expected = 2.0 * b.speed / G;
         assert!(
-            (flight / expected - 1.0).abs() < 0.05,
+            (flight / expected - 1.0).abs() < 0.02,
             "flight {flight} s, expected {expected} s"
         );
     }
@@ -214,11 +214,27 @@ fn a_plane_and_a_mesh_are_kinds_in_wall_order() {
     world.run_steps(20_000).unwrap();
     let stats = world.impacts();
     assert_eq!(stats.kinds(), 3);
-    assert!(
-        stats.total_new_contacts(1) >= 1,
-        "the plane (analytic walls first)"
-    );
+    let on_plane = stats.total_new_contacts(1);
+    assert!(on_plane >= 1, "the plane (analytic walls first)");
     assert_eq!(stats.total_new_contacts(2), 0, "the mesh");
+    // A wall added later takes its place among the analytic walls: the counts stay with their
+    // walls.
+    world
+        .add_wall(Wall::new(
+            WallShape::Plane {
+                point: DVec3::new(0.0, 0.0, 1.0),
+                normal: -DVec3::Z,
+            },
+            STEEL,
+            Motion::Fixed,
+        ))
+        .unwrap();
+    world.step().unwrap();
+    let stats = world.impacts();
+    assert_eq!(stats.kinds(), 4);
+    assert_eq!(stats.total_new_contacts(1), on_plane);
+    assert_eq!(stats.total_new_contacts(2), 0, "the new plane");
+    assert_eq!(stats.total_new_contacts(3), 0, "the mesh");
 }
 
 /// [`mesh_plate`] moved to height `z` (m).

@@ -272,9 +272,17 @@ impl ImpactStatistics {
         self.kinds.iter().map(|k| k.new_contacts).sum()
     }
 
-    /// Sizes the statistics for `kinds` kinds (new kinds start at zero).
+    /// Sizes the statistics for `kinds` kinds (new kinds, at the end, start at zero).
     pub(crate) fn resize(&mut self, kinds: usize) {
         self.kinds.resize(kinds, KindImpacts::default());
+    }
+
+    /// Inserts a kind at zero at index `kind` (an analytic wall added before the meshes), when
+    /// the statistics are sized already.
+    pub(crate) fn insert_kind(&mut self, kind: usize) {
+        if kind <= self.kinds.len() && !self.kinds.is_empty() {
+            self.kinds.insert(kind, KindImpacts::default());
+        }
     }
 
     /// The statistics of kind `kind`, for adding to.

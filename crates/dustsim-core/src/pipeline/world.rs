@@ -257,6 +257,8 @@ impl<L: ForceLaw> World<L> {
             });
         }
         self.walls.push(wall);
+        // The wall's impact kind comes after the other analytic walls', before the meshes'.
+        self.impacts.insert_kind(1 + index);
         self.ready = false;
         Ok(index)
     }
