@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::collisions::{Collisions, QUANTITIES, collisions};
 use crate::drum::{FrameMetrics, frame_metrics};
 use crate::energy::{DriveSeries, Revolution, read_drive, revolutions};
 use crate::frames::{Frame, FramesError, FramesHeader, FramesReader};
@@ -56,6 +57,8 @@ pub struct DrumAnalysis {
     pub drive: DriveSeries,
     /// The complete revolutions after the ramp.
     pub revolutions: Vec<Revolution>,
+    /// New contacts by contact type while the drum turned, and their spectra.
+    pub collisions: Collisions,
 }
 
 /// What `summary.json` holds: the summary with the thresholds that produced it.
@@ -73,6 +76,9 @@ pub struct SummaryFile {
     pub summary: DrumSummary,
     /// Every complete discharge.
     pub passages: Vec<Passage>,
+    /// New contacts per contact type while the drum turned, and their spectra.
+    #[serde(default)]
+    pub collisions: Collisions,
 }
 
 /// Reads every frame of a run folder.
@@ -123,6 +129,7 @@ pub fn analyse_drum(
     summary.drive_torque = Spread::of(revolutions.iter().map(|r| r.mean_torque));
     summary.drive_work_per_revolution = Spread::of(revolutions.iter().map(|r| r.drive_work));
     summary.dissipated_per_revolution = Spread::of(revolutions.iter().map(|r| r.dissipated));
+    let collisions = collisions(dir, &header.impact_kinds, &metrics, header.bodies(), &drum);
     Ok(DrumAnalysis {
         header,
         drum,
@@ -132,6 +139,7 @@ pub fn analyse_drum(
         summary,
         drive,
         revolutions,
+        collisions,
     })
 }
 
@@ -147,12 +155,14 @@ fn write(path: &Path, text: &str) -> Result<(), AnalysisError> {
 }
 
 /// The tables [`DrumAnalysis::write_tables`] writes, relative to the run folder.
-pub const TABLE_FILES: [&str; 5] = [
+pub const TABLE_FILES: [&str; 7] = [
     "analysis/metrics.csv",
     "analysis/discharge.csv",
     "analysis/axial.csv",
     "analysis/summary.json",
     "analysis/revolutions.csv",
+    "analysis/collisions.csv",
+    "analysis/impact-spectra.csv",
 ];
 
 /// The column names of `metrics.csv` for a drum of `vanes` vanes.
@@ -264,6 +274,33 @@ impl DrumAnalysis {
         write(&path, &t)?;
         written.push(path);
 
+        let mut t =
+            String::from("contact_type,new_contacts,per_particle_per_second_1_per_s,below_range\n");
+        for c in &self.collisions.types {
+            let _ = writeln!(
+                t,
+                "{},{},{},{}",
+                c.name, c.new_contacts, c.rate_per_particle, c.below_range
+            );
+        }
+        let path = dir.join(TABLE_FILES[5]);
+        write(&path, &t)?;
+        written.push(path);
+        let mut t = String::from("contact_type,quantity,bin_low,bin_high,count\n");
+        for c in &self.collisions.types {
+            for (quantity, edges, counts) in [
+                (QUANTITIES[0], &c.speed_edges, &c.speed_counts),
+                (QUANTITIES[1], &c.energy_edges, &c.energy_counts),
+            ] {
+                for (k, n) in counts.iter().enumerate() {
+                    let _ = writeln!(t, "{},{quantity},{},{},{n}", c.name, edges[k], edges[k + 1]);
+                }
+            }
+        }
+        let path = dir.join(TABLE_FILES[6]);
+        write(&path, &t)?;
+        written.push(path);
+
         let file = SummaryFile {
             settings: self.settings,
             frames: self.metrics.len() as u64,
@@ -271,6 +308,7 @@ impl DrumAnalysis {
             sample_mass: self.header.mass.iter().sum(),
             summary: self.summary.clone(),
             passages: self.passages.clone(),
+            collisions: self.collisions.clone(),
         };
         let path = dir.join(TABLE_FILES[3]);
         let json = serde_json::to_string_pretty(&file).expect("the summary serialises");

@@ -63,6 +63,8 @@ pub struct FrameMetrics {
     pub bed: Bed,
     /// The sample's potential energy in gravity (zero at the drum's front-end centre), J.
     pub potential_energy: f64,
+    /// New contacts since the run's start, per impact kind (the frame's counts).
+    pub impacts: Vec<u64>,
 }
 
 /// Whether each body is held by a vane (the vane's index) at this frame.
@@ -346,6 +348,7 @@ pub fn frame_metrics(
                 .map(|b| -header.mass[b] * g.dot(frame.position[b] - drum.origin_vec()))
                 .sum()
         },
+        impacts: frame.impacts.clone(),
     }
 }
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use crate::analyse::DrumAnalysis;
 use crate::frames::Frame;
-use crate::plot::{Axis, LinePlot};
+use crate::plot::{Axis, Histogram, LinePlot};
 use crate::raster::PictureError;
 use crate::render::{Colouring, RenderOptions, Scene, SheetRow, View, contact_sheet, render};
 
@@ -15,7 +15,7 @@ use crate::render::{Colouring, RenderOptions, Scene, SheetRow, View, contact_she
 pub const DEFAULT_PICTURE_TIMES: [f64; 6] = [0.0, 2.0, 5.0, 15.0, 30.0, 60.0];
 
 /// The plots written, relative to the run folder.
-pub const PLOT_FILES: [&str; 7] = [
+pub const PLOT_FILES: [&str; 9] = [
     "analysis/holdup.png",
     "analysis/discharge.png",
     "analysis/coverage.png",
@@ -23,6 +23,8 @@ pub const PLOT_FILES: [&str; 7] = [
     "analysis/bed.png",
     "analysis/in-flight.png",
     "analysis/drive.png",
+    "analysis/impact-speed.png",
+    "analysis/impact-energy.png",
 ];
 
 /// The index of the frame nearest each time (s after the drum's start) that lies within the
@@ -83,13 +85,14 @@ impl DrumAnalysis {
         let since = |t: f64| t - self.drum.start;
         let time = || Axis::new("time since the drum started", "s");
         let m = &self.metrics;
-        let mut written = Vec::new();
-        let mut save = |plot: LinePlot, name: &str| -> Result<(), PictureError> {
+        let written = std::cell::RefCell::new(Vec::new());
+        let save = |plot: LinePlot, name: &str| -> Result<(), PictureError> {
             let path = dir.join(name);
             plot.save(&path)?;
-            written.push(path);
+            written.borrow_mut().push(path);
             Ok(())
         };
+        let save_path = |path: PathBuf| written.borrow_mut().push(path);
 
         // Holdup against the vane's angle, one line per complete passage (the first eight).
         let mut holdup = LinePlot::new(
@@ -200,7 +203,54 @@ impl DrumAnalysis {
                 .map(|(&t, &q)| (since(t), 1e3 * q)),
         );
         save(drive, PLOT_FILES[6])?;
-        Ok(written)
+
+        let while_turning = if self.collisions.spectra_while_turning {
+            "while the drum turns"
+        } else {
+            "over the whole run"
+        };
+        for (k, (what, axis, unit)) in [
+            (
+                "Normal impact speed at first touch",
+                "normal impact speed",
+                "m/s",
+            ),
+            ("Impact energy at first touch", "impact energy", "J"),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let mut h = Histogram::new(
+                format!("{what}, {while_turning}"),
+                Axis::new(axis, unit),
+                Axis::new("new contacts", ""),
+            );
+            for c in &self.collisions.types {
+                let (edges, counts) = if k == 0 {
+                    (&c.speed_edges, &c.speed_counts)
+                } else {
+                    (&c.energy_edges, &c.energy_counts)
+                };
+                if counts.iter().any(|&n| n > 0) {
+                    let counts: Vec<f64> = counts.iter().map(|&n| n as f64).collect();
+                    h = h.series(c.name.clone(), edges, &counts);
+                }
+            }
+            if h.save(&dir.join(PLOT_FILES[7 + k])).is_err() {
+                // No impact yet: empty axes.
+                save(
+                    LinePlot::new(
+                        format!("{what}, {while_turning}"),
+                        Axis::new(axis, unit),
+                        Axis::new("new contacts", ""),
+                    ),
+                    PLOT_FILES[7 + k],
+                )?;
+            } else {
+                save_path(dir.join(PLOT_FILES[7 + k]));
+            }
+        }
+        Ok(written.into_inner())
     }
 
     /// Renders `frames` (those [`picture_frames`] chose, read from the run) into the files of

@@ -302,6 +302,7 @@ mod tests {
                     },
                     bed: Bed::default(),
                     potential_energy: 0.0,
+                    impacts: Vec::new(),
                 }
             })
             .collect()

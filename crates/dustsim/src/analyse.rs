@@ -171,6 +171,19 @@ fn spread(s: &Spread, unit: &str, digits: usize) -> String {
 
 /// The summary in words, a line per result.
 pub fn summary_text(a: &DrumAnalysis) -> String {
+    let mut text = drum_text(a);
+    for c in &a.collisions.types {
+        text.push_str(&format!(
+            "\nnew contacts {:<18} {:.3} per particle per second ({} while turning)",
+            format!("{}:", c.name),
+            c.rate_per_particle,
+            c.new_contacts
+        ));
+    }
+    text
+}
+
+fn drum_text(a: &DrumAnalysis) -> String {
     let s = &a.summary;
     let time = |t: Option<f64>| t.map_or("not reached".into(), |t| format!("{t:.2} s"));
     format!(

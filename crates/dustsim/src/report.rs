@@ -250,6 +250,18 @@ fn build(
         ),
     );
 
+    for c in &a.collisions.types {
+        r.summary(
+            format!("new contacts, {}", c.name),
+            c.rate_per_particle,
+            "1/s",
+            None,
+            format!(
+                "per particle and second while the drum turns ({} in all)",
+                c.new_contacts
+            ),
+        );
+    }
     let find = |suffix: &str| {
         written
             .iter()

@@ -24,7 +24,9 @@ use dustsim_io::checkpoint::{
     save_run_checkpoint,
 };
 use dustsim_io::csv::TimeSeries;
-use dustsim_io::impacts::{IMPACTS_FILE, IMPACTS_SUMMARY_FILE, kind_names, write_impacts};
+use dustsim_io::impacts::{
+    IMPACTS_FILE, IMPACTS_SUMMARY_FILE, histogram_table, kind_names, write_impacts,
+};
 use dustsim_io::run_folder::{ContentHash, InputChange, InputFile, RunFolder, RunFolderError};
 use dustsim_io::scenario::{Scenario, parse_in};
 use dustsim_io::units::{Dimension, parse_quantity};
@@ -823,6 +825,16 @@ impl LawVisitor for Runner {
             summary: folder.claim(IMPACTS_SUMMARY_FILE).map_err(folder_failure)?,
             kinds: kind_names(&wall_names),
         };
+        // The impacts when the drum starts, so that the spectra of the turning drum are the
+        // final ones less these (written once, on the first step at or after the start).
+        let mut drum_start_impacts = match &scenario.tester {
+            Some(t) => {
+                let path = folder.claim(DRUM_START_IMPACTS).map_err(folder_failure)?;
+                let step = (t.drum.start / dt).ceil() as u64;
+                (!path.exists() || world.step_count() < step).then_some((path, step))
+            }
+            None => None,
+        };
         let mut csv_due = Schedule::new(Some(scenario.output.csv_every), dt, resumed_from);
         let mut vtk_due = Schedule::new(scenario.output.vtk_every, dt, resumed_from);
         let mut frames_due = Schedule::new(scenario.output.frames_every, dt, resumed_from);
@@ -861,6 +873,14 @@ impl LawVisitor for Runner {
             }
             if csv_due.due(step) {
                 csv.row(&world).map_err(|e| io_failure(&out, e))?;
+            }
+            if let Some((path, at)) = &drum_start_impacts
+                && step >= *at
+            {
+                let table = histogram_table(world.impacts(), &impact_tables.kinds)
+                    .map_err(|e| io_failure(path, e))?;
+                std::fs::write(path, table).map_err(|e| io_failure(path, e))?;
+                drum_start_impacts = None;
             }
             if let Some(f) = frames.as_mut().filter(|_| frames_due.due(step)) {
                 f.append(&world, &scenario, &wall_names)
@@ -1020,7 +1040,10 @@ impl FramesOutput {
             }
             None => 0.0,
         };
-        let impacts: Vec<u64> = Vec::new();
+        let stats = world.impacts();
+        let impacts: Vec<u64> = (0..stats.kinds())
+            .map(|k| stats.total_new_contacts(k))
+            .collect();
         self.writer.append(
             world.step_count(),
             world.time(),
@@ -1041,7 +1064,8 @@ fn open_frames<L: ForceLaw>(
 ) -> Result<FramesOutput, Failure> {
     let path = folder.claim(FRAMES).map_err(folder_failure)?;
     let mut bodies = Bodies::of(world);
-    let header = bodies.header(world, scenario, Vec::new(), wall_names);
+    let kinds = kind_names(&wall_names);
+    let header = bodies.header(world, scenario, kinds, wall_names);
     let writer = match resumed_from {
         Some(step) if path.exists() => FramesWriter::resume(&path, header, step),
         _ => FramesWriter::create(&path, header),
@@ -1052,6 +1076,9 @@ fn open_frames<L: ForceLaw>(
 
 /// The frames file's name in a run folder.
 pub const FRAMES: &str = "frames.bin";
+
+/// The impact histograms when the drum starts (the format of `impacts.csv`).
+pub const DRUM_START_IMPACTS: &str = "impacts-at-drum-start.csv";
 
 /// The contacts the mesh contact limits dropped since the start of the run, in words: the total,
 /// then each limit's share.
