@@ -500,24 +500,27 @@ fn write_sheets(out: &Path, points: &[StudyPoint], axes: usize) -> Result<Vec<Pa
             continue;
         }
         let labels: Vec<String> = times.iter().map(|t| format!("{t} s")).collect();
-        let options = RenderOptions {
-            view: View::Axial,
-            colouring: Colouring::Speed,
-            diameter_px: 260,
-            annotations: false,
-            ..RenderOptions::default()
-        };
         std::fs::create_dir_all(&sheets).map_err(|e| fail(&e))?;
         let name = if key.is_empty() {
             "sheet".to_string()
         } else {
             key.replace(", ", "_")
         };
-        let path = sheets.join(format!("{}.png", name.replace(['/', ' '], "-")));
-        contact_sheet(&rows, &labels, &options)
-            .and_then(|image| image.save_png(&path))
-            .map_err(|e| fail(&e))?;
-        written.push(path);
+        // Along the axis (the paper's pictures) and from above (the spreading along the drum).
+        for (view, suffix) in [(View::Axial, ""), (View::Top, "-top")] {
+            let options = RenderOptions {
+                view,
+                colouring: Colouring::Speed,
+                diameter_px: 260,
+                annotations: false,
+                ..RenderOptions::default()
+            };
+            let path = sheets.join(format!("{}{suffix}.png", name.replace(['/', ' '], "-")));
+            contact_sheet(&rows, &labels, &options)
+                .and_then(|image| image.save_png(&path))
+                .map_err(|e| fail(&e))?;
+            written.push(path);
+        }
     }
     Ok(written)
 }
@@ -572,7 +575,7 @@ fn write_doc(
         std::fs::create_dir_all(&images).map_err(|e| fail(&e))?;
         let _ = writeln!(
             d,
-            "## Contact sheets\n\nThe drum along its axis (from the front end), particles coloured by speed.\n"
+            "## Contact sheets\n\nThe drum along its axis (from the front end) and from above (the front end at the left), particles coloured by speed; columns are seconds after the drum started.\n"
         );
         for sheet in &sheets {
             let name = sheet.file_name().unwrap().to_string_lossy().to_string();
