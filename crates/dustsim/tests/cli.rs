@@ -288,8 +288,13 @@ fn export_writes_the_en15051_drum_as_stl() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(dir.join("drum-vanes.stl").exists());
-    let bytes = std::fs::read(dir.join("drum.stl")).unwrap();
-    let triangles = u32::from_le_bytes(bytes[80..84].try_into().unwrap()) as usize;
-    assert_eq!(bytes.len(), 84 + 50 * triangles);
-    assert!(triangles > 1000);
+    let triangles = |name: &str| {
+        let bytes = std::fs::read(dir.join(name)).unwrap();
+        let n = u32::from_le_bytes(bytes[80..84].try_into().unwrap()) as usize;
+        assert_eq!(bytes.len(), 84 + 50 * n);
+        n
+    };
+    // The shell is 96 segments of two triangles; the two end discs are rings of cells.
+    assert_eq!(triangles("drum.stl"), 192);
+    assert!(triangles("drum-ends.stl") > 1000);
 }

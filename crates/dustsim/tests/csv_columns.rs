@@ -62,6 +62,7 @@ fn every_example_writes_a_header_as_wide_as_its_rows() {
     let mut examples: Vec<_> = fs::read_dir(root().join("examples"))
         .unwrap()
         .map(|e| e.unwrap().path())
+        .filter(|p| p.join("scenario.toml").exists()) // examples/drum-study holds study files
         .collect();
     examples.sort();
     assert!(examples.len() >= 5);
