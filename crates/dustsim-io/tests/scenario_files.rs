@@ -670,3 +670,68 @@ fn a_placement_needs_a_tester_and_no_region_and_the_tester_a_turning_drum() {
     let dimension = EXAMPLES[5].replace("[tester]\n", "[tester]\nradius = \"1 m\"\n");
     assert!(rendered(&dimension).contains("generated drum whose dimensions the tester takes"));
 }
+
+#[test]
+fn a_drum_from_stl_files_is_a_tester_when_its_axis_radius_and_vanes_are_stated() {
+    use dustsim_io::stl::write_stl;
+    use dustsim_testers::geometry::Drum;
+    let dir = std::env::temp_dir().join(format!("dustsim-stl-tester-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let drum = Drum::en15051();
+    write_stl(&dir.join("shell.stl"), &drum.shell_mesh().unwrap()).unwrap();
+    write_stl(
+        &dir.join("vanes.stl"),
+        &drum.lifters_mesh().unwrap().unwrap(),
+    )
+    .unwrap();
+    let generated = parse(EXAMPLES[5]).unwrap().0.tester.unwrap().drum;
+    let motion = "motion = { rotate = { axis = [1, 0, 0], speed = \"4 rpm\", start = \"1 s\", ramp = \"0.1 s\" } }";
+    let source = EXAMPLES[5]
+        .replace(
+            "[geometry.drum]\npreset = \"en15051\"         # shell, end walls (\"drum-ends\") and vanes (\"drum-vanes\")",
+            &format!("[geometry.shell]\nkind = \"mesh\"\nfile = \"shell.stl\"\nmaterial = \"steel\"\n{motion}\n\n[geometry.vanes]\nkind = \"mesh\"\nfile = \"vanes.stl\""),
+        )
+        .replace(
+            "[tester]\ndrum = \"drum\"",
+            "[tester]\ndrum = \"shell\"\norigin = [0, 0, 0]\naxis = [1, 0, 0]\ndiameter = \"300 mm\"\nlength = \"230 mm\"\nvanes = 8\nvane_height = \"25 mm\"\nvane_walls = [\"vanes\"]",
+        );
+    let (scenario, _) = dustsim_io::scenario::parse_in(&source, &dir)
+        .unwrap_or_else(|d| panic!("{}", d.render("stl", &source)));
+    let tester = scenario.tester.as_ref().unwrap();
+    assert!(!tester.generated);
+    let d = &tester.drum;
+    // The same drum as the generated one, but its walls named as the file's.
+    assert_eq!(
+        (d.origin, d.axis, d.down),
+        (generated.origin, generated.axis, generated.down)
+    );
+    assert_eq!(
+        (d.radius, d.length, d.vane_height),
+        (generated.radius, generated.length, generated.vane_height)
+    );
+    for (a, b) in d.vane_angles.iter().zip(&generated.vane_angles) {
+        assert!((a - b).abs() < 1e-12);
+    }
+    assert_eq!(
+        (d.speed, d.sense, d.start),
+        (generated.speed, generated.sense, generated.start)
+    );
+    assert_eq!(
+        (d.shell_walls.clone(), d.vane_walls.clone()),
+        (vec!["shell".to_string()], vec!["vanes".to_string()])
+    );
+    // The placement works in it too, and the scenario as run reads back the same.
+    let world = build_world(&scenario, validation_law()).unwrap();
+    assert!(world.particles.position.iter().all(|p| p.x < 0.03));
+    let resolved = scenario.to_toml();
+    let (again, _) = dustsim_io::scenario::parse_in(&resolved, &dir)
+        .unwrap_or_else(|d| panic!("{}", d.render("resolved", &resolved)));
+    assert_eq!(again.tester, scenario.tester);
+    // Without the vane height a drum with vanes is refused at the key.
+    let message =
+        dustsim_io::scenario::parse_in(&source.replace("vane_height = \"25 mm\"\n", ""), &dir)
+            .unwrap_err()
+            .render("stl", &source);
+    assert!(message.contains("tester.vane_height"), "{message}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
