@@ -193,25 +193,11 @@ pub enum DrumPart {
 mod tests {
     use super::*;
 
+    /// The EN 15051 drum of the metric tests, with a 0.5 s ramp.
     fn en15051() -> DrumSpec {
         DrumSpec {
-            origin: [0.0; 3],
-            axis: [1.0, 0.0, 0.0],
-            down: [0.0, 0.0, -1.0],
-            radius: 0.15,
-            length: 0.23,
-            vane_angles: (0..8)
-                .map(|k| k as f64 * std::f64::consts::TAU / 8.0)
-                .collect(),
-            vane_height: 0.025,
-            vane_thickness: 0.002,
-            sense: 1.0,
-            speed: 4.0 * std::f64::consts::TAU / 60.0,
-            start: 1.0,
             ramp: 0.5,
-            shell_walls: vec!["drum".into()],
-            vane_walls: vec!["drum-vanes".into()],
-            end_walls: vec!["drum-ends".into()],
+            ..crate::drum::tests::en15051()
         }
     }
 
