@@ -165,6 +165,15 @@ impl Spread {
             n,
         }
     }
+
+    /// The same values multiplied by `factor` (a change of unit).
+    pub fn scaled(&self, factor: f64) -> Self {
+        Self {
+            mean: factor * self.mean,
+            std_dev: factor * self.std_dev,
+            n: self.n,
+        }
+    }
 }
 
 /// The drum results of a run.

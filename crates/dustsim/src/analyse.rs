@@ -213,32 +213,8 @@ fn drum_text(a: &DrumAnalysis) -> String {
         100.0 * s.coverage_first_last.1,
         spread(&s.bed_centre_angle, "deg", 1),
         spread(&s.bed_surface_angle, "deg", 1),
-        spread(
-            &Spread {
-                mean: 100.0 * s.in_flight.mean,
-                std_dev: 100.0 * s.in_flight.std_dev,
-                n: s.in_flight.n,
-            },
-            "%",
-            2
-        ),
-        spread(
-            &Spread {
-                mean: 1e3 * s.drive_torque.mean,
-                std_dev: 1e3 * s.drive_torque.std_dev,
-                n: s.drive_torque.n,
-            },
-            "mN m",
-            2
-        ),
-        spread(
-            &Spread {
-                mean: 1e3 * s.dissipated_per_revolution.mean,
-                std_dev: 1e3 * s.dissipated_per_revolution.std_dev,
-                n: s.dissipated_per_revolution.n,
-            },
-            "mJ",
-            3
-        ),
+        spread(&s.in_flight.scaled(100.0), "%", 2),
+        spread(&s.drive_torque.scaled(1e3), "mN m", 2),
+        spread(&s.dissipated_per_revolution.scaled(1e3), "mJ", 3),
     )
 }

@@ -8,7 +8,6 @@ use clap::Args;
 use dustsim_analysis::analyse::{DrumAnalysis, analyse_drum};
 use dustsim_analysis::figures::{DEFAULT_PICTURE_TIMES, PLOT_FILES};
 use dustsim_analysis::report::Report;
-use dustsim_analysis::timeline::Spread;
 use dustsim_io::run_folder::RunFolder;
 use dustsim_io::scenario::model::{Amount, Scenario, ShapeKind, TemplateSource};
 use dustsim_io::scenario::parse_in;
@@ -52,10 +51,6 @@ pub fn run(args: &ReportArgs) -> Result<ExitCode, Failure> {
         .map_err(|e| Failure::run(e.to_string()))?;
     say!("wrote {}", path.display());
     Ok(ExitCode::SUCCESS)
-}
-
-fn mean_or_nan(s: &Spread) -> f64 {
-    if s.n == 0 { f64::NAN } else { s.mean }
 }
 
 /// The page of a run.
@@ -161,7 +156,7 @@ fn build(
     let time = |t: Option<f64>| t.unwrap_or(f64::NAN);
     r.summary(
         "discharge starts",
-        mean_or_nan(&s.discharge_start_angle),
+        s.discharge_start_angle.mean,
         "deg",
         Some("96"),
         format!(
@@ -173,7 +168,7 @@ fn build(
     )
     .summary(
         "vane empty",
-        mean_or_nan(&s.discharge_empty_angle),
+        s.discharge_empty_angle.mean,
         "deg",
         Some("132"),
         format!(
@@ -184,7 +179,7 @@ fn build(
     )
     .summary(
         "time between discharges",
-        mean_or_nan(&s.discharge_interval),
+        s.discharge_interval.mean,
         "s",
         Some("1.875"),
         "the vane period 15 s / 8; the paper: about every 2 s",
@@ -213,35 +208,35 @@ fn build(
     )
     .summary(
         "bed centre-of-mass angle",
-        mean_or_nan(&s.bed_centre_angle),
+        s.bed_centre_angle.mean,
         "deg",
         None,
         "mean while the drum turns at full speed",
     )
     .summary(
         "bed surface angle",
-        mean_or_nan(&s.bed_surface_angle),
+        s.bed_surface_angle.mean,
         "deg",
         None,
         "dynamic angle of the free surface, mean over the frames where it can be fitted",
     )
     .summary(
         "in flight",
-        100.0 * mean_or_nan(&s.in_flight),
+        100.0 * s.in_flight.mean,
         "%",
         None,
         "share of particles touching nothing, mean while turning",
     )
     .summary(
         "drive torque",
-        1e3 * mean_or_nan(&s.drive_torque),
+        1e3 * s.drive_torque.mean,
         "mN m",
         None,
         "on the sample about the axis, mean over each complete revolution after the ramp",
     )
     .summary(
         "energy dissipated per revolution",
-        1e3 * mean_or_nan(&s.dissipated_per_revolution),
+        1e3 * s.dissipated_per_revolution.mean,
         "mJ",
         None,
         format!(
