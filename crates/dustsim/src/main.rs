@@ -115,15 +115,19 @@ enum Command {
     ///   dustsim new poured-bed --out my-bed.toml
     #[command(verbatim_doc_comment)]
     New(new::NewArgs),
-    /// Measure throughput (particle-steps per second) of the engine's benchmark cases.
+    /// Measure throughput (particle-steps per second) of the engine's benchmark cases, or of
+    /// any scenario stepped as `dustsim run` steps it.
     ///
-    /// Each case is a settled bed of polyethylene spheres (Hertz-Mindlin with constant
-    /// directional torque rolling friction in the relative form) in a steel box, timed on 1
-    /// thread and on all cores.
+    /// Each built-in case is a settled bed or a turning drum of polyethylene spheres
+    /// (Hertz-Mindlin with constant directional torque rolling friction in the relative form),
+    /// timed on 1 thread and on all cores. A scenario (or a run folder's checkpoint) is timed
+    /// on each of the thread counts given, in alternating rounds, with the share of each stage.
     ///
     /// Examples:
     ///   dustsim bench
     ///   dustsim bench --threads 2 --case bed-10k
+    ///   dustsim bench --from-checkpoint runs/en15051-test --threads 1,2
+    ///   dustsim bench --scenario examples/en15051-test/scenario.toml --after "1.5 s"
     #[command(verbatim_doc_comment)]
     Bench(bench::BenchArgs),
     /// Run the validation cases and compare each with its analytic or published answer.
@@ -146,9 +150,7 @@ fn main() -> ExitCode {
         Command::Analyse(args) => analyse::run(&args),
         Command::Report(args) => report::run(&args),
         Command::Study(args) => study::run(&args),
-        Command::Bench(args) => {
-            bench::run(&args).map_err(|message| run::Failure { code: 1, message })
-        }
+        Command::Bench(args) => bench::run(&args),
         Command::Validate(args) => {
             validate::run(&args).map_err(|message| run::Failure { code: 1, message })
         }

@@ -152,21 +152,53 @@ fn read_file(path: &Path) -> Result<String, Failure> {
         .map_err(|e| Failure::input(format!("cannot read {}: {e}", path.display())))
 }
 
-/// Sets the number of threads the world steps on (None: every core).
-fn use_threads(threads: Option<usize>) -> Result<(), Failure> {
+/// The thread pool a world steps on: `threads` threads (None: every core). The stepping loop
+/// runs inside it (`ThreadPool::install`), so that the calling thread is one of its workers and
+/// a parallel stage does not wake a sleeping thread to start.
+pub fn step_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Failure> {
+    let n = match threads {
+        Some(0) => return Err(Failure::input("--threads 0: give 1 or more")),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .map_err(|e| Failure::run(format!("cannot start {n} threads: {e}")))
+}
+
+/// Refuses `--threads 0`.
+fn check_threads(threads: Option<usize>) -> Result<(), Failure> {
     match threads {
         Some(0) => Err(Failure::input("--threads 0: give 1 or more")),
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(|e| Failure::run(format!("cannot start {n} threads: {e}"))),
-        None => Ok(()),
+        _ => Ok(()),
     }
+}
+
+/// Spheres per thread below which another thread costs more than it gains: a step of a few
+/// hundred spheres takes tens of microseconds, the time it takes to hand work to a second
+/// thread and wait for it (docs/performance.md: 400 spheres in the EN 15051 drum step no
+/// faster on two threads; 1 668 pellet spheres 1.4 to 1.6 times faster).
+pub const SPHERES_PER_THREAD: usize = 800;
+
+/// The threads a world of `spheres` spheres steps on when `--threads` is not given: one per
+/// [`SPHERES_PER_THREAD`], at least one, at most every core.
+pub fn auto_threads(spheres: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    (spheres / SPHERES_PER_THREAD).clamp(1, cores)
+}
+
+/// Advances `world` by `steps` steps, as the run loop does (one `World::step` each).
+pub fn stepping<L: ForceLaw>(world: &mut World<L>, steps: u64) -> Result<(), Failure> {
+    for _ in 0..steps {
+        world.step().map_err(|e| Failure::run(e.to_string()))?;
+    }
+    Ok(())
 }
 
 /// `dustsim run`.
 pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
-    use_threads(args.threads)?;
+    check_threads(args.threads)?;
     let (name, source) = match &args.file {
         Some(path) => (path.display().to_string(), read_file(path)?),
         None => {
@@ -197,6 +229,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     let contact = scenario.simulation.contact;
     contact.visit(Runner {
         scenario,
+        threads: args.threads,
         start: Start::New {
             out,
             force: args.force,
@@ -210,7 +243,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
 
 /// `dustsim resume`.
 pub fn resume(args: &ResumeArgs) -> Result<ExitCode, Failure> {
-    use_threads(args.threads)?;
+    check_threads(args.threads)?;
     let folder = RunFolder::open(&args.dir).map_err(|e| Failure::input(e.to_string()))?;
     let loaded = load_run_checkpoint(&args.dir).map_err(|e| {
         Failure::input(format!(
@@ -270,6 +303,7 @@ pub fn resume(args: &ResumeArgs) -> Result<ExitCode, Failure> {
     let contact = scenario.simulation.contact;
     contact.visit(Runner {
         scenario,
+        threads: args.threads,
         start: Start::Resume {
             folder,
             state: Box::new(loaded.state),
@@ -462,6 +496,9 @@ impl LawVisitor for Checker {
         let scenario = &self.scenario;
         let mut world = build_world(scenario, law).map_err(|e| Failure::input(e.to_string()))?;
         world.prepare().map_err(|e| Failure::input(e.to_string()))?;
+        // Timed on the threads `dustsim run` would choose.
+        let pool = step_pool(Some(auto_threads(world.particles.len())))?;
+        pool.install(move || {
         let report = world
             .time_step_report()
             .map_err(|e| Failure::input(e.to_string()))?;
@@ -545,6 +582,7 @@ impl LawVisitor for Checker {
             tell!("warning: {w}");
         }
         Ok(ExitCode::SUCCESS)
+        })
     }
 }
 
@@ -589,6 +627,8 @@ enum Start {
 struct Runner {
     scenario: Scenario,
     start: Start,
+    /// `--threads`; None: chosen from the number of spheres ([`auto_threads`]).
+    threads: Option<usize>,
     stop_after: Option<u64>,
     abort_after: Option<u64>,
 }
@@ -681,6 +721,7 @@ impl LawVisitor for Runner {
         let Runner {
             mut scenario,
             start,
+            threads,
             stop_after,
             abort_after,
         } = self;
@@ -736,6 +777,10 @@ impl LawVisitor for Runner {
                 (w, folder, record, None)
             }
         };
+        // The loop runs on its own pool, the calling thread one of its workers.
+        let threads = threads.unwrap_or_else(|| auto_threads(world.particles.len()));
+        let pool = step_pool(Some(threads))?;
+        pool.install(move || {
         let out = folder.dir().to_path_buf();
         let report = world
             .time_step_report()
@@ -1009,6 +1054,7 @@ impl LawVisitor for Runner {
             }
             progress.update(world.step_count(), world.time());
         }
+        })
     }
 }
 

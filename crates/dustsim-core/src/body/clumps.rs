@@ -31,7 +31,7 @@ use crate::material::MaterialId;
 use crate::math::{DQuat, DVec3};
 
 /// Clumps per parallel work item.
-const MIN_LEN: usize = 1024;
+const MIN_LEN: usize = crate::integrate::clumps::CLUMP_GRAIN;
 
 /// The state of all clumps, one array per quantity. A clump's index is its stable id (clumps
 /// are never reordered or removed).
@@ -195,41 +195,6 @@ impl Clumps {
                 *at += 1;
             }
         }
-    }
-
-    /// Places every member sphere from its clump's state: position (when `positions` is set),
-    /// velocity and angular velocity. Free spheres are left as they are.
-    pub(crate) fn place_members(&self, p: &mut Particles, positions: bool) {
-        if self.is_empty() {
-            return;
-        }
-        (
-            p.position.par_iter_mut(),
-            p.velocity.par_iter_mut(),
-            p.angular_velocity.par_iter_mut(),
-            p.clump.par_iter(),
-            p.clump_offset.par_iter(),
-        )
-            .into_par_iter()
-            .with_min_len(4 * MIN_LEN)
-            .for_each(|(x, v, w, &c, offset)| {
-                if c == NO_CLUMP {
-                    return;
-                }
-                let c = c as usize;
-                // After the drift the member moves to its new place; after the kick it is
-                // already there, and its arm is the difference (no rotation needed).
-                let arm = if positions {
-                    let arm = self.orientation[c] * *offset;
-                    *x = self.position[c] + arm;
-                    arm
-                } else {
-                    *x - self.position[c]
-                };
-                let omega = self.angular_velocity[c];
-                *v = self.velocity[c] + omega.cross(arm);
-                *w = omega;
-            });
     }
 
     /// Sums the forces and torques of each clump's members (from the last evaluation, in

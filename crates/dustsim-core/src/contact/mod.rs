@@ -164,9 +164,12 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
         let mut force = DVec3::ZERO;
         let mut torque = DVec3::ZERO;
         for &c in &self.j_pairs[self.j_start[p] as usize..self.j_start[p + 1] as usize] {
-            let out = &self.output[c as usize];
-            force += out.force_j;
-            torque += out.torque_j;
+            // Only touching pairs have an output of this evaluation.
+            if self.touching[c as usize] {
+                let out = &self.output[c as usize];
+                force += out.force_j;
+                torque += out.torque_j;
+            }
         }
         (force, torque)
     }
@@ -182,10 +185,7 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
 
     /// Number of pairs that touched in the last force evaluation.
     pub fn touching_count(&self) -> usize {
-        self.output
-            .iter()
-            .filter(|o| o.force_j != DVec3::ZERO)
-            .count()
+        self.touching.iter().filter(|&&t| t).count()
     }
 }
 
@@ -209,7 +209,12 @@ mod tests {
         assert_eq!(c.i_range(2), 3..4);
         c.output[0].force_j = DVec3::X;
         c.output[1].force_j = DVec3::Y;
+        c.output[2].force_j = DVec3::Z;
+        c.touching = vec![true, true, false, false];
+        // Pairs 3, 0 and 1 hold particle 2 as their j; only touching pairs have an output.
         let (f2, _) = c.gather_j(2);
         assert_eq!(f2, DVec3::X + DVec3::Y);
+        c.touching[1] = false;
+        assert_eq!(c.gather_j(2).0, DVec3::X);
     }
 }

@@ -10,8 +10,8 @@ use crate::body::clumps::Clumps;
 use crate::body::rigid_body;
 use crate::math::is_finite;
 
-/// Clumps per parallel work item.
-const MIN_LEN: usize = 1024;
+/// Clumps per parallel work item (a rotation costs about as much as integrating ten spheres).
+pub(crate) const CLUMP_GRAIN: usize = 64;
 
 /// First half-kick with the last forces and torques, drift of the centres of mass and
 /// free rotation over `dt` (s). Returns false when some state is no longer finite.
@@ -28,7 +28,7 @@ pub fn kick_drift(clumps: &mut Clumps, dt: f64) -> bool {
         (clumps.force.par_iter(), clumps.torque.par_iter()),
     )
         .into_par_iter()
-        .with_min_len(MIN_LEN)
+        .with_min_len(CLUMP_GRAIN)
         .map(|(x, v, q, pi, w, inertia, m, (f, t))| {
             *v += (half / *m) * *f;
             rigid::half_kick(*q, pi, *t, dt);
@@ -56,7 +56,7 @@ pub fn kick(clumps: &mut Clumps, dt: f64) -> bool {
         clumps.torque.par_iter(),
     )
         .into_par_iter()
-        .with_min_len(MIN_LEN)
+        .with_min_len(CLUMP_GRAIN)
         .map(|(v, q, pi, w, inertia, m, f, t)| {
             *v += (half / *m) * *f;
             rigid::half_kick(*q, pi, *t, dt);

@@ -7,55 +7,114 @@
 pub mod clumps;
 pub mod rigid;
 
-use crate::body::Particles;
-use crate::math::is_finite;
+use crate::body::clumps::Clumps;
+use crate::body::{NO_CLUMP, Particles};
+use crate::math::DVec3;
 use rayon::prelude::*;
 
-/// Particles per parallel work item.
-const MIN_LEN: usize = 2048;
+/// Particles per parallel work item of the integration: small enough that two threads share
+/// the passes of a system of a thousand spheres, large enough that a piece costs more than
+/// handing it to another thread.
+pub(crate) const PARTICLE_GRAIN: usize = 512;
 
-/// First half-kick of velocities and angular velocities, then drift of positions over `dt` (s).
-/// Returns false when some position, velocity or angular velocity is no longer finite.
-pub fn kick_drift(p: &mut Particles, dt: f64) -> bool {
+/// The clumps' state that places their member spheres: centre of mass, orientation, velocity,
+/// angular velocity.
+struct ClumpFrames<'a> {
+    position: &'a [DVec3],
+    orientation: &'a [crate::math::DQuat],
+    velocity: &'a [DVec3],
+    angular_velocity: &'a [DVec3],
+}
+
+impl<'a> ClumpFrames<'a> {
+    fn of(clumps: &'a Clumps) -> Self {
+        Self {
+            position: &clumps.position,
+            orientation: &clumps.orientation,
+            velocity: &clumps.velocity,
+            angular_velocity: &clumps.angular_velocity,
+        }
+    }
+}
+
+/// First half-kick of velocities and angular velocities, then drift of positions over `dt`
+/// (s), for the free spheres; the member spheres of `clumps` (already moved by
+/// [`clumps::kick_drift`]) are placed on their clump with its velocities. One pass, in
+/// parallel over pieces of [`PARTICLE_GRAIN`] particles. Returns false when some position,
+/// velocity or angular velocity is no longer finite.
+pub fn kick_drift(p: &mut Particles, clumps: &Clumps, dt: f64) -> bool {
     let half = 0.5 * dt;
-    (
-        p.position.par_iter_mut(),
-        p.velocity.par_iter_mut(),
-        p.angular_velocity.par_iter_mut(),
-        p.force.par_iter(),
-        p.torque.par_iter(),
-        p.inverse_mass.par_iter(),
-        p.inverse_inertia.par_iter(),
-    )
-        .into_par_iter()
-        .with_min_len(MIN_LEN)
-        .map(|(x, v, w, f, t, inv_m, inv_i)| {
-            *v += half * *inv_m * *f;
-            *w += half * *inv_i * *t;
-            *x += dt * *v;
-            is_finite(*x) && is_finite(*v) && is_finite(*w)
+    let frames = ClumpFrames::of(clumps);
+    let (force, torque, inv_m, inv_i) = (&p.force, &p.torque, &p.inverse_mass, &p.inverse_inertia);
+    let (clump, offset) = (&p.clump, &p.clump_offset);
+    p.position
+        .par_chunks_mut(PARTICLE_GRAIN)
+        .zip(p.velocity.par_chunks_mut(PARTICLE_GRAIN))
+        .zip(p.angular_velocity.par_chunks_mut(PARTICLE_GRAIN))
+        .enumerate()
+        .map(|(piece, ((x, v), w))| {
+            let base = piece * PARTICLE_GRAIN;
+            // The sum of every component is not finite when one is not (a NaN or an infinity
+            // carries through the sum, and the finite values of a DEM state, positions of
+            // metres, speeds of metres per second, do not add up to an overflow): one test
+            // per piece instead of nine per particle.
+            let mut check = DVec3::ZERO;
+            for k in 0..x.len() {
+                let i = base + k;
+                let c = clump[i];
+                if c == NO_CLUMP {
+                    v[k] += half * inv_m[i] * force[i];
+                    w[k] += half * inv_i[i] * torque[i];
+                    x[k] += dt * v[k];
+                } else {
+                    let c = c as usize;
+                    let arm = frames.orientation[c] * offset[i];
+                    let omega = frames.angular_velocity[c];
+                    x[k] = frames.position[c] + arm;
+                    v[k] = frames.velocity[c] + omega.cross(arm);
+                    w[k] = omega;
+                }
+                check += x[k] + v[k] + w[k];
+            }
+            check.is_finite()
         })
         .reduce(|| true, |a, b| a && b)
 }
 
-/// Second half-kick over `dt` (s) with the new forces and torques. Returns false when some
-/// velocity or angular velocity is no longer finite.
-pub fn kick(p: &mut Particles, dt: f64) -> bool {
+/// Second half-kick over `dt` (s) with the new forces and torques, for the free spheres; the
+/// member spheres of `clumps` (already kicked by [`clumps::kick`]) take their clump's
+/// velocities at their place. One pass, in parallel as [`kick_drift`]. Returns false when
+/// some velocity or angular velocity is no longer finite.
+pub fn kick(p: &mut Particles, clumps: &Clumps, dt: f64) -> bool {
     let half = 0.5 * dt;
-    (
-        p.velocity.par_iter_mut(),
-        p.angular_velocity.par_iter_mut(),
-        p.force.par_iter(),
-        p.torque.par_iter(),
-        p.inverse_mass.par_iter(),
-        p.inverse_inertia.par_iter(),
-    )
-        .into_par_iter()
-        .with_min_len(MIN_LEN)
-        .map(|(v, w, f, t, inv_m, inv_i)| {
-            *v += half * *inv_m * *f;
-            *w += half * *inv_i * *t;
-            is_finite(*v) && is_finite(*w)
+    let frames = ClumpFrames::of(clumps);
+    let (force, torque, inv_m, inv_i) = (&p.force, &p.torque, &p.inverse_mass, &p.inverse_inertia);
+    let (clump, position) = (&p.clump, &p.position);
+    p.velocity
+        .par_chunks_mut(PARTICLE_GRAIN)
+        .zip(p.angular_velocity.par_chunks_mut(PARTICLE_GRAIN))
+        .enumerate()
+        .map(|(piece, (v, w))| {
+            let base = piece * PARTICLE_GRAIN;
+            let mut check = DVec3::ZERO;
+            for k in 0..v.len() {
+                let i = base + k;
+                let c = clump[i];
+                if c == NO_CLUMP {
+                    v[k] += half * inv_m[i] * force[i];
+                    w[k] += half * inv_i[i] * torque[i];
+                } else {
+                    // The member is already at its place after the drift: its arm is the
+                    // difference (no rotation needed).
+                    let c = c as usize;
+                    let arm = position[i] - frames.position[c];
+                    let omega = frames.angular_velocity[c];
+                    v[k] = frames.velocity[c] + omega.cross(arm);
+                    w[k] = omega;
+                }
+                check += v[k] + w[k];
+            }
+            check.is_finite()
         })
         .reduce(|| true, |a, b| a && b)
 }

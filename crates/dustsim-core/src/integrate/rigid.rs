@@ -133,13 +133,21 @@ fn rotate_about_body_axis<const AXIS: usize>(q: &mut DQuat, pi: &mut DVec3, angl
     }
 }
 
-/// sin x and cos x: by their Taylor series through x^9 and x^10 when |x| < 0.1 (the next terms
-/// are below 1e-18 relative, so the result is the correctly rounded value up to an ulp; one
-/// step of a DEM clump turns by far less than 0.1 rad), by the library otherwise.
+/// sin x and cos x: by their Taylor series through x^5 and x^4 when |x| < 2e-3 (the next
+/// terms, x^7/5040 and x^6/720, are below 1e-19 relative), through x^9 and x^10 when
+/// |x| < 0.1 (the next terms are below 1e-18 relative), so the result is the correctly
+/// rounded value up to an ulp; by the library otherwise. A sub-rotation of a DEM clump turns
+/// by far less than 2e-3 rad (the spin would be 600 rad/s at dt = 1.3e-5 s).
 #[inline]
 fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() < 2e-3 {
+        let x2 = x * x;
+        let sin = x * (1.0 - x2 * (1.0 / 6.0) * (1.0 - x2 * (1.0 / 20.0)));
+        let cos = 1.0 - x2 * 0.5 * (1.0 - x2 * (1.0 / 12.0));
+        return (sin, cos);
+    }
     if x.abs() >= 0.1 {
-        return x.sin_cos();
+        return library_sin_cos(x);
     }
     // Horner form with the reciprocals as constants (multiplications, not divisions).
     const S: [f64; 4] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0, 1.0 / 72.0];
@@ -149,6 +157,16 @@ fn sin_cos(x: f64) -> (f64, f64) {
     let cos = 1.0
         - x2 * C[0] * (1.0 - x2 * C[1] * (1.0 - x2 * C[2] * (1.0 - x2 * C[3] * (1.0 - x2 * C[4]))));
     (sin, cos)
+}
+
+/// The library's sin x and cos x, behind a call the optimiser cannot inline: the library's
+/// functions have no side effects, so inlined it would compute them for every rotation and
+/// keep the series only as the chosen value (it did, and the two calls per sub-rotation were
+/// a tenth of a pellet drum's step).
+#[cold]
+#[inline(never)]
+fn library_sin_cos(x: f64) -> (f64, f64) {
+    x.sin_cos()
 }
 
 /// One velocity-Verlet rotation step of `dt` (s) for a world-frame torque `torque_world`
@@ -173,8 +191,10 @@ mod tests {
 
     #[test]
     fn small_angle_series_matches_the_library() {
-        for k in -1000..=1000 {
-            let x = k as f64 * 1e-4 * std::f64::consts::PI / 3.0;
+        // Both series (|x| < 2e-3 and < 0.1) and the library beyond.
+        let fine = (-2000..=2000).map(|k| k as f64 * 1.3e-6 * std::f64::consts::PI / 3.0);
+        let coarse = (-1000..=1000).map(|k| k as f64 * 1e-4 * std::f64::consts::PI / 3.0);
+        for x in fine.chain(coarse) {
             let (s, c) = sin_cos(x);
             let (s0, c0) = x.sin_cos();
             assert!(

@@ -66,7 +66,7 @@ impl TriangleList {
 
     /// The entries of particle `p`: the meshes and the triangles (parallel slices, sorted by
     /// mesh, then triangle). Empty for a particle beyond the last build.
-    #[inline]
+    #[inline(always)]
     pub fn of(&self, p: usize) -> (&[u32], &[u32]) {
         if p >= self.particles {
             return (&[], &[]);
@@ -75,6 +75,16 @@ impl TriangleList {
         let k = p % BLOCK;
         let range = block.start[k] as usize..block.start[k + 1] as usize;
         (&block.mesh[range.clone()], &block.triangle[range])
+    }
+
+    /// The number of (particle, triangle) entries over all particles.
+    pub fn len(&self) -> usize {
+        self.blocks.iter().map(|b| b.triangle.len()).sum()
+    }
+
+    /// True when no particle has a triangle in its list.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
     }
 
     /// True when particle `p` has a triangle of mesh `m` in its list.

@@ -8,15 +8,15 @@ use crate::pipeline::World;
 use crate::pipeline::step::{self, BodyView, LawTable, WallContext};
 
 impl<L: ForceLaw> World<L> {
-    /// First half-kick and drift of the spheres and clumps, then the clumps' members placed; the
-    /// clock moves on one step. An error when some state is no longer finite.
+    /// First half-kick and drift of the clumps, then of the free spheres with the clumps'
+    /// members placed (one pass); the clock moves on one step. An error when some state is no longer finite.
     pub(crate) fn kick_drift(&mut self) -> Result<(), DemError> {
         let dt = self.time_step;
-        let mut finite = crate::integrate::kick_drift(&mut self.particles, dt);
+        let mut finite = true;
         if !self.clumps.is_empty() {
             finite &= crate::integrate::clumps::kick_drift(&mut self.clumps, dt);
-            self.clumps.place_members(&mut self.particles, true);
         }
+        finite &= crate::integrate::kick_drift(&mut self.particles, &self.clumps, dt);
         self.time += dt;
         self.step_count += 1;
         if finite {
@@ -135,15 +135,15 @@ impl<L: ForceLaw> World<L> {
         }
     }
 
-    /// Second half-kick of the spheres and clumps with the new forces; the clumps' members take
-    /// their clump's velocities. An error when some velocity is no longer finite.
+    /// Second half-kick of the clumps, then of the free spheres with the clumps' members taking
+    /// their clump's velocities (one pass). An error when some velocity is no longer finite.
     pub(crate) fn kick(&mut self) -> Result<(), DemError> {
         let dt = self.time_step;
-        let mut finite = crate::integrate::kick(&mut self.particles, dt);
+        let mut finite = true;
         if !self.clumps.is_empty() {
             finite &= crate::integrate::clumps::kick(&mut self.clumps, dt);
-            self.clumps.place_members(&mut self.particles, false);
         }
+        finite &= crate::integrate::kick(&mut self.particles, &self.clumps, dt);
         if finite {
             Ok(())
         } else {

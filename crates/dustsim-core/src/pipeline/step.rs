@@ -310,9 +310,15 @@ fn pair_range<L: ForceLaw>(
             let reach = r_i + b.radius[j];
             let dist_sq = x_i.distance_squared(b.position[j]);
             if dist_sq >= reach * reach || dist_sq == 0.0 {
-                forget(&mut out.history[c - first]);
-                forget(&mut out.touching[c - first]);
-                out.output[c - first] = PairOutput::default();
+                // A pair that does not touch has no history and no output once its touching
+                // flag is down (they are reset together when it separates), so most candidate
+                // pairs cost one flag read here and nothing is written.
+                let touched = &mut out.touching[c - first];
+                if *touched {
+                    *touched = false;
+                    out.history[c - first] = L::History::default();
+                    out.output[c - first] = PairOutput::default();
+                }
                 continue;
             }
             batch[filled] = (c, i);

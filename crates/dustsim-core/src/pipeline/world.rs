@@ -616,6 +616,12 @@ impl<L: ForceLaw> World<L> {
         &self.contacts.pairs
     }
 
+    /// The (particle, triangle) entries of the mesh triangle lists: the triangles the contact
+    /// stage tests each step.
+    pub fn listed_triangles(&self) -> usize {
+        self.mesh_list.len()
+    }
+
     /// Number of neighbour list rebuilds so far.
     pub fn neighbour_rebuilds(&self) -> u64 {
         self.neighbours.rebuilds

@@ -74,16 +74,19 @@ impl Pose {
     };
 
     /// Where reference point `x` is now, m.
+    #[inline]
     pub fn point(&self, x: DVec3) -> DVec3 {
         self.pivot + self.rotation * (x - self.pivot) + self.translation
     }
 
     /// Where reference direction `d` points now.
+    #[inline]
     pub fn direction(&self, d: DVec3) -> DVec3 {
         self.rotation * d
     }
 
     /// Velocity of the wall's material at current point `x`, m/s.
+    #[inline]
     pub fn velocity_at(&self, x: DVec3) -> DVec3 {
         self.velocity
             + self
@@ -92,6 +95,7 @@ impl Pose {
     }
 
     /// The current centre of rotation, m.
+    #[inline]
     pub fn current_pivot(&self) -> DVec3 {
         self.pivot + self.translation
     }

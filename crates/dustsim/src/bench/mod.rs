@@ -1,10 +1,15 @@
-//! `dustsim bench`: throughput of the engine's benchmark cases, in particle-steps per second.
+//! `dustsim bench`: throughput of the engine's benchmark cases, or of any scenario
+//! (`--scenario`), in particle-steps per second.
 
+mod scenario;
+mod tester_cases;
+
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
-use dustsim_core::model::law::ContactLaw;
+use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::RelativeConstantTorque;
 use dustsim_core::model::tangential::Mindlin;
@@ -17,15 +22,30 @@ type BenchLaw = ContactLaw<Hertz, Mindlin, RelativeConstantTorque>;
 /// Options of `dustsim bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Threads of the multi-threaded measurement (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
+    /// Thread counts to time, e.g. `1,2` (default: 1 and every core). The built-in cases
+    /// time 1 thread and the largest count given.
+    #[arg(long, value_delimiter = ',')]
+    threads: Vec<usize>,
     /// Cases to run (default: all).
-    #[arg(long = "case", value_enum)]
+    #[arg(long = "case", value_enum, conflicts_with_all = ["scenario", "from_checkpoint"])]
     cases: Vec<Case>,
-    /// Scale the number of timed steps (e.g. 0.2 for a quick look).
+    /// Scale the number of timed steps of the built-in cases (e.g. 0.2 for a quick look).
     #[arg(long, default_value_t = 1.0)]
     steps_scale: f64,
+    /// Time this scenario file instead of the built-in cases, stepped as `dustsim run` steps it.
+    #[arg(long, value_name = "FILE")]
+    scenario: Option<PathBuf>,
+    /// Start the timing from this run folder's checkpoint (with the scenario stored in it),
+    /// e.g. a settled bed or a turning drum.
+    #[arg(long, value_name = "DIR")]
+    from_checkpoint: Option<PathBuf>,
+    /// With --scenario: run to this simulated time before timing (e.g. "1.5 s", so that a
+    /// poured fill has settled).
+    #[arg(long, value_name = "TIME")]
+    after: Option<String>,
+    /// With --scenario or --from-checkpoint: steps timed on each thread count.
+    #[arg(long, default_value_t = 2000)]
+    steps: u64,
 }
 
 /// A benchmark case.
@@ -48,6 +68,21 @@ enum Case {
     /// 80 000 spheres.
     #[value(name = "pellets-20k")]
     Pellets20k,
+    /// The EN 15051 drum (mesh, eight vanes) with 400 spheres of 3.7 mm, settled and turning
+    /// at 4 rpm: the standard test with one-sphere pellets.
+    #[value(name = "en15051-spheres")]
+    En15051Spheres,
+    /// The EN 15051 drum with the 35 cm^3 sample as 417 rigid pellet-4s clumps (1 668
+    /// spheres), settled and turning: the standard test as the source paper runs it.
+    #[value(name = "en15051-pellets")]
+    En15051Pellets,
+    /// The slump test's column: 3 500 spheres of 3.7 mm settled in a 60 mm tube.
+    #[value(name = "slump-3500")]
+    Slump3500,
+    /// Settled bed of 1 000 000 spheres (with the memory per sphere; about 4 GB and several
+    /// minutes: not in the default set).
+    #[value(name = "bed-1m")]
+    Bed1m,
 }
 
 impl Case {
@@ -58,6 +93,10 @@ impl Case {
             Case::Drum2k => "drum-2k",
             Case::Drum50k => "drum-50k",
             Case::Pellets20k => "pellets-20k",
+            Case::En15051Spheres => "en15051-spheres",
+            Case::En15051Pellets => "en15051-pellets",
+            Case::Slump3500 => "slump-3500",
+            Case::Bed1m => "bed-1m",
         }
     }
 
@@ -68,6 +107,10 @@ impl Case {
             Case::Drum2k => 2_000,
             Case::Drum50k => 50_000,
             Case::Pellets20k => 20_000,
+            Case::En15051Spheres => 400,
+            Case::En15051Pellets => 417,
+            Case::Slump3500 => 3_500,
+            Case::Bed1m => 1_000_000,
         }
     }
 
@@ -79,6 +122,10 @@ impl Case {
             Case::Drum2k => 5000,
             Case::Drum50k => 200,
             Case::Pellets20k => 250,
+            Case::En15051Spheres => 20_000,
+            Case::En15051Pellets => 5_000,
+            Case::Slump3500 => 3_000,
+            Case::Bed1m => 20,
         }
     }
 
@@ -88,6 +135,26 @@ impl Case {
         match self {
             Case::Drum50k => 0.1,
             _ => 0.3,
+        }
+    }
+
+    /// Simulated settling time of a bed case, s: the million-sphere bed settles for a
+    /// shorter time (its layers, just clear of each other, touch within 5 ms), so that it is
+    /// ready in minutes.
+    fn bed_settle_time(self) -> f64 {
+        match self {
+            Case::Bed1m => 0.01,
+            _ => SETTLE_TIME,
+        }
+    }
+
+    /// The scenario of a case of the real tests, timed through [`scenario::ScenarioBench`].
+    fn tester_scenario(self) -> Option<String> {
+        match self {
+            Case::En15051Spheres => Some(tester_cases::en15051_spheres()),
+            Case::En15051Pellets => Some(tester_cases::en15051_pellets()),
+            Case::Slump3500 => Some(tester_cases::slump_column()),
+            _ => None,
         }
     }
 }
@@ -369,7 +436,7 @@ fn throughput(
 }
 
 /// The share of each stage in the world's stage timings, as text.
-fn stage_shares(world: &World<BenchLaw>) -> String {
+fn stage_shares<L: ForceLaw>(world: &World<L>) -> String {
     let timings = world.stage_timings();
     let total = timings.total().as_secs_f64();
     let shares: Vec<String> = timings
@@ -381,11 +448,46 @@ fn stage_shares(world: &World<BenchLaw>) -> String {
 }
 
 /// Runs the benchmark and prints one line per case and thread count.
-pub fn run(args: &BenchArgs) -> Result<ExitCode, String> {
+pub fn run(args: &BenchArgs) -> Result<ExitCode, crate::run::Failure> {
     let all = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1);
-    let threads = args.threads.unwrap_or(all).max(1);
+    let source = if let Some(dir) = &args.from_checkpoint {
+        if args.scenario.is_some() {
+            say!(
+                "note: timing the checkpoint's own scenario (stored in it); --scenario is not used"
+            );
+        }
+        Some(scenario::Source::Checkpoint(dir.clone()))
+    } else {
+        args.scenario.clone().map(scenario::Source::File)
+    };
+    if let Some(source) = source {
+        let threads = if args.threads.is_empty() {
+            default_threads(all)
+        } else {
+            args.threads.clone()
+        };
+        scenario::ScenarioBench {
+            source,
+            after: args.after.clone(),
+            steps: args.steps,
+            threads,
+        }
+        .run()?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    run_cases(args, all).map_err(|message| crate::run::Failure { code: 1, message })
+}
+
+/// 1 thread and every core (1 alone on one core).
+fn default_threads(all: usize) -> Vec<usize> {
+    if all > 1 { vec![1, all] } else { vec![1] }
+}
+
+/// The built-in cases.
+fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
+    let threads = args.threads.iter().copied().max().unwrap_or(all).max(1);
     let cases = if args.cases.is_empty() {
         vec![
             Case::Bed10k,
@@ -393,11 +495,33 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, String> {
             Case::Drum2k,
             Case::Drum50k,
             Case::Pellets20k,
+            Case::En15051Spheres,
+            Case::En15051Pellets,
+            Case::Slump3500,
         ]
     } else {
         args.cases.clone()
     };
     for case in cases {
+        if let Some(text) = case.tester_scenario() {
+            let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);
+            let mut counts = vec![1];
+            if threads > 1 {
+                counts.push(threads);
+            }
+            scenario::ScenarioBench {
+                source: scenario::Source::Text {
+                    name: case.name(),
+                    text,
+                },
+                after: Some(format!("{} s", case.settle_time())),
+                steps,
+                threads: counts,
+            }
+            .run()
+            .map_err(|f| f.message)?;
+            continue;
+        }
         if matches!(case, Case::Drum2k | Case::Drum50k) {
             run_drum(case, threads, args.steps_scale)?;
             continue;
@@ -406,16 +530,18 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, String> {
             run_pellets(case, threads, args.steps_scale)?;
             continue;
         }
+        let resident_before = scenario::resident_bytes();
         let world = pool(threads)?.install(|| {
             settled_bed(
                 BenchLaw::default(),
                 case.count(),
                 WorldSettings::default(),
-                SETTLE_TIME,
+                case.bed_settle_time(),
                 1,
             )
             .map_err(|e| e.to_string())
         })?;
+        let resident_built = scenario::resident_bytes();
         let contacts = world.pair_contact_count() + world.wall_contact_count();
         say!(
             "# {}: {} spheres, {} contacts ({:.2} per sphere), {} candidate pairs, dt = {:.3e} s",
@@ -426,6 +552,13 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, String> {
             world.candidate_pairs().len(),
             world.time_step()
         );
+        if let (Some(before), Some(built)) = (resident_before, resident_built) {
+            tell!(
+                "{}/memory: {:.0} bytes per sphere (resident memory of the settled world)",
+                case.name(),
+                built.saturating_sub(before) as f64 / world.particles.len() as f64
+            );
+        }
         let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);
         let (single, shares) = throughput(&world, 1, steps)?;
         tell!("{}/1-thread: {single:.3e} particle-steps/s", case.name());

@@ -1,0 +1,256 @@
+//! `dustsim bench --scenario FILE`: the throughput of any scenario, stepped exactly as
+//! `dustsim run` steps it, on each of several thread counts in alternating rounds.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use dustsim_core::model::law::ForceLaw;
+use dustsim_core::model::select::LawVisitor;
+use dustsim_core::pipeline::{World, WorldState};
+use dustsim_io::build::{build_world, empty_world};
+use dustsim_io::checkpoint::load_run_checkpoint;
+use dustsim_io::scenario::Scenario;
+use dustsim_io::units::{Dimension, parse_quantity};
+
+use crate::run::{Failure, human_time, load, step_pool, stepping};
+
+/// Where the scenario to time comes from.
+pub enum Source {
+    /// A scenario file (`--scenario`).
+    File(PathBuf),
+    /// A run folder whose checkpoint the timing starts from, with the scenario stored in it
+    /// (`--from-checkpoint`).
+    Checkpoint(PathBuf),
+    /// A built-in case's scenario text, with the case's name.
+    Text {
+        /// The case's name.
+        name: &'static str,
+        /// The scenario.
+        text: String,
+    },
+}
+
+impl Source {
+    fn label(&self) -> String {
+        match self {
+            Source::File(p) | Source::Checkpoint(p) => p.display().to_string(),
+            Source::Text { name, .. } => name.to_string(),
+        }
+    }
+}
+
+/// What to time: a scenario from its start (optionally run on to a time first), or a run
+/// folder's checkpoint with the scenario stored in it.
+pub struct ScenarioBench {
+    /// The scenario.
+    pub source: Source,
+    /// Simulated time to run the scenario to before timing (`--after`), as given.
+    pub after: Option<String>,
+    /// Timed steps per thread count.
+    pub steps: u64,
+    /// Thread counts, timed in turn.
+    pub threads: Vec<usize>,
+}
+
+/// Rounds of the alternating measurement: each thread count runs a tenth of the steps per round.
+const ROUNDS: u64 = 10;
+
+/// Steps run on each thread count before timing (caches, neighbour lists, thread start).
+const WARM_UP_STEPS: u64 = 20;
+
+impl ScenarioBench {
+    /// Loads the scenario (or the checkpoint) and times it; returns the sphere-steps per
+    /// second on each thread count, in the order given.
+    pub fn run(self) -> Result<Vec<f64>, Failure> {
+        if self.threads.contains(&0) {
+            return Err(Failure::input(
+                "--threads 0: give thread counts of 1 or more",
+            ));
+        }
+        if self.steps == 0 {
+            return Err(Failure::input("--steps 0: give 1 or more steps to time"));
+        }
+        let (scenario, state) = match &self.source {
+            Source::Checkpoint(dir) => {
+                let loaded = load_run_checkpoint(dir).map_err(|e| {
+                    Failure::input(format!(
+                        "--from-checkpoint {}: {e} (give the folder of a run that wrote a checkpoint)",
+                        dir.display()
+                    ))
+                })?;
+                let scenario = load(
+                    &format!("{} (the scenario stored in it)", loaded.path.display()),
+                    &loaded.record.scenario,
+                    dir,
+                )?;
+                (scenario, Some(Box::new(loaded.state)))
+            }
+            Source::File(file) => {
+                let source = std::fs::read_to_string(file)
+                    .map_err(|e| Failure::input(format!("cannot read {}: {e}", file.display())))?;
+                let base = file.parent().map_or(PathBuf::from("."), Path::to_path_buf);
+                (load(&file.display().to_string(), &source, &base)?, None)
+            }
+            Source::Text { name, text } => (load(name, text, Path::new("."))?, None),
+        };
+        let after = match &self.after {
+            Some(text) => Some(parse_quantity(text, Dimension::Time).map_err(|_| {
+                Failure::input(format!(
+                    "--after {text:?} is not a time; give the simulated time to run to before timing, e.g. --after \"1.5 s\" ({})",
+                    Dimension::Time.accepted_units()
+                ))
+            })?),
+            None => None,
+        };
+        let contact = scenario.simulation.contact;
+        contact.visit(Timer {
+            bench: self,
+            scenario,
+            state,
+            after,
+        })
+    }
+}
+
+/// The law-specific half of the scenario bench.
+struct Timer {
+    bench: ScenarioBench,
+    scenario: Scenario,
+    state: Option<Box<WorldState>>,
+    after: Option<f64>,
+}
+
+impl LawVisitor for Timer {
+    type Output = Result<Vec<f64>, Failure>;
+
+    fn visit<L: ForceLaw>(self, law: L) -> Self::Output {
+        let Timer {
+            bench,
+            scenario,
+            state,
+            after,
+        } = self;
+        let resident_before = resident_bytes();
+        let mut world: World<L> = match state {
+            Some(state) => {
+                let mut w =
+                    empty_world(&scenario, law).map_err(|e| Failure::input(e.to_string()))?;
+                w.restore(*state)
+                    .map_err(|e| Failure::input(e.to_string()))?;
+                w
+            }
+            None => {
+                let mut w =
+                    build_world(&scenario, law).map_err(|e| Failure::input(e.to_string()))?;
+                w.prepare().map_err(|e| Failure::input(e.to_string()))?;
+                w
+            }
+        };
+        if let Some(t) = after.filter(|&t| t > world.time()) {
+            let most = *bench.threads.iter().max().unwrap_or(&1);
+            let start = Instant::now();
+            let steps = ((t - world.time()) / world.time_step() - 1e-9).ceil() as u64;
+            say!("# running {steps} steps to t = {t} s before timing, on {most} thread(s)");
+            step_pool(Some(most))?.install(|| stepping(&mut world, steps))?;
+            say!(
+                "# reached t = {:.6} s in {}",
+                world.time(),
+                human_time(start.elapsed().as_secs_f64())
+            );
+        }
+        let resident_built = resident_bytes();
+        let spheres = world.particles.len();
+        say!(
+            "# {}: timing {} steps on {:?} threads",
+            bench.source.label(),
+            bench.steps,
+            bench.threads
+        );
+        let pools = bench
+            .threads
+            .iter()
+            .map(|&t| step_pool(Some(t)))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut copies: Vec<World<L>> = Vec::with_capacity(pools.len());
+        for pool in &pools {
+            let mut copy = world.clone();
+            pool.install(|| stepping(&mut copy, WARM_UP_STEPS))?;
+            copy.reset_stage_timings();
+            copies.push(copy);
+        }
+        say!(
+            "# {}: {} bodies, {spheres} spheres, {} pair and {} wall contacts, {:.2} candidate pairs and {:.2} listed triangles per sphere at t = {:.6} s, dt = {:.3e} s",
+            bench.source.label(),
+            copies[0].body_count(),
+            copies[0].pair_contact_count(),
+            copies[0].wall_contact_count(),
+            copies[0].candidate_pairs().len() as f64 / spheres.max(1) as f64,
+            copies[0].listed_triangles() as f64 / spheres.max(1) as f64,
+            copies[0].time(),
+            copies[0].time_step()
+        );
+        let per_round = bench.steps.div_ceil(ROUNDS);
+        let mut elapsed = vec![0.0; copies.len()];
+        for _ in 0..ROUNDS {
+            for ((copy, pool), time) in copies.iter_mut().zip(&pools).zip(&mut elapsed) {
+                let start = Instant::now();
+                pool.install(|| stepping(copy, per_round))?;
+                *time += start.elapsed().as_secs_f64();
+            }
+        }
+        let steps = per_round * ROUNDS;
+        let rates: Vec<f64> = elapsed
+            .iter()
+            .map(|t| spheres as f64 * steps as f64 / t)
+            .collect();
+        let label = bench.source.label();
+        for ((&threads, rate), copy) in bench.threads.iter().zip(&rates).zip(&copies) {
+            tell!(
+                "{label}/{threads}-thread{}: {rate:.3e} sphere-steps/s ({:.1} us per step over {steps} steps)",
+                if threads == 1 { "" } else { "s" },
+                1e6 * spheres as f64 / rate
+            );
+            say!("#   stages: {}", super::stage_shares(copy));
+        }
+        if let Some(base) = bench.threads.iter().position(|&t| t == 1) {
+            for (&threads, rate) in bench.threads.iter().zip(&rates) {
+                if threads != 1 {
+                    tell!(
+                        "{label}/speed-up: {:.2} on {threads} threads (over 1 thread)",
+                        rate / rates[base]
+                    );
+                }
+            }
+        }
+        let same = copies
+            .windows(2)
+            .all(|w| w[0].particles.position == w[1].particles.position);
+        if copies.len() > 1 {
+            tell!(
+                "results on every thread count: {}",
+                if same {
+                    "bitwise equal"
+                } else {
+                    "DIFFERENT (a determinism bug)"
+                }
+            );
+        }
+        if let (Some(before), Some(built)) = (resident_before, resident_built) {
+            let bytes = built.saturating_sub(before) as f64;
+            say!(
+                "#   memory: {:.0} bytes per sphere (the process's resident memory grew by {:.1} MB as the world was built and prepared)",
+                bytes / spheres.max(1) as f64,
+                bytes / 1e6
+            );
+        }
+        Ok(rates)
+    }
+}
+
+/// The process's resident memory, bytes (Linux: `VmRSS` of /proc/self/status; None elsewhere).
+pub(super) fn resident_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}

@@ -1,0 +1,93 @@
+//! `dustsim bench --scenario` and `--from-checkpoint`: a real scenario timed on each thread
+//! count, through the stepping `dustsim run` uses, with results checked equal.
+
+mod common;
+
+use common::{dustsim, s, scratch, short_drop_test, stderr};
+
+/// The number after `key` in `text` (up to the next space).
+fn number_after(text: &str, key: &str) -> f64 {
+    let start = text.find(key).unwrap_or_else(|| panic!("{key:?} in {text}")) + key.len();
+    text[start..]
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .trim_matches(|c: char| c == '(' || c == ',')
+        .parse()
+        .unwrap_or_else(|e| panic!("a number after {key:?} in {text}: {e}"))
+}
+
+#[test]
+fn a_checkpoint_is_timed_on_each_thread_count_with_equal_results() {
+    let dir = scratch("bench-checkpoint");
+    let file = short_drop_test(&dir, "5 ms");
+    let out = dir.join("run");
+    let o = dustsim(&["run", s(&file), "--out", s(&out)], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let checkpoint = std::fs::read(out.join("checkpoint.dsc")).unwrap();
+
+    let o = dustsim(
+        &["bench", "--from-checkpoint", s(&out), "--threads", "1,2", "--steps", "40"],
+        &dir,
+    );
+    let (stdout, err) = (String::from_utf8_lossy(&o.stdout).to_string(), stderr(&o));
+    assert!(o.status.success(), "{err}");
+    // The header names the spheres; each rate line's time per step is spheres / rate.
+    let spheres = number_after(&err, "bodies, ");
+    assert!(spheres >= 1.0, "{err}");
+    for threads in ["1-thread:", "2-threads:"] {
+        let line = stdout
+            .lines()
+            .find(|l| l.contains(&format!("/{threads}")))
+            .unwrap_or_else(|| panic!("a line for {threads} in {stdout}"));
+        let rate = number_after(line, threads);
+        let per_step = number_after(line, "sphere-steps/s (");
+        assert!(rate > 0.0, "{line}");
+        let expected = 1e6 * spheres / rate;
+        assert!(
+            (per_step - expected).abs() <= 1e-3 * expected + 0.05,
+            "{line}: {per_step} us per step, {spheres} spheres at {rate} make {expected}"
+        );
+        assert!(line.contains("over 40 steps"), "{line}");
+    }
+    let speed_up = number_after(&stdout, "speed-up: ");
+    assert!(speed_up > 0.0, "{stdout}");
+    assert!(
+        stdout.contains("results on every thread count: bitwise equal"),
+        "{stdout}"
+    );
+    assert!(err.contains("stages: kick_drift"), "{err}");
+    // Timing reads the run; it writes nothing into it.
+    assert_eq!(std::fs::read(out.join("checkpoint.dsc")).unwrap(), checkpoint);
+}
+
+#[test]
+fn a_scenario_file_is_run_on_before_timing_and_bad_options_are_named() {
+    let dir = scratch("bench-scenario");
+    let file = short_drop_test(&dir, "5 ms");
+    let o = dustsim(
+        &[
+            "bench", "--scenario", s(&file), "--after", "2 ms", "--threads", "1", "--steps", "20",
+        ],
+        &dir,
+    );
+    let (stdout, err) = (String::from_utf8_lossy(&o.stdout).to_string(), stderr(&o));
+    assert!(o.status.success(), "{err}");
+    assert!(stdout.contains("/1-thread: "), "{stdout}");
+    // It ran on to 2 ms before timing (and 20 warm-up steps before the timed ones).
+    let t = number_after(&err, "reached t = ");
+    assert!(t >= 0.002, "{err}");
+
+    let o = dustsim(&["bench", "--scenario", s(&file), "--after", "soon"], &dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--after \"soon\""), "{}", stderr(&o));
+
+    let o = dustsim(&["bench", "--scenario", s(&file), "--threads", "0"], &dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--threads 0"), "{}", stderr(&o));
+
+    let missing = dir.join("no-such-run");
+    let o = dustsim(&["bench", "--from-checkpoint", s(&missing)], &dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--from-checkpoint"), "{}", stderr(&o));
+}
