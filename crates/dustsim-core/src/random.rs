@@ -3,6 +3,7 @@
 //! step itself uses no random numbers.
 
 use crate::math::DQuat;
+use crate::math::portable::{cos, sin};
 
 /// A small seeded pseudo-random generator (SplitMix64, Steele, Lea and Flood 2014): the same
 /// seed gives the same stream on every platform and every version of dustsim.
@@ -42,9 +43,9 @@ pub fn random_orientation(rng: &mut SplitMix64) -> DQuat {
     let tau = 2.0 * std::f64::consts::PI;
     let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
     DQuat::from_xyzw(
-        a * (tau * u2).sin(),
-        a * (tau * u2).cos(),
-        b * (tau * u3).sin(),
-        b * (tau * u3).cos(),
+        a * sin(tau * u2),
+        a * cos(tau * u2),
+        b * sin(tau * u3),
+        b * cos(tau * u3),
     )
 }

@@ -6,6 +6,8 @@
 //! Hertz contact time of an elastic impact at approach speed v (Johnson 1985):
 //! t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5).
 
+use crate::math::portable::powf;
+
 /// Rayleigh time of a sphere of radius `radius` (m) of a material with `density` (kg/m^3),
 /// `shear_modulus` (Pa) and `poisson_ratio`, s.
 pub fn rayleigh_time(radius: f64, density: f64, shear_modulus: f64, poisson_ratio: f64) -> f64 {
@@ -22,9 +24,11 @@ pub fn hertz_contact_time(
     speed: f64,
 ) -> f64 {
     2.868
-        * (effective_mass * effective_mass
-            / (effective_radius * effective_youngs_modulus * effective_youngs_modulus * speed))
-            .powf(0.2)
+        * powf(
+            effective_mass * effective_mass
+                / (effective_radius * effective_youngs_modulus * effective_youngs_modulus * speed),
+            0.2,
+        )
 }
 
 /// Maximum overlap of an elastic Hertz impact, m: (15 m* v^2 / (16 E* sqrt(R*)))^(2/5).
@@ -34,9 +38,11 @@ pub fn hertz_max_overlap(
     effective_youngs_modulus: f64,
     speed: f64,
 ) -> f64 {
-    (15.0 * effective_mass * speed * speed
-        / (16.0 * effective_youngs_modulus * effective_radius.sqrt()))
-    .powf(0.4)
+    powf(
+        15.0 * effective_mass * speed * speed
+            / (16.0 * effective_youngs_modulus * effective_radius.sqrt()),
+        0.4,
+    )
 }
 
 /// Maximum force of an elastic Hertz impact, N: (4/3) E* sqrt(R*) d_max^(3/2).
@@ -52,7 +58,7 @@ pub fn hertz_max_force(
         effective_youngs_modulus,
         speed,
     );
-    4.0 / 3.0 * effective_youngs_modulus * effective_radius.sqrt() * d.powf(1.5)
+    4.0 / 3.0 * effective_youngs_modulus * effective_radius.sqrt() * powf(d, 1.5)
 }
 
 /// How the time step is chosen.

@@ -1,6 +1,7 @@
 //! Parametric meshes. Every mesh is checked by `TriangleMesh::new`; its normals point to the side
 //! the particles are on (into a drum, a tube, a container or a hopper; up from a plate).
 
+use dustsim_core::math::portable::{cos, sin, tan};
 use std::f64::consts::{PI, TAU};
 
 use dustsim_core::math::DVec3;
@@ -158,7 +159,7 @@ impl Drum {
 
     /// The point at angle `a` (about +x, from -z) and radius `r` at axial position `x`.
     fn around(x: f64, r: f64, a: f64) -> DVec3 {
-        DVec3::new(x, r * a.sin(), -r * a.cos())
+        DVec3::new(x, r * sin(a), -r * cos(a))
     }
 
     fn shell(&self) -> Result<TriangleMesh, MeshError> {
@@ -223,7 +224,7 @@ impl Drum {
                     opening_diameter,
                 } => {
                     let ro = 0.5 * opening_diameter;
-                    let depth = (r - ro) / half_angle.tan();
+                    let depth = (r - ro) / tan(half_angle);
                     let xo = x + outward * depth;
                     for i in 0..n {
                         let (a0, a1) = (angle(i), angle(i + 1));
@@ -249,7 +250,7 @@ impl Drum {
         let r = 0.5 * self.inner_diameter;
         let a = self.lifter_angle(k);
         let radial = Self::around(0.0, 1.0, a);
-        let tangent = DVec3::new(0.0, a.cos(), a.sin());
+        let tangent = DVec3::new(0.0, cos(a), sin(a));
         let half = 0.5 * self.lifter_thickness;
         // The base sinks slightly below the shell so that no gap opens at the root.
         let root = (r * r - half * half).sqrt() - 1e-3 * self.lifter_height;
@@ -312,7 +313,7 @@ fn combine(parts: &[TriangleMesh]) -> Result<TriangleMesh, MeshError> {
 fn frustum_wall(b: &mut Builder, n: usize, r_bottom: f64, r_top: f64, height: f64) {
     let at = |i: usize, r: f64, z: f64| {
         let a = TAU * i as f64 / n as f64;
-        DVec3::new(r * a.cos(), r * a.sin(), z)
+        DVec3::new(r * cos(a), r * sin(a), z)
     };
     for i in 0..n {
         b.quad(
@@ -353,8 +354,8 @@ pub fn container(
         let (a0, a1) = (TAU * i as f64 / n as f64, TAU * (i + 1) as f64 / n as f64);
         let (c, p0, p1) = (
             b.vertex(DVec3::ZERO),
-            b.vertex(DVec3::new(r * a0.cos(), r * a0.sin(), 0.0)),
-            b.vertex(DVec3::new(r * a1.cos(), r * a1.sin(), 0.0)),
+            b.vertex(DVec3::new(r * cos(a0), r * sin(a0), 0.0)),
+            b.vertex(DVec3::new(r * cos(a1), r * sin(a1), 0.0)),
         );
         b.triangles.push([c, p0, p1]);
     }

@@ -7,7 +7,10 @@ use common::{dustsim, s, scratch, short_drop_test, stderr};
 
 /// The number after `key` in `text` (up to the next space).
 fn number_after(text: &str, key: &str) -> f64 {
-    let start = text.find(key).unwrap_or_else(|| panic!("{key:?} in {text}")) + key.len();
+    let start = text
+        .find(key)
+        .unwrap_or_else(|| panic!("{key:?} in {text}"))
+        + key.len();
     text[start..]
         .split_whitespace()
         .next()
@@ -27,7 +30,15 @@ fn a_checkpoint_is_timed_on_each_thread_count_with_equal_results() {
     let checkpoint = std::fs::read(out.join("checkpoint.dsc")).unwrap();
 
     let o = dustsim(
-        &["bench", "--from-checkpoint", s(&out), "--threads", "1,2", "--steps", "40"],
+        &[
+            "bench",
+            "--from-checkpoint",
+            s(&out),
+            "--threads",
+            "1,2",
+            "--steps",
+            "40",
+        ],
         &dir,
     );
     let (stdout, err) = (String::from_utf8_lossy(&o.stdout).to_string(), stderr(&o));
@@ -58,7 +69,10 @@ fn a_checkpoint_is_timed_on_each_thread_count_with_equal_results() {
     );
     assert!(err.contains("stages: kick_drift"), "{err}");
     // Timing reads the run; it writes nothing into it.
-    assert_eq!(std::fs::read(out.join("checkpoint.dsc")).unwrap(), checkpoint);
+    assert_eq!(
+        std::fs::read(out.join("checkpoint.dsc")).unwrap(),
+        checkpoint
+    );
 }
 
 #[test]
@@ -67,7 +81,15 @@ fn a_scenario_file_is_run_on_before_timing_and_bad_options_are_named() {
     let file = short_drop_test(&dir, "5 ms");
     let o = dustsim(
         &[
-            "bench", "--scenario", s(&file), "--after", "2 ms", "--threads", "1", "--steps", "20",
+            "bench",
+            "--scenario",
+            s(&file),
+            "--after",
+            "2 ms",
+            "--threads",
+            "1",
+            "--steps",
+            "20",
         ],
         &dir,
     );

@@ -166,7 +166,7 @@ fn sin_cos(x: f64) -> (f64, f64) {
 #[cold]
 #[inline(never)]
 fn library_sin_cos(x: f64) -> (f64, f64) {
-    x.sin_cos()
+    crate::math::portable::sin_cos(x)
 }
 
 /// One velocity-Verlet rotation step of `dt` (s) for a world-frame torque `torque_world`

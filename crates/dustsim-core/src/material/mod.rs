@@ -90,7 +90,7 @@ pub struct PairCoefficients {
 
 /// Damping ratio beta = -ln e / sqrt(ln^2 e + pi^2) of a coefficient of restitution e.
 pub fn damping_ratio(restitution: f64) -> f64 {
-    let ln_e = restitution.ln();
+    let ln_e = crate::math::portable::ln(restitution);
     -ln_e / (ln_e * ln_e + std::f64::consts::PI * std::f64::consts::PI).sqrt()
 }
 

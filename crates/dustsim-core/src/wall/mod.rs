@@ -131,7 +131,7 @@ impl MeshWall {
         if then.pivot != self.pose.pivot {
             return f64::INFINITY;
         }
-        self.pose.rotation.angle_between(then.rotation) * self.pivot_reach
+        crate::math::portable::angle_between(self.pose.rotation, then.rotation) * self.pivot_reach
             + self.pose.translation.distance(then.translation)
     }
 

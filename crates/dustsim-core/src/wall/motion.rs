@@ -166,7 +166,7 @@ impl Motion {
 
 fn rotation_pose(pivot: DVec3, axis: DVec3, (angle, rate): (f64, f64)) -> Pose {
     Pose {
-        rotation: DQuat::from_axis_angle(axis, angle),
+        rotation: crate::math::portable::quat_from_axis_angle(axis, angle),
         pivot,
         translation: DVec3::ZERO,
         velocity: DVec3::ZERO,

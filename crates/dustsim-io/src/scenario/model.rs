@@ -5,6 +5,7 @@ use dustsim_analysis::tester::{DrumSpec, MetricSettings};
 use dustsim_core::body::clump::{ClumpTemplate, DensityConvention};
 use dustsim_core::material::{InteractionProperties, Material};
 use dustsim_core::math::DVec3;
+use dustsim_core::math::portable::{cos, sin};
 use dustsim_core::model::select::ContactModelChoice;
 use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::mesh::TriangleMesh;
@@ -343,7 +344,7 @@ impl Region {
                 for end in [0.0, length] {
                     for k in 0..16 {
                         let a = k as f64 * std::f64::consts::TAU / 16.0;
-                        out.push(base + end * axis + radius * (a.cos() * u + a.sin() * v));
+                        out.push(base + end * axis + radius * (cos(a) * u + sin(a) * v));
                     }
                 }
                 out
@@ -391,7 +392,7 @@ impl Region {
                 let r = (radius - margin).max(0.0) * uniform().sqrt();
                 let a = std::f64::consts::TAU * uniform();
                 let s = margin + (length - 2.0 * margin).max(0.0) * uniform();
-                base + s * axis + r * (a.cos() * u + a.sin() * v)
+                base + s * axis + r * (cos(a) * u + sin(a) * v)
             }
         }
     }

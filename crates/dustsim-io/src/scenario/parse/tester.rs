@@ -4,6 +4,7 @@
 
 use dustsim_analysis::tester::{DrumSpec, MetricSettings};
 use dustsim_core::math::DVec3;
+use dustsim_core::math::portable::{atan2, cos, sin};
 use dustsim_core::wall::{Motion, Wall, WallShape};
 
 use super::common::{positive, radius_of, unit_vector};
@@ -145,7 +146,7 @@ fn describe(
             let vane_dirs: Vec<DVec3> = (0..drum.lifters)
                 .map(|k| {
                     let a = drum.lifter_angle(k);
-                    DVec3::new(0.0, a.sin(), -a.cos())
+                    DVec3::new(0.0, sin(a), -cos(a))
                 })
                 .collect();
             let lifters = meshes
@@ -242,11 +243,7 @@ fn describe(
     let vane_angles = match &described.vanes {
         Vanes::Directions(dirs) => dirs
             .iter()
-            .map(|v| {
-                v.dot(forward)
-                    .atan2(v.dot(down))
-                    .rem_euclid(std::f64::consts::TAU)
-            })
+            .map(|v| atan2(v.dot(forward), v.dot(down)).rem_euclid(std::f64::consts::TAU))
             .collect(),
         Vanes::Angles(angles) => angles
             .iter()
