@@ -56,7 +56,8 @@ pub struct RunArgs {
     /// holds the scenario file or the current directory.
     #[arg(long)]
     force: bool,
-    /// Threads to step the world on (default: every core; results are the same for any).
+    /// Threads to step the world on (default: one per 200 spheres, at most every core; results
+    /// are the same for any).
     #[arg(long)]
     threads: Option<usize>,
     /// Stop as if interrupted after this many steps (writes the checkpoint; for testing resume).
@@ -77,7 +78,8 @@ pub struct ResumeArgs {
     /// a finished run.
     #[arg(long)]
     until: Option<String>,
-    /// Threads to step the world on (default: every core; results are the same for any).
+    /// Threads to step the world on (default: one per 200 spheres, at most every core; results
+    /// are the same for any).
     #[arg(long)]
     threads: Option<usize>,
     /// Stop as if interrupted after this many steps (writes the checkpoint; for testing resume).
@@ -176,10 +178,10 @@ fn check_threads(threads: Option<usize>) -> Result<(), Failure> {
 }
 
 /// Spheres per thread below which another thread costs more than it gains: a step of a few
-/// hundred spheres takes tens of microseconds, the time it takes to hand work to a second
-/// thread and wait for it (docs/performance.md: 400 spheres in the EN 15051 drum step no
-/// faster on two threads; 1 668 pellet spheres 1.4 to 1.6 times faster).
-pub const SPHERES_PER_THREAD: usize = 800;
+/// hundred spheres takes tens of microseconds, about what it takes to hand work to a second
+/// thread and wait for it (docs/performance.md: in the EN 15051 drum 100 and 200 spheres step
+/// no faster on two threads, 400 spheres 1.1 to 1.4 times faster).
+pub const SPHERES_PER_THREAD: usize = 200;
 
 /// The threads a world of `spheres` spheres steps on when `--threads` is not given: one per
 /// [`SPHERES_PER_THREAD`], at least one, at most every core.
@@ -1359,6 +1361,15 @@ fn particle_summary<L: ForceLaw>(world: &World<L>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn small_worlds_step_on_one_thread_and_large_ones_on_every_core() {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        assert_eq!(auto_threads(0), 1);
+        assert_eq!(auto_threads(SPHERES_PER_THREAD - 1), 1);
+        assert_eq!(auto_threads(2 * SPHERES_PER_THREAD), 2.min(cores));
+        assert_eq!(auto_threads(1_000_000), cores);
+    }
 
     #[test]
     fn time_left_counts_only_this_process_s_steps() {

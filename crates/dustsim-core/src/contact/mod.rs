@@ -163,13 +163,12 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
     pub fn gather_j(&self, p: usize) -> (DVec3, DVec3) {
         let mut force = DVec3::ZERO;
         let mut torque = DVec3::ZERO;
+        // A pair that does not touch has a zero output (zeroed when it separates, new pairs
+        // start at zero), so every pair is added without a test.
         for &c in &self.j_pairs[self.j_start[p] as usize..self.j_start[p + 1] as usize] {
-            // Only touching pairs have an output of this evaluation.
-            if self.touching[c as usize] {
-                let out = &self.output[c as usize];
-                force += out.force_j;
-                torque += out.torque_j;
-            }
+            let out = &self.output[c as usize];
+            force += out.force_j;
+            torque += out.torque_j;
         }
         (force, torque)
     }
@@ -210,11 +209,8 @@ mod tests {
         c.output[0].force_j = DVec3::X;
         c.output[1].force_j = DVec3::Y;
         c.output[2].force_j = DVec3::Z;
-        c.touching = vec![true, true, false, false];
-        // Pairs 3, 0 and 1 hold particle 2 as their j; only touching pairs have an output.
+        // Pairs 0 and 1 hold particle 2 as their j.
         let (f2, _) = c.gather_j(2);
         assert_eq!(f2, DVec3::X + DVec3::Y);
-        c.touching[1] = false;
-        assert_eq!(c.gather_j(2).0, DVec3::X);
     }
 }

@@ -12,10 +12,10 @@ use crate::body::{NO_CLUMP, Particles};
 use crate::math::DVec3;
 use rayon::prelude::*;
 
-/// Particles per parallel work item of the integration: small enough that two threads share
-/// the passes of a system of a thousand spheres, large enough that a piece costs more than
-/// handing it to another thread.
-pub(crate) const PARTICLE_GRAIN: usize = 512;
+/// Particles per parallel work item of the integration: the chunks of the contact stages, so
+/// that rayon's halving gives each thread the same particles in every stage (their data stays
+/// in that core's cache), and two threads share the passes of a system of a thousand spheres.
+pub(crate) const PARTICLE_GRAIN: usize = crate::pipeline::step::PARTICLE_CHUNK;
 
 /// The clumps' state that places their member spheres: centre of mass, orientation, velocity,
 /// angular velocity.
@@ -45,6 +45,7 @@ impl<'a> ClumpFrames<'a> {
 pub fn kick_drift(p: &mut Particles, clumps: &Clumps, dt: f64) -> bool {
     let half = 0.5 * dt;
     let frames = ClumpFrames::of(clumps);
+    let free_only = clumps.is_empty();
     let (force, torque, inv_m, inv_i) = (&p.force, &p.torque, &p.inverse_mass, &p.inverse_inertia);
     let (clump, offset) = (&p.clump, &p.clump_offset);
     p.position
@@ -59,16 +60,27 @@ pub fn kick_drift(p: &mut Particles, clumps: &Clumps, dt: f64) -> bool {
             // metres, speeds of metres per second, do not add up to an overflow): one test
             // per piece instead of nine per particle.
             let mut check = DVec3::ZERO;
+            let range = base..base + x.len();
+            let (f, t) = (&force[range.clone()], &torque[range.clone()]);
+            let (im, ii) = (&inv_m[range.clone()], &inv_i[range.clone()]);
+            if free_only {
+                for k in 0..x.len() {
+                    v[k] += half * im[k] * f[k];
+                    w[k] += half * ii[k] * t[k];
+                    x[k] += dt * v[k];
+                    check += x[k] + v[k] + w[k];
+                }
+                return check.is_finite();
+            }
+            let (cl, off) = (&clump[range.clone()], &offset[range]);
             for k in 0..x.len() {
-                let i = base + k;
-                let c = clump[i];
-                if c == NO_CLUMP {
-                    v[k] += half * inv_m[i] * force[i];
-                    w[k] += half * inv_i[i] * torque[i];
+                if cl[k] == NO_CLUMP {
+                    v[k] += half * im[k] * f[k];
+                    w[k] += half * ii[k] * t[k];
                     x[k] += dt * v[k];
                 } else {
-                    let c = c as usize;
-                    let arm = frames.orientation[c] * offset[i];
+                    let c = cl[k] as usize;
+                    let arm = frames.orientation[c] * off[k];
                     let omega = frames.angular_velocity[c];
                     x[k] = frames.position[c] + arm;
                     v[k] = frames.velocity[c] + omega.cross(arm);
@@ -88,6 +100,7 @@ pub fn kick_drift(p: &mut Particles, clumps: &Clumps, dt: f64) -> bool {
 pub fn kick(p: &mut Particles, clumps: &Clumps, dt: f64) -> bool {
     let half = 0.5 * dt;
     let frames = ClumpFrames::of(clumps);
+    let free_only = clumps.is_empty();
     let (force, torque, inv_m, inv_i) = (&p.force, &p.torque, &p.inverse_mass, &p.inverse_inertia);
     let (clump, position) = (&p.clump, &p.position);
     p.velocity
@@ -97,17 +110,27 @@ pub fn kick(p: &mut Particles, clumps: &Clumps, dt: f64) -> bool {
         .map(|(piece, (v, w))| {
             let base = piece * PARTICLE_GRAIN;
             let mut check = DVec3::ZERO;
+            let range = base..base + v.len();
+            let (f, t) = (&force[range.clone()], &torque[range.clone()]);
+            let (im, ii) = (&inv_m[range.clone()], &inv_i[range.clone()]);
+            if free_only {
+                for k in 0..v.len() {
+                    v[k] += half * im[k] * f[k];
+                    w[k] += half * ii[k] * t[k];
+                    check += v[k] + w[k];
+                }
+                return check.is_finite();
+            }
+            let (cl, x) = (&clump[range.clone()], &position[range]);
             for k in 0..v.len() {
-                let i = base + k;
-                let c = clump[i];
-                if c == NO_CLUMP {
-                    v[k] += half * inv_m[i] * force[i];
-                    w[k] += half * inv_i[i] * torque[i];
+                if cl[k] == NO_CLUMP {
+                    v[k] += half * im[k] * f[k];
+                    w[k] += half * ii[k] * t[k];
                 } else {
                     // The member is already at its place after the drift: its arm is the
                     // difference (no rotation needed).
-                    let c = c as usize;
-                    let arm = position[i] - frames.position[c];
+                    let c = cl[k] as usize;
+                    let arm = x[k] - frames.position[c];
                     let omega = frames.angular_velocity[c];
                     v[k] = frames.velocity[c] + omega.cross(arm);
                     w[k] = omega;

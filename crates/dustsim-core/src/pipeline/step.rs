@@ -604,8 +604,12 @@ fn wall_contacts<L: ForceLaw>(
                 )
             });
         let Some((kin, arm)) = hit else {
-            forget(h);
-            forget(touched);
+            // As for pairs: a surface not touched has its history at rest already (both are
+            // reset when the contact ends), so a distant surface costs one flag read.
+            if *touched {
+                *touched = false;
+                *h = L::History::default();
+            }
             continue;
         };
         if !*touched {

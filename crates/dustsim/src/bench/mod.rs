@@ -79,8 +79,8 @@ enum Case {
     /// The slump test's column: 3 500 spheres of 3.7 mm settled in a 60 mm tube.
     #[value(name = "slump-3500")]
     Slump3500,
-    /// Settled bed of 1 000 000 spheres (with the memory per sphere; about 4 GB and several
-    /// minutes: not in the default set).
+    /// Settled bed of 1 000 000 spheres, with the memory per sphere (about 2 GB and ten
+    /// minutes, most of it settling: not in the default set).
     #[value(name = "bed-1m")]
     Bed1m,
 }
@@ -135,16 +135,6 @@ impl Case {
         match self {
             Case::Drum50k => 0.1,
             _ => 0.3,
-        }
-    }
-
-    /// Simulated settling time of a bed case, s: the million-sphere bed settles for a
-    /// shorter time (its layers, just clear of each other, touch within 5 ms), so that it is
-    /// ready in minutes.
-    fn bed_settle_time(self) -> f64 {
-        match self {
-            Case::Bed1m => 0.01,
-            _ => SETTLE_TIME,
         }
     }
 
@@ -536,7 +526,7 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
                 BenchLaw::default(),
                 case.count(),
                 WorldSettings::default(),
-                case.bed_settle_time(),
+                SETTLE_TIME,
                 1,
             )
             .map_err(|e| e.to_string())
