@@ -118,9 +118,10 @@ enum Command {
     /// Measure throughput (particle-steps per second) of the engine's benchmark cases, or of
     /// any scenario stepped as `dustsim run` steps it.
     ///
-    /// Each built-in case is a settled bed or a turning drum of polyethylene spheres
-    /// (Hertz-Mindlin with constant directional torque rolling friction in the relative form),
-    /// timed on 1 thread and on all cores. A scenario (or a run folder's checkpoint) is timed
+    /// Each built-in case is a settled bed or a turning drum of polyethylene spheres or
+    /// pellets (the bed, drum and pellet cases: Hertz-Mindlin with constant directional torque
+    /// in the relative form; the cases of the real tests, en15051-*, slump-3500: the source
+    /// paper's materials and rolling form), timed on 1 thread and on all cores. A scenario (or a run folder's checkpoint) is timed
     /// on each of the thread counts given, in alternating rounds, with the share of each stage.
     ///
     /// Examples:
