@@ -500,92 +500,99 @@ impl LawVisitor for Checker {
         world.prepare().map_err(|e| Failure::input(e.to_string()))?;
         // Timed on the threads `dustsim run` would choose.
         let pool = step_pool(Some(auto_threads(world.particles.len())))?;
-        pool.install(move || {
-        let report = world
-            .time_step_report()
-            .map_err(|e| Failure::input(e.to_string()))?;
-        let duration = scenario.simulation.duration;
-        let steps = (duration / report.time_step - 1e-9).ceil() as u64;
-        let max_trial = ((steps as f64 * TRIAL_MAX_SHARE) as u64).max(TRIAL_MIN_STEPS.min(steps));
-        let frames = scenario
-            .output
-            .vtk_every
-            .map_or(0.0, |e| (duration / e).floor() + 1.0);
-        let output = frames * output_cost(&world, extent_of(scenario));
-        let first = trial(&mut world, max_trial)?;
-        // A fill placed at random falls as a loose cloud and settles into a bed whose steps cost
-        // two to ten times more (contacts, longer neighbour lists): when the fill has few
-        // contacts, run on until the contact count levels off (or a cap), then time again.
-        let spheres = world.particles.len();
-        let settled = if first.contacts < spheres / 2 {
-            Some(settle(&mut world, steps / 4)?)
-        } else {
-            None
-        };
-        let settled_trial = match settled {
-            Some(_) => Some(trial(&mut world, max_trial)?),
-            None => None,
-        };
-        tell!("particles:        {}", particle_summary(&world));
-        let triangles: usize = world.meshes().iter().map(|m| m.mesh.triangles.len()).sum();
-        tell!(
-            "walls:            {} analytic, {} ({triangles} triangles)",
-            world.walls().len(),
-            count(world.meshes().len(), "mesh")
-        );
-        tell!(
-            "time step:        {:.4e} s ({:.1} % of the Rayleigh time)",
-            report.time_step,
-            100.0 * report.time_step / report.rayleigh_time
-        );
-        tell!("Rayleigh time:    {:.4e} s", report.rayleigh_time);
-        tell!(
-            "contact time:     {:.4e} s at {} m/s ({:.0} steps)",
-            report.contact_time,
-            report.impact_speed,
-            report.contact_time / report.time_step
-        );
-        tell!("duration:         {duration} s, {steps} steps");
-        let threads = count(rayon::current_num_threads(), "thread");
-        let describe = |t: &Trial| {
-            format!(
-                "{} steps with {} and {}",
-                t.steps,
-                count(t.rebuilds as usize, "neighbour rebuild"),
-                count(t.contacts, "pair contact")
-            )
-        };
-        let run_time = |t: &Trial| human_time(t.per_step * steps as f64 + output);
-        let output_note = if output > 0.0 {
-            format!(", {} of it ParaView output", human_time(output))
-        } else {
-            String::new()
-        };
-        match (settled, settled_trial) {
-            (Some(settled), Some(later)) => tell!(
-                "estimated run:    {} on {threads}{output_note} (at the rate of the bed {} t = {:.3} s: {}; at the rate of the start, {})",
-                run_time(&later),
-                if settled.levelled {
-                    "settled at"
-                } else {
-                    "still settling at"
-                },
-                settled.time,
-                describe(&later),
-                run_time(&first)
-            ),
-            _ => tell!(
-                "estimated run:    {} on {threads}{output_note} (from {} of the fill as placed)",
-                run_time(&first),
-                describe(&first)
-            ),
-        }
-        for w in &report.warnings {
-            tell!("warning: {w}");
-        }
-        Ok(ExitCode::SUCCESS)
-        })
+        pool.install(move || check_report(world, scenario))
     }
+}
+
+/// What `dustsim check` prints of a built and prepared world: the derived figures and the
+/// estimated run time from trial steps.
+fn check_report<L: ForceLaw>(
+    mut world: World<L>,
+    scenario: &Scenario,
+) -> Result<ExitCode, Failure> {
+    let report = world
+        .time_step_report()
+        .map_err(|e| Failure::input(e.to_string()))?;
+    let duration = scenario.simulation.duration;
+    let steps = (duration / report.time_step - 1e-9).ceil() as u64;
+    let max_trial = ((steps as f64 * TRIAL_MAX_SHARE) as u64).max(TRIAL_MIN_STEPS.min(steps));
+    let frames = scenario
+        .output
+        .vtk_every
+        .map_or(0.0, |e| (duration / e).floor() + 1.0);
+    let output = frames * output_cost(&world, extent_of(scenario));
+    let first = trial(&mut world, max_trial)?;
+    // A fill placed at random falls as a loose cloud and settles into a bed whose steps cost
+    // two to ten times more (contacts, longer neighbour lists): when the fill has few
+    // contacts, run on until the contact count levels off (or a cap), then time again.
+    let spheres = world.particles.len();
+    let settled = if first.contacts < spheres / 2 {
+        Some(settle(&mut world, steps / 4)?)
+    } else {
+        None
+    };
+    let settled_trial = match settled {
+        Some(_) => Some(trial(&mut world, max_trial)?),
+        None => None,
+    };
+    tell!("particles:        {}", particle_summary(&world));
+    let triangles: usize = world.meshes().iter().map(|m| m.mesh.triangles.len()).sum();
+    tell!(
+        "walls:            {} analytic, {} ({triangles} triangles)",
+        world.walls().len(),
+        count(world.meshes().len(), "mesh")
+    );
+    tell!(
+        "time step:        {:.4e} s ({:.1} % of the Rayleigh time)",
+        report.time_step,
+        100.0 * report.time_step / report.rayleigh_time
+    );
+    tell!("Rayleigh time:    {:.4e} s", report.rayleigh_time);
+    tell!(
+        "contact time:     {:.4e} s at {} m/s ({:.0} steps)",
+        report.contact_time,
+        report.impact_speed,
+        report.contact_time / report.time_step
+    );
+    tell!("duration:         {duration} s, {steps} steps");
+    let threads = count(rayon::current_num_threads(), "thread");
+    let describe = |t: &Trial| {
+        format!(
+            "{} steps with {} and {}",
+            t.steps,
+            count(t.rebuilds as usize, "neighbour rebuild"),
+            count(t.contacts, "pair contact")
+        )
+    };
+    let run_time = |t: &Trial| human_time(t.per_step * steps as f64 + output);
+    let output_note = if output > 0.0 {
+        format!(", {} of it ParaView output", human_time(output))
+    } else {
+        String::new()
+    };
+    match (settled, settled_trial) {
+        (Some(settled), Some(later)) => tell!(
+            "estimated run:    {} on {threads}{output_note} (at the rate of the bed {} t = {:.3} s: {}; at the rate of the start, {})",
+            run_time(&later),
+            if settled.levelled {
+                "settled at"
+            } else {
+                "still settling at"
+            },
+            settled.time,
+            describe(&later),
+            run_time(&first)
+        ),
+        _ => tell!(
+            "estimated run:    {} on {threads}{output_note} (from {} of the fill as placed)",
+            run_time(&first),
+            describe(&first)
+        ),
+    }
+    for w in &report.warnings {
+        tell!("warning: {w}");
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Seconds as `1 h 02 min`, `3 min 20 s` or `12.3 s`.
@@ -729,7 +736,7 @@ impl LawVisitor for Runner {
         } = self;
         // Nothing is written before the world is built: a scenario that cannot start leaves no
         // folder behind.
-        let (mut world, mut folder, record, resumed_from): (World<L>, _, _, _) = match start {
+        let (world, folder, record, resumed_from): (World<L>, _, _, _) = match start {
             Start::Resume {
                 mut folder,
                 state,
@@ -783,51 +790,74 @@ impl LawVisitor for Runner {
         let threads = threads.unwrap_or_else(|| auto_threads(world.particles.len()));
         let pool = step_pool(Some(threads))?;
         pool.install(move || {
-        let out = folder.dir().to_path_buf();
-        let report = world
-            .time_step_report()
-            .map_err(|e| Failure::input(e.to_string()))?;
-        let duration = scenario.simulation.duration;
-        let dt = world.time_step();
-        let total_steps = (duration / dt - 1e-9).ceil() as u64;
-        let threads = rayon::current_num_threads();
-        let summary = format!(
-            "{}, {}; time step {:.4e} s ({:.1} % of the Rayleigh time {:.4e} s), {} steps to {duration} s",
-            particle_summary(&world),
-            count(world.walls().len() + world.meshes().len(), "wall"),
-            dt,
-            100.0 * dt / report.rayleigh_time,
-            report.rayleigh_time,
-            total_steps
-        );
-        say!("{summary}");
-        for w in &report.warnings {
-            say!("warning: {w}");
-        }
-        let mut log = RunLog::open(&mut folder)?;
-        log.append(&format!(
-            "== dustsim {} {} at {}: step {} (t = {} s), {}\n{summary}\nscenario: {}\n",
-            env!("CARGO_PKG_VERSION"),
-            if resumed_from.is_some() {
-                "resumed"
-            } else {
-                "started"
-            },
-            utc_now(),
-            world.step_count(),
-            world.time(),
-            count(threads, "thread"),
-            out.join(SCENARIO_COPY).display(),
-        ))?;
+            run_loop(
+                world,
+                folder,
+                record,
+                resumed_from,
+                &scenario,
+                (stop_after, abort_after),
+            )
+        })
+    }
+}
 
-        let wall_names: Vec<String> = scenario
-            .walls
-            .iter()
-            .map(|(n, _)| n.clone())
-            .chain(scenario.meshes.iter().map(|(n, _)| n.clone()))
-            .collect();
-        let csv_path = folder.claim("timeseries.csv").map_err(folder_failure)?;
-        let mut csv = match resumed_from {
+/// The run loop of a built (or restored) world: outputs, checkpoints, progress and the end of
+/// the run, in the folder `folder`; `stops` are the hidden `--stop-after-steps` and
+/// `--abort-after-steps`.
+fn run_loop<L: ForceLaw>(
+    mut world: World<L>,
+    mut folder: RunFolder,
+    record: RunRecord,
+    resumed_from: Option<u64>,
+    scenario: &Scenario,
+    (stop_after, abort_after): (Option<u64>, Option<u64>),
+) -> Result<ExitCode, Failure> {
+    let out = folder.dir().to_path_buf();
+    let report = world
+        .time_step_report()
+        .map_err(|e| Failure::input(e.to_string()))?;
+    let duration = scenario.simulation.duration;
+    let dt = world.time_step();
+    let total_steps = (duration / dt - 1e-9).ceil() as u64;
+    let threads = rayon::current_num_threads();
+    let summary = format!(
+        "{}, {}; time step {:.4e} s ({:.1} % of the Rayleigh time {:.4e} s), {} steps to {duration} s",
+        particle_summary(&world),
+        count(world.walls().len() + world.meshes().len(), "wall"),
+        dt,
+        100.0 * dt / report.rayleigh_time,
+        report.rayleigh_time,
+        total_steps
+    );
+    say!("{summary}");
+    for w in &report.warnings {
+        say!("warning: {w}");
+    }
+    let mut log = RunLog::open(&mut folder)?;
+    log.append(&format!(
+        "== dustsim {} {} at {}: step {} (t = {} s), {}\n{summary}\nscenario: {}\n",
+        env!("CARGO_PKG_VERSION"),
+        if resumed_from.is_some() {
+            "resumed"
+        } else {
+            "started"
+        },
+        utc_now(),
+        world.step_count(),
+        world.time(),
+        count(threads, "thread"),
+        out.join(SCENARIO_COPY).display(),
+    ))?;
+
+    let wall_names: Vec<String> = scenario
+        .walls
+        .iter()
+        .map(|(n, _)| n.clone())
+        .chain(scenario.meshes.iter().map(|(n, _)| n.clone()))
+        .collect();
+    let csv_path = folder.claim("timeseries.csv").map_err(folder_failure)?;
+    let mut csv = match resumed_from {
             Some(step) => match TimeSeries::resume(&csv_path, &wall_names, step) {
                 // A file with other columns (written by an older dustsim, or edited): kept
                 // under another name, and the rows go on in a new file.
@@ -847,216 +877,214 @@ impl LawVisitor for Runner {
             None => TimeSeries::create(&csv_path, &wall_names),
         }
         .map_err(|e| io_failure(&out, e))?;
-        let mut frames = match scenario.output.frames_every {
-            Some(_) => Some(open_frames(
-                &mut folder,
-                &world,
-                &scenario,
-                wall_names.clone(),
-                resumed_from,
-            )?),
-            None => None,
-        };
-        folder.create_dir("vtk").map_err(folder_failure)?;
-        let resumed_at = resumed_from.map(|_| world.time());
-        let mut particles_pvd = open_pvd(&mut folder, "vtk/particles.pvd", resumed_at)?;
-        let mut wall_pvds = wall_names
-            .iter()
-            .map(|n| open_pvd(&mut folder, &format!("vtk/wall-{n}.pvd"), resumed_at))
-            .collect::<Result<Vec<_>, _>>()?;
-        for name in [CHECKPOINT, PREVIOUS_CHECKPOINT, TEMPORARY_CHECKPOINT] {
-            folder.claim(name).map_err(folder_failure)?;
+    let mut frames = match scenario.output.frames_every {
+        Some(_) => Some(open_frames(
+            &mut folder,
+            &world,
+            scenario,
+            wall_names.clone(),
+            resumed_from,
+        )?),
+        None => None,
+    };
+    folder.create_dir("vtk").map_err(folder_failure)?;
+    let resumed_at = resumed_from.map(|_| world.time());
+    let mut particles_pvd = open_pvd(&mut folder, "vtk/particles.pvd", resumed_at)?;
+    let mut wall_pvds = wall_names
+        .iter()
+        .map(|n| open_pvd(&mut folder, &format!("vtk/wall-{n}.pvd"), resumed_at))
+        .collect::<Result<Vec<_>, _>>()?;
+    for name in [CHECKPOINT, PREVIOUS_CHECKPOINT, TEMPORARY_CHECKPOINT] {
+        folder.claim(name).map_err(folder_failure)?;
+    }
+    let impact_tables = ImpactTables {
+        histograms: folder.claim(IMPACTS_FILE).map_err(folder_failure)?,
+        summary: folder.claim(IMPACTS_SUMMARY_FILE).map_err(folder_failure)?,
+        kinds: kind_names(&wall_names),
+    };
+    // The impacts when the drum starts, so that the spectra of the turning drum are the
+    // final ones less these (written once, on the first step at or after the start).
+    let mut drum_start_impacts = match &scenario.tester {
+        Some(t) => {
+            let path = folder.claim(DRUM_START_IMPACTS).map_err(folder_failure)?;
+            let step = (t.drum.start / dt).ceil() as u64;
+            (!path.exists() || world.step_count() < step).then_some((path, step))
         }
-        let impact_tables = ImpactTables {
-            histograms: folder.claim(IMPACTS_FILE).map_err(folder_failure)?,
-            summary: folder.claim(IMPACTS_SUMMARY_FILE).map_err(folder_failure)?,
-            kinds: kind_names(&wall_names),
-        };
-        // The impacts when the drum starts, so that the spectra of the turning drum are the
-        // final ones less these (written once, on the first step at or after the start).
-        let mut drum_start_impacts = match &scenario.tester {
-            Some(t) => {
-                let path = folder.claim(DRUM_START_IMPACTS).map_err(folder_failure)?;
-                let step = (t.drum.start / dt).ceil() as u64;
-                (!path.exists() || world.step_count() < step).then_some((path, step))
-            }
-            None => None,
-        };
-        let mut csv_due = Schedule::new(Some(scenario.output.csv_every), dt, resumed_from);
-        let mut vtk_due = Schedule::new(scenario.output.vtk_every, dt, resumed_from);
-        let mut frames_due = Schedule::new(scenario.output.frames_every, dt, resumed_from);
-        let mut checkpoint_due = Schedule::new(
-            scenario.output.checkpoint_every,
-            dt,
-            Some(resumed_from.unwrap_or(0)),
-        );
+        None => None,
+    };
+    let mut csv_due = Schedule::new(Some(scenario.output.csv_every), dt, resumed_from);
+    let mut vtk_due = Schedule::new(scenario.output.vtk_every, dt, resumed_from);
+    let mut frames_due = Schedule::new(scenario.output.frames_every, dt, resumed_from);
+    let mut checkpoint_due = Schedule::new(
+        scenario.output.checkpoint_every,
+        dt,
+        Some(resumed_from.unwrap_or(0)),
+    );
 
-        let interrupted = Arc::new(AtomicBool::new(false));
-        let flag = interrupted.clone();
-        // A second handler cannot be installed in the same process; only the first run needs it.
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let flag = interrupted.clone();
+    // A second handler cannot be installed in the same process; only the first run needs it.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
 
-        let mut progress = Progress::new(total_steps, world.step_count(), world.particles.len());
-        let start = Instant::now();
-        let first_step = world.step_count();
-        let extent = extent_of(&scenario);
-        let mut warned_dropped = false;
-        loop {
-            let step = world.step_count();
-            let t = world.time();
-            // Once per process, the first time the mesh contact limits have dropped a contact
-            // (at the start, for a resume whose checkpoint already counts some).
-            if !warned_dropped && world.dropped_contacts().total() > 0 {
-                warned_dropped = true;
-                let message = format!(
-                    "warning: by step {step} (t = {t} s) the mesh contact limits dropped {}; the timeseries.csv column dropped_contacts counts them (a mesh much finer than the particles, or spheres wedged among many faces, touch more triangles than one sphere's search keeps)",
-                    dropped_summary(world.dropped_contacts())
-                );
-                match &progress.bar {
-                    Some(bar) => bar.suspend(|| say!("{message}")),
-                    None => say!("{message}"),
-                }
-                log.append(&format!("{message}\n"))?;
+    let mut progress = Progress::new(total_steps, world.step_count(), world.particles.len());
+    let start = Instant::now();
+    let first_step = world.step_count();
+    let extent = extent_of(scenario);
+    let mut warned_dropped = false;
+    loop {
+        let step = world.step_count();
+        let t = world.time();
+        // Once per process, the first time the mesh contact limits have dropped a contact
+        // (at the start, for a resume whose checkpoint already counts some).
+        if !warned_dropped && world.dropped_contacts().total() > 0 {
+            warned_dropped = true;
+            let message = format!(
+                "warning: by step {step} (t = {t} s) the mesh contact limits dropped {}; the timeseries.csv column dropped_contacts counts them (a mesh much finer than the particles, or spheres wedged among many faces, touch more triangles than one sphere's search keeps)",
+                dropped_summary(world.dropped_contacts())
+            );
+            match &progress.bar {
+                Some(bar) => bar.suspend(|| say!("{message}")),
+                None => say!("{message}"),
             }
-            if csv_due.due(step) {
-                csv.row(&world).map_err(|e| io_failure(&out, e))?;
-            }
-            if let Some((path, at)) = &drum_start_impacts
-                && step >= *at
-            {
-                let table = histogram_table(world.impacts(), &impact_tables.kinds)
-                    .map_err(|e| io_failure(path, e))?;
-                std::fs::write(path, table).map_err(|e| io_failure(path, e))?;
-                drum_start_impacts = None;
-            }
-            if let Some(f) = frames.as_mut().filter(|_| frames_due.due(step)) {
-                f.append(&world, &scenario, &wall_names)
-                    .map_err(|e| io_failure(&out, e))?;
-            }
-            if vtk_due.due(step) {
-                let file = format!("particles-{step:010}.vtu");
+            log.append(&format!("{message}\n"))?;
+        }
+        if csv_due.due(step) {
+            csv.row(&world).map_err(|e| io_failure(&out, e))?;
+        }
+        if let Some((path, at)) = &drum_start_impacts
+            && step >= *at
+        {
+            let table = histogram_table(world.impacts(), &impact_tables.kinds)
+                .map_err(|e| io_failure(path, e))?;
+            std::fs::write(path, table).map_err(|e| io_failure(path, e))?;
+            drum_start_impacts = None;
+        }
+        if let Some(f) = frames.as_mut().filter(|_| frames_due.due(step)) {
+            f.append(&world, scenario, &wall_names)
+                .map_err(|e| io_failure(&out, e))?;
+        }
+        if vtk_due.due(step) {
+            let file = format!("particles-{step:010}.vtu");
+            let path = folder
+                .claim(Path::new("vtk").join(&file))
+                .map_err(folder_failure)?;
+            write_particles(&path, &world.particles, world.clumps())
+                .map_err(|e| Failure::run(e.to_string()))?;
+            particles_pvd
+                .add(t, &file)
+                .map_err(|e| Failure::run(e.to_string()))?;
+            let n_walls = world.walls().len();
+            for (k, (name, pvd)) in wall_names.iter().zip(&mut wall_pvds).enumerate() {
+                let file = format!("wall-{name}-{step:010}.vtu");
                 let path = folder
                     .claim(Path::new("vtk").join(&file))
                     .map_err(folder_failure)?;
-                write_particles(&path, &world.particles, world.clumps())
-                    .map_err(|e| Failure::run(e.to_string()))?;
-                particles_pvd
-                    .add(t, &file)
-                    .map_err(|e| Failure::run(e.to_string()))?;
-                let n_walls = world.walls().len();
-                for (k, (name, pvd)) in wall_names.iter().zip(&mut wall_pvds).enumerate() {
-                    let file = format!("wall-{name}-{step:010}.vtu");
-                    let path = folder
-                        .claim(Path::new("vtk").join(&file))
-                        .map_err(folder_failure)?;
-                    let written = match world.walls().get(k) {
-                        Some(wall) => write_wall(&path, &wall.current, extent),
-                        None => {
-                            let mesh = &world.meshes()[k - n_walls];
-                            write_mesh(&path, &mesh.mesh, &mesh.pose)
-                        }
-                    };
-                    written.map_err(|e| Failure::run(e.to_string()))?;
-                    pvd.add(t, &file).map_err(|e| Failure::run(e.to_string()))?;
-                }
-            }
-            if abort_after.is_some_and(|n| step - first_step >= n) {
-                std::process::abort();
-            }
-            let finished = step >= total_steps;
-            let stop = interrupted.load(Ordering::SeqCst)
-                || stop_after.is_some_and(|n| step - first_step >= n);
-            if finished || stop || checkpoint_due.due(step) {
-                csv.flush().map_err(|e| io_failure(&out, e))?;
-                if let Some(f) = frames.as_mut() {
-                    f.writer.flush().map_err(|e| io_failure(&out, e))?;
-                }
-                save(&mut world, &out, &record)?;
-                impact_tables.write(&world)?;
-            }
-            if finished || stop {
-                progress.finish();
-                if let Some(f) = frames.as_mut() {
-                    f.writer.flush().map_err(|e| io_failure(&out, e))?;
-                }
-                let steps = step - first_step;
-                let wall = start.elapsed().as_secs_f64();
-                let rate = world.particles.len() as f64 * steps as f64 / wall.max(1e-9);
-                let status = if finished {
-                    "finished".to_string()
-                } else {
-                    format!(
-                        "interrupted (continue with: dustsim resume {})",
-                        out.display()
-                    )
+                let written = match world.walls().get(k) {
+                    Some(wall) => write_wall(&path, &wall.current, extent),
+                    None => {
+                        let mesh = &world.meshes()[k - n_walls];
+                        write_mesh(&path, &mesh.mesh, &mesh.pose)
+                    }
                 };
-                log.append(&format!(
+                written.map_err(|e| Failure::run(e.to_string()))?;
+                pvd.add(t, &file).map_err(|e| Failure::run(e.to_string()))?;
+            }
+        }
+        if abort_after.is_some_and(|n| step - first_step >= n) {
+            std::process::abort();
+        }
+        let finished = step >= total_steps;
+        let stop = interrupted.load(Ordering::SeqCst)
+            || stop_after.is_some_and(|n| step - first_step >= n);
+        if finished || stop || checkpoint_due.due(step) {
+            csv.flush().map_err(|e| io_failure(&out, e))?;
+            if let Some(f) = frames.as_mut() {
+                f.writer.flush().map_err(|e| io_failure(&out, e))?;
+            }
+            save(&mut world, &out, &record)?;
+            impact_tables.write(&world)?;
+        }
+        if finished || stop {
+            progress.finish();
+            if let Some(f) = frames.as_mut() {
+                f.writer.flush().map_err(|e| io_failure(&out, e))?;
+            }
+            let steps = step - first_step;
+            let wall = start.elapsed().as_secs_f64();
+            let rate = world.particles.len() as f64 * steps as f64 / wall.max(1e-9);
+            let status = if finished {
+                "finished".to_string()
+            } else {
+                format!(
+                    "interrupted (continue with: dustsim resume {})",
+                    out.display()
+                )
+            };
+            log.append(&format!(
                     "== stopped at {}: step {step} (t = {} s)\nsteps: {steps}\nwall time: {wall:.3} s\nparticle-steps per second: {rate:.4e}\ndropped contacts: {}\nnew contacts (impacts): {}\nstatus: {status}\n",
                     utc_now(),
                     world.time(),
                     dropped_summary(world.dropped_contacts()),
                     impact_tables.summary_line(world.impacts()),
                 ))?;
-                // The drum metrics, after the run's end is on record: a problem drawing them
-                // is a warning, never a failed run (`dustsim analyse` redoes them).
-                if scenario.tester.is_some() {
-                    let analysed = analyse_drum(&out, None)
-                        .map_err(|e| Failure::run(e.to_string()))
-                        .and_then(|analysis| {
-                            crate::analyse::write_analysis(
-                                &analysis,
-                                &mut folder,
-                                &dustsim_analysis::figures::DEFAULT_PICTURE_TIMES,
-                            )
-                            .map(|_| crate::analyse::summary_text(&analysis))
-                        });
-                    match analysed {
-                        Ok(text) => {
-                            say!("{text}");
-                            log.append(&format!("{text}\n"))?;
-                        }
-                        Err(e) => {
-                            let message = format!(
-                                "warning: no drum metrics: {}; try again with: dustsim analyse {}",
-                                e.message,
-                                out.display()
-                            );
-                            say!("{message}");
-                            log.append(&format!("{message}\n"))?;
-                        }
+            // The drum metrics, after the run's end is on record: a problem drawing them
+            // is a warning, never a failed run (`dustsim analyse` redoes them).
+            if scenario.tester.is_some() {
+                let analysed = analyse_drum(&out, None)
+                    .map_err(|e| Failure::run(e.to_string()))
+                    .and_then(|analysis| {
+                        crate::analyse::write_analysis(
+                            &analysis,
+                            &mut folder,
+                            &dustsim_analysis::figures::DEFAULT_PICTURE_TIMES,
+                        )
+                        .map(|_| crate::analyse::summary_text(&analysis))
+                    });
+                match analysed {
+                    Ok(text) => {
+                        say!("{text}");
+                        log.append(&format!("{text}\n"))?;
+                    }
+                    Err(e) => {
+                        let message = format!(
+                            "warning: no drum metrics: {}; try again with: dustsim analyse {}",
+                            e.message,
+                            out.display()
+                        );
+                        say!("{message}");
+                        log.append(&format!("{message}\n"))?;
                     }
                 }
+            }
+            say!(
+                "{} at t = {:.6} s after {steps} steps in {}: {rate:.3e} particle-steps/s; output in {}",
+                if finished { "finished" } else { "interrupted" },
+                world.time(),
+                human_time(wall),
+                out.display()
+            );
+            if !finished {
                 say!(
-                    "{} at t = {:.6} s after {steps} steps in {}: {rate:.3e} particle-steps/s; output in {}",
-                    if finished { "finished" } else { "interrupted" },
-                    world.time(),
-                    human_time(wall),
+                    "checkpoint written; continue with: dustsim resume {}",
                     out.display()
                 );
-                if !finished {
-                    say!(
-                        "checkpoint written; continue with: dustsim resume {}",
-                        out.display()
-                    );
-                    return Ok(ExitCode::from(EXIT_INTERRUPTED));
-                }
-                return Ok(ExitCode::SUCCESS);
+                return Ok(ExitCode::from(EXIT_INTERRUPTED));
             }
-            if let Err(e) = world.step() {
-                progress.finish();
-                csv.flush().map_err(|e| io_failure(&out, e))?;
-                let message = format!("{e}\nthe last checkpoint in {} is kept", out.display());
-                log.append(&format!(
-                    "== failed at {}: step {} (t = {} s)\nstatus: failed: {message}\n",
-                    utc_now(),
-                    world.step_count(),
-                    world.time()
-                ))?;
-                return Err(Failure::run(message));
-            }
-            progress.update(world.step_count(), world.time());
+            return Ok(ExitCode::SUCCESS);
         }
-        })
+        if let Err(e) = world.step() {
+            progress.finish();
+            csv.flush().map_err(|e| io_failure(&out, e))?;
+            let message = format!("{e}\nthe last checkpoint in {} is kept", out.display());
+            log.append(&format!(
+                "== failed at {}: step {} (t = {} s)\nstatus: failed: {message}\n",
+                utc_now(),
+                world.step_count(),
+                world.time()
+            ))?;
+            return Err(Failure::run(message));
+        }
+        progress.update(world.step_count(), world.time());
     }
 }
 

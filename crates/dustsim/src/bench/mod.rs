@@ -161,32 +161,9 @@ fn drum_scenario(count: usize, walls: DrumWalls) -> String {
             "kind = \"cylinder\"\naxis = [1, 0, 0]\ndiameter = \"300 mm\"\nlength = \"230 mm\""
         }
     };
+    let materials = tester_cases::pe_on_steel("relative", 0.05);
     format!(
-        r#"[simulation]
-duration = "1 s"
-contact = {{ law = "hertz-mindlin", rolling = "relative" }}
-[materials.pe]
-density = "950 kg/m^3"
-poisson_ratio = 0.4
-shear_modulus = "1e7 Pa"
-[materials.steel]
-density = "7800 kg/m^3"
-poisson_ratio = 0.3
-shear_modulus = "70 GPa"
-[[interactions]]
-pair = ["pe", "pe"]
-restitution = 0.5
-friction = 0.2
-rolling_friction = 0.05
-[[interactions]]
-pair = ["pe", "steel"]
-restitution = 0.6
-friction = 0.3
-rolling_friction = 0.05
-[[interactions]]
-pair = ["steel", "steel"]
-restitution = 0.6
-friction = 0.3
+        r#"{materials}
 [shapes.pellet]
 diameter = "3.8 mm"
 material = "pe"

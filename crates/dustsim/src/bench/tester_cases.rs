@@ -2,12 +2,15 @@
 //! others): scenario texts timed by [`super::scenario`], through the code path `dustsim run`
 //! steps a world with.
 
-/// The materials of the source paper's polyethylene pellets on steel, as
-/// `examples/en15051-test` states them (Hertz-Mindlin, the paper's rolling resistance).
-const PAPER_MATERIALS: &str = r#"[simulation]
+/// The `[simulation]` section and the materials of polyethylene pellets on steel (the seed's
+/// figures, as `examples/en15051-test` states them: Hertz-Mindlin with the rolling form
+/// `rolling`, pellet-pellet rolling friction `pe_rolling_friction`, 0.05 on steel).
+pub fn pe_on_steel(rolling: &str, pe_rolling_friction: f64) -> String {
+    format!(
+        r#"[simulation]
 duration = "100 s"
-time_step = { rayleigh_fraction = 0.2 }
-contact = { law = "hertz-mindlin", rolling = "own-spin" }
+time_step = {{ rayleigh_fraction = 0.2 }}
+contact = {{ law = "hertz-mindlin", rolling = "{rolling}" }}
 gravity = [0, 0, -9.81]
 seed = 1
 [materials.pe]
@@ -22,7 +25,7 @@ shear_modulus = "70 GPa"
 pair = ["pe", "pe"]
 restitution = 0.5
 friction = 0.2
-rolling_friction = 0.1
+rolling_friction = {pe_rolling_friction}
 [[interactions]]
 pair = ["pe", "steel"]
 restitution = 0.6
@@ -32,13 +35,20 @@ rolling_friction = 0.05
 pair = ["steel", "steel"]
 restitution = 0.6
 friction = 0.3
-"#;
+"#
+    )
+}
+
+/// The source paper's materials: its rolling form (own spin, EDEM's) with 0.1 between pellets.
+fn paper_materials() -> String {
+    pe_on_steel("own-spin", 0.1)
+}
 
 /// The EN 15051 drum (mesh with its eight vanes, turning at 4 rpm from the start) with `count`
 /// particles of `shape` (a `[shapes.pellet]` body) in staggered layers from its bottom.
 fn en15051(shape: &str, count: usize) -> String {
     format!(
-        r#"{PAPER_MATERIALS}
+        r#"{}
 [shapes.pellet]
 {shape}
 material = "pe"
@@ -51,7 +61,8 @@ shape = "pellet"
 count = {count}
 arrangement = "lattice"
 region = {{ cylinder = {{ base = ["3 mm", 0, 0], axis = [1, 0, 0], radius = "146 mm", length = "224 mm" }} }}
-"#
+"#,
+        paper_materials()
     )
 }
 
@@ -72,7 +83,7 @@ pub fn en15051_pellets() -> String {
 /// 3 500 spheres of 3.7 mm (about 90 mm deep once settled).
 pub fn slump_column() -> String {
     format!(
-        r#"{PAPER_MATERIALS}
+        r#"{}
 [shapes.pellet]
 diameter = "3.7 mm"
 material = "pe"
@@ -89,6 +100,7 @@ shape = "pellet"
 count = 3500
 arrangement = "lattice"
 region = {{ cylinder = {{ base = [0, 0, "2 mm"], axis = [0, 0, 1], radius = "28 mm", length = "240 mm" }} }}
-"#
+"#,
+        paper_materials()
     )
 }
