@@ -209,7 +209,7 @@ mod tests {
         c.output[0].force_j = DVec3::X;
         c.output[1].force_j = DVec3::Y;
         c.output[2].force_j = DVec3::Z;
-        // Pairs 0 and 1 hold particle 2 as their j.
+        // Pairs 0 and 1 hold particle 2 as their j; pair 2 (particles 1 and 3) is not its.
         let (f2, _) = c.gather_j(2);
         assert_eq!(f2, DVec3::X + DVec3::Y);
     }

@@ -9,7 +9,8 @@ use crate::pipeline::step::{self, BodyView, LawTable, WallContext};
 
 impl<L: ForceLaw> World<L> {
     /// First half-kick and drift of the clumps, then of the free spheres with the clumps'
-    /// members placed (one pass); the clock moves on one step. An error when some state is no longer finite.
+    /// members placed (one pass); the clock moves on one step. An error when some state is no
+    /// longer finite.
     pub(crate) fn kick_drift(&mut self) -> Result<(), DemError> {
         let dt = self.time_step;
         let mut finite = true;

@@ -161,22 +161,11 @@ fn drum_scenario(count: usize, walls: DrumWalls) -> String {
             "kind = \"cylinder\"\naxis = [1, 0, 0]\ndiameter = \"300 mm\"\nlength = \"230 mm\""
         }
     };
-    let materials = tester_cases::pe_on_steel("relative", 0.05);
-    format!(
-        r#"{materials}
-[shapes.pellet]
-diameter = "3.8 mm"
-material = "pe"
-[geometry.drum]
-{geometry}
-material = "steel"
-motion = {{ rotate = {{ axis = [1, 0, 0], speed = "4 rpm" }} }}
-[[fill]]
-shape = "pellet"
-count = {count}
-arrangement = "lattice"
-region = {{ cylinder = {{ base = ["3 mm", 0, 0], axis = [1, 0, 0], radius = "146 mm", length = "224 mm" }} }}
-"#
+    tester_cases::drum(
+        &tester_cases::pe_on_steel("relative", 0.05),
+        "diameter = \"3.8 mm\"",
+        geometry,
+        count,
     )
 }
 

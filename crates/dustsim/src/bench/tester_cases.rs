@@ -44,16 +44,17 @@ fn paper_materials() -> String {
     pe_on_steel("own-spin", 0.1)
 }
 
-/// The EN 15051 drum (mesh with its eight vanes, turning at 4 rpm from the start) with `count`
-/// particles of `shape` (a `[shapes.pellet]` body) in staggered layers from its bottom.
-fn en15051(shape: &str, count: usize) -> String {
+/// A steel drum (the `[geometry.drum]` keys `geometry`), turning at 4 rpm from the start, with
+/// `count` particles of `shape` (the `[shapes.pellet]` keys, of polyethylene) in staggered
+/// layers from its bottom, in `materials` (a `[simulation]` section and the materials).
+pub fn drum(materials: &str, shape: &str, geometry: &str, count: usize) -> String {
     format!(
-        r#"{}
+        r#"{materials}
 [shapes.pellet]
 {shape}
 material = "pe"
 [geometry.drum]
-preset = "en15051"
+{geometry}
 material = "steel"
 motion = {{ rotate = {{ axis = [1, 0, 0], speed = "4 rpm" }} }}
 [[fill]]
@@ -61,9 +62,14 @@ shape = "pellet"
 count = {count}
 arrangement = "lattice"
 region = {{ cylinder = {{ base = ["3 mm", 0, 0], axis = [1, 0, 0], radius = "146 mm", length = "224 mm" }} }}
-"#,
-        paper_materials()
+"#
     )
+}
+
+/// The EN 15051 drum (mesh with its eight vanes) with `count` particles of `shape`, in the
+/// source paper's materials.
+fn en15051(shape: &str, count: usize) -> String {
+    drum(&paper_materials(), shape, "preset = \"en15051\"", count)
 }
 
 /// The EN 15051 drum with 400 spheres of 3.7 mm, turning at 4 rpm.
