@@ -154,19 +154,36 @@ fn read_file(path: &Path) -> Result<String, Failure> {
         .map_err(|e| Failure::input(format!("cannot read {}: {e}", path.display())))
 }
 
-/// The thread pool a world steps on: `threads` threads (None: every core). The stepping loop
-/// runs inside it (`ThreadPool::install`), so that the calling thread is one of its workers and
-/// a parallel stage does not wake a sleeping thread to start.
-pub fn step_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Failure> {
-    let n = match threads {
-        Some(0) => return Err(Failure::input("--threads 0: give 1 or more")),
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+/// The thread pool a world steps on, of `threads` threads (1 or more: `check_threads` and the
+/// bench refuse 0). The stepping loop runs inside it (`ThreadPool::install`), so that the
+/// calling thread is one of its workers and a parallel stage does not wake a sleeping thread to
+/// start.
+pub fn step_pool(threads: usize) -> Result<rayon::ThreadPool, Failure> {
     rayon::ThreadPoolBuilder::new()
-        .num_threads(n)
+        .num_threads(threads)
         .build()
-        .map_err(|e| Failure::run(format!("cannot start {n} threads: {e}")))
+        .map_err(|e| Failure::run(format!("cannot start {threads} threads: {e}")))
+}
+
+/// The world of `scenario` as built and prepared for its first step (a bad scenario is an
+/// input failure).
+pub fn prepared_world<L: ForceLaw>(scenario: &Scenario, law: L) -> Result<World<L>, Failure> {
+    let mut world = build_world(scenario, law).map_err(|e| Failure::input(e.to_string()))?;
+    world.prepare().map_err(|e| Failure::input(e.to_string()))?;
+    Ok(world)
+}
+
+/// The world of `scenario` in the checkpointed `state`.
+pub fn restored_world<L: ForceLaw>(
+    scenario: &Scenario,
+    law: L,
+    state: WorldState,
+) -> Result<World<L>, Failure> {
+    let mut world = empty_world(scenario, law).map_err(|e| Failure::input(e.to_string()))?;
+    world
+        .restore(state)
+        .map_err(|e| Failure::input(e.to_string()))?;
+    Ok(world)
 }
 
 /// Refuses `--threads 0`.
@@ -496,10 +513,9 @@ impl LawVisitor for Checker {
 
     fn visit<L: ForceLaw>(self, law: L) -> Self::Output {
         let scenario = &self.scenario;
-        let mut world = build_world(scenario, law).map_err(|e| Failure::input(e.to_string()))?;
-        world.prepare().map_err(|e| Failure::input(e.to_string()))?;
+        let world = prepared_world(scenario, law)?;
         // Timed on the threads `dustsim run` would choose.
-        let pool = step_pool(Some(auto_threads(world.particles.len())))?;
+        let pool = step_pool(auto_threads(world.particles.len()))?;
         pool.install(move || check_report(world, scenario))
     }
 }
@@ -743,10 +759,7 @@ impl LawVisitor for Runner {
                 record,
                 extended,
             } => {
-                let mut w =
-                    empty_world(&scenario, law).map_err(|e| Failure::input(e.to_string()))?;
-                w.restore(*state)
-                    .map_err(|e| Failure::input(e.to_string()))?;
+                let w = restored_world(&scenario, law, *state)?;
                 if extended {
                     folder
                         .write("scenario.resolved.toml", &record.scenario)
@@ -761,9 +774,7 @@ impl LawVisitor for Runner {
                 source,
                 scenario_file,
             } => {
-                let mut w =
-                    build_world(&scenario, law).map_err(|e| Failure::input(e.to_string()))?;
-                w.prepare().map_err(|e| Failure::input(e.to_string()))?;
+                let w = prepared_world(&scenario, law)?;
                 let mut folder = RunFolder::create(&out, force, scenario_file.as_deref())
                     .map_err(folder_failure)?;
                 let inputs = copy_inputs(
@@ -788,7 +799,7 @@ impl LawVisitor for Runner {
         };
         // The loop runs on its own pool, the calling thread one of its workers.
         let threads = threads.unwrap_or_else(|| auto_threads(world.particles.len()));
-        let pool = step_pool(Some(threads))?;
+        let pool = step_pool(threads)?;
         pool.install(move || {
             run_loop(
                 world,

@@ -79,8 +79,8 @@ enum Case {
     /// The slump test's column: 3 500 spheres of 3.7 mm settled in a 60 mm tube.
     #[value(name = "slump-3500")]
     Slump3500,
-    /// Settled bed of 1 000 000 spheres, with the memory per sphere (about 2 GB and ten
-    /// minutes, most of it settling: not in the default set).
+    /// Settled bed of 1 000 000 spheres, with the memory per sphere (about 2 GB and 20
+    /// minutes on two cores, most of it settling: not in the default set).
     #[value(name = "bed-1m")]
     Bed1m,
 }

@@ -7,12 +7,11 @@ use std::time::Instant;
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::model::select::LawVisitor;
 use dustsim_core::pipeline::{World, WorldState};
-use dustsim_io::build::{build_world, empty_world};
 use dustsim_io::checkpoint::load_run_checkpoint;
 use dustsim_io::scenario::Scenario;
 use dustsim_io::units::{Dimension, parse_quantity};
 
-use crate::run::{Failure, human_time, load, step_pool, stepping};
+use crate::run::{Failure, human_time, load, prepared_world, restored_world, step_pool, stepping};
 
 /// Where the scenario to time comes from.
 pub enum Source {
@@ -132,26 +131,15 @@ impl LawVisitor for Timer {
         } = self;
         let resident_before = resident_bytes();
         let mut world: World<L> = match state {
-            Some(state) => {
-                let mut w =
-                    empty_world(&scenario, law).map_err(|e| Failure::input(e.to_string()))?;
-                w.restore(*state)
-                    .map_err(|e| Failure::input(e.to_string()))?;
-                w
-            }
-            None => {
-                let mut w =
-                    build_world(&scenario, law).map_err(|e| Failure::input(e.to_string()))?;
-                w.prepare().map_err(|e| Failure::input(e.to_string()))?;
-                w
-            }
+            Some(state) => restored_world(&scenario, law, *state)?,
+            None => prepared_world(&scenario, law)?,
         };
         if let Some(t) = after.filter(|&t| t > world.time()) {
             let most = *bench.threads.iter().max().unwrap_or(&1);
             let start = Instant::now();
             let steps = ((t - world.time()) / world.time_step() - 1e-9).ceil() as u64;
             say!("# running {steps} steps to t = {t} s before timing, on {most} thread(s)");
-            step_pool(Some(most))?.install(|| stepping(&mut world, steps))?;
+            step_pool(most)?.install(|| stepping(&mut world, steps))?;
             say!(
                 "# reached t = {:.6} s in {}",
                 world.time(),
@@ -169,7 +157,7 @@ impl LawVisitor for Timer {
         let pools = bench
             .threads
             .iter()
-            .map(|&t| step_pool(Some(t)))
+            .map(|&t| step_pool(t))
             .collect::<Result<Vec<_>, _>>()?;
         let mut copies: Vec<World<L>> = Vec::with_capacity(pools.len());
         for pool in &pools {
