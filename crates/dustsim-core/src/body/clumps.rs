@@ -33,8 +33,9 @@ use crate::math::{DQuat, DVec3};
 /// Clumps per parallel work item.
 const MIN_LEN: usize = crate::integrate::clumps::CLUMP_GRAIN;
 
-/// The state of all clumps, one array per quantity. A clump's index is its stable id (clumps
-/// are never reordered or removed).
+/// The state of all clumps, one array per quantity. A clump's index is its place in creation
+/// order among the clumps that remain (clumps are never reordered; a removal,
+/// [`crate::pipeline::removal`], renumbers those after it).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Clumps {
     /// Centres of mass, m.
