@@ -327,8 +327,48 @@ pub fn surface_slope(points: &[(f64, f64)], width: f64) -> f64 {
     suw / suu
 }
 
-/// Every metric of one frame.
+/// Every metric of one frame, over the bodies it holds (those removed during the run,
+/// recorded as NaN, are left out).
 pub fn frame_metrics(
+    frame: &Frame,
+    header: &FramesHeader,
+    drum: &DrumSpec,
+    settings: &MetricSettings,
+) -> FrameMetrics {
+    if frame.position.iter().all(|x| x.is_finite()) {
+        return present_metrics(frame, header, drum, settings);
+    }
+    let (frame, header) = present_bodies(frame, header);
+    present_metrics(&frame, &header, drum, settings)
+}
+
+/// The frame and header of the bodies a frame holds (its finite positions).
+pub fn present_bodies(frame: &Frame, header: &FramesHeader) -> (Frame, FramesHeader) {
+    let keep: Vec<usize> = (0..header.bodies())
+        .filter(|&b| frame.position[b].is_finite())
+        .collect();
+    let pick = |v: &[f64]| keep.iter().map(|&b| v[b]).collect::<Vec<_>>();
+    let header = FramesHeader {
+        shape: keep.iter().map(|&b| header.shape[b]).collect(),
+        mass: pick(&header.mass),
+        size: pick(&header.size),
+        group: keep.iter().map(|&b| header.group[b]).collect(),
+        body_ids: keep
+            .iter()
+            .filter_map(|&b| header.body_ids.get(b).copied())
+            .collect(),
+        ..header.clone()
+    };
+    let frame = Frame {
+        position: keep.iter().map(|&b| frame.position[b]).collect(),
+        velocity: keep.iter().map(|&b| frame.velocity[b]).collect(),
+        orientation: keep.iter().map(|&b| frame.orientation[b]).collect(),
+        ..frame.clone()
+    };
+    (frame, header)
+}
+
+fn present_metrics(
     frame: &Frame,
     header: &FramesHeader,
     drum: &DrumSpec,
@@ -393,6 +433,7 @@ pub(crate) mod tests {
             size: vec![0.004; n],
             group: vec![0; n],
             groups: vec!["all".into()],
+            body_ids: Vec::new(),
             impact_kinds: Vec::new(),
             drum: Some(en15051()),
             gravity: [0.0, 0.0, -9.81],

@@ -51,6 +51,11 @@ pub struct FramesHeader {
     pub group: Vec<u32>,
     /// Names of the groups (the fills: their placement, or "fill N").
     pub groups: Vec<String>,
+    /// The id of each body's first sphere (its own id, or a clump's first member's), by which
+    /// a resumed run finds the bodies again; empty in files from before removals existed. A
+    /// body removed during the run (`[[remove]]`) has NaN in every field of its later records.
+    #[serde(default)]
+    pub body_ids: Vec<u64>,
     /// Names of the impact kinds whose cumulative counts each record holds (e.g.
     /// "particle-particle", then one per wall).
     pub impact_kinds: Vec<String>,
@@ -371,6 +376,7 @@ mod tests {
             size: vec![0.002, 0.003],
             group: vec![0, 0],
             groups: vec!["fill 1".into()],
+            body_ids: Vec::new(),
             impact_kinds: vec!["particle-particle".into(), "plate".into()],
             drum: None,
             gravity: [0.0, 0.0, -9.81],

@@ -632,6 +632,9 @@ fn draw_cell(scene: &Scene, options: &RenderOptions, colours: BodyColours) -> Im
                     .unwrap_or(header.group[b] as usize),
             ),
         };
+        if !frame.position[b].is_finite() {
+            continue; // removed during the run
+        }
         for (centre, radius) in header.spheres_of(b, frame.position[b], frame.orientation[b]) {
             canvas.sphere(&camera, centre, radius, colour);
         }
@@ -1080,6 +1083,7 @@ mod tests {
             size: sizes.to_vec(),
             group: vec![0; sizes.len()],
             groups: vec!["fill 1".into()],
+            body_ids: Vec::new(),
             impact_kinds: vec![],
             drum: None,
             gravity: [0.0, 0.0, -9.81],
@@ -1164,6 +1168,7 @@ mod tests {
         let h = FramesHeader {
             group: vec![0, 1],
             groups: vec!["near".into(), "far".into()],
+            body_ids: Vec::new(),
             ..header(&[0.03, 0.03])
         };
         // Seen from the front end the nearer sphere is the one at smaller x; overlapping

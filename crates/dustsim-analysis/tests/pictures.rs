@@ -101,6 +101,7 @@ fn synthetic(
         size: vec![DIAMETER; n],
         group,
         groups: vec!["front half".into(), "back half".into()],
+        body_ids: Vec::new(),
         impact_kinds: vec![],
         drum: Some(drum.clone()),
         gravity: [0.0, 0.0, -9.81],

@@ -61,6 +61,7 @@ fn report() -> Report {
         size: vec![0.008; n],
         group: vec![0; n],
         groups: vec!["fill 1".into()],
+        body_ids: Vec::new(),
         impact_kinds: vec![],
         drum: Some(drum.clone()),
         gravity: [0.0, 0.0, -9.81],

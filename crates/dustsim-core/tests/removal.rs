@@ -22,7 +22,8 @@ const R: f64 = 1.9e-3;
 /// A steel floor and a column of spheres over x in [0, 30 mm]; with `second`, a second column
 /// over x in [100, 130 mm], added after the first (so the first keeps its ids and order).
 fn columns(second: bool) -> World<Law> {
-    let mut world = World::new(pellet_materials(), Law::default(), WorldSettings::default()).unwrap();
+    let mut world =
+        World::new(pellet_materials(), Law::default(), WorldSettings::default()).unwrap();
     world
         .add_wall(Wall::new(
             WallShape::Plane {
@@ -73,8 +74,14 @@ fn the_rest_goes_on_as_if_the_removed_bodies_never_were() {
     alone.run_steps(2000).unwrap();
     both.run_steps(2000).unwrap();
     assert_eq!(alone.particles.id, both.particles.id);
-    assert_eq!(bits(&alone.particles.position), bits(&both.particles.position));
-    assert_eq!(bits(&alone.particles.velocity), bits(&both.particles.velocity));
+    assert_eq!(
+        bits(&alone.particles.position),
+        bits(&both.particles.position)
+    );
+    assert_eq!(
+        bits(&alone.particles.velocity),
+        bits(&both.particles.velocity)
+    );
     assert_eq!(
         bits(&alone.particles.angular_velocity),
         bits(&both.particles.angular_velocity)
@@ -97,7 +104,8 @@ fn removing_nothing_changes_nothing() {
 
 /// Pellet-4s above a floor, half of them high up.
 fn pellets() -> World<Law> {
-    let mut world = World::new(pellet_materials(), Law::default(), WorldSettings::default()).unwrap();
+    let mut world =
+        World::new(pellet_materials(), Law::default(), WorldSettings::default()).unwrap();
     world
         .add_wall(Wall::new(
             WallShape::Cylinder {
@@ -135,7 +143,12 @@ fn clumps_go_whole_by_their_centre_of_mass() {
     heights.sort_by(f64::total_cmp);
     let height = heights[heights.len() * 2 / 3];
     let before = world.clumps().len();
-    let above = world.clumps().position.iter().filter(|x| x.z > height).count();
+    let above = world
+        .clumps()
+        .position
+        .iter()
+        .filter(|x| x.z > height)
+        .count();
     assert!(above > 20 && above < before - 20, "{above} of {before}");
     let removed = world.remove_bodies(|x| x.z > height).unwrap();
     assert_eq!(removed.bodies, above);
@@ -151,7 +164,8 @@ fn clumps_go_whole_by_their_centre_of_mass() {
         for &k in members {
             let k = k as usize;
             assert_eq!(world.particles.clump[k] as usize, c);
-            let placed = clumps.position[c] + clumps.orientation[c] * world.particles.clump_offset[k];
+            let placed =
+                clumps.position[c] + clumps.orientation[c] * world.particles.clump_offset[k];
             assert!((placed - world.particles.position[k]).length() < 1e-12);
         }
     }
@@ -163,6 +177,9 @@ fn clumps_go_whole_by_their_centre_of_mass() {
     resumed.restore(state).unwrap();
     resumed.run_steps(1000).unwrap();
     assert_eq!(world.clumps(), resumed.clumps());
-    assert_eq!(bits(&world.particles.position), bits(&resumed.particles.position));
+    assert_eq!(
+        bits(&world.particles.position),
+        bits(&resumed.particles.position)
+    );
     assert!(world.clumps().position.iter().all(|x| x.is_finite()));
 }

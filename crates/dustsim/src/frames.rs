@@ -9,19 +9,20 @@ use dustsim_core::pipeline::World;
 use dustsim_io::scenario::model::Scenario;
 use dustsim_io::scenario::parse::particle_count;
 
-/// A body of the world: a free sphere (by id, which survives reordering) or a clump (by index,
-/// which never changes).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Body {
-    Sphere(ParticleId),
-    Clump(usize),
+/// The bodies of a world in creation order (the order of the fills), each by the id of its
+/// first sphere (a free sphere's own id, a clump's first member's: ids survive reordering and
+/// removals), and the map from particle ids to their current index, rebuilt per frame. A body
+/// removed from the world (`[[remove]]`) stays in the list; its frames record NaN.
+pub struct Bodies {
+    bodies: Vec<ParticleId>,
+    index_of_id: Vec<u32>,
 }
 
-/// The bodies of a world in creation order (the order of the fills), and the map from
-/// particle ids to their current index, rebuilt per frame.
-pub struct Bodies {
-    bodies: Vec<Body>,
-    index_of_id: Vec<u32>,
+/// A body of the world now: a free sphere or a clump (by their current index).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Body {
+    Sphere(usize),
+    Clump(usize),
 }
 
 impl Bodies {
@@ -29,24 +30,37 @@ impl Bodies {
     pub fn of<L: ForceLaw>(world: &World<L>) -> Self {
         let p = &world.particles;
         let clumps = world.clumps();
-        let mut first: Vec<(ParticleId, Body)> = (0..p.len())
+        let mut first: Vec<ParticleId> = (0..p.len())
             .filter(|&k| p.clump[k] == NO_CLUMP)
-            .map(|k| (p.id[k], Body::Sphere(p.id[k])))
+            .map(|k| p.id[k])
             .collect();
-        first.extend((0..clumps.len()).map(|c| {
-            let id = clumps
-                .members_of(c)
-                .iter()
-                .map(|&k| p.id[k as usize])
-                .min()
-                .unwrap_or(ParticleId::MAX);
-            (id, Body::Clump(c))
-        }));
-        first.sort_by_key(|(id, _)| *id);
+        first.extend(
+            (0..clumps.len())
+                .filter_map(|c| clumps.members_of(c).iter().map(|&k| p.id[k as usize]).min()),
+        );
+        first.sort_unstable();
+        Self::with_ids(first)
+    }
+
+    /// The bodies whose first sphere has these ids (a frames file's [`FramesHeader::body_ids`]).
+    pub fn with_ids(ids: Vec<ParticleId>) -> Self {
         Self {
-            bodies: first.into_iter().map(|(_, b)| b).collect(),
+            bodies: ids,
             index_of_id: Vec::new(),
         }
+    }
+
+    /// Body `b` in the world now (None once removed; call after `refresh`).
+    fn now<L: ForceLaw>(&self, world: &World<L>, b: usize) -> Option<Body> {
+        let k = *self.index_of_id.get(self.bodies[b] as usize)?;
+        if k == u32::MAX {
+            return None;
+        }
+        let k = k as usize;
+        Some(match world.particles.clump[k] {
+            NO_CLUMP => Body::Sphere(k),
+            c => Body::Clump(c as usize),
+        })
     }
 
     /// Number of bodies.
@@ -85,10 +99,8 @@ impl Bodies {
             // Bodies not made by the fills (a world built otherwise): one group, one shape
             // per kind of body.
             group = vec![0; self.len()];
-            shape = self
-                .bodies
-                .iter()
-                .map(|b| matches!(b, Body::Clump(_)) as u32)
+            shape = (0..self.len())
+                .map(|b| matches!(self.now(world, b), Some(Body::Clump(_))) as u32)
                 .collect();
             vec!["all".into()]
         };
@@ -99,11 +111,16 @@ impl Bodies {
         };
         let mut mass = Vec::with_capacity(self.len());
         let mut size = Vec::with_capacity(self.len());
-        for (b, body) in self.bodies.iter().enumerate() {
+        for b in 0..self.len() {
             let slot = &mut shapes[shape[b] as usize];
-            match *body {
-                Body::Sphere(id) => {
-                    let k = self.index_of_id[id as usize] as usize;
+            // The header is written when a run starts, before any removal (a resumed run
+            // goes on with its file's header); a body already gone has no mass or size.
+            match self.now(world, b) {
+                None => {
+                    mass.push(0.0);
+                    size.push(0.0);
+                }
+                Some(Body::Sphere(k)) => {
                     mass.push(p.mass[k]);
                     size.push(2.0 * p.radius[k]);
                     slot.get_or_insert_with(|| BodyShape {
@@ -112,7 +129,7 @@ impl Bodies {
                         sphere: true,
                     });
                 }
-                Body::Clump(c) => {
+                Some(Body::Clump(c)) => {
                     let m = clumps.mass[c];
                     mass.push(m);
                     size.push((6.0 * m / (clumps.density[c] * std::f64::consts::PI)).cbrt());
@@ -152,6 +169,7 @@ impl Bodies {
             size,
             group,
             groups,
+            body_ids: self.bodies.clone(),
             impact_kinds,
             drum: scenario.tester.as_ref().map(|t| t.drum.clone()),
             gravity: scenario.simulation.gravity.to_array(),
@@ -181,16 +199,17 @@ impl Bodies {
         self.refresh(world);
         let p = &world.particles;
         let clumps = world.clumps();
-        let index_of_id = &self.index_of_id;
-        self.bodies.iter().map(move |body| match *body {
-            Body::Sphere(id) => {
-                let k = index_of_id[id as usize] as usize;
-                (p.position[k], p.velocity[k], DQuat::IDENTITY)
-            }
-            Body::Clump(c) => (
+        (0..self.len()).map(move |b| match self.now(world, b) {
+            Some(Body::Sphere(k)) => (p.position[k], p.velocity[k], DQuat::IDENTITY),
+            Some(Body::Clump(c)) => (
                 clumps.position[c],
                 clumps.velocity[c],
                 clumps.orientation[c],
+            ),
+            None => (
+                DVec3::NAN,
+                DVec3::NAN,
+                DQuat::from_xyzw(f64::NAN, f64::NAN, f64::NAN, f64::NAN),
             ),
         })
     }

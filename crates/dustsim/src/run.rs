@@ -28,6 +28,7 @@ use dustsim_io::impacts::{
     IMPACTS_FILE, IMPACTS_SUMMARY_FILE, histogram_table, kind_names, write_impacts,
 };
 use dustsim_io::run_folder::{ContentHash, InputChange, InputFile, RunFolder, RunFolderError};
+use dustsim_io::scenario::model::Removal;
 use dustsim_io::scenario::{Scenario, parse_in};
 use dustsim_io::units::{Dimension, parse_quantity};
 use dustsim_io::vtk::{PvdIndex, write_mesh, write_particles, write_wall};
@@ -942,9 +943,42 @@ fn run_loop<L: ForceLaw>(
     let first_step = world.step_count();
     let extent = extent_of(scenario);
     let mut warned_dropped = false;
+    // The removals still to come: the step of each (its time rounded up to a step); at a
+    // resume, those at or before the checkpoint's step are done (a removal happens before
+    // that step's output and checkpoint).
+    let mut removals: Vec<(u64, &Removal)> = scenario
+        .removals
+        .iter()
+        .map(|r| ((r.at / dt - 1e-9).ceil().max(0.0) as u64, r))
+        .filter(|(s, _)| resumed_from.is_none_or(|from| *s > from))
+        .collect();
+    removals.reverse();
     loop {
         let step = world.step_count();
         let t = world.time();
+        while let Some(&(_, removal)) = removals.last().filter(|(s, _)| *s <= step) {
+            removals.pop();
+            let removed = world
+                .remove_bodies(|x| removal.region.holds(x))
+                .map_err(|e| Failure::run(e.to_string()))?;
+            let message = format!(
+                "removed {} {} ({} spheres, {:.4e} kg) at step {step} (t = {t} s); {} left",
+                removed.bodies,
+                if removed.bodies == 1 {
+                    "body"
+                } else {
+                    "bodies"
+                },
+                removed.spheres,
+                removed.mass,
+                particle_summary(&world),
+            );
+            match &progress.bar {
+                Some(bar) => bar.suspend(|| say!("{message}")),
+                None => say!("{message}"),
+            }
+            log.append(&format!("{message}\n"))?;
+        }
         // Once per process, the first time the mesh contact limits have dropped a contact
         // (at the start, for a resume whose checkpoint already counts some).
         if !warned_dropped && world.dropped_contacts().total() > 0 {
@@ -1150,14 +1184,34 @@ fn open_frames<L: ForceLaw>(
     resumed_from: Option<u64>,
 ) -> Result<FramesOutput, Failure> {
     let path = folder.claim(FRAMES).map_err(folder_failure)?;
-    let mut bodies = Bodies::of(world);
     let kinds = kind_names(&wall_names);
-    let header = bodies.header(world, scenario, kinds, wall_names);
-    let writer = match resumed_from {
-        Some(step) if path.exists() => FramesWriter::resume(&path, header, step),
-        _ => FramesWriter::create(&path, header),
-    }
-    .map_err(|e| Failure::run(e.to_string()))?;
+    // A resumed run goes on with the bodies its file describes (some may have been removed
+    // since the file began); a file from before the header listed them, or a new file,
+    // describes the world's bodies now.
+    let existing = match resumed_from {
+        Some(_) if path.exists() => Some(
+            dustsim_analysis::frames::FramesReader::open(&path)
+                .map_err(|e| Failure::run(e.to_string()))?
+                .header,
+        ),
+        _ => None,
+    };
+    let (bodies, writer) = match (resumed_from, existing) {
+        (Some(step), Some(header)) if !header.body_ids.is_empty() => {
+            let bodies = Bodies::with_ids(header.body_ids.clone());
+            (bodies, FramesWriter::resume(&path, header, step))
+        }
+        (resumed, existing) => {
+            let mut bodies = Bodies::of(world);
+            let header = bodies.header(world, scenario, kinds, wall_names);
+            let writer = match (resumed, existing) {
+                (Some(step), Some(_)) => FramesWriter::resume(&path, header, step),
+                _ => FramesWriter::create(&path, header),
+            };
+            (bodies, writer)
+        }
+    };
+    let writer = writer.map_err(|e| Failure::run(e.to_string()))?;
     Ok(FramesOutput { writer, bodies })
 }
 

@@ -145,7 +145,10 @@ impl<L: ForceLaw> World<L> {
     /// Removes every body for which `remove(centre)` is true (`centre`: a free sphere's centre,
     /// a clump's centre of mass, m) and goes on with the rest as described in the module
     /// documentation. Prepares the world first if it has not stepped yet.
-    pub fn remove_bodies(&mut self, remove: impl FnMut(DVec3) -> bool) -> Result<Removed, DemError> {
+    pub fn remove_bodies(
+        &mut self,
+        remove: impl FnMut(DVec3) -> bool,
+    ) -> Result<Removed, DemError> {
         let mut state = self.snapshot()?;
         let removed = state.remove_bodies(remove);
         if removed.bodies > 0 {

@@ -83,6 +83,43 @@ pub struct Scenario {
     pub output: Output,
     /// The drum tester whose metrics the run records, if any: `[tester]`.
     pub tester: Option<Tester>,
+    /// Bodies removed during the run, in time order: `[[remove]]`.
+    pub removals: Vec<Removal>,
+}
+
+/// A removal: `[[remove]]`. At time `at` every body whose centre (a clump's centre of mass)
+/// lies in the region is removed (`World::remove_bodies`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Removal {
+    /// When, s.
+    pub at: f64,
+    /// Where.
+    pub region: RemovalRegion,
+}
+
+/// Where a removal takes bodies from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RemovalRegion {
+    /// A box or cylinder (the centre inside it).
+    Region(Region),
+    /// Above a height: the centre's height along `up` (the unit vector against gravity) is
+    /// more than `height` (m).
+    Above {
+        /// Height, m, along `up` from the origin.
+        height: f64,
+        /// Unit vector up (against gravity).
+        up: DVec3,
+    },
+}
+
+impl RemovalRegion {
+    /// Whether a body centred at `x` (m) is removed.
+    pub fn holds(&self, x: DVec3) -> bool {
+        match *self {
+            RemovalRegion::Region(region) => region.contains(x, 0.0),
+            RemovalRegion::Above { height, up } => x.dot(up) > height,
+        }
+    }
 }
 
 /// The drum tester of a scenario: which geometry is the drum, its description for the

@@ -8,7 +8,8 @@ use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::{Motion, WallShape};
 
 use super::model::{
-    Amount, Arrangement, MeshPart, MeshSource, Region, Scenario, ShapeKind, TemplateSource,
+    Amount, Arrangement, MeshPart, MeshSource, Region, RemovalRegion, Scenario, ShapeKind,
+    TemplateSource,
 };
 use dustsim_core::body::clump::DensityConvention;
 use dustsim_testers::geometry::DrumEnds;
@@ -312,6 +313,35 @@ impl Scenario {
                 v(f.velocity),
                 f.seed
             );
+        }
+        for r in &self.removals {
+            let _ = writeln!(o, "[[remove]]\nat = {:e}", r.at);
+            match r.region {
+                RemovalRegion::Above { height, .. } => {
+                    let _ = writeln!(o, "above = {height:e}\n");
+                }
+                RemovalRegion::Region(Region::Box { min, max }) => {
+                    let _ = writeln!(
+                        o,
+                        "region = {{ box = {{ min = {}, max = {} }} }}\n",
+                        v(min),
+                        v(max)
+                    );
+                }
+                RemovalRegion::Region(Region::Cylinder {
+                    base,
+                    axis,
+                    radius,
+                    length,
+                }) => {
+                    let _ = writeln!(
+                        o,
+                        "region = {{ cylinder = {{ base = {}, axis = {}, radius = {radius:e}, length = {length:e} }} }}\n",
+                        v(base),
+                        v(axis)
+                    );
+                }
+            }
         }
         let out = &self.output;
         let opt = |x: Option<f64>| x.map_or("false".to_string(), |t| format!("{t:e}"));

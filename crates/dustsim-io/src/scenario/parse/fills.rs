@@ -250,7 +250,7 @@ fn read_amount(node: &Node<'_>, d: &mut Diagnostics) -> Option<Amount> {
     }
 }
 
-fn read_region(node: &Node<'_>, d: &mut Diagnostics) -> Option<Region> {
+pub(super) fn read_region(node: &Node<'_>, d: &mut Diagnostics) -> Option<Region> {
     if !node.has("region") {
         node.missing(
             d,

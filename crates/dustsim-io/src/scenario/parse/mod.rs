@@ -12,6 +12,7 @@ mod fills;
 mod geometry;
 mod materials;
 mod output;
+mod removals;
 mod shapes;
 mod simulation;
 mod tester;
@@ -62,6 +63,7 @@ pub fn parse_in(source: &str, base_dir: &Path) -> Result<(Scenario, Diagnostics)
             "fill",
             "output",
             "tester",
+            "remove",
         ],
     );
     match scenario {
@@ -100,6 +102,12 @@ fn read(root: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Option<Scenari
         simulation.as_ref().map_or(1.0, |s| s.duration),
         root.has("tester"),
     );
+    let removals = removals::read_removals(
+        root,
+        d,
+        simulation.as_ref().map_or(f64::INFINITY, |s| s.duration),
+        simulation.as_ref().map(|s| s.gravity),
+    );
     fills::check_fills(root, d, &fills, &shapes, &materials, &walls, &meshes);
     if let Some(sim) = &simulation {
         simulation::check_time_step(root, d, sim, &shapes, &materials);
@@ -114,6 +122,7 @@ fn read(root: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Option<Scenari
         fills,
         output: output?,
         tester,
+        removals,
     };
     Some(scenario)
 }
