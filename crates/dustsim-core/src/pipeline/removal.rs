@@ -64,16 +64,17 @@ impl WorldState {
 
         // New particle and clump indices (u32::MAX for removed ones).
         let mut new_index = vec![u32::MAX; n];
-        let mut next = 0u32;
-        for (k, _) in keep.iter().enumerate().filter(|(_, k)| **k) {
-            new_index[k] = next;
-            next += 1;
+        for (next, (k, _)) in keep.iter().enumerate().filter(|(_, k)| **k).enumerate() {
+            new_index[k] = next as u32;
         }
         let mut new_clump = vec![NO_CLUMP; clump_gone.len()];
-        let mut next = 0u32;
-        for (c, _) in clump_gone.iter().enumerate().filter(|(_, g)| !**g) {
-            new_clump[c] = next;
-            next += 1;
+        for (next, (c, _)) in clump_gone
+            .iter()
+            .enumerate()
+            .filter(|(_, g)| !**g)
+            .enumerate()
+        {
+            new_clump[c] = next as u32;
         }
 
         // Particles: every array, in order.
