@@ -436,6 +436,7 @@ pub(crate) mod tests {
             body_ids: Vec::new(),
             impact_kinds: Vec::new(),
             drum: Some(en15051()),
+            slump: None,
             gravity: [0.0, 0.0, -9.81],
             walls: Vec::new(),
             metrics: MetricSettings::default(),

@@ -61,6 +61,9 @@ pub struct FramesHeader {
     pub impact_kinds: Vec<String>,
     /// The drum tester, when the run has one.
     pub drum: Option<DrumSpec>,
+    /// The slump test, when the run is one.
+    #[serde(default)]
+    pub slump: Option<crate::heap::SlumpSpec>,
     /// Gravity, m/s^2.
     pub gravity: [f64; 3],
     /// Names of the run's walls, in the order of the CSV's wall columns.
@@ -379,6 +382,7 @@ mod tests {
             body_ids: Vec::new(),
             impact_kinds: vec!["particle-particle".into(), "plate".into()],
             drum: None,
+            slump: None,
             gravity: [0.0, 0.0, -9.81],
             walls: vec!["plate".into()],
             metrics: Default::default(),

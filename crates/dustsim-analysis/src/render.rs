@@ -940,6 +940,95 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Image, PictureEr
     Ok(image)
 }
 
+/// A view from the side of a laboratory test (a heap on the floor, a filled cylinder),
+/// orthographic: looking horizontally along `depth` with `up` up the picture, a region
+/// `width` x `height` (m) centred on `centre`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SideView {
+    /// Centre of the region shown, m.
+    pub centre: DVec3,
+    /// Unit vector up the picture.
+    pub up: DVec3,
+    /// Unit vector into the picture (normal to `up`).
+    pub depth: DVec3,
+    /// Width of the region shown, m.
+    pub width: f64,
+    /// Height of the region shown, m.
+    pub height: f64,
+    /// Width of the picture, pixels.
+    pub width_px: u32,
+    /// Height along `up` (as `x.dot(up)`, m) of a floor drawn in grey below the bodies.
+    pub floor: Option<f64>,
+}
+
+/// A picture of a frame's bodies from the side ([`SideView`]): Lambert-shaded spheres by
+/// depth, coloured by group, the floor in grey, `title` above (three samples per pixel along
+/// each direction).
+pub fn side_view(
+    header: &FramesHeader,
+    frame: &Frame,
+    view: &SideView,
+    title: &str,
+) -> Result<Image, PictureError> {
+    if !(view.width > 0.0 && view.height > 0.0 && view.width_px > 0) {
+        return Err(PictureError::Invalid(format!(
+            "a side view of {} x {} m at {} pixels",
+            view.width, view.height, view.width_px
+        )));
+    }
+    let s = 3u32;
+    let w = view.width_px;
+    let h = ((w as f64 * view.height / view.width).ceil() as u32).max(1);
+    let scale = (s * w) as f64 / view.width;
+    let (sw, sh) = (s * w, s * h);
+    let up = view.up.normalize();
+    let depth = view.depth.normalize();
+    let camera = Camera {
+        right: depth.cross(up),
+        up,
+        depth,
+        centre: view.centre,
+        scale,
+        cx: 0.5 * sw as f64,
+        cy: 0.5 * sh as f64,
+    };
+    let mut canvas = Canvas::new(sw, sh);
+    if let Some(floor) = view.floor {
+        let y = camera.cy - scale * (floor - view.centre.dot(up));
+        canvas
+            .image
+            .fill_rect(0, y.round() as i64, sw as i64, sh as i64, [200, 200, 200]);
+    }
+    let (_, slots) = shared_groups(&[header]);
+    for b in 0..header.bodies().min(frame.position.len()) {
+        if !frame.position[b].is_finite() {
+            continue; // removed during the run
+        }
+        let slot = slots[0]
+            .get(header.group[b] as usize)
+            .copied()
+            .unwrap_or(header.group[b] as usize);
+        for (centre, radius) in header.spheres_of(b, frame.position[b], frame.orientation[b]) {
+            canvas.sphere(&camera, centre, radius, group_colour(slot));
+        }
+    }
+    let cell = downsample(&canvas.image, s);
+    let fs = (w as f32 / 34.0).clamp(13.0, 30.0);
+    let top = (2.2 * fs).ceil() as u32;
+    let mut image = Image::new(cell.width(), cell.height() + top, WHITE);
+    image.blit(&cell, 0, top as i64);
+    text::draw_text(
+        &mut image,
+        title,
+        fs,
+        (0.5 * fs, 0.6 * top as f32),
+        Anchor::LEFT_MIDDLE,
+        INK,
+        false,
+    );
+    Ok(image)
+}
+
 /// A row of a contact sheet: its label (a shape model, a placement) and one scene per column.
 #[derive(Debug, Clone)]
 pub struct SheetRow<'a> {
@@ -1086,6 +1175,7 @@ mod tests {
             body_ids: Vec::new(),
             impact_kinds: vec![],
             drum: None,
+            slump: None,
             gravity: [0.0, 0.0, -9.81],
             walls: vec![],
             metrics: Default::default(),

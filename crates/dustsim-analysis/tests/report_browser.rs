@@ -64,6 +64,7 @@ fn report() -> Report {
         body_ids: Vec::new(),
         impact_kinds: vec![],
         drum: Some(drum.clone()),
+        slump: None,
         gravity: [0.0, 0.0, -9.81],
         walls: vec![],
         metrics: Default::default(),

@@ -12,13 +12,14 @@ fn validation_law() -> dustsim_validation::HertzMindlin {
 }
 use proptest::prelude::*;
 
-const EXAMPLES: [&str; 6] = [
+const EXAMPLES: [&str; 7] = [
     include_str!("../../../examples/drop-test/scenario.toml"),
     include_str!("../../../examples/poured-bed/scenario.toml"),
     include_str!("../../../examples/rotating-drum/scenario.toml"),
     include_str!("../../../examples/en15051-drum/scenario.toml"),
     include_str!("../../../examples/en15051-pellets/scenario.toml"),
     include_str!("../../../examples/en15051-test/scenario.toml"),
+    include_str!("../../../examples/slump-test/scenario.toml"),
 ];
 
 fn problems(source: &str) -> Diagnostics {

@@ -1,7 +1,7 @@
 //! `dustsim analyse`: the drum metrics of a run folder recomputed from its frames, with the
 //! run's thresholds or others given on the command line.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
@@ -11,6 +11,7 @@ use dustsim_analysis::analyse::{
 use dustsim_analysis::figures::{DEFAULT_PICTURE_TIMES, PLOT_FILES, picture_files, picture_frames};
 use dustsim_analysis::frames::Frame;
 use dustsim_analysis::frames::FramesReader;
+use dustsim_analysis::slump::{SLUMP_FILES, analyse_slump, read_measured_profile};
 use dustsim_analysis::timeline::Spread;
 use dustsim_io::run_folder::RunFolder;
 
@@ -39,6 +40,27 @@ pub struct AnalyseArgs {
     /// Times of the pictures, s after the drum's start (the last frame is always drawn).
     #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_PICTURE_TIMES)]
     pictures_at: Vec<f64>,
+    /// Slump test: a measured heap profile to plot beside the simulated one (CSV: radial
+    /// distance and height per line, m).
+    #[arg(long)]
+    measured_profile: Option<PathBuf>,
+}
+
+/// The slump test of the run folder: its results written into the folder's `analysis`
+/// folder (each file recorded in the manifest first); returns the summary text.
+pub fn write_slump(folder: &mut RunFolder, measured: Option<&Path>) -> Result<String, Failure> {
+    let fail = |e: &dyn std::fmt::Display| Failure::run(e.to_string());
+    let measured = measured
+        .map(read_measured_profile)
+        .transpose()
+        .map_err(|e| Failure::input(e.to_string()))?;
+    let analysis = analyse_slump(folder.dir(), measured).map_err(|e| fail(&e))?;
+    folder.create_dir(ANALYSIS_DIR).map_err(|e| fail(&e))?;
+    for name in SLUMP_FILES {
+        folder.claim(name).map_err(|e| fail(&e))?;
+    }
+    analysis.write(folder.dir()).map_err(|e| fail(&e))?;
+    Ok(analysis.summary_text())
 }
 
 /// Runs the analysis and prints the summary.
@@ -46,10 +68,27 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
     let header = FramesReader::open(&args.dir.join(dustsim_analysis::analyse::FRAMES_FILE))
         .map_err(|e| {
             Failure::input(format!(
-                "{e}\n(the run writes frames when its scenario has a [tester] section, or [output] frames_every)"
+                "{e}\n(the run writes frames when its scenario has a [tester] or [calibration] section, or [output] frames_every)"
             ))
         })?
         .header;
+    if header.slump.is_some() {
+        let mut folder = RunFolder::open(&args.dir).map_err(|e| Failure::input(e.to_string()))?;
+        let text = write_slump(&mut folder, args.measured_profile.as_deref())?;
+        say!("{text}");
+        say!(
+            "wrote {} files in {}",
+            SLUMP_FILES.len(),
+            args.dir.join(ANALYSIS_DIR).display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    if args.measured_profile.is_some() {
+        return Err(Failure::input(format!(
+            "--measured-profile: {} is no slump test",
+            args.dir.display()
+        )));
+    }
     let mut settings = header.metrics;
     let shares = [
         (

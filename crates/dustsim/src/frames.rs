@@ -6,7 +6,7 @@ use dustsim_core::body::{NO_CLUMP, ParticleId};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::pipeline::World;
-use dustsim_io::scenario::model::Scenario;
+use dustsim_io::scenario::model::{Calibration, Scenario};
 use dustsim_io::scenario::parse::particle_count;
 
 /// The bodies of a world in creation order (the order of the fills), each by the id of its
@@ -172,6 +172,10 @@ impl Bodies {
             body_ids: self.bodies.clone(),
             impact_kinds,
             drum: scenario.tester.as_ref().map(|t| t.drum.clone()),
+            slump: scenario
+                .calibration
+                .as_ref()
+                .map(|Calibration::Slump { spec, .. }| spec.clone()),
             gravity: scenario.simulation.gravity.to_array(),
             walls,
             metrics: scenario

@@ -23,6 +23,9 @@ pub enum Template {
     /// The EN 15051 dustiness test: the drum as a tester (metrics), a 35 cm^3 pellet sample
     /// heaped at the front, settled, 4 rpm for 60 s.
     En15051Test,
+    /// The translating-tube slump test (angle of repose, heap profile): a 60 mm tube filled
+    /// to 180 mm, trimmed flat, lifted at 7 mm/s; the run ends when the heap is at rest.
+    SlumpTest,
 }
 
 impl Template {
@@ -37,6 +40,7 @@ impl Template {
                 include_str!("../../../examples/en15051-pellets/scenario.toml")
             }
             Template::En15051Test => include_str!("../../../examples/en15051-test/scenario.toml"),
+            Template::SlumpTest => include_str!("../../../examples/slump-test/scenario.toml"),
         }
     }
 
@@ -48,6 +52,7 @@ impl Template {
             Template::En15051Drum => "en15051-drum.toml",
             Template::En15051Pellets => "en15051-pellets.toml",
             Template::En15051Test => "en15051-test.toml",
+            Template::SlumpTest => "slump-test.toml",
         }
     }
 }

@@ -28,7 +28,7 @@ use dustsim_io::impacts::{
     IMPACTS_FILE, IMPACTS_SUMMARY_FILE, histogram_table, kind_names, write_impacts,
 };
 use dustsim_io::run_folder::{ContentHash, InputChange, InputFile, RunFolder, RunFolderError};
-use dustsim_io::scenario::model::Removal;
+use dustsim_io::scenario::model::{Calibration, Removal};
 use dustsim_io::scenario::{Scenario, parse_in};
 use dustsim_io::units::{Dimension, parse_quantity};
 use dustsim_io::vtk::{PvdIndex, write_mesh, write_particles, write_wall};
@@ -693,6 +693,15 @@ impl Schedule {
         }
     }
 
+    /// Whether `step` is one of the schedule's steps.
+    fn includes(&self, step: u64) -> bool {
+        let Some(e) = self.every_steps else {
+            return false;
+        };
+        let k = (step as f64 / e).floor() as u64;
+        (k.saturating_sub(1)..=k + 1).any(|i| self.step_of(i) == step)
+    }
+
     /// Whether an output is due at `step`; advances the schedule when it is.
     fn due(&mut self, step: u64) -> bool {
         if step < self.step_of(self.next) {
@@ -927,6 +936,7 @@ fn run_loop<L: ForceLaw>(
     let mut csv_due = Schedule::new(Some(scenario.output.csv_every), dt, resumed_from);
     let mut vtk_due = Schedule::new(scenario.output.vtk_every, dt, resumed_from);
     let mut frames_due = Schedule::new(scenario.output.frames_every, dt, resumed_from);
+    let mut complete_due = Schedule::new(Some(scenario.output.csv_every), dt, resumed_from);
     let mut checkpoint_due = Schedule::new(
         scenario.output.checkpoint_every,
         dt,
@@ -992,6 +1002,7 @@ fn run_loop<L: ForceLaw>(
                 None => say!("{message}"),
             }
             log.append(&format!("{message}\n"))?;
+            progress.particles = world.particles.len();
         }
         if csv_due.due(step) {
             csv.row(&world).map_err(|e| io_failure(&out, e))?;
@@ -1007,6 +1018,7 @@ fn run_loop<L: ForceLaw>(
         if let Some(f) = frames.as_mut().filter(|_| frames_due.due(step)) {
             f.append(&world, scenario, &wall_names)
                 .map_err(|e| io_failure(&out, e))?;
+            f.last_step = Some(step);
         }
         if vtk_due.due(step) {
             let file = format!("particles-{step:010}.vtu");
@@ -1038,7 +1050,26 @@ fn run_loop<L: ForceLaw>(
         if abort_after.is_some_and(|n| step - first_step >= n) {
             std::process::abort();
         }
-        let finished = step >= total_steps;
+        // A laboratory test that has reached its end (checked at the CSV rows' steps, and at
+        // the step a run resumes from when that is one of them).
+        let complete = scenario.calibration.as_ref().is_some_and(|c| {
+            let checked = if step == first_step {
+                complete_due.includes(step)
+            } else {
+                complete_due.due(step)
+            };
+            checked && test_complete(c, &world)
+        });
+        if step == first_step {
+            complete_due.due(step);
+        }
+        let finished = step >= total_steps || complete;
+        // A finished run's frames end with its final state (the analysis reads it).
+        if finished && let Some(f) = frames.as_mut().filter(|f| f.last_step != Some(step)) {
+            f.append(&world, scenario, &wall_names)
+                .map_err(|e| io_failure(&out, e))?;
+            f.last_step = Some(step);
+        }
         let stop = interrupted.load(Ordering::SeqCst)
             || stop_after.is_some_and(|n| step - first_step >= n);
         if finished || stop || checkpoint_due.due(step) {
@@ -1057,7 +1088,9 @@ fn run_loop<L: ForceLaw>(
             let steps = step - first_step;
             let wall = start.elapsed().as_secs_f64();
             let rate = world.particles.len() as f64 * steps as f64 / wall.max(1e-9);
-            let status = if finished {
+            let status = if complete {
+                "finished: the test is complete".to_string()
+            } else if finished {
                 "finished".to_string()
             } else {
                 format!(
@@ -1101,6 +1134,19 @@ fn run_loop<L: ForceLaw>(
                     }
                 }
             }
+            // The laboratory test's result, likewise a warning when it fails.
+            if scenario.calibration.is_some() {
+                let text = match crate::analyse::write_slump(&mut folder, None) {
+                    Ok(text) => text,
+                    Err(e) => format!(
+                        "warning: no slump test result: {}; try again with: dustsim analyse {}",
+                        e.message,
+                        out.display()
+                    ),
+                };
+                say!("{text}");
+                log.append(&format!("{text}\n"))?;
+            }
             say!(
                 "{} at t = {:.6} s after {steps} steps in {}: {rate:.3e} particle-steps/s; output in {}",
                 if finished { "finished" } else { "interrupted" },
@@ -1133,10 +1179,28 @@ fn run_loop<L: ForceLaw>(
     }
 }
 
+/// Whether a laboratory test has reached its end before the scenario's duration: the slump
+/// test's heap free of the tube and at rest (every sphere below the tube's lower end and
+/// slower than `AT_REST_SPEED`).
+fn test_complete<L: ForceLaw>(calibration: &Calibration, world: &World<L>) -> bool {
+    match calibration {
+        Calibration::Slump { spec, .. } => {
+            let p = &world.particles;
+            spec.complete(
+                world.time(),
+                (0..p.len()).map(|k| (p.position[k], p.radius[k], p.velocity[k].length())),
+                dustsim_analysis::slump::AT_REST_SPEED,
+            )
+        }
+    }
+}
+
 /// The frames file of a run and the bodies it describes.
 struct FramesOutput {
     writer: FramesWriter,
     bodies: Bodies,
+    /// The step of the last frame this process appended.
+    last_step: Option<u64>,
 }
 
 impl FramesOutput {
@@ -1212,7 +1276,30 @@ fn open_frames<L: ForceLaw>(
         }
     };
     let writer = writer.map_err(|e| Failure::run(e.to_string()))?;
-    Ok(FramesOutput { writer, bodies })
+    // The step of the file's last record (a resumed run that is already finished does not
+    // append its final state twice).
+    let last_step = match resumed_from {
+        Some(_) => {
+            let mut reader = dustsim_analysis::frames::FramesReader::open(&path)
+                .map_err(|e| Failure::run(e.to_string()))?;
+            let mut frame = dustsim_analysis::frames::Frame::default();
+            match reader.len() {
+                0 => None,
+                n => {
+                    reader
+                        .read_into(n - 1, &mut frame)
+                        .map_err(|e| Failure::run(e.to_string()))?;
+                    Some(frame.step)
+                }
+            }
+        }
+        None => None,
+    };
+    Ok(FramesOutput {
+        writer,
+        bodies,
+        last_step,
+    })
 }
 
 /// The frames file's name in a run folder.

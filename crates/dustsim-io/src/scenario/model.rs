@@ -85,6 +85,22 @@ pub struct Scenario {
     pub tester: Option<Tester>,
     /// Bodies removed during the run, in time order: `[[remove]]`.
     pub removals: Vec<Removal>,
+    /// The laboratory test the scenario is, whose result the run computes: `[calibration]`.
+    pub calibration: Option<Calibration>,
+}
+
+/// A laboratory (calibration) test: `[calibration]`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Calibration {
+    /// The translating-tube slump test: heap profile and angle of repose.
+    Slump {
+        /// The `[geometry.NAME]` analytic cylinder that is the tube.
+        tube: String,
+        /// The `[geometry.NAME]` plane that is the floor.
+        floor: String,
+        /// The test as the analysis sees it.
+        spec: dustsim_analysis::heap::SlumpSpec,
+    },
 }
 
 /// A removal: `[[remove]]`. At time `at` every body whose centre (a clump's centre of mass)

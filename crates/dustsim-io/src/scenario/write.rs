@@ -8,8 +8,8 @@ use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::{Motion, WallShape};
 
 use super::model::{
-    Amount, Arrangement, MeshPart, MeshSource, Region, RemovalRegion, Scenario, ShapeKind,
-    TemplateSource,
+    Amount, Arrangement, Calibration, MeshPart, MeshSource, Region, RemovalRegion, Scenario,
+    ShapeKind, TemplateSource,
 };
 use dustsim_core::body::clump::DensityConvention;
 use dustsim_testers::geometry::DrumEnds;
@@ -353,6 +353,13 @@ impl Scenario {
             opt(out.checkpoint_every),
             opt(out.frames_every)
         );
+        if let Some(Calibration::Slump { tube, floor, spec }) = &self.calibration {
+            let _ = writeln!(
+                o,
+                "\n[calibration]\ntest = \"slump\"\ntube = \"{tube}\"\nfloor = \"{floor}\"\nprofile_bin = {:e}\nsectors = {}\nflank = [{:e}, {:e}]",
+                spec.profile_bin, spec.sectors, spec.flank[0], spec.flank[1]
+            );
+        }
         if let Some(t) = &self.tester {
             let _ = writeln!(o, "\n[tester]\ndrum = \"{}\"", t.geometry);
             if !t.generated {

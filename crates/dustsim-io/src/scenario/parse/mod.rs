@@ -7,6 +7,7 @@
 //! drums, motions), `fills` (amounts, regions, the fills against the geometry) and `output`;
 //! `common` holds the small readers they share.
 
+mod calibration;
 mod common;
 mod fills;
 mod geometry;
@@ -64,6 +65,7 @@ pub fn parse_in(source: &str, base_dir: &Path) -> Result<(Scenario, Diagnostics)
             "output",
             "tester",
             "remove",
+            "calibration",
         ],
     );
     match scenario {
@@ -100,13 +102,21 @@ fn read(root: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Option<Scenari
         root,
         d,
         simulation.as_ref().map_or(1.0, |s| s.duration),
-        root.has("tester"),
+        root.has("tester") || root.has("calibration"),
     );
     let removals = removals::read_removals(
         root,
         d,
         simulation.as_ref().map_or(f64::INFINITY, |s| s.duration),
         simulation.as_ref().map(|s| s.gravity),
+    );
+    let calibration = calibration::read_calibration(
+        root,
+        d,
+        &walls,
+        &shapes,
+        simulation.as_ref().map(|s| s.gravity),
+        simulation.as_ref().map_or(1, |s| s.seed),
     );
     fills::check_fills(root, d, &fills, &shapes, &materials, &walls, &meshes);
     if let Some(sim) = &simulation {
@@ -123,6 +133,7 @@ fn read(root: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Option<Scenari
         output: output?,
         tester,
         removals,
+        calibration,
     };
     Some(scenario)
 }
