@@ -1088,9 +1088,13 @@ fn run_loop<L: ForceLaw>(
             let steps = step - first_step;
             let wall = start.elapsed().as_secs_f64();
             let rate = world.particles.len() as f64 * steps as f64 / wall.max(1e-9);
-            let status = if complete {
-                "finished: the test is complete".to_string()
-            } else if finished {
+            if complete {
+                log.append(&format!(
+                    "the test is complete at t = {} s (the heap clear of the tube and at rest)\n",
+                    world.time()
+                ))?;
+            }
+            let status = if finished {
                 "finished".to_string()
             } else {
                 format!(
