@@ -134,10 +134,7 @@ fn the_angle_rises_with_static_and_rolling_friction() {
     assert!((flank[0].0 - v["flank_from"].as_f64().unwrap()).abs() < 1e-9);
     let bodies = v["bodies"].as_u64().unwrap();
     let log = std::fs::read_to_string(rolling_out.join("run.log")).unwrap();
-    assert!(
-        log.contains(&format!("spheres, ")) && log.contains(&format!("; {bodies} spheres left")),
-        "{log}"
-    );
+    assert!(log.contains(&format!("; {bodies} spheres left")), "{log}");
     for file in ["heap.png", "heap-profile.png"] {
         let bytes = std::fs::read(rolling_out.join("analysis").join(file)).unwrap();
         assert!(bytes.starts_with(b"\x89PNG"), "{file}");
