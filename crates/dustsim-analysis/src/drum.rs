@@ -437,6 +437,7 @@ pub(crate) mod tests {
             impact_kinds: Vec::new(),
             drum: Some(en15051()),
             slump: None,
+            bulk: None,
             gravity: [0.0, 0.0, -9.81],
             walls: Vec::new(),
             metrics: MetricSettings::default(),

@@ -64,6 +64,9 @@ pub struct FramesHeader {
     /// The slump test, when the run is one.
     #[serde(default)]
     pub slump: Option<crate::heap::SlumpSpec>,
+    /// The bulk density test, when the run is one.
+    #[serde(default)]
+    pub bulk: Option<crate::bulk::BulkSpec>,
     /// Gravity, m/s^2.
     pub gravity: [f64; 3],
     /// Names of the run's walls, in the order of the CSV's wall columns.
@@ -383,6 +386,7 @@ mod tests {
             impact_kinds: vec!["particle-particle".into(), "plate".into()],
             drum: None,
             slump: None,
+            bulk: None,
             gravity: [0.0, 0.0, -9.81],
             walls: vec!["plate".into()],
             metrics: Default::default(),

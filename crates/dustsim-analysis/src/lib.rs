@@ -40,6 +40,7 @@
 //! ```
 
 pub mod analyse;
+pub mod bulk;
 pub mod collisions;
 pub mod drum;
 pub mod energy;

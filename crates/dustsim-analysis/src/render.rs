@@ -1176,6 +1176,7 @@ mod tests {
             impact_kinds: vec![],
             drum: None,
             slump: None,
+            bulk: None,
             gravity: [0.0, 0.0, -9.81],
             walls: vec![],
             metrics: Default::default(),

@@ -105,6 +105,7 @@ fn synthetic(
         impact_kinds: vec![],
         drum: Some(drum.clone()),
         slump: None,
+        bulk: None,
         gravity: [0.0, 0.0, -9.81],
         walls: vec![],
         metrics: Default::default(),

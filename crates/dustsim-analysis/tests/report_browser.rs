@@ -65,6 +65,7 @@ fn report() -> Report {
         impact_kinds: vec![],
         drum: Some(drum.clone()),
         slump: None,
+        bulk: None,
         gravity: [0.0, 0.0, -9.81],
         walls: vec![],
         metrics: Default::default(),

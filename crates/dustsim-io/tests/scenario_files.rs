@@ -12,7 +12,7 @@ fn validation_law() -> dustsim_validation::HertzMindlin {
 }
 use proptest::prelude::*;
 
-const EXAMPLES: [&str; 7] = [
+const EXAMPLES: [&str; 8] = [
     include_str!("../../../examples/drop-test/scenario.toml"),
     include_str!("../../../examples/poured-bed/scenario.toml"),
     include_str!("../../../examples/rotating-drum/scenario.toml"),
@@ -20,6 +20,7 @@ const EXAMPLES: [&str; 7] = [
     include_str!("../../../examples/en15051-pellets/scenario.toml"),
     include_str!("../../../examples/en15051-test/scenario.toml"),
     include_str!("../../../examples/slump-test/scenario.toml"),
+    include_str!("../../../examples/bulk-density-test/scenario.toml"),
 ];
 
 fn problems(source: &str) -> Diagnostics {

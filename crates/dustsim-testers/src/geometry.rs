@@ -381,6 +381,79 @@ pub fn hopper(
     b.build()
 }
 
+/// A generated vessel of the laboratory tests, standing on z = 0 around the z axis (moved
+/// into place by the caller), normals inward.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Vessel {
+    /// An open tube ([`tube`]).
+    Tube {
+        /// Inner diameter, m.
+        diameter: f64,
+        /// Height, m.
+        height: f64,
+    },
+    /// A cylindrical container with a floor, open at the top ([`container`]).
+    Container {
+        /// Inner diameter, m.
+        diameter: f64,
+        /// Height, m.
+        height: f64,
+    },
+    /// A conical hopper, its outlet at the bottom ([`hopper`]).
+    Hopper {
+        /// Diameter at the top, m.
+        top_diameter: f64,
+        /// Diameter of the outlet, m.
+        outlet_diameter: f64,
+        /// Height, m.
+        height: f64,
+    },
+}
+
+impl Vessel {
+    /// The scenario's name of the kind.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Vessel::Tube { .. } => "tube",
+            Vessel::Container { .. } => "container",
+            Vessel::Hopper { .. } => "hopper",
+        }
+    }
+
+    /// The mesh, `segments` around.
+    pub fn mesh(&self, segments: usize) -> Result<TriangleMesh, MeshError> {
+        match *self {
+            Vessel::Tube { diameter, height } => tube(diameter, height, segments),
+            Vessel::Container { diameter, height } => container(diameter, height, segments),
+            Vessel::Hopper {
+                top_diameter,
+                outlet_diameter,
+                height,
+            } => hopper(top_diameter, outlet_diameter, height, segments),
+        }
+    }
+
+    /// The inside volume, m^3 (of the polygonal mesh with `segments` sides: the area of a
+    /// regular polygon of circumradius r is (n/2) r^2 sin(2 pi / n)).
+    pub fn volume(&self, segments: usize) -> f64 {
+        let n = segments.max(8) as f64;
+        let area = |d: f64| 0.5 * n * (0.5 * d).powi(2) * sin(TAU / n);
+        match *self {
+            Vessel::Tube { diameter, height } | Vessel::Container { diameter, height } => {
+                area(diameter) * height
+            }
+            Vessel::Hopper {
+                top_diameter,
+                outlet_diameter,
+                height,
+            } => {
+                let (a, b) = (area(top_diameter), area(outlet_diameter));
+                height / 3.0 * (a + b + (a * b).sqrt())
+            }
+        }
+    }
+}
+
 /// Half-angle of a cone from the axis, rad, for ends given as `degrees`.
 pub fn degrees(deg: f64) -> f64 {
     deg * PI / 180.0

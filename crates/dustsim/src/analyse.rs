@@ -8,6 +8,7 @@ use clap::Args;
 use dustsim_analysis::analyse::{
     ANALYSIS_DIR, DrumAnalysis, FRAMES_FILE, TABLE_FILES, analyse_drum,
 };
+use dustsim_analysis::bulk::{BULK_FILES, analyse_bulk};
 use dustsim_analysis::figures::{DEFAULT_PICTURE_TIMES, PLOT_FILES, picture_files, picture_frames};
 use dustsim_analysis::frames::Frame;
 use dustsim_analysis::frames::FramesReader;
@@ -46,10 +47,28 @@ pub struct AnalyseArgs {
     measured_profile: Option<PathBuf>,
 }
 
-/// The slump test of the run folder: its results written into the folder's `analysis`
-/// folder (each file recorded in the manifest first); returns the summary text.
-pub fn write_slump(folder: &mut RunFolder, measured: Option<&Path>) -> Result<String, Failure> {
+/// The laboratory test of the run folder (the slump test with an optional measured profile,
+/// or the bulk density test): its results written into the folder's `analysis` folder (each
+/// file recorded in the manifest first); returns the summary text.
+pub fn write_test(folder: &mut RunFolder, measured: Option<&Path>) -> Result<String, Failure> {
     let fail = |e: &dyn std::fmt::Display| Failure::run(e.to_string());
+    let header = FramesReader::open(&folder.dir().join(FRAMES_FILE))
+        .map_err(|e| fail(&e))?
+        .header;
+    if header.bulk.is_some() {
+        if measured.is_some() {
+            return Err(Failure::input(
+                "--measured-profile: the run is a bulk density test, not a slump test",
+            ));
+        }
+        let analysis = analyse_bulk(folder.dir()).map_err(|e| fail(&e))?;
+        folder.create_dir(ANALYSIS_DIR).map_err(|e| fail(&e))?;
+        for name in BULK_FILES {
+            folder.claim(name).map_err(|e| fail(&e))?;
+        }
+        analysis.write(folder.dir()).map_err(|e| fail(&e))?;
+        return Ok(analysis.summary_text());
+    }
     let measured = measured
         .map(read_measured_profile)
         .transpose()
@@ -72,13 +91,12 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
             ))
         })?
         .header;
-    if header.slump.is_some() {
+    if header.slump.is_some() || header.bulk.is_some() {
         let mut folder = RunFolder::open(&args.dir).map_err(|e| Failure::input(e.to_string()))?;
-        let text = write_slump(&mut folder, args.measured_profile.as_deref())?;
+        let text = write_test(&mut folder, args.measured_profile.as_deref())?;
         say!("{text}");
         say!(
-            "wrote {} files in {}",
-            SLUMP_FILES.len(),
+            "wrote its files in {}",
             args.dir.join(ANALYSIS_DIR).display()
         );
         return Ok(ExitCode::SUCCESS);

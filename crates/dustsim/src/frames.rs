@@ -172,10 +172,14 @@ impl Bodies {
             body_ids: self.bodies.clone(),
             impact_kinds,
             drum: scenario.tester.as_ref().map(|t| t.drum.clone()),
-            slump: scenario
-                .calibration
-                .as_ref()
-                .map(|Calibration::Slump { spec, .. }| spec.clone()),
+            slump: scenario.calibration.as_ref().and_then(|c| match c {
+                Calibration::Slump { spec, .. } => Some(spec.clone()),
+                _ => None,
+            }),
+            bulk: scenario.calibration.as_ref().and_then(|c| match c {
+                Calibration::BulkDensity { spec, .. } => Some(spec.clone()),
+                _ => None,
+            }),
             gravity: scenario.simulation.gravity.to_array(),
             walls,
             metrics: scenario

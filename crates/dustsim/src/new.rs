@@ -26,6 +26,9 @@ pub enum Template {
     /// The translating-tube slump test (angle of repose, heap profile): a 60 mm tube filled
     /// to 180 mm, trimmed flat, lifted at 7 mm/s; the run ends when the heap is at rest.
     SlumpTest,
+    /// The loose-poured bulk density test: pellets poured through a hopper into a 1000 ml
+    /// cylinder, struck off level with the rim; bulk density and solid fraction.
+    BulkDensityTest,
 }
 
 impl Template {
@@ -41,6 +44,9 @@ impl Template {
             }
             Template::En15051Test => include_str!("../../../examples/en15051-test/scenario.toml"),
             Template::SlumpTest => include_str!("../../../examples/slump-test/scenario.toml"),
+            Template::BulkDensityTest => {
+                include_str!("../../../examples/bulk-density-test/scenario.toml")
+            }
         }
     }
 
@@ -53,6 +59,7 @@ impl Template {
             Template::En15051Pellets => "en15051-pellets.toml",
             Template::En15051Test => "en15051-test.toml",
             Template::SlumpTest => "slump-test.toml",
+            Template::BulkDensityTest => "bulk-density-test.toml",
         }
     }
 }

@@ -1090,8 +1090,12 @@ fn run_loop<L: ForceLaw>(
             let rate = world.particles.len() as f64 * steps as f64 / wall.max(1e-9);
             if complete {
                 log.append(&format!(
-                    "the test is complete at t = {} s (the heap clear of the tube and at rest)\n",
-                    world.time()
+                    "the test is complete at t = {} s ({})\n",
+                    world.time(),
+                    match scenario.calibration {
+                        Some(Calibration::Slump { .. }) => "the heap clear of the tube and at rest",
+                        _ => "the struck-off container at rest",
+                    }
                 ))?;
             }
             let status = if finished {
@@ -1140,10 +1144,10 @@ fn run_loop<L: ForceLaw>(
             }
             // The laboratory test's result, likewise a warning when it fails.
             if scenario.calibration.is_some() {
-                let text = match crate::analyse::write_slump(&mut folder, None) {
+                let text = match crate::analyse::write_test(&mut folder, None) {
                     Ok(text) => text,
                     Err(e) => format!(
-                        "warning: no slump test result: {}; try again with: dustsim analyse {}",
+                        "warning: no test result: {}; try again with: dustsim analyse {}",
                         e.message,
                         out.display()
                     ),
@@ -1185,7 +1189,8 @@ fn run_loop<L: ForceLaw>(
 
 /// Whether a laboratory test has reached its end before the scenario's duration: the slump
 /// test's heap free of the tube and at rest (every sphere below the tube's lower end and
-/// slower than `AT_REST_SPEED`).
+/// slower than `AT_REST_SPEED`); the bulk density test's container, after the strike-off,
+/// at rest.
 fn test_complete<L: ForceLaw>(calibration: &Calibration, world: &World<L>) -> bool {
     match calibration {
         Calibration::Slump { spec, .. } => {
@@ -1193,6 +1198,16 @@ fn test_complete<L: ForceLaw>(calibration: &Calibration, world: &World<L>) -> bo
             spec.complete(
                 world.time(),
                 (0..p.len()).map(|k| (p.position[k], p.radius[k], p.velocity[k].length())),
+                dustsim_analysis::slump::AT_REST_SPEED,
+            )
+        }
+        Calibration::BulkDensity { spec, .. } => {
+            // Every sphere inside (a clump's members by their own centres: a clump whose
+            // centre is inside has its members there or at the rim).
+            let p = &world.particles;
+            spec.complete(
+                world.time(),
+                (0..p.len()).map(|k| (p.position[k], p.velocity[k].length())),
                 dustsim_analysis::slump::AT_REST_SPEED,
             )
         }

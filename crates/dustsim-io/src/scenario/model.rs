@@ -10,7 +10,7 @@ use dustsim_core::model::select::ContactModelChoice;
 use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::mesh::TriangleMesh;
 use dustsim_core::wall::{Motion, Wall};
-use dustsim_testers::geometry::Drum;
+use dustsim_testers::geometry::{Drum, Vessel};
 use dustsim_testers::placement::SamplePlacement;
 
 use crate::stl::Placement;
@@ -31,6 +31,16 @@ pub enum MeshSource {
         drum: Drum,
         /// Centre of its front end, m.
         base: DVec3,
+    },
+    /// A generated vessel of a laboratory test (tube, container, hopper), upright (its axis
+    /// along +z) from `base`.
+    Vessel {
+        /// The vessel.
+        vessel: Vessel,
+        /// Centre of its bottom, m.
+        base: DVec3,
+        /// Segments around.
+        segments: usize,
     },
 }
 
@@ -100,6 +110,13 @@ pub enum Calibration {
         floor: String,
         /// The test as the analysis sees it.
         spec: dustsim_analysis::heap::SlumpSpec,
+    },
+    /// The loose-poured bulk density test: bulk density and solid fraction in a container.
+    BulkDensity {
+        /// The `[geometry.NAME]` container (`kind = "container"`).
+        container: String,
+        /// The test as the analysis sees it.
+        spec: dustsim_analysis::bulk::BulkSpec,
     },
 }
 
@@ -235,7 +252,7 @@ impl Scenario {
             .iter_mut()
             .filter_map(|(_, m)| match &mut m.source {
                 MeshSource::File { path, .. } => Some(path),
-                MeshSource::Drum { .. } => None,
+                MeshSource::Drum { .. } | MeshSource::Vessel { .. } => None,
             });
         let templates = self
             .shapes

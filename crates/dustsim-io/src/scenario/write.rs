@@ -12,7 +12,7 @@ use super::model::{
     ShapeKind, TemplateSource,
 };
 use dustsim_core::body::clump::DensityConvention;
-use dustsim_testers::geometry::DrumEnds;
+use dustsim_testers::geometry::{DrumEnds, Vessel};
 
 /// Appends a wall's `motion = ...` line (nothing for a fixed wall).
 fn write_motion(o: &mut String, motion: &Motion) {
@@ -224,6 +224,30 @@ impl Scenario {
                         v(placement.translation)
                     );
                 }
+                MeshSource::Vessel {
+                    vessel,
+                    base,
+                    segments,
+                } => {
+                    let _ = writeln!(o, "kind = \"{}\"", vessel.kind());
+                    match *vessel {
+                        Vessel::Tube { diameter, height }
+                        | Vessel::Container { diameter, height } => {
+                            let _ = writeln!(o, "diameter = {diameter:e}\nheight = {height:e}");
+                        }
+                        Vessel::Hopper {
+                            top_diameter,
+                            outlet_diameter,
+                            height,
+                        } => {
+                            let _ = writeln!(
+                                o,
+                                "top_diameter = {top_diameter:e}\noutlet_diameter = {outlet_diameter:e}\nheight = {height:e}"
+                            );
+                        }
+                    }
+                    let _ = writeln!(o, "base = {}\nsegments = {segments}", v(*base));
+                }
                 MeshSource::Drum { drum, base } => {
                     let _ = writeln!(
                         o,
@@ -358,6 +382,13 @@ impl Scenario {
                 o,
                 "\n[calibration]\ntest = \"slump\"\ntube = \"{tube}\"\nfloor = \"{floor}\"\nprofile_bin = {:e}\nsectors = {}\nflank = [{:e}, {:e}]",
                 spec.profile_bin, spec.sectors, spec.flank[0], spec.flank[1]
+            );
+        }
+        if let Some(Calibration::BulkDensity { container, spec }) = &self.calibration {
+            let _ = writeln!(
+                o,
+                "\n[calibration]\ntest = \"bulk-density\"\ncontainer = \"{container}\"\nslice = {:e}",
+                spec.slice
             );
         }
         if let Some(t) = &self.tester {

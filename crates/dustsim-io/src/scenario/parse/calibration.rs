@@ -1,29 +1,47 @@
-//! `[calibration]`: the laboratory test a scenario is, and what its analysis needs. One test
-//! now: `test = "slump"`, the translating-tube slump test (the tube an analytic cylinder
-//! lifted along its axis, the floor a plane), whose heap profile and angle of repose the run
-//! computes when it stops (`dustsim_analysis::heap`).
+//! `[calibration]`: the laboratory test a scenario is, and what its analysis needs:
+//! `test = "slump"`, the translating-tube slump test (the tube an analytic cylinder lifted
+//! along its axis, the floor a plane), whose heap profile and angle of repose the run computes
+//! when it stops (`dustsim_analysis::heap`); `test = "bulk-density"`, the loose-poured bulk
+//! density test (a generated container; `dustsim_analysis::bulk`).
 
+use dustsim_analysis::bulk::BulkSpec;
 use dustsim_analysis::heap::SlumpSpec;
 use dustsim_core::math::DVec3;
 use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_testers::geometry::Vessel;
 
 use crate::scenario::diagnostics::{Diagnostics, closest};
-use crate::scenario::model::{Calibration, Shape};
+use crate::scenario::model::{Calibration, MeshGeometry, MeshSource, Removal, Shape};
 use crate::scenario::reader::Node;
 use crate::units::Dimension::*;
 
 /// The keys of a slump test's `[calibration]`.
 const SLUMP_KEYS: [&str; 6] = ["test", "tube", "floor", "profile_bin", "sectors", "flank"];
 
+/// The keys of a bulk density test's `[calibration]`.
+const BULK_KEYS: [&str; 3] = ["test", "container", "slice"];
+
+/// What the other sections give the tests.
+pub(super) struct Context<'a> {
+    /// The analytic walls.
+    pub walls: &'a [(String, Wall)],
+    /// The meshes.
+    pub meshes: &'a [(String, MeshGeometry)],
+    /// The particle shapes.
+    pub shapes: &'a [(String, Shape)],
+    /// The removals.
+    pub removals: &'a [Removal],
+}
+
 /// The `[calibration]` section, or None without one (or with errors, which are reported).
 pub(super) fn read_calibration(
     root: &Node<'_>,
     d: &mut Diagnostics,
-    walls: &[(String, Wall)],
-    shapes: &[(String, Shape)],
+    context: &Context<'_>,
     gravity: Option<DVec3>,
     seed: u64,
 ) -> Option<Calibration> {
+    let (walls, shapes) = (context.walls, context.shapes);
     if !root.has("calibration") {
         return None;
     }
@@ -32,13 +50,129 @@ pub(super) fn read_calibration(
         node.missing(d, "test", "add test = \"slump\"");
         return None;
     }
-    let test = node.choice(d, "test", &["slump"])?;
-    let out = match test.as_str() {
-        "slump" => slump(&node, d, walls, shapes, gravity, seed),
-        _ => None,
+    let test = node.choice(d, "test", &["slump", "bulk-density"])?;
+    let (out, keys): (_, &[&str]) = match test.as_str() {
+        "slump" => (slump(&node, d, walls, shapes, gravity, seed), &SLUMP_KEYS),
+        _ => (bulk_density(&node, d, context, gravity, seed), &BULK_KEYS),
     };
-    node.finish(d, &SLUMP_KEYS);
+    node.finish(d, keys);
     out
+}
+
+fn bulk_density(
+    node: &Node<'_>,
+    d: &mut Diagnostics,
+    context: &Context<'_>,
+    gravity: Option<DVec3>,
+    seed: u64,
+) -> Option<Calibration> {
+    let up = match gravity {
+        Some(g) if g.length() > 0.0 => -g.normalize(),
+        Some(_) => {
+            d.error(
+                &node.path_of("test"),
+                node.value("test").and_then(|f| f.span),
+                "= \"bulk-density\" needs gravity, but [simulation] gravity is zero",
+                None,
+            );
+            return None;
+        }
+        None => return None,
+    };
+    let containers: Vec<&(String, MeshGeometry)> = context
+        .meshes
+        .iter()
+        .filter(|(_, m)| {
+            matches!(
+                m.source,
+                MeshSource::Vessel {
+                    vessel: Vessel::Container { .. },
+                    ..
+                }
+            )
+        })
+        .collect();
+    let name = match node.string(d, "container") {
+        Some(n) => n,
+        None if node.has("container") => return None,
+        None if containers.len() == 1 => containers[0].0.clone(),
+        None => {
+            node.missing(
+                d,
+                "container",
+                "add container = \"NAME\" naming the [geometry.NAME] entry of kind = \"container\"",
+            );
+            return None;
+        }
+    };
+    let span = node.value("container").and_then(|f| f.span);
+    let Some((_, mesh)) = containers.iter().find(|(n, _)| *n == name) else {
+        let names: Vec<&str> = containers.iter().map(|(n, _)| n.as_str()).collect();
+        d.error(
+            &node.path_of("container"),
+            span,
+            format!("= \"{name}\" is not a [geometry] entry of kind = \"container\""),
+            Some(match closest(&name, &names) {
+                Some(c) => format!("did you mean \"{c}\"?"),
+                None if names.is_empty() => {
+                    "add a [geometry.cup] with kind = \"container\", diameter and height".into()
+                }
+                None => format!("containers: {}", names.join(", ")),
+            }),
+        );
+        return None;
+    };
+    let MeshSource::Vessel {
+        vessel: Vessel::Container { diameter, height },
+        base,
+        segments,
+    } = mesh.source
+    else {
+        return None;
+    };
+    if up.dot(DVec3::Z) < 1.0 - 1e-9 || !matches!(mesh.motion, Motion::Fixed) {
+        d.error(
+            &node.path_of("container"),
+            span,
+            format!("= \"{name}\" must stand still, upright (gravity along -z)"),
+            Some("remove its motion; gravity = [0, 0, -9.81]".into()),
+        );
+        return None;
+    }
+    let largest = context
+        .shapes
+        .iter()
+        .map(|(_, s)| 2.0 * s.bounding_radius())
+        .fold(0.0, f64::max);
+    let slice = match node.quantity(d, "slice", Length) {
+        Some(b) if b > 0.0 && b <= height => b,
+        Some(b) => {
+            d.error(
+                &node.path_of("slice"),
+                node.value("slice").and_then(|f| f.span),
+                format!("= {b} m is not between 0 and the container's height {height} m"),
+                Some("give a slice about one particle thick, e.g. \"4 mm\"".into()),
+            );
+            return None;
+        }
+        None if node.has("slice") => return None,
+        None => largest.clamp(1e-6, height),
+    };
+    let complete_after = context.removals.iter().map(|r| r.at).fold(0.0, f64::max);
+    Some(Calibration::BulkDensity {
+        container: name,
+        spec: BulkSpec {
+            base: base.to_array(),
+            up: up.to_array(),
+            // The polygon's corners lie on the circle of the diameter.
+            radius: 0.5 * diameter,
+            height,
+            volume: Vessel::Container { diameter, height }.volume(segments),
+            complete_after,
+            slice,
+            seed,
+        },
+    })
 }
 
 /// A wall named by `key`, of the kind `want` accepts; `kind` names that kind in the messages.

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use dustsim_core::math::DVec3;
 use dustsim_core::wall::mesh::TriangleMesh;
 use dustsim_core::wall::{Motion, Wall, WallShape};
-use dustsim_testers::geometry::{Drum, DrumEnds};
+use dustsim_testers::geometry::{Drum, DrumEnds, Vessel};
 
 use super::common::{material_index, positive, radius_of, unit_vector};
 use crate::scenario::diagnostics::Diagnostics;
@@ -33,10 +33,22 @@ pub(super) fn read_geometry(
         let kind = if preset.is_some() && !node.has("kind") {
             Some("drum".to_string())
         } else {
-            node.choice(d, "kind", &["plane", "cylinder", "mesh", "drum"])
+            node.choice(
+                d,
+                "kind",
+                &[
+                    "plane",
+                    "cylinder",
+                    "mesh",
+                    "drum",
+                    "tube",
+                    "container",
+                    "hopper",
+                ],
+            )
         };
         if kind.is_none() && !node.has("kind") && !node.has("preset") {
-            node.missing(d, "kind", "add kind = \"plane\", \"cylinder\", \"mesh\" or \"drum\" (or preset = \"en15051\")");
+            node.missing(d, "kind", "add kind = \"plane\", \"cylinder\", \"mesh\", \"drum\", \"tube\", \"container\" or \"hopper\" (or preset = \"en15051\")");
         }
         let material = material_index(&node, d, materials);
         let mut allowed: Vec<&str> = vec!["kind", "material", "motion", "preset"];
@@ -78,12 +90,17 @@ pub(super) fn read_geometry(
                 allowed.extend(DRUM_KEYS);
                 read_drum(&node, d, preset.is_some())
             }
+            Some(kind @ ("tube" | "container" | "hopper")) => {
+                allowed.extend(VESSEL_KEYS);
+                read_vessel(&node, d, kind)
+            }
             _ => None,
         };
         let default_pivot = match &shape {
             Some(Geometry::Analytic(WallShape::Cylinder { base, .. })) => *base,
             Some(Geometry::Analytic(WallShape::Plane { point, .. })) => *point,
             Some(Geometry::Mesh(MeshSource::Drum { base, .. }, _)) => *base,
+            Some(Geometry::Mesh(MeshSource::Vessel { base, .. }, _)) => *base,
             _ => DVec3::ZERO,
         };
         let motion = read_motion(&node, d, default_pivot);
@@ -141,6 +158,83 @@ const DRUM_KEYS: [&str; 10] = [
     "base",
     "radius",
 ];
+
+/// The keys of a generated vessel.
+const VESSEL_KEYS: [&str; 7] = [
+    "diameter",
+    "height",
+    "top_diameter",
+    "outlet_diameter",
+    "base",
+    "segments",
+    "radius",
+];
+
+/// A generated vessel (`kind = "tube"`, `"container"` or `"hopper"`): upright around the
+/// vertical through `base` (the centre of its bottom), normals inward.
+fn read_vessel(node: &Node<'_>, d: &mut Diagnostics, kind: &str) -> Option<Geometry> {
+    let base = node.vector(d, "base", Length).unwrap_or(DVec3::ZERO);
+    let height = node.required_quantity(d, "height", Length, "\"127 mm\"");
+    let segments = match node.count(d, "segments") {
+        Some(n) if (8..=4096).contains(&n) => n as usize,
+        Some(n) => {
+            d.error(
+                &node.path_of("segments"),
+                node.value("segments").and_then(|f| f.span),
+                format!("= {n} is outside 8 to 4096"),
+                Some("64 segments around make a smooth wall".into()),
+            );
+            return None;
+        }
+        None => 64,
+    };
+    let positive_length = |key: &str, d: &mut Diagnostics, example: &str| -> Option<f64> {
+        let v = node.required_quantity(d, key, Length, example)?;
+        positive(d, node, key, v, "a positive length").then_some(v)
+    };
+    let height = height.filter(|h| positive(d, node, "height", *h, "a positive length"))?;
+    let vessel = match kind {
+        "hopper" => Vessel::Hopper {
+            top_diameter: positive_length("top_diameter", d, "\"150 mm\"")?,
+            outlet_diameter: positive_length("outlet_diameter", d, "\"20 mm\"")?,
+            height,
+        },
+        _ => {
+            let diameter = radius_of(node, d, "\"50 mm\"")? * 2.0;
+            if kind == "tube" {
+                Vessel::Tube { diameter, height }
+            } else {
+                Vessel::Container { diameter, height }
+            }
+        }
+    };
+    let mesh = vessel.mesh(segments).and_then(|m| {
+        TriangleMesh::new(
+            m.vertices.iter().map(|v| *v + base).collect(),
+            m.triangles.clone(),
+        )
+        .map(|(m, _)| m)
+    });
+    match mesh {
+        Ok(mesh) => Some(Geometry::Mesh(
+            MeshSource::Vessel {
+                vessel,
+                base,
+                segments,
+            },
+            vec![(MeshPart::Whole, mesh)],
+        )),
+        Err(e) => {
+            d.error(
+                &node.path,
+                node.span.clone(),
+                format!("cannot be built: {e}"),
+                None,
+            );
+            None
+        }
+    }
+}
 
 fn read_mesh_file(node: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Option<Geometry> {
     if !node.has("file") {

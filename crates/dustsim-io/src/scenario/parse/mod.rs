@@ -113,8 +113,12 @@ fn read(root: &Node<'_>, d: &mut Diagnostics, base_dir: &Path) -> Option<Scenari
     let calibration = calibration::read_calibration(
         root,
         d,
-        &walls,
-        &shapes,
+        &calibration::Context {
+            walls: &walls,
+            meshes: &meshes,
+            shapes: &shapes,
+            removals: &removals,
+        },
         simulation.as_ref().map(|s| s.gravity),
         simulation.as_ref().map_or(1, |s| s.seed),
     );

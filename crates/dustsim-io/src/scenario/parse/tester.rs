@@ -172,7 +172,9 @@ fn describe(
                 generated: true,
             })
         }
-        Some(MeshSource::File { .. }) => read_own(node, d, walls, meshes),
+        Some(MeshSource::File { .. } | MeshSource::Vessel { .. }) => {
+            read_own(node, d, walls, meshes)
+        }
         None => match walls.iter().find(|(n, _)| *n == name).map(|(_, w)| w.shape) {
             Some(WallShape::Cylinder {
                 base,

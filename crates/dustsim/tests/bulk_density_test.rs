@@ -1,0 +1,159 @@
+//! The loose-poured bulk density test end to end (`[calibration] test = "bulk-density"`),
+//! scaled down so that a run takes seconds: a 40 mm cup 40 mm deep (50 ml) filled through a
+//! hopper from 20 mm above its rim, struck off at 1.2 s. What the checks hold to: a bulk
+//! density and solid fraction in the range of loose random packings of spheres (about 0.55 to
+//! 0.62 solid; less near the walls of so small a cup), the source paper's Figure 2 trend (the
+//! bulk density falls as rolling friction rises), the result's fields as defined, the run
+//! ending by itself, and clear messages for a bad section.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{dustsim, root, s, scratch, stderr};
+
+fn small_bulk(dir: &Path, rolling: f64) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("examples/bulk-density-test/scenario.toml"))
+        .unwrap()
+        .replace("duration = \"6 s\"", "duration = \"3 s\"")
+        .replacen(
+            "rolling_friction = 0.05 ",
+            &format!("rolling_friction = {rolling} "),
+            1,
+        )
+        .replace(
+            "diameter = \"100 mm\"\nheight = \"127.3 mm\"",
+            "diameter = \"40 mm\"\nheight = \"40 mm\"",
+        )
+        .replace("top_diameter = \"200 mm\"", "top_diameter = \"80 mm\"")
+        .replace("outlet_diameter = \"60 mm\"", "outlet_diameter = \"26 mm\"")
+        .replace("height = \"120 mm\"", "height = \"50 mm\"")
+        .replace("base = [0, 0, \"177.3 mm\"]", "base = [0, 0, \"60 mm\"]")
+        .replace("count = 23000", "count = 1500")
+        .replace(
+            "base = [0, 0, \"300 mm\"], axis = [0, 0, 1], radius = \"95 mm\", length = \"500 mm\"",
+            "base = [0, 0, \"112 mm\"], axis = [0, 0, 1], radius = \"38 mm\", length = \"100 mm\"",
+        )
+        .replace("at = \"3 s\"", "at = \"1.2 s\"")
+        .replace("above = \"127.3 mm\"", "above = \"40 mm\"");
+    let path = dir.join(format!("bulk-{rolling}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn run(dir: &Path, scenario: &Path) -> PathBuf {
+    let out = dir.join(scenario.file_stem().unwrap());
+    let o = dustsim(
+        &["run", s(scenario), "--out", s(&out), "--threads", "1"],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    out
+}
+
+fn result(out: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(out.join("analysis/result.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(json["test"], "bulk-density");
+    json
+}
+
+#[test]
+fn bulk_density_of_poured_spheres_and_its_fall_with_rolling_friction() {
+    let dir = scratch("bulk");
+    let (low, high) = (small_bulk(&dir, 0.01), small_bulk(&dir, 0.2));
+    let (a, b) = std::thread::scope(|scope| {
+        let first = scope.spawn(|| run(&dir, &low));
+        let b = run(&dir, &high);
+        (first.join().unwrap(), b)
+    });
+    let (ra, rb) = (result(&a), result(&b));
+    let density = |r: &serde_json::Value| r["values"]["bulk_density"].as_f64().unwrap();
+    let solid = |r: &serde_json::Value| r["values"]["solid_fraction"].as_f64().unwrap();
+    // Loose packings of equal spheres, less dense in a cup ten spheres across.
+    for r in [&ra, &rb] {
+        assert!(solid(r) > 0.45 && solid(r) < 0.64, "{r}");
+        assert_eq!(r["warnings"].as_array().unwrap().len(), 0, "{r}");
+        // Bulk density = particle density x solid fraction (all of one material).
+        assert!(
+            (density(r) - 950.0 * solid(r)).abs() < 1e-6 * density(r),
+            "{r}"
+        );
+        // mass / volume, as defined.
+        let v = &r["values"];
+        let by_definition = v["mass"].as_f64().unwrap() / v["container_volume"].as_f64().unwrap();
+        assert!((by_definition - density(r)).abs() < 1e-9 * density(r));
+    }
+    // The 64-sided cup of 40 mm by 40 mm.
+    let volume = ra["values"]["container_volume"].as_f64().unwrap();
+    let polygon = 32.0 * 0.02f64.powi(2) * (std::f64::consts::TAU / 64.0).sin() * 0.04;
+    assert!((volume - polygon).abs() < 1e-15, "{volume}");
+    // Figure 2's trend.
+    assert!(
+        density(&rb) < density(&ra) - 10.0,
+        "{} -> {}",
+        density(&ra),
+        density(&rb)
+    );
+
+    // The run ended by itself after the strike-off; the packing profile's slices average to
+    // the whole container's solid fraction.
+    let log = std::fs::read_to_string(a.join("run.log")).unwrap();
+    assert!(log.contains("the test is complete at t = "), "{log}");
+    let t = ra["time_s"].as_f64().unwrap();
+    assert!(t > 1.2 && t < 3.0, "{t}");
+    let csv = std::fs::read_to_string(a.join("analysis/packing-profile.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("height_m,solid_fraction"));
+    let slices: Vec<f64> = lines
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(slices.len(), 8); // 40 mm in 5 mm slices
+    let mean = slices.iter().sum::<f64>() / slices.len() as f64;
+    // (A body inside may reach above the rim by up to its radius: that part is left out of
+    // the slices.)
+    assert!((mean - solid(&ra)).abs() < 0.03, "{mean} {}", solid(&ra));
+    for file in ["container.png", "packing-profile.png"] {
+        let bytes = std::fs::read(a.join("analysis").join(file)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{file}");
+    }
+    // Analysed again: the same result.
+    let o = dustsim(&["analyse", s(&a)], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(result(&a)["values"], ra["values"]);
+}
+
+#[test]
+fn a_bad_bulk_density_section_is_named() {
+    let dir = scratch("bulk-bad");
+    let file = small_bulk(&dir, 0.05);
+    let text = std::fs::read_to_string(&file).unwrap();
+    for (from, to, says) in [
+        (
+            "container = \"cup\"",
+            "container = \"cups\"",
+            "did you mean \"cup\"",
+        ),
+        (
+            "container = \"cup\"",
+            "container = \"hopper\"",
+            "calibration.container",
+        ),
+        ("slice = \"5 mm\"", "slice = \"1 m\"", "calibration.slice"),
+        (
+            "kind = \"hopper\"",
+            "kind = \"hoper\"",
+            "did you mean \"hopper\"",
+        ),
+        (
+            "outlet_diameter = \"26 mm\"",
+            "outlet_diameter = \"-26 mm\"",
+            "outlet_diameter",
+        ),
+    ] {
+        std::fs::write(&file, text.replace(from, to)).unwrap();
+        let o = dustsim(&["check", s(&file)], &dir);
+        assert_eq!(o.status.code(), Some(2), "{to}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{to}: {}", stderr(&o));
+    }
+}
