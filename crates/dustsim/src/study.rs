@@ -320,7 +320,27 @@ fn summary_of(dir: &Path) -> Option<SummaryFile> {
     serde_json::from_str(&text).ok()
 }
 
+/// A laboratory test's result (`analysis/result.json`): the test's name and its values.
+fn test_result_of(dir: &Path) -> Option<(String, serde_json::Map<String, serde_json::Value>)> {
+    let text = std::fs::read_to_string(dir.join("analysis/result.json")).ok()?;
+    let json: serde_json::Value = serde_json::from_str(&text).ok()?;
+    Some((
+        json["test"].as_str()?.to_string(),
+        json["values"].as_object()?.clone(),
+    ))
+}
+
 fn one_line(dir: &Path) -> String {
+    if let Some((test, values)) = test_result_of(dir) {
+        let key = match test.as_str() {
+            "slump" => "angle_of_repose",
+            _ => "bulk_density",
+        };
+        return match values.get(key).and_then(|v| v.as_f64()) {
+            Some(x) => format!("{test}: {key} {x:.4}"),
+            None => format!("{test}: no {key}"),
+        };
+    }
     match summary_of(dir) {
         Some(s) => {
             let s = s.summary;
@@ -359,8 +379,17 @@ const COLUMNS: [&str; 13] = [
     "in_flight_percent",
 ];
 
-/// Writes `study.csv` and `study.md`; returns the Markdown table.
+/// Writes `study.csv` and `study.md`; returns the Markdown table. A study of a laboratory test
+/// (its points write `analysis/result.json`) has the test's values as columns, sorted by
+/// name; a drum study the drum metrics ([`COLUMNS`]).
 fn write_tables(out: &Path, axes: &[String], points: &[StudyPoint]) -> Result<String, Failure> {
+    let lab: Option<Vec<String>> = points
+        .iter()
+        .find_map(|p| test_result_of(&out.join(&p.name)))
+        .map(|(_, values)| values.keys().cloned().collect());
+    if let Some(columns) = lab {
+        return write_test_tables(out, axes, points, &columns);
+    }
     let mut csv = String::new();
     let header: Vec<String> = std::iter::once("point".to_string())
         .chain(axes.iter().cloned())
@@ -408,6 +437,48 @@ fn write_tables(out: &Path, axes: &[String], points: &[StudyPoint]) -> Result<St
         };
         let row: Vec<String> = std::iter::once(p.name.clone())
             .chain(p.values.iter().cloned())
+            .chain(cells)
+            .collect();
+        let _ = writeln!(csv, "{}", row.join(","));
+        let _ = writeln!(md, "| {} |", row[1..].join(" | "));
+    }
+    for (name, text) in [("study.csv", &csv), ("study.md", &md)] {
+        let path = out.join(name);
+        std::fs::write(&path, text)
+            .map_err(|e| Failure::run(format!("{}: {e}", path.display())))?;
+    }
+    Ok(md)
+}
+
+/// [`write_tables`] for a laboratory test: the state and the result file's `columns`.
+fn write_test_tables(
+    out: &Path,
+    axes: &[String],
+    points: &[StudyPoint],
+    columns: &[String],
+) -> Result<String, Failure> {
+    let header: Vec<String> = std::iter::once("point".to_string())
+        .chain(axes.iter().cloned())
+        .chain(std::iter::once("state".to_string()))
+        .chain(columns.iter().cloned())
+        .collect();
+    let mut csv = format!("{}\n", header.join(","));
+    let mut md = format!(
+        "| {} |\n|{}\n",
+        header[1..].join(" | "),
+        "---|".repeat(header.len() - 1)
+    );
+    for p in points {
+        let dir = out.join(&p.name);
+        let values = test_result_of(&dir).map(|(_, v)| v).unwrap_or_default();
+        let cells = columns.iter().map(|c| match values.get(c) {
+            Some(serde_json::Value::Number(x)) => x.to_string(),
+            Some(serde_json::Value::Null) | None => String::new(),
+            Some(other) => other.to_string(),
+        });
+        let row: Vec<String> = std::iter::once(p.name.clone())
+            .chain(p.values.iter().cloned())
+            .chain(std::iter::once(State::of(&dir).name().to_string()))
             .chain(cells)
             .collect();
         let _ = writeln!(csv, "{}", row.join(","));

@@ -4,7 +4,8 @@
 //! density and solid fraction in the range of loose random packings of spheres (about 0.55 to
 //! 0.62 solid; less near the walls of so small a cup), the source paper's Figure 2 trend (the
 //! bulk density falls as rolling friction rises), the result's fields as defined, the run
-//! ending by itself, and clear messages for a bad section.
+//! ending by itself, a study gathering the results into one table, and clear messages for a
+//! bad section.
 
 mod common;
 
@@ -61,12 +62,42 @@ fn result(out: &Path) -> serde_json::Value {
 #[test]
 fn bulk_density_of_poured_spheres_and_its_fall_with_rolling_friction() {
     let dir = scratch("bulk");
-    let (low, high) = (small_bulk(&dir, 0.01), small_bulk(&dir, 0.2));
-    let (a, b) = std::thread::scope(|scope| {
-        let first = scope.spawn(|| run(&dir, &low));
-        let b = run(&dir, &high);
-        (first.join().unwrap(), b)
-    });
+    // Through a study: the two points run at once, one thread each, and their results are
+    // gathered into one table.
+    let base = small_bulk(&dir, 0.05);
+    let study = dir.join("study.toml");
+    std::fs::write(
+        &study,
+        format!(
+            "base = {:?}\n\n[[axis]]\nname = \"rolling\"\nkey = \"interactions[0].rolling_friction\"\nvalues = [0.01, 0.2]\n",
+            s(&base)
+        ),
+    )
+    .unwrap();
+    let runs = dir.join("runs");
+    let o = dustsim(
+        &["study", s(&study), "--out", s(&runs), "--jobs", "2"],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = std::fs::read_to_string(runs.join("study.csv")).unwrap();
+    let mut lines = table.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&header[..3], ["point", "rolling", "state"], "{table}");
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2, "{table}");
+    let (a, b) = (runs.join(rows[0][0]), runs.join(rows[1][0]));
+    assert_eq!(rows[0][1], "0.01");
+    assert_eq!(rows[1][1], "0.2");
+    let column = header.iter().position(|h| *h == "bulk_density").unwrap();
+    for (row, dir) in rows.iter().zip([&a, &b]) {
+        assert_eq!(row[2], "finished", "{table}");
+        let value: f64 = row[column].parse().unwrap();
+        assert_eq!(
+            value,
+            result(dir)["values"]["bulk_density"].as_f64().unwrap()
+        );
+    }
     let (ra, rb) = (result(&a), result(&b));
     let density = |r: &serde_json::Value| r["values"]["bulk_density"].as_f64().unwrap();
     let solid = |r: &serde_json::Value| r["values"]["solid_fraction"].as_f64().unwrap();
