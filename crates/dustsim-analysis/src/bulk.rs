@@ -221,14 +221,14 @@ impl BulkAnalysis {
 
     /// `result.json`.
     pub fn result_json(&self) -> String {
-        let values = BTreeMap::from([
-            ("bulk_density", self.bulk_density),
-            ("solid_fraction", self.solid_fraction),
-            ("mass", self.mass),
-            ("container_volume", self.spec.volume),
-            ("bodies", self.bodies as f64),
-            ("particle_density", self.particle_density),
-        ]);
+        let values = serde_json::json!({
+            "bulk_density": self.bulk_density,
+            "solid_fraction": self.solid_fraction,
+            "mass": self.mass,
+            "container_volume": self.spec.volume,
+            "bodies": self.bodies,
+            "particle_density": self.particle_density,
+        });
         let units = BTreeMap::from([
             ("bulk_density", "kg/m^3"),
             ("solid_fraction", "1"),

@@ -471,18 +471,30 @@ fn write_test_tables(
     for p in points {
         let dir = out.join(&p.name);
         let values = test_result_of(&dir).map(|(_, v)| v).unwrap_or_default();
-        let cells = columns.iter().map(|c| match values.get(c) {
-            Some(serde_json::Value::Number(x)) => x.to_string(),
+        // The CSV keeps every digit; the Markdown table five significant ones.
+        let cell = |c: &String, short: bool| match values.get(c) {
+            Some(serde_json::Value::Number(x)) => match (x.as_f64(), x.is_f64() && short) {
+                (Some(v), true) if v != 0.0 => format!("{v:.4e}")
+                    .parse::<f64>()
+                    .map_or_else(|_| x.to_string(), |r| r.to_string()),
+                _ => x.to_string(),
+            },
             Some(serde_json::Value::Null) | None => String::new(),
             Some(other) => other.to_string(),
-        });
-        let row: Vec<String> = std::iter::once(p.name.clone())
-            .chain(p.values.iter().cloned())
-            .chain(std::iter::once(State::of(&dir).name().to_string()))
-            .chain(cells)
+        };
+        let lead = || {
+            std::iter::once(p.name.clone())
+                .chain(p.values.iter().cloned())
+                .chain(std::iter::once(State::of(&dir).name().to_string()))
+        };
+        let row: Vec<String> = lead()
+            .chain(columns.iter().map(|c| cell(c, false)))
+            .collect();
+        let short: Vec<String> = lead()
+            .chain(columns.iter().map(|c| cell(c, true)))
             .collect();
         let _ = writeln!(csv, "{}", row.join(","));
-        let _ = writeln!(md, "| {} |", row[1..].join(" | "));
+        let _ = writeln!(md, "| {} |", short[1..].join(" | "));
     }
     for (name, text) in [("study.csv", &csv), ("study.md", &md)] {
         let path = out.join(name);

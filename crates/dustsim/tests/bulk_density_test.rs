@@ -42,16 +42,6 @@ fn small_bulk(dir: &Path, rolling: f64) -> PathBuf {
     path
 }
 
-fn run(dir: &Path, scenario: &Path) -> PathBuf {
-    let out = dir.join(scenario.file_stem().unwrap());
-    let o = dustsim(
-        &["run", s(scenario), "--out", s(&out), "--threads", "1"],
-        dir,
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    out
-}
-
 fn result(out: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(out.join("analysis/result.json")).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
