@@ -438,6 +438,7 @@ pub(crate) mod tests {
             drum: Some(en15051()),
             slump: None,
             bulk: None,
+            drop: None,
             gravity: [0.0, 0.0, -9.81],
             walls: Vec::new(),
             metrics: MetricSettings::default(),

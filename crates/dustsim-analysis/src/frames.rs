@@ -67,6 +67,9 @@ pub struct FramesHeader {
     /// The bulk density test, when the run is one.
     #[serde(default)]
     pub bulk: Option<crate::bulk::BulkSpec>,
+    /// The drop test, when the run is one.
+    #[serde(default)]
+    pub drop: Option<crate::drop_test::DropSpec>,
     /// Gravity, m/s^2.
     pub gravity: [f64; 3],
     /// Names of the run's walls, in the order of the CSV's wall columns.
@@ -387,6 +390,7 @@ mod tests {
             drum: None,
             slump: None,
             bulk: None,
+            drop: None,
             gravity: [0.0, 0.0, -9.81],
             walls: vec!["plate".into()],
             metrics: Default::default(),

@@ -42,6 +42,7 @@
 pub mod analyse;
 pub mod bulk;
 pub mod collisions;
+pub mod drop_test;
 pub mod drum;
 pub mod energy;
 pub mod figures;

@@ -1177,6 +1177,7 @@ mod tests {
             drum: None,
             slump: None,
             bulk: None,
+            drop: None,
             gravity: [0.0, 0.0, -9.81],
             walls: vec![],
             metrics: Default::default(),

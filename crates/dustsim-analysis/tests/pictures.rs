@@ -106,6 +106,7 @@ fn synthetic(
         drum: Some(drum.clone()),
         slump: None,
         bulk: None,
+        drop: None,
         gravity: [0.0, 0.0, -9.81],
         walls: vec![],
         metrics: Default::default(),

@@ -66,6 +66,7 @@ fn report() -> Report {
         drum: Some(drum.clone()),
         slump: None,
         bulk: None,
+        drop: None,
         gravity: [0.0, 0.0, -9.81],
         walls: vec![],
         metrics: Default::default(),

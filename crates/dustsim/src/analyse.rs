@@ -9,6 +9,7 @@ use dustsim_analysis::analyse::{
     ANALYSIS_DIR, DrumAnalysis, FRAMES_FILE, TABLE_FILES, analyse_drum,
 };
 use dustsim_analysis::bulk::{BULK_FILES, analyse_bulk};
+use dustsim_analysis::drop_test::{DROP_FILES, analyse_drop};
 use dustsim_analysis::figures::{DEFAULT_PICTURE_TIMES, PLOT_FILES, picture_files, picture_frames};
 use dustsim_analysis::frames::Frame;
 use dustsim_analysis::frames::FramesReader;
@@ -55,6 +56,20 @@ pub fn write_test(folder: &mut RunFolder, measured: Option<&Path>) -> Result<Str
     let header = FramesReader::open(&folder.dir().join(FRAMES_FILE))
         .map_err(|e| fail(&e))?
         .header;
+    if header.drop.is_some() {
+        if measured.is_some() {
+            return Err(Failure::input(
+                "--measured-profile: the run is a drop test, not a slump test",
+            ));
+        }
+        let analysis = analyse_drop(folder.dir()).map_err(|e| fail(&e))?;
+        folder.create_dir(ANALYSIS_DIR).map_err(|e| fail(&e))?;
+        for name in DROP_FILES {
+            folder.claim(name).map_err(|e| fail(&e))?;
+        }
+        analysis.write(folder.dir()).map_err(|e| fail(&e))?;
+        return Ok(analysis.summary_text());
+    }
     if header.bulk.is_some() {
         if measured.is_some() {
             return Err(Failure::input(
@@ -91,7 +106,7 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
             ))
         })?
         .header;
-    if header.slump.is_some() || header.bulk.is_some() {
+    if header.slump.is_some() || header.bulk.is_some() || header.drop.is_some() {
         let mut folder = RunFolder::open(&args.dir).map_err(|e| Failure::input(e.to_string()))?;
         let text = write_test(&mut folder, args.measured_profile.as_deref())?;
         say!("{text}");

@@ -180,6 +180,10 @@ impl Bodies {
                 Calibration::BulkDensity { spec, .. } => Some(spec.clone()),
                 _ => None,
             }),
+            drop: scenario.calibration.as_ref().and_then(|c| match c {
+                Calibration::Drop { spec, .. } => Some(spec.clone()),
+                _ => None,
+            }),
             gravity: scenario.simulation.gravity.to_array(),
             walls,
             metrics: scenario

@@ -16,7 +16,8 @@ fn scenario(dir: &std::path::Path) -> std::path::PathBuf {
             "region = { box = { min = [\"-50 mm\", \"-50 mm\", \"2 mm\"], max = [\"50 mm\", \"50 mm\", \"12 mm\"] } }",
             "region = { box = { min = [\"-20 mm\", \"-20 mm\", \"1 mm\"], max = [\"20 mm\", \"20 mm\", \"9 mm\"] } }\n\n[[fill]]\nshape = \"pellet\"\ncount = 50\narrangement = \"lattice\"\nregion = { box = { min = [\"-20 mm\", \"-20 mm\", \"12 mm\"], max = [\"20 mm\", \"20 mm\", \"20 mm\"] } }\n\n[[remove]]\nat = \"20 ms\"\nabove = \"9 mm\"",
         )
-        .replace("checkpoint_every = \"0.1 s\"", "checkpoint_every = false\nframes_every = \"5 ms\"");
+        .replace("checkpoint_every = \"0.1 s\"", "checkpoint_every = false")
+        .replace("frames_every = \"1 ms\"", "frames_every = \"5 ms\"");
     let path = dir.join("remove.toml");
     std::fs::write(&path, text).unwrap();
     path
@@ -107,10 +108,15 @@ fn a_bad_removal_is_named() {
     let dir = scratch("remove-bad");
     let file = scenario(&dir);
     let text = std::fs::read_to_string(&file).unwrap();
-    std::fs::write(&file, text.replace("at = \"20 ms\"", "at = \"2 s\"")).unwrap();
+    std::fs::write(&file, text.replace("at = \"20 ms\"", "at = \"-2 s\"")).unwrap();
     let o = dustsim(&["check", s(&file)], &dir);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("remove[0].at"), "{}", stderr(&o));
+    // After the run's end: a warning, and the run goes on.
+    std::fs::write(&file, text.replace("at = \"20 ms\"", "at = \"2 s\"")).unwrap();
+    let o = dustsim(&["check", s(&file)], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("after the run's end"), "{}", stderr(&o));
     std::fs::write(&file, text.replace("above = \"9 mm\"", "")).unwrap();
     let o = dustsim(&["check", s(&file)], &dir);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));

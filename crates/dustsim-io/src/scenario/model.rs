@@ -118,6 +118,13 @@ pub enum Calibration {
         /// The test as the analysis sees it.
         spec: dustsim_analysis::bulk::BulkSpec,
     },
+    /// The drop test: restitution from rebound heights.
+    Drop {
+        /// The `[geometry.NAME]` plane that is the plate.
+        plate: String,
+        /// The test as the analysis sees it.
+        spec: dustsim_analysis::drop_test::DropSpec,
+    },
 }
 
 /// A removal: `[[remove]]`. At time `at` every body whose centre (a clump's centre of mass)

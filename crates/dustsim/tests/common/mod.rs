@@ -36,7 +36,7 @@ pub fn root() -> PathBuf {
 pub fn short_drop_test_text(duration: &str) -> String {
     include_str!("../../../../examples/drop-test/scenario.toml")
         .replace("duration = \"0.5 s\"", &format!("duration = \"{duration}\""))
-        .replace("region = { box = { min = [\"-50 mm\", \"-50 mm\", \"245 mm\"], max = [\"50 mm\", \"50 mm\", \"255 mm\"] } }",
+        .replace("region = { box = { min = [\"-100 mm\", \"-100 mm\", \"245 mm\"], max = [\"100 mm\", \"100 mm\", \"255 mm\"] } }",
                  "region = { box = { min = [\"-50 mm\", \"-50 mm\", \"2 mm\"], max = [\"50 mm\", \"50 mm\", \"12 mm\"] } }")
 }
 

@@ -5,6 +5,7 @@
 //! density test (a generated container; `dustsim_analysis::bulk`).
 
 use dustsim_analysis::bulk::BulkSpec;
+use dustsim_analysis::drop_test::DropSpec;
 use dustsim_analysis::heap::SlumpSpec;
 use dustsim_core::math::DVec3;
 use dustsim_core::wall::{Motion, Wall, WallShape};
@@ -17,6 +18,9 @@ use crate::units::Dimension::*;
 
 /// The keys of a slump test's `[calibration]`.
 const SLUMP_KEYS: [&str; 6] = ["test", "tube", "floor", "profile_bin", "sectors", "flank"];
+
+/// The keys of a drop test's `[calibration]`.
+const DROP_KEYS: [&str; 3] = ["test", "plate", "selection"];
 
 /// The keys of a bulk density test's `[calibration]`.
 const BULK_KEYS: [&str; 3] = ["test", "container", "slice"];
@@ -50,13 +54,71 @@ pub(super) fn read_calibration(
         node.missing(d, "test", "add test = \"slump\"");
         return None;
     }
-    let test = node.choice(d, "test", &["slump", "bulk-density"])?;
+    let test = node.choice(d, "test", &["slump", "bulk-density", "drop"])?;
     let (out, keys): (_, &[&str]) = match test.as_str() {
         "slump" => (slump(&node, d, walls, shapes, gravity, seed), &SLUMP_KEYS),
+        "drop" => (drop(&node, d, walls, gravity, seed), &DROP_KEYS),
         _ => (bulk_density(&node, d, context, gravity, seed), &BULK_KEYS),
     };
     node.finish(d, keys);
     out
+}
+
+fn drop(
+    node: &Node<'_>,
+    d: &mut Diagnostics,
+    walls: &[(String, Wall)],
+    gravity: Option<DVec3>,
+    seed: u64,
+) -> Option<Calibration> {
+    let g = gravity?;
+    if g.length() == 0.0 {
+        d.error(
+            &node.path_of("test"),
+            node.value("test").and_then(|f| f.span),
+            "= \"drop\" needs gravity, but [simulation] gravity is zero",
+            None,
+        );
+        return None;
+    }
+    let up = -g.normalize();
+    let level = |w: &Wall| matches!(w.shape, WallShape::Plane { normal, .. } if normal.dot(up) > 1.0 - 1e-9);
+    let plate = named_wall(
+        node,
+        d,
+        "plate",
+        walls,
+        level,
+        "a level plane (kind = \"plane\", normal against gravity)",
+    );
+    let selection = match node.quantity(d, "selection", Dimensionless) {
+        Some(x) if x > 0.0 && x < 1.0 => x,
+        Some(x) => {
+            d.error(
+                &node.path_of("selection"),
+                node.value("selection").and_then(|f| f.span),
+                format!("= {x} is not a share between 0 and 1"),
+                Some("selection = 0.1 keeps rebounds whose sideways speed and spin are below a tenth of their vertical speed".into()),
+            );
+            return None;
+        }
+        None if node.has("selection") => return None,
+        None => 0.1,
+    };
+    let (name, wall) = plate?;
+    let WallShape::Plane { point, .. } = wall.shape else {
+        return None;
+    };
+    Some(Calibration::Drop {
+        plate: name.to_string(),
+        spec: DropSpec {
+            plate: point.to_array(),
+            up: up.to_array(),
+            gravity: g.length(),
+            selection,
+            seed,
+        },
+    })
 }
 
 fn bulk_density(

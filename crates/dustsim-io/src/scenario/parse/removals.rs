@@ -21,15 +21,25 @@ pub(super) fn read_removals(
     let mut out = Vec::new();
     for node in root.children(d, "remove") {
         let at = node.required_quantity(d, "at", Time, "\"1 s\"");
-        if let Some(t) = at
-            && !(0.0..=duration).contains(&t)
-        {
-            d.error(
-                &node.path_of("at"),
-                node.value("at").and_then(|f| f.span),
-                format!("= {t} s is outside the run (0 to {duration} s)"),
-                Some("give a time within [simulation] duration".into()),
-            );
+        match at {
+            Some(t) if t < 0.0 => {
+                d.error(
+                    &node.path_of("at"),
+                    node.value("at").and_then(|f| f.span),
+                    format!("= {t} s is before the run's start"),
+                    Some("give a time from 0 s on".into()),
+                );
+            }
+            // After the end: it does not happen (a run shortened, say); said, not refused.
+            Some(t) if t > duration => {
+                d.warning(
+                    &node.path_of("at"),
+                    node.value("at").and_then(|f| f.span),
+                    format!("= {t} s is after the run's end ({duration} s): nothing is removed"),
+                    Some("give a time within [simulation] duration".into()),
+                );
+            }
+            _ => {}
         }
         let region = match (node.has("above"), node.has("region")) {
             (true, true) => {
