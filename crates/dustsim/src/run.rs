@@ -1064,8 +1064,12 @@ fn run_loop<L: ForceLaw>(
             complete_due.due(step);
         }
         let finished = step >= total_steps || complete;
-        // A finished run's frames end with its final state (the analysis reads it).
-        if finished && let Some(f) = frames.as_mut().filter(|f| f.last_step != Some(step)) {
+        // A finished laboratory test's frames end with its final state (its analysis reads
+        // the last frame; a drum's frames stay on their grid).
+        if finished
+            && scenario.calibration.is_some()
+            && let Some(f) = frames.as_mut().filter(|f| f.last_step != Some(step))
+        {
             f.append(&world, scenario, &wall_names)
                 .map_err(|e| io_failure(&out, e))?;
             f.last_step = Some(step);
