@@ -12,8 +12,9 @@
 //! frames around it); a rebound is *near-vertical without spin* when, at its top, the horizontal speed is
 //! below `selection` times the take-off speed sqrt(2 g h) and the spin (from the change of
 //! orientation between the frames around the top) times the body's bounding radius is below
-//! the same share of it. Spheres' spins are not in the frames: for them only the horizontal
-//! speed selects.
+//! the same share of it (the spin recorded in the frames; in files of format 1, which have
+//! none, a clump's from the change of orientation between the frames around the top, and for
+//! spheres only the horizontal speed selects).
 
 use std::path::{Path, PathBuf};
 
@@ -185,16 +186,21 @@ pub fn drops_of(header: &FramesHeader, spec: &DropSpec, frames: &[Frame]) -> Dro
             let horizontal = (v - v.dot(up) * up).length();
             let take_off = (2.0 * spec.gravity * h.max(0.0)).sqrt();
             let shape = &header.shapes[header.shape[b] as usize];
-            let spin = (!shape.sphere && k > 0 && k + 1 < present.len()).then(|| {
-                let (before, after) = (present[k - 1], present[k + 1]);
-                let dt = after.time - before.time;
-                let omega = angle_between(before.orientation[b], after.orientation[b]) / dt;
-                let reach = header
-                    .spheres_of(b, DVec3::ZERO, DQuat::IDENTITY)
-                    .map(|(x, r)| x.length() + r)
-                    .fold(0.0, f64::max);
-                omega * reach
-            });
+            let reach = header
+                .spheres_of(b, DVec3::ZERO, DQuat::IDENTITY)
+                .map(|(x, r)| x.length() + r)
+                .fold(0.0, f64::max);
+            // The spin: recorded in the frames (format 2), or for a clump from the change of
+            // orientation between the frames around the top.
+            let spin = if header.angular_velocity {
+                Some(f.angular_velocity[b].length() * reach)
+            } else {
+                (!shape.sphere && k > 0 && k + 1 < present.len()).then(|| {
+                    let (before, after) = (present[k - 1], present[k + 1]);
+                    let dt = after.time - before.time;
+                    angle_between(before.orientation[b], after.orientation[b]) / dt * reach
+                })
+            };
             drop.rebound_height = Some(h);
             drop.rebound_time = Some(f.time);
             drop.restitution = (drop_height > 0.0).then(|| (h.max(0.0) / drop_height).sqrt());
@@ -292,7 +298,7 @@ impl DropAnalysis {
                 "drop_height": "the height in the first frame",
                 "rebound_height": "the height at the top of the first rebound: the last frame at which the centre of mass still rises, after it first moved up again following its first impact",
                 "restitution": "sqrt(rebound height / drop height); mean and sample standard deviation over the bodies",
-                "selected": "rebounds whose horizontal speed, and (clumps) spin times bounding radius, at the top are below `selection` times the take-off speed sqrt(2 g rebound height)",
+                "selected": "rebounds whose horizontal speed, and spin times bounding radius, at the top are below `selection` times the take-off speed sqrt(2 g rebound height)",
             },
             "settings": self.spec,
             "warnings": self.warnings(),

@@ -363,6 +363,10 @@ pub fn present_bodies(frame: &Frame, header: &FramesHeader) -> (Frame, FramesHea
         position: keep.iter().map(|&b| frame.position[b]).collect(),
         velocity: keep.iter().map(|&b| frame.velocity[b]).collect(),
         orientation: keep.iter().map(|&b| frame.orientation[b]).collect(),
+        angular_velocity: keep
+            .iter()
+            .filter_map(|&b| frame.angular_velocity.get(b).copied())
+            .collect(),
         ..frame.clone()
     };
     (frame, header)
@@ -439,6 +443,7 @@ pub(crate) mod tests {
             slump: None,
             bulk: None,
             drop: None,
+            angular_velocity: false,
             gravity: [0.0, 0.0, -9.81],
             walls: Vec::new(),
             metrics: MetricSettings::default(),
@@ -463,6 +468,7 @@ pub(crate) mod tests {
             position: bodies.iter().map(|b| b.0).collect(),
             velocity: bodies.iter().map(|b| b.1).collect(),
             orientation: vec![DQuat::IDENTITY; bodies.len()],
+            angular_velocity: vec![DVec3::ZERO; bodies.len()],
         }
     }
 

@@ -6,8 +6,10 @@
 //! `u64` step, `f64` time (s), `f64` drum rotation angle (rad, positive in the direction of
 //! rotation; 0 without a drum), one `u64` per impact kind (new contacts since the start), then
 //! per body its centre of mass (3 x `f32`, m), velocity (3 x `f32`, m/s) and orientation (4 x
-//! `f32`, quaternion x, y, z, w; the identity for spheres). Fixed-size records let a resumed run
-//! cut the file at the resume step exactly.
+//! `f32`, quaternion x, y, z, w; the identity for spheres) and, in format 2 when the header's
+//! `angular_velocity` is set, its angular velocity (3 x `f32`, rad/s). Fixed-size records let a
+//! resumed run cut the file at the resume step exactly. Format 1 files (no angular velocity)
+//! are read, and a resumed run goes on writing them in their own layout.
 
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
@@ -20,8 +22,8 @@ use crate::tester::DrumSpec;
 
 /// The file's first bytes.
 pub const MAGIC: &[u8; 16] = b"DUSTSIM-FRAMES\0\0";
-/// The format version this code writes and reads.
-pub const VERSION: u32 = 1;
+/// The format version this code writes (it reads 1 and 2).
+pub const VERSION: u32 = 2;
 
 /// A particle shape: its spheres in the body frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -77,6 +79,10 @@ pub struct FramesHeader {
     /// The thresholds of the drum metrics the run asked for.
     #[serde(default)]
     pub metrics: crate::tester::MetricSettings,
+    /// Whether each body's record ends with its angular velocity (format 2; files of format 1
+    /// have none).
+    #[serde(default)]
+    pub angular_velocity: bool,
 }
 
 impl FramesHeader {
@@ -85,9 +91,14 @@ impl FramesHeader {
         self.shape.len()
     }
 
+    /// Bytes of one body in a record.
+    pub fn body_len(&self) -> usize {
+        if self.angular_velocity { 52 } else { 40 }
+    }
+
     /// Bytes of one record.
     pub fn record_len(&self) -> usize {
-        24 + 8 * self.impact_kinds.len() + 40 * self.bodies()
+        24 + 8 * self.impact_kinds.len() + self.body_len() * self.bodies()
     }
 
     /// The member spheres of body `b` at centre `x` and orientation `q`: (centre, radius).
@@ -118,6 +129,8 @@ pub struct Frame {
     pub velocity: Vec<DVec3>,
     /// Orientation of each body.
     pub orientation: Vec<DQuat>,
+    /// Angular velocity of each body, rad/s (zero in files without it).
+    pub angular_velocity: Vec<DVec3>,
 }
 
 /// Problems reading or writing frames.
@@ -152,7 +165,8 @@ fn encode_header(header: &FramesHeader) -> Vec<u8> {
     let json = serde_json::to_vec(header).expect("the header serialises");
     let mut out = Vec::with_capacity(24 + json.len());
     out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&VERSION.to_le_bytes());
+    let version: u32 = if header.angular_velocity { 2 } else { 1 };
+    out.extend_from_slice(&version.to_le_bytes());
     out.extend_from_slice(&(json.len() as u32).to_le_bytes());
     out.extend_from_slice(&json);
     out
@@ -224,7 +238,8 @@ impl FramesWriter {
         &self.header
     }
 
-    /// Appends one frame. `state` gives each body's centre, velocity and orientation.
+    /// Appends one frame. `state` gives each body's centre, velocity and orientation (its
+    /// angular velocity recorded as zero).
     pub fn append(
         &mut self,
         step: u64,
@@ -233,6 +248,26 @@ impl FramesWriter {
         impacts: &[u64],
         state: impl Iterator<Item = (DVec3, DVec3, DQuat)>,
     ) -> std::io::Result<()> {
+        self.append_bodies(
+            step,
+            time,
+            drum_angle,
+            impacts,
+            state.map(|(x, v, q)| (x, v, q, DVec3::ZERO)),
+        )
+    }
+
+    /// Appends one frame. `state` gives each body's centre, velocity, orientation and angular
+    /// velocity (left out when the header has no angular velocity).
+    pub fn append_bodies(
+        &mut self,
+        step: u64,
+        time: f64,
+        drum_angle: f64,
+        impacts: &[u64],
+        state: impl Iterator<Item = (DVec3, DVec3, DQuat, DVec3)>,
+    ) -> std::io::Result<()> {
+        let spin = self.header.angular_velocity;
         assert_eq!(impacts.len(), self.header.impact_kinds.len());
         let b = &mut self.buffer;
         b.clear();
@@ -242,9 +277,14 @@ impl FramesWriter {
         for n in impacts {
             b.extend_from_slice(&n.to_le_bytes());
         }
-        for (x, v, q) in state {
+        for (x, v, q, w) in state {
             for c in [x.x, x.y, x.z, v.x, v.y, v.z, q.x, q.y, q.z, q.w] {
                 b.extend_from_slice(&(c as f32).to_le_bytes());
+            }
+            if spin {
+                for c in [w.x, w.y, w.z] {
+                    b.extend_from_slice(&(c as f32).to_le_bytes());
+                }
             }
         }
         assert_eq!(b.len(), self.header.record_len(), "one state per body");
@@ -284,9 +324,9 @@ impl FramesReader {
             return Err(format("not a dustsim frames file"));
         }
         let version = u32::from_le_bytes(head[16..20].try_into().unwrap());
-        if version != VERSION {
+        if !(1..=VERSION).contains(&version) {
             return Err(format(&format!(
-                "frames format {version}; this dustsim reads format {VERSION}"
+                "frames format {version}; this dustsim reads formats 1 to {VERSION}"
             )));
         }
         let len = u32::from_le_bytes(head[20..24].try_into().unwrap()) as usize;
@@ -295,6 +335,16 @@ impl FramesReader {
             .map_err(|_| format("the header is cut short"))?;
         let header: FramesHeader = serde_json::from_slice(&json)
             .map_err(|e| format(&format!("the header is not valid: {e}")))?;
+        if header.angular_velocity != (version >= 2) {
+            return Err(format(&format!(
+                "a format {version} file whose header {} angular velocities",
+                if header.angular_velocity {
+                    "has"
+                } else {
+                    "lacks"
+                }
+            )));
+        }
         let data_start = 24 + len as u64;
         let total = file.get_ref().metadata().map_err(io_error(path))?.len();
         let count = total.saturating_sub(data_start) / header.record_len() as u64;
@@ -346,14 +396,21 @@ impl FramesReader {
         frame.position.clear();
         frame.velocity.clear();
         frame.orientation.clear();
+        frame.angular_velocity.clear();
         let base = 24 + 8 * kinds;
+        let (body, spin) = (self.header.body_len(), self.header.angular_velocity);
         for b in 0..n {
-            let at = |c: usize| f32_at(base + 40 * b + 4 * c);
+            let at = |c: usize| f32_at(base + body * b + 4 * c);
             frame.position.push(DVec3::new(at(0), at(1), at(2)));
             frame.velocity.push(DVec3::new(at(3), at(4), at(5)));
             frame
                 .orientation
                 .push(DQuat::from_xyzw(at(6), at(7), at(8), at(9)));
+            frame.angular_velocity.push(if spin {
+                DVec3::new(at(10), at(11), at(12))
+            } else {
+                DVec3::ZERO
+            });
         }
         Ok(())
     }
@@ -391,6 +448,7 @@ mod tests {
             slump: None,
             bulk: None,
             drop: None,
+            angular_velocity: false,
             gravity: [0.0, 0.0, -9.81],
             walls: vec!["plate".into()],
             metrics: Default::default(),
@@ -456,6 +514,53 @@ mod tests {
         let mut other = header();
         other.mass[0] = 5.0;
         assert!(FramesWriter::resume(&path, other, 15).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn format_two_records_the_angular_velocities_and_format_one_is_still_read() {
+        let dir = std::env::temp_dir().join(format!("dustsim-frames-v2-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (one, two) = (dir.join("one.bin"), dir.join("two.bin"));
+        let spinning = FramesHeader {
+            angular_velocity: true,
+            ..header()
+        };
+        let mut w = FramesWriter::create(&two, spinning.clone()).unwrap();
+        let w_of = |s: u64| DVec3::new(1.0, -2.0, 0.5 * s as f64);
+        w.append_bodies(
+            3,
+            0.003,
+            0.0,
+            &[0, 0],
+            state(3).into_iter().map(|(x, v, q)| (x, v, q, w_of(3))),
+        )
+        .unwrap();
+        drop(w);
+        let bytes = std::fs::read(&two).unwrap();
+        assert_eq!(u32::from_le_bytes(bytes[16..20].try_into().unwrap()), 2);
+        let frames = FramesReader::open(&two).unwrap().read_all().unwrap();
+        assert_eq!(frames[0].angular_velocity, vec![w_of(3); 2]);
+        assert_eq!(spinning.record_len(), header().record_len() + 2 * 12);
+        // A format 1 file: 40 bytes per body, the angular velocities zero.
+        let mut w = FramesWriter::create(&one, header()).unwrap();
+        w.append_bodies(
+            3,
+            0.003,
+            0.0,
+            &[0, 0],
+            state(3).into_iter().map(|(x, v, q)| (x, v, q, w_of(3))),
+        )
+        .unwrap();
+        drop(w);
+        let bytes = std::fs::read(&one).unwrap();
+        assert_eq!(u32::from_le_bytes(bytes[16..20].try_into().unwrap()), 1);
+        let frames = FramesReader::open(&one).unwrap().read_all().unwrap();
+        assert_eq!(frames[0].angular_velocity, vec![DVec3::ZERO; 2]);
+        assert_eq!(
+            frames[0].position,
+            state(3).iter().map(|s| s.0).collect::<Vec<_>>()
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

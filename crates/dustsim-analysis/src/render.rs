@@ -1178,6 +1178,7 @@ mod tests {
             slump: None,
             bulk: None,
             drop: None,
+            angular_velocity: false,
             gravity: [0.0, 0.0, -9.81],
             walls: vec![],
             metrics: Default::default(),
@@ -1193,6 +1194,7 @@ mod tests {
             position: positions.to_vec(),
             velocity: velocities.to_vec(),
             orientation: vec![DQuat::IDENTITY; positions.len()],
+            angular_velocity: vec![DVec3::ZERO; positions.len()],
         }
     }
 

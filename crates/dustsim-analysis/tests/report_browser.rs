@@ -67,6 +67,7 @@ fn report() -> Report {
         slump: None,
         bulk: None,
         drop: None,
+        angular_velocity: false,
         gravity: [0.0, 0.0, -9.81],
         walls: vec![],
         metrics: Default::default(),
@@ -86,6 +87,7 @@ fn report() -> Report {
         velocity: position.iter().map(|p| 0.42 * DVec3::X.cross(*p)).collect(),
         position,
         orientation: vec![DQuat::IDENTITY; n],
+        angular_velocity: vec![DVec3::ZERO; n],
     };
     let picture = render(
         &Scene::new(&header, &drum, &frame),

@@ -170,6 +170,7 @@ impl Bodies {
             group,
             groups,
             body_ids: self.bodies.clone(),
+            angular_velocity: true,
             impact_kinds,
             drum: scenario.tester.as_ref().map(|t| t.drum.clone()),
             slump: scenario.calibration.as_ref().and_then(|c| match c {
@@ -203,25 +204,32 @@ impl Bodies {
         }
     }
 
-    /// Each body's centre of mass, velocity and orientation now.
+    /// Each body's centre of mass, velocity, orientation and angular velocity now.
     pub fn states<'a, L: ForceLaw>(
         &'a mut self,
         world: &'a World<L>,
-    ) -> impl Iterator<Item = (DVec3, DVec3, DQuat)> + 'a {
+    ) -> impl Iterator<Item = (DVec3, DVec3, DQuat, DVec3)> + 'a {
         self.refresh(world);
         let p = &world.particles;
         let clumps = world.clumps();
         (0..self.len()).map(move |b| match self.now(world, b) {
-            Some(Body::Sphere(k)) => (p.position[k], p.velocity[k], DQuat::IDENTITY),
+            Some(Body::Sphere(k)) => (
+                p.position[k],
+                p.velocity[k],
+                DQuat::IDENTITY,
+                p.angular_velocity[k],
+            ),
             Some(Body::Clump(c)) => (
                 clumps.position[c],
                 clumps.velocity[c],
                 clumps.orientation[c],
+                clumps.angular_velocity[c],
             ),
             None => (
                 DVec3::NAN,
                 DVec3::NAN,
                 DQuat::from_xyzw(f64::NAN, f64::NAN, f64::NAN, f64::NAN),
+                DVec3::NAN,
             ),
         })
     }

@@ -1254,7 +1254,7 @@ impl FramesOutput {
         let impacts: Vec<u64> = (0..stats.kinds())
             .map(|k| stats.total_new_contacts(k))
             .collect();
-        self.writer.append(
+        self.writer.append_bodies(
             world.step_count(),
             world.time(),
             angle,
@@ -1292,7 +1292,12 @@ fn open_frames<L: ForceLaw>(
         }
         (resumed, existing) => {
             let mut bodies = Bodies::of(world);
-            let header = bodies.header(world, scenario, kinds, wall_names);
+            let mut header = bodies.header(world, scenario, kinds, wall_names);
+            // A file from before body ids and angular velocities: going on in its layout.
+            if let Some(old) = &existing {
+                header.angular_velocity = old.angular_velocity;
+                header.body_ids.clone_from(&old.body_ids);
+            }
             let writer = match (resumed, existing) {
                 (Some(step), Some(_)) => FramesWriter::resume(&path, header, step),
                 _ => FramesWriter::create(&path, header),

@@ -83,10 +83,8 @@ fn single_spheres_recover_the_input_restitution() {
         let impact = (2.0 * h0 / 9.81f64).sqrt();
         let rise = (2.0 * h1 / 9.81f64).sqrt();
         assert!((t - impact - rise).abs() < 2e-3, "{r:?}");
-        assert!(
-            r["spin_speed_m_s"].is_empty(),
-            "spheres have no spin in the frames"
-        );
+        // Dropped without spin, a sphere rebounds without spin.
+        assert!(num(r, "spin_speed_m_s") < 1e-6, "{r:?}");
     }
 }
 

@@ -411,11 +411,16 @@ fn a_run_folder_holds_its_inputs_and_notices_edits() {
     let geometry = dir.join("geometry");
     fs::create_dir_all(&geometry).unwrap();
     fs::write(geometry.join("plate.stl"), PLATE_STL).unwrap();
-    let text = short_drop_test_text("20 ms").replace(
-        "[geometry.plate]\nkind = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]",
-        "[geometry.plate]\nkind = \"mesh\"\nfile = \"geometry/plate.stl\"\nscale = 0.001",
-    );
+    let text = short_drop_test_text("20 ms")
+        .replace(
+            "[geometry.plate]\nkind = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]",
+            "[geometry.plate]\nkind = \"mesh\"\nfile = \"geometry/plate.stl\"\nscale = 0.001",
+        )
+        // (The drop test's result needs an analytic plate; this run is about the mesh file.)
+        .replace("[calibration]\ntest = \"drop\"\nplate = \"plate\"", "")
+        .replace("selection = 0.1 ", "# selection = 0.1 ");
     assert!(text.contains("plate.stl"), "the plane was not replaced");
+    assert!(!text.contains("[calibration]"));
     let scenario = dir.join("mesh-drop.toml");
     fs::write(&scenario, &text).unwrap();
     let whole = dir.join("whole");
