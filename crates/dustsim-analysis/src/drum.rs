@@ -443,6 +443,7 @@ pub(crate) mod tests {
             slump: None,
             bulk: None,
             drop: None,
+            tilt: None,
             angular_velocity: false,
             gravity: [0.0, 0.0, -9.81],
             walls: Vec::new(),

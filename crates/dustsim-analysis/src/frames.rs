@@ -72,6 +72,9 @@ pub struct FramesHeader {
     /// The drop test, when the run is one.
     #[serde(default)]
     pub drop: Option<crate::drop_test::DropSpec>,
+    /// The tilting plate test, when the run is one.
+    #[serde(default)]
+    pub tilt: Option<crate::tilt::TiltSpec>,
     /// Gravity, m/s^2.
     pub gravity: [f64; 3],
     /// Names of the run's walls, in the order of the CSV's wall columns.
@@ -448,6 +451,7 @@ mod tests {
             slump: None,
             bulk: None,
             drop: None,
+            tilt: None,
             angular_velocity: false,
             gravity: [0.0, 0.0, -9.81],
             walls: vec!["plate".into()],

@@ -56,4 +56,5 @@ pub mod report;
 pub mod slump;
 pub mod tester;
 mod text;
+pub mod tilt;
 pub mod timeline;

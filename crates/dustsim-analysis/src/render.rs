@@ -1178,6 +1178,7 @@ mod tests {
             slump: None,
             bulk: None,
             drop: None,
+            tilt: None,
             angular_velocity: false,
             gravity: [0.0, 0.0, -9.81],
             walls: vec![],

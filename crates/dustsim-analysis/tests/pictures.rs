@@ -107,6 +107,7 @@ fn synthetic(
         slump: None,
         bulk: None,
         drop: None,
+        tilt: None,
         angular_velocity: false,
         gravity: [0.0, 0.0, -9.81],
         walls: vec![],

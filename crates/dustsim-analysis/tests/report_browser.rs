@@ -67,6 +67,7 @@ fn report() -> Report {
         slump: None,
         bulk: None,
         drop: None,
+        tilt: None,
         angular_velocity: false,
         gravity: [0.0, 0.0, -9.81],
         walls: vec![],

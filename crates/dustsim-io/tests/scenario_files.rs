@@ -12,7 +12,7 @@ fn validation_law() -> dustsim_validation::HertzMindlin {
 }
 use proptest::prelude::*;
 
-const EXAMPLES: [&str; 8] = [
+const EXAMPLES: [&str; 9] = [
     include_str!("../../../examples/drop-test/scenario.toml"),
     include_str!("../../../examples/poured-bed/scenario.toml"),
     include_str!("../../../examples/rotating-drum/scenario.toml"),
@@ -21,6 +21,7 @@ const EXAMPLES: [&str; 8] = [
     include_str!("../../../examples/en15051-test/scenario.toml"),
     include_str!("../../../examples/slump-test/scenario.toml"),
     include_str!("../../../examples/bulk-density-test/scenario.toml"),
+    include_str!("../../../examples/tilting-plate-test/scenario.toml"),
 ];
 
 fn problems(source: &str) -> Diagnostics {
@@ -467,6 +468,9 @@ fn an_open_mesh_file_is_accepted_with_a_warning_naming_its_triangles() {
         "kind = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]",
         "kind = \"mesh\"\nfile = \"plate.stl\"",
     );
+    // Without the drop test's result, which needs an analytic plate.
+    let source = source[..source.find("[calibration]").unwrap()].to_string()
+        + &source[source.find("[output]").unwrap()..];
     let (scenario, warnings) = dustsim_io::scenario::parse_in(&source, &dir)
         .unwrap_or_else(|d| panic!("{}", d.render("t", &source)));
     assert_eq!(scenario.meshes.len(), 1);

@@ -14,6 +14,7 @@ use dustsim_analysis::figures::{DEFAULT_PICTURE_TIMES, PLOT_FILES, picture_files
 use dustsim_analysis::frames::Frame;
 use dustsim_analysis::frames::FramesReader;
 use dustsim_analysis::slump::{SLUMP_FILES, analyse_slump, read_measured_profile};
+use dustsim_analysis::tilt::{TILT_FILES, analyse_tilt};
 use dustsim_analysis::timeline::Spread;
 use dustsim_io::run_folder::RunFolder;
 
@@ -56,6 +57,20 @@ pub fn write_test(folder: &mut RunFolder, measured: Option<&Path>) -> Result<Str
     let header = FramesReader::open(&folder.dir().join(FRAMES_FILE))
         .map_err(|e| fail(&e))?
         .header;
+    if header.tilt.is_some() {
+        if measured.is_some() {
+            return Err(Failure::input(
+                "--measured-profile: the run is a tilting plate test, not a slump test",
+            ));
+        }
+        let analysis = analyse_tilt(folder.dir()).map_err(|e| fail(&e))?;
+        folder.create_dir(ANALYSIS_DIR).map_err(|e| fail(&e))?;
+        for name in TILT_FILES {
+            folder.claim(name).map_err(|e| fail(&e))?;
+        }
+        analysis.write(folder.dir()).map_err(|e| fail(&e))?;
+        return Ok(analysis.summary_text());
+    }
     if header.drop.is_some() {
         if measured.is_some() {
             return Err(Failure::input(
@@ -106,7 +121,11 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
             ))
         })?
         .header;
-    if header.slump.is_some() || header.bulk.is_some() || header.drop.is_some() {
+    if header.slump.is_some()
+        || header.bulk.is_some()
+        || header.drop.is_some()
+        || header.tilt.is_some()
+    {
         let mut folder = RunFolder::open(&args.dir).map_err(|e| Failure::input(e.to_string()))?;
         let text = write_test(&mut folder, args.measured_profile.as_deref())?;
         say!("{text}");

@@ -185,6 +185,10 @@ impl Bodies {
                 Calibration::Drop { spec, .. } => Some(spec.clone()),
                 _ => None,
             }),
+            tilt: scenario.calibration.as_ref().and_then(|c| match c {
+                Calibration::TiltingPlate { spec, .. } => Some(spec.clone()),
+                _ => None,
+            }),
             gravity: scenario.simulation.gravity.to_array(),
             walls,
             metrics: scenario

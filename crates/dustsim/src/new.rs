@@ -29,6 +29,9 @@ pub enum Template {
     /// The loose-poured bulk density test: pellets poured through a hopper into a 1000 ml
     /// cylinder, struck off level with the rim; bulk density and solid fraction.
     BulkDensityTest,
+    /// The tilting plate test: pellets at rest on a steel plate tilted at 2 deg/s; the angle
+    /// at which each starts to roll or slide.
+    TiltingPlateTest,
 }
 
 impl Template {
@@ -47,6 +50,9 @@ impl Template {
             Template::BulkDensityTest => {
                 include_str!("../../../examples/bulk-density-test/scenario.toml")
             }
+            Template::TiltingPlateTest => {
+                include_str!("../../../examples/tilting-plate-test/scenario.toml")
+            }
         }
     }
 
@@ -60,6 +66,7 @@ impl Template {
             Template::En15051Test => "en15051-test.toml",
             Template::SlumpTest => "slump-test.toml",
             Template::BulkDensityTest => "bulk-density-test.toml",
+            Template::TiltingPlateTest => "tilting-plate-test.toml",
         }
     }
 }

@@ -1205,8 +1205,9 @@ fn test_complete<L: ForceLaw>(calibration: &Calibration, world: &World<L>) -> bo
                 dustsim_analysis::slump::AT_REST_SPEED,
             )
         }
-        // The drop test runs its duration (its rebounds' tops are found in the frames).
-        Calibration::Drop { .. } => false,
+        // The drop and tilting plate tests run their duration (the rebounds' tops and the
+        // onsets are found in the frames).
+        Calibration::Drop { .. } | Calibration::TiltingPlate { .. } => false,
         Calibration::BulkDensity { spec, .. } => {
             // Every sphere inside (a clump's members by their own centres: a clump whose
             // centre is inside has its members there or at the rim).

@@ -334,6 +334,8 @@ fn one_line(dir: &Path) -> String {
     if let Some((test, values)) = test_result_of(dir) {
         let key = match test.as_str() {
             "slump" => "angle_of_repose",
+            "drop" => "restitution_mean",
+            "tilting-plate" => "onset_angle_mean",
             _ => "bulk_density",
         };
         return match values.get(key).and_then(|v| v.as_f64()) {

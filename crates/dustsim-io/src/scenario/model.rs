@@ -125,6 +125,13 @@ pub enum Calibration {
         /// The test as the analysis sees it.
         spec: dustsim_analysis::drop_test::DropSpec,
     },
+    /// The tilting plate test: the angle at which each body starts to roll or slide.
+    TiltingPlate {
+        /// The `[geometry.NAME]` plane that is the plate (tilted by its motion).
+        plate: String,
+        /// The test as the analysis sees it.
+        spec: dustsim_analysis::tilt::TiltSpec,
+    },
 }
 
 /// A removal: `[[remove]]`. At time `at` every body whose centre (a clump's centre of mass)

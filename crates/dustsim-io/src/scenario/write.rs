@@ -384,6 +384,13 @@ impl Scenario {
                 spec.profile_bin, spec.sectors, spec.flank[0], spec.flank[1]
             );
         }
+        if let Some(Calibration::TiltingPlate { plate, spec }) = &self.calibration {
+            let _ = writeln!(
+                o,
+                "\n[calibration]\ntest = \"tilting-plate\"\nplate = \"{plate}\"\ndistance = {:e}",
+                spec.distance
+            );
+        }
         if let Some(Calibration::Drop { plate, spec }) = &self.calibration {
             let _ = writeln!(
                 o,

@@ -7,6 +7,7 @@
 use dustsim_analysis::bulk::BulkSpec;
 use dustsim_analysis::drop_test::DropSpec;
 use dustsim_analysis::heap::SlumpSpec;
+use dustsim_analysis::tilt::TiltSpec;
 use dustsim_core::math::DVec3;
 use dustsim_core::wall::{Motion, Wall, WallShape};
 use dustsim_testers::geometry::Vessel;
@@ -18,6 +19,9 @@ use crate::units::Dimension::*;
 
 /// The keys of a slump test's `[calibration]`.
 const SLUMP_KEYS: [&str; 6] = ["test", "tube", "floor", "profile_bin", "sectors", "flank"];
+
+/// The keys of a tilting plate test's `[calibration]`.
+const TILT_KEYS: [&str; 3] = ["test", "plate", "distance"];
 
 /// The keys of a drop test's `[calibration]`.
 const DROP_KEYS: [&str; 3] = ["test", "plate", "selection"];
@@ -45,7 +49,7 @@ pub(super) fn read_calibration(
     gravity: Option<DVec3>,
     seed: u64,
 ) -> Option<Calibration> {
-    let (walls, shapes) = (context.walls, context.shapes);
+    let shapes = context.shapes;
     if !root.has("calibration") {
         return None;
     }
@@ -54,23 +58,111 @@ pub(super) fn read_calibration(
         node.missing(d, "test", "add test = \"slump\"");
         return None;
     }
-    let test = node.choice(d, "test", &["slump", "bulk-density", "drop"])?;
+    let test = node.choice(
+        d,
+        "test",
+        &["slump", "bulk-density", "drop", "tilting-plate"],
+    )?;
     let (out, keys): (_, &[&str]) = match test.as_str() {
-        "slump" => (slump(&node, d, walls, shapes, gravity, seed), &SLUMP_KEYS),
-        "drop" => (drop(&node, d, walls, gravity, seed), &DROP_KEYS),
+        "tilting-plate" => (tilting_plate(&node, d, context, gravity, seed), &TILT_KEYS),
+        "slump" => (slump(&node, d, context, shapes, gravity, seed), &SLUMP_KEYS),
+        "drop" => (drop(&node, d, context, gravity, seed), &DROP_KEYS),
         _ => (bulk_density(&node, d, context, gravity, seed), &BULK_KEYS),
     };
     node.finish(d, keys);
     out
 }
 
-fn drop(
+fn tilting_plate(
     node: &Node<'_>,
     d: &mut Diagnostics,
-    walls: &[(String, Wall)],
+    context: &Context<'_>,
     gravity: Option<DVec3>,
     seed: u64,
 ) -> Option<Calibration> {
+    let walls = context.walls;
+    let mesh_names: Vec<&str> = context.meshes.iter().map(|(n, _)| n.as_str()).collect();
+    let meshes = mesh_names.as_slice();
+    let up = match gravity {
+        Some(g) if g.length() > 0.0 => -g.normalize(),
+        Some(_) => {
+            d.error(
+                &node.path_of("test"),
+                node.value("test").and_then(|f| f.span),
+                "= \"tilting-plate\" needs gravity, but [simulation] gravity is zero",
+                None,
+            );
+            return None;
+        }
+        None => return None,
+    };
+    let tilted = |w: &Wall| {
+        matches!(w.shape, WallShape::Plane { normal, .. } if normal.dot(up) > 1.0 - 1e-9)
+            && matches!(w.motion, Motion::Tilt { .. })
+    };
+    let plate = named_wall(
+        node,
+        d,
+        "plate",
+        (walls, meshes),
+        tilted,
+        "a level plane (kind = \"plane\", normal against gravity) that tilts (motion = { tilt = { axis = [1, 0, 0], rate = \"2 deg/s\", start = \"0.3 s\", final_angle = \"45 deg\" } })",
+    );
+    let distance = match node.quantity(d, "distance", Length) {
+        Some(x) if x > 0.0 => x,
+        Some(x) => {
+            d.error(
+                &node.path_of("distance"),
+                node.value("distance").and_then(|f| f.span),
+                format!("= {x} m is not positive"),
+                Some(
+                    "distance = \"0.5 mm\": a body moving farther on the plate has started".into(),
+                ),
+            );
+            return None;
+        }
+        None if node.has("distance") => return None,
+        None => 5e-4,
+    };
+    let (name, wall) = plate?;
+    let (
+        WallShape::Plane { normal, .. },
+        Motion::Tilt {
+            pivot,
+            axis,
+            angular_speed,
+            start,
+            final_angle,
+        },
+    ) = (wall.shape, wall.motion)
+    else {
+        return None;
+    };
+    Some(Calibration::TiltingPlate {
+        plate: name.to_string(),
+        spec: TiltSpec {
+            pivot: pivot.to_array(),
+            axis: axis.to_array(),
+            normal: normal.to_array(),
+            rate: angular_speed,
+            start,
+            final_angle,
+            distance,
+            seed,
+        },
+    })
+}
+
+fn drop(
+    node: &Node<'_>,
+    d: &mut Diagnostics,
+    context: &Context<'_>,
+    gravity: Option<DVec3>,
+    seed: u64,
+) -> Option<Calibration> {
+    let walls = context.walls;
+    let mesh_names: Vec<&str> = context.meshes.iter().map(|(n, _)| n.as_str()).collect();
+    let meshes = mesh_names.as_slice();
     let g = gravity?;
     if g.length() == 0.0 {
         d.error(
@@ -87,7 +179,7 @@ fn drop(
         node,
         d,
         "plate",
-        walls,
+        (walls, meshes),
         level,
         "a level plane (kind = \"plane\", normal against gravity)",
     );
@@ -242,7 +334,7 @@ fn named_wall<'w>(
     node: &Node<'_>,
     d: &mut Diagnostics,
     key: &str,
-    walls: &'w [(String, Wall)],
+    (walls, meshes): (&'w [(String, Wall)], &[&str]),
     want: impl Fn(&Wall) -> bool,
     kind: &str,
 ) -> Option<(&'w str, &'w Wall)> {
@@ -272,6 +364,15 @@ fn named_wall<'w>(
             );
             None
         }
+        None if meshes.contains(&name.as_str()) => {
+            d.error(
+                &node.path_of(key),
+                span,
+                format!("= \"{name}\" is a mesh; the test needs {kind}"),
+                Some(format!("make [geometry.{name}] {kind}")),
+            );
+            None
+        }
         None => {
             let names: Vec<&str> = walls.iter().map(|(n, _)| n.as_str()).collect();
             d.error(
@@ -291,11 +392,14 @@ fn named_wall<'w>(
 fn slump(
     node: &Node<'_>,
     d: &mut Diagnostics,
-    walls: &[(String, Wall)],
+    context: &Context<'_>,
     shapes: &[(String, Shape)],
     gravity: Option<DVec3>,
     seed: u64,
 ) -> Option<Calibration> {
+    let walls = context.walls;
+    let mesh_names: Vec<&str> = context.meshes.iter().map(|(n, _)| n.as_str()).collect();
+    let meshes = mesh_names.as_slice();
     let gravity = gravity?;
     if gravity.length() == 0.0 {
         d.error(
@@ -315,7 +419,7 @@ fn slump(
         node,
         d,
         "tube",
-        walls,
+        (walls, meshes),
         lifted,
         "an upright analytic cylinder (kind = \"cylinder\", axis against gravity) lifted upwards (motion = { translate = { velocity = [0, 0, \"7 mm/s\"], start = \"1 s\" } })",
     );
@@ -324,7 +428,7 @@ fn slump(
         node,
         d,
         "floor",
-        walls,
+        (walls, meshes),
         level,
         "a level plane (kind = \"plane\", normal against gravity)",
     );
