@@ -6,13 +6,14 @@
 //! `analysis/packing-profile.png` and the picture `analysis/container.png`.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use dustsim_core::math::DVec3;
 use serde::{Deserialize, Serialize};
 
 use crate::analyse::{AnalysisError, FRAMES_FILE};
 use crate::frames::{Frame, FramesHeader, FramesReader};
+use crate::laboratory::{TestResult, png};
 use crate::plot::{Axis, LinePlot};
 use crate::raster::{Image, PictureError};
 use crate::render::{SideView, side_view};
@@ -322,32 +323,19 @@ impl BulkAnalysis {
             ),
         )
     }
+}
 
-    /// Writes [`BULK_FILES`] into the run folder `dir` (its `analysis` folder must exist).
-    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
-        let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, AnalysisError> {
-            let path = dir.join(name);
-            std::fs::write(&path, bytes).map_err(|e| AnalysisError::Write {
-                path: path.display().to_string(),
-                source: e,
-            })?;
-            Ok(path)
-        };
-        let png = |image: Result<Image, PictureError>| {
-            image
-                .and_then(|i| i.encode_png())
-                .map_err(|e| AnalysisError::Nothing(e.to_string()))
-        };
+impl TestResult for BulkAnalysis {
+    fn outputs(&self) -> Result<Vec<(&'static str, Vec<u8>)>, AnalysisError> {
         Ok(vec![
-            write(BULK_FILES[0], self.result_json().as_bytes())?,
-            write(BULK_FILES[1], self.profile_csv().as_bytes())?,
-            write(BULK_FILES[2], &png(self.plot())?)?,
-            write(BULK_FILES[3], &png(self.picture())?)?,
+            (BULK_FILES[0], self.result_json().into_bytes()),
+            (BULK_FILES[1], self.profile_csv().into_bytes()),
+            (BULK_FILES[2], png(self.plot())?),
+            (BULK_FILES[3], png(self.picture())?),
         ])
     }
 
-    /// A line for the terminal and `run.log`.
-    pub fn summary_text(&self) -> String {
+    fn summary_text(&self) -> String {
         let mut out = format!(
             "bulk density test at t = {:.2} s: {:.1} kg/m^3, solid fraction {:.4} ({} bodies, {:.4e} kg in {:.4e} m^3)",
             self.frame.time,

@@ -16,13 +16,14 @@
 //! none, a clump's from the change of orientation between the frames around the top, and for
 //! spheres only the horizontal speed selects).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use dustsim_core::math::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 use crate::analyse::{AnalysisError, FRAMES_FILE};
 use crate::frames::{Frame, FramesHeader, FramesReader};
+use crate::laboratory::{TestResult, png};
 use crate::plot::{Axis, LinePlot};
 use crate::raster::{Image, PictureError};
 
@@ -346,30 +347,18 @@ impl DropAnalysis {
         }
         plot.render()
     }
+}
 
-    /// Writes [`DROP_FILES`] into the run folder `dir` (its `analysis` folder must exist).
-    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
-        let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, AnalysisError> {
-            let path = dir.join(name);
-            std::fs::write(&path, bytes).map_err(|e| AnalysisError::Write {
-                path: path.display().to_string(),
-                source: e,
-            })?;
-            Ok(path)
-        };
-        let png = self
-            .plot()
-            .and_then(|i| i.encode_png())
-            .map_err(|e| AnalysisError::Nothing(e.to_string()))?;
+impl TestResult for DropAnalysis {
+    fn outputs(&self) -> Result<Vec<(&'static str, Vec<u8>)>, AnalysisError> {
         Ok(vec![
-            write(DROP_FILES[0], self.result_json().as_bytes())?,
-            write(DROP_FILES[1], self.drops_csv().as_bytes())?,
-            write(DROP_FILES[2], &png)?,
+            (DROP_FILES[0], self.result_json().into_bytes()),
+            (DROP_FILES[1], self.drops_csv().into_bytes()),
+            (DROP_FILES[2], png(self.plot())?),
         ])
     }
 
-    /// A line for the terminal and `run.log`.
-    pub fn summary_text(&self) -> String {
+    fn summary_text(&self) -> String {
         let f = |s: &Stats| match (s.mean, s.sd) {
             (Some(m), Some(sd)) => format!("{m:.4} (sd {sd:.4}, {} rebounds)", s.n),
             (Some(m), None) => format!("{m:.4} ({} rebound)", s.n),

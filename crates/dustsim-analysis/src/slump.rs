@@ -5,7 +5,7 @@
 //! `analysis/heap.png`.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use dustsim_core::math::DVec3;
 use serde::Serialize;
@@ -13,6 +13,7 @@ use serde::Serialize;
 use crate::analyse::{AnalysisError, FRAMES_FILE};
 use crate::frames::{Frame, FramesHeader, FramesReader};
 use crate::heap::{HeapProfile, ReposeFit, SlumpSpec, fit_repose, heap_profile};
+use crate::laboratory::{TestResult, png};
 use crate::plot::{Axis, LinePlot};
 use crate::raster::{Image, PictureError};
 use crate::render::{SideView, side_view};
@@ -348,32 +349,19 @@ impl SlumpAnalysis {
         };
         side_view(&self.header, &self.frame, &view, &title)
     }
+}
 
-    /// Writes [`SLUMP_FILES`] into the run folder `dir` (its `analysis` folder must exist).
-    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
-        let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, AnalysisError> {
-            let path = dir.join(name);
-            std::fs::write(&path, bytes).map_err(|e| AnalysisError::Write {
-                path: path.display().to_string(),
-                source: e,
-            })?;
-            Ok(path)
-        };
-        let picture = |image: Result<Image, PictureError>| {
-            image
-                .and_then(|i| i.encode_png())
-                .map_err(|e| AnalysisError::Nothing(e.to_string()))
-        };
+impl TestResult for SlumpAnalysis {
+    fn outputs(&self) -> Result<Vec<(&'static str, Vec<u8>)>, AnalysisError> {
         Ok(vec![
-            write(SLUMP_FILES[0], self.result_json().as_bytes())?,
-            write(SLUMP_FILES[1], self.profile_csv().as_bytes())?,
-            write(SLUMP_FILES[2], &picture(self.plot())?)?,
-            write(SLUMP_FILES[3], &picture(self.picture())?)?,
+            (SLUMP_FILES[0], self.result_json().into_bytes()),
+            (SLUMP_FILES[1], self.profile_csv().into_bytes()),
+            (SLUMP_FILES[2], png(self.plot())?),
+            (SLUMP_FILES[3], png(self.picture())?),
         ])
     }
 
-    /// A few lines for the terminal and `run.log`.
-    pub fn summary_text(&self) -> String {
+    fn summary_text(&self) -> String {
         let mut out = match &self.fit {
             Ok(f) => format!(
                 "slump test at t = {:.2} s: angle of repose {:.2} deg (standard error {:.2} deg, {} rings from {:.1} to {:.1} mm), heap height {:.1} mm, {} bodies ({:.4e} kg)",

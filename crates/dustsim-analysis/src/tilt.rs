@@ -15,13 +15,14 @@
 //! `distance` only some time later, while the plate goes on tilting (about half a degree at
 //! 2 deg/s and 0.5 mm; less at slower tilts).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use dustsim_core::math::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 use crate::analyse::{AnalysisError, FRAMES_FILE};
 use crate::frames::{Frame, FramesHeader, FramesReader};
+use crate::laboratory::{TestResult, png};
 use crate::plot::{Axis, LinePlot};
 use crate::raster::{Image, PictureError};
 
@@ -340,30 +341,18 @@ impl TiltAnalysis {
         }
         plot.render()
     }
+}
 
-    /// Writes [`TILT_FILES`] into the run folder `dir` (its `analysis` folder must exist).
-    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
-        let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, AnalysisError> {
-            let path = dir.join(name);
-            std::fs::write(&path, bytes).map_err(|e| AnalysisError::Write {
-                path: path.display().to_string(),
-                source: e,
-            })?;
-            Ok(path)
-        };
-        let png = self
-            .plot()
-            .and_then(|i| i.encode_png())
-            .map_err(|e| AnalysisError::Nothing(e.to_string()))?;
+impl TestResult for TiltAnalysis {
+    fn outputs(&self) -> Result<Vec<(&'static str, Vec<u8>)>, AnalysisError> {
         Ok(vec![
-            write(TILT_FILES[0], self.result_json().as_bytes())?,
-            write(TILT_FILES[1], self.onsets_csv().as_bytes())?,
-            write(TILT_FILES[2], &png)?,
+            (TILT_FILES[0], self.result_json().into_bytes()),
+            (TILT_FILES[1], self.onsets_csv().into_bytes()),
+            (TILT_FILES[2], png(self.plot())?),
         ])
     }
 
-    /// A line for the terminal and `run.log`.
-    pub fn summary_text(&self) -> String {
+    fn summary_text(&self) -> String {
         let f = |a: &Angles| match (a.mean_deg, a.mean_tan) {
             (Some(m), Some(t)) => format!("{} at {m:.2} deg (tan {t:.4})", a.n),
             _ => "none".into(),

@@ -8,13 +8,11 @@ use clap::Args;
 use dustsim_analysis::analyse::{
     ANALYSIS_DIR, DrumAnalysis, FRAMES_FILE, TABLE_FILES, analyse_drum,
 };
-use dustsim_analysis::bulk::{BULK_FILES, analyse_bulk};
-use dustsim_analysis::drop_test::{DROP_FILES, analyse_drop};
 use dustsim_analysis::figures::{DEFAULT_PICTURE_TIMES, PLOT_FILES, picture_files, picture_frames};
 use dustsim_analysis::frames::Frame;
 use dustsim_analysis::frames::FramesReader;
-use dustsim_analysis::slump::{SLUMP_FILES, analyse_slump, read_measured_profile};
-use dustsim_analysis::tilt::{TILT_FILES, analyse_tilt};
+use dustsim_analysis::laboratory::{analyse_test, write_outputs};
+use dustsim_analysis::slump::read_measured_profile;
 use dustsim_analysis::timeline::Spread;
 use dustsim_io::run_folder::RunFolder;
 
@@ -50,66 +48,22 @@ pub struct AnalyseArgs {
 }
 
 /// The laboratory test of the run folder (the slump test with an optional measured profile,
-/// or the bulk density test): its results written into the folder's `analysis` folder (each
-/// file recorded in the manifest first); returns the summary text.
+/// the bulk density, drop or tilting plate test): its results written into the folder's
+/// `analysis` folder (each file recorded in the manifest first); returns the summary text.
 pub fn write_test(folder: &mut RunFolder, measured: Option<&Path>) -> Result<String, Failure> {
     let fail = |e: &dyn std::fmt::Display| Failure::run(e.to_string());
-    let header = FramesReader::open(&folder.dir().join(FRAMES_FILE))
-        .map_err(|e| fail(&e))?
-        .header;
-    if header.tilt.is_some() {
-        if measured.is_some() {
-            return Err(Failure::input(
-                "--measured-profile: the run is a tilting plate test, not a slump test",
-            ));
-        }
-        let analysis = analyse_tilt(folder.dir()).map_err(|e| fail(&e))?;
-        folder.create_dir(ANALYSIS_DIR).map_err(|e| fail(&e))?;
-        for name in TILT_FILES {
-            folder.claim(name).map_err(|e| fail(&e))?;
-        }
-        analysis.write(folder.dir()).map_err(|e| fail(&e))?;
-        return Ok(analysis.summary_text());
-    }
-    if header.drop.is_some() {
-        if measured.is_some() {
-            return Err(Failure::input(
-                "--measured-profile: the run is a drop test, not a slump test",
-            ));
-        }
-        let analysis = analyse_drop(folder.dir()).map_err(|e| fail(&e))?;
-        folder.create_dir(ANALYSIS_DIR).map_err(|e| fail(&e))?;
-        for name in DROP_FILES {
-            folder.claim(name).map_err(|e| fail(&e))?;
-        }
-        analysis.write(folder.dir()).map_err(|e| fail(&e))?;
-        return Ok(analysis.summary_text());
-    }
-    if header.bulk.is_some() {
-        if measured.is_some() {
-            return Err(Failure::input(
-                "--measured-profile: the run is a bulk density test, not a slump test",
-            ));
-        }
-        let analysis = analyse_bulk(folder.dir()).map_err(|e| fail(&e))?;
-        folder.create_dir(ANALYSIS_DIR).map_err(|e| fail(&e))?;
-        for name in BULK_FILES {
-            folder.claim(name).map_err(|e| fail(&e))?;
-        }
-        analysis.write(folder.dir()).map_err(|e| fail(&e))?;
-        return Ok(analysis.summary_text());
-    }
     let measured = measured
         .map(read_measured_profile)
         .transpose()
         .map_err(|e| Failure::input(e.to_string()))?;
-    let analysis = analyse_slump(folder.dir(), measured).map_err(|e| fail(&e))?;
+    let result = analyse_test(folder.dir(), measured).map_err(|e| fail(&e))?;
+    let outputs = result.outputs().map_err(|e| fail(&e))?;
     folder.create_dir(ANALYSIS_DIR).map_err(|e| fail(&e))?;
-    for name in SLUMP_FILES {
+    for (name, _) in &outputs {
         folder.claim(name).map_err(|e| fail(&e))?;
     }
-    analysis.write(folder.dir()).map_err(|e| fail(&e))?;
-    Ok(analysis.summary_text())
+    write_outputs(folder.dir(), outputs).map_err(|e| fail(&e))?;
+    Ok(result.summary_text())
 }
 
 /// Runs the analysis and prints the summary.

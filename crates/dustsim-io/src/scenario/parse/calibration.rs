@@ -83,19 +83,7 @@ fn tilting_plate(
     let walls = context.walls;
     let mesh_names: Vec<&str> = context.meshes.iter().map(|(n, _)| n.as_str()).collect();
     let meshes = mesh_names.as_slice();
-    let up = match gravity {
-        Some(g) if g.length() > 0.0 => -g.normalize(),
-        Some(_) => {
-            d.error(
-                &node.path_of("test"),
-                node.value("test").and_then(|f| f.span),
-                "= \"tilting-plate\" needs gravity, but [simulation] gravity is zero",
-                None,
-            );
-            return None;
-        }
-        None => return None,
-    };
+    let up = up_of(node, d, gravity, "tilting-plate")?;
     let tilted = |w: &Wall| {
         matches!(w.shape, WallShape::Plane { normal, .. } if normal.dot(up) > 1.0 - 1e-9)
             && matches!(w.motion, Motion::Tilt { .. })
@@ -163,17 +151,8 @@ fn drop(
     let walls = context.walls;
     let mesh_names: Vec<&str> = context.meshes.iter().map(|(n, _)| n.as_str()).collect();
     let meshes = mesh_names.as_slice();
-    let g = gravity?;
-    if g.length() == 0.0 {
-        d.error(
-            &node.path_of("test"),
-            node.value("test").and_then(|f| f.span),
-            "= \"drop\" needs gravity, but [simulation] gravity is zero",
-            None,
-        );
-        return None;
-    }
-    let up = -g.normalize();
+    let up = up_of(node, d, gravity, "drop")?;
+    let g = gravity.map_or(0.0, |g| g.length());
     let level = |w: &Wall| matches!(w.shape, WallShape::Plane { normal, .. } if normal.dot(up) > 1.0 - 1e-9);
     let plate = named_wall(
         node,
@@ -206,7 +185,7 @@ fn drop(
         spec: DropSpec {
             plate: point.to_array(),
             up: up.to_array(),
-            gravity: g.length(),
+            gravity: g,
             selection,
             seed,
         },
@@ -220,19 +199,7 @@ fn bulk_density(
     gravity: Option<DVec3>,
     seed: u64,
 ) -> Option<Calibration> {
-    let up = match gravity {
-        Some(g) if g.length() > 0.0 => -g.normalize(),
-        Some(_) => {
-            d.error(
-                &node.path_of("test"),
-                node.value("test").and_then(|f| f.span),
-                "= \"bulk-density\" needs gravity, but [simulation] gravity is zero",
-                None,
-            );
-            return None;
-        }
-        None => return None,
-    };
+    let up = up_of(node, d, gravity, "bulk-density")?;
     let containers: Vec<&(String, MeshGeometry)> = context
         .meshes
         .iter()
@@ -329,6 +296,28 @@ fn bulk_density(
     })
 }
 
+/// The unit vector up (against gravity) for test `test`; an error when gravity is zero.
+fn up_of(
+    node: &Node<'_>,
+    d: &mut Diagnostics,
+    gravity: Option<DVec3>,
+    test: &str,
+) -> Option<DVec3> {
+    match gravity {
+        Some(g) if g.length() > 0.0 => Some(-g.normalize()),
+        Some(_) => {
+            d.error(
+                &node.path_of("test"),
+                node.value("test").and_then(|f| f.span),
+                format!("= \"{test}\" needs gravity, but [simulation] gravity is zero"),
+                None,
+            );
+            None
+        }
+        None => None,
+    }
+}
+
 /// A wall named by `key`, of the kind `want` accepts; `kind` names that kind in the messages.
 fn named_wall<'w>(
     node: &Node<'_>,
@@ -400,17 +389,7 @@ fn slump(
     let walls = context.walls;
     let mesh_names: Vec<&str> = context.meshes.iter().map(|(n, _)| n.as_str()).collect();
     let meshes = mesh_names.as_slice();
-    let gravity = gravity?;
-    if gravity.length() == 0.0 {
-        d.error(
-            &node.path_of("test"),
-            node.value("test").and_then(|f| f.span),
-            "= \"slump\" needs gravity, but [simulation] gravity is zero",
-            None,
-        );
-        return None;
-    }
-    let up = -gravity.normalize();
+    let up = up_of(node, d, gravity, "slump")?;
     let lifted = |w: &Wall| {
         matches!(w.shape, WallShape::Cylinder { axis, .. } if axis.dot(up).abs() > 1.0 - 1e-9)
             && matches!(w.motion, Motion::Translate { velocity, .. } if velocity.dot(up) > 0.0)
