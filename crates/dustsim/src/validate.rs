@@ -42,7 +42,11 @@ fn markdown(reports: &[CaseReport]) -> String {
         out,
         "# Validation report\n\nMeasured against analytic or published values. Regenerate with\n\
          `cargo run --release -p dustsim -- validate --write docs/validation.md`. The tests in \
-         `crates/dustsim-core/tests/` assert the same checks.\n"
+         `crates/dustsim-core/tests/` assert the same checks. How much the rolling-resistance \
+         form changes the slump test's angle of repose and the drum's spreading times, from \
+         study runs (their commands and seeds there): docs/models.md, \"How much the form \
+         matters\". The laboratory tests' own checks (slump, bulk density, drop, tilting \
+         plate): docs/calibration.md.\n"
     );
     for r in reports {
         let _ = writeln!(
