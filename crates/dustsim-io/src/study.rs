@@ -18,6 +18,13 @@
 //! key = "shapes.pellet.template"
 //! values = ["pellet-1s", "pellet-2s", "pellet-3s", "pellet-4s"]
 //! ```
+//!
+//! An axis of numbers can be a range, `range = { from = 0.01, to = 0.2, count = 5 }` (evenly
+//! spaced, both ends included). Instead of a grid, a study can sample its axes with a
+//! space-filling design: `sample = { method = "latin-hypercube", points = 20, seed = 1 }`, each
+//! axis then giving `min` and `max`; the points are named `sample-001` ... and each axis's range
+//! is cut into `points` equal strata, every stratum sampled once (McKay et al. 1979), the
+//! strata paired at random from the seed.
 
 use std::path::{Path, PathBuf};
 
@@ -32,8 +39,19 @@ pub struct StudyAxis {
     pub name: String,
     /// The scenario key it sets (`fill[0].placement`).
     pub key: String,
-    /// The values, as TOML values.
+    /// The values, as TOML values (empty for a sampled axis).
     pub values: Vec<Value>,
+    /// The interval a sampled axis's values are drawn from (`min`, `max`).
+    pub interval: Option<(f64, f64)>,
+}
+
+/// A space-filling sample of a study's axes (instead of their grid).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Number of points.
+    pub points: usize,
+    /// Seed of the strata's pairing and the places within them.
+    pub seed: u64,
 }
 
 /// A study file, read.
@@ -47,6 +65,8 @@ pub struct Study {
     pub set: Vec<(String, Value)>,
     /// The axes, the first varying slowest.
     pub axes: Vec<StudyAxis>,
+    /// A Latin hypercube sample of the axes instead of their grid.
+    pub sample: Option<Sample>,
 }
 
 /// One point of the grid.
@@ -86,9 +106,9 @@ pub fn read_study(text: &str, dir: &Path) -> Result<Study, String> {
         .parse()
         .map_err(|e: toml_edit::TomlError| format!("is not valid TOML: {}", e.message()))?;
     for (key, _) in doc.iter() {
-        if !["base", "jobs", "set", "axis"].contains(&key) {
+        if !["base", "jobs", "set", "axis", "sample"].contains(&key) {
             return Err(format!(
-                "`{key}` is not a key of a study (allowed: base, jobs, set, axis)"
+                "`{key}` is not a key of a study (allowed: base, jobs, set, axis, sample)"
             ));
         }
     }
@@ -114,16 +134,27 @@ pub fn read_study(text: &str, dir: &Path) -> Result<Study, String> {
             set.push((k.to_string(), value.clone()));
         }
     }
+    let sample = match doc.get("sample") {
+        None => None,
+        Some(item) => Some(read_sample(item)?),
+    };
     let mut axes = Vec::new();
     if let Some(item) = doc.get("axis") {
         let tables = item
             .as_array_of_tables()
             .ok_or("`axis` must be a list of [[axis]] tables")?;
         for (i, t) in tables.iter().enumerate() {
+            let allowed: &[&str] = if sample.is_some() {
+                &["name", "key", "min", "max"]
+            } else {
+                &["name", "key", "values", "range"]
+            };
             for (key, _) in t.iter() {
-                if !["name", "key", "values"].contains(&key) {
+                if !allowed.contains(&key) {
                     return Err(format!(
-                        "axis[{i}].{key} is not a key of an axis (allowed: name, key, values)"
+                        "axis[{i}].{key} is not a key of {} axis (allowed: {})",
+                        if sample.is_some() { "a sampled" } else { "an" },
+                        allowed.join(", ")
                     ));
                 }
             }
@@ -133,20 +164,46 @@ pub fn read_study(text: &str, dir: &Path) -> Result<Study, String> {
                 )
             })?;
             let name = t.get("name").and_then(Item::as_str).unwrap_or(key);
-            let values: Vec<Value> = t
-                .get("values")
-                .and_then(Item::as_array)
-                .map(|a| a.iter().cloned().collect())
-                .ok_or_else(|| {
-                    format!("axis[{i}].values is missing: a list of the values to run")
-                })?;
-            if values.is_empty() {
-                return Err(format!("axis[{i}].values is empty"));
-            }
+            let number = |k: &str| -> Result<f64, String> {
+                let item = t
+                    .get(k)
+                    .ok_or_else(|| format!("axis[{i}].{k} is missing: the sampled axis's {k}"))?;
+                item.as_float()
+                    .or_else(|| item.as_integer().map(|n| n as f64))
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| format!("axis[{i}].{k} must be a number"))
+            };
+            let (values, interval) = if sample.is_some() {
+                let (lo, hi) = (number("min")?, number("max")?);
+                if hi <= lo {
+                    return Err(format!("axis[{i}]: max {hi} is not above min {lo}"));
+                }
+                (Vec::new(), Some((lo, hi)))
+            } else if let Some(range) = t.get("range") {
+                if t.get("values").is_some() {
+                    return Err(format!("axis[{i}] gives both values and range: give one"));
+                }
+                (read_range(range, i)?, None)
+            } else {
+                let values: Vec<Value> = t
+                    .get("values")
+                    .and_then(Item::as_array)
+                    .map(|a| a.iter().cloned().collect())
+                    .ok_or_else(|| {
+                        format!(
+                            "axis[{i}].values is missing: a list of the values to run (or range = {{ from = 0.1, to = 0.5, count = 5 }})"
+                        )
+                    })?;
+                if values.is_empty() {
+                    return Err(format!("axis[{i}].values is empty"));
+                }
+                (values, None)
+            };
             axes.push(StudyAxis {
                 name: name.to_string(),
                 key: key.to_string(),
                 values,
+                interval,
             });
         }
     }
@@ -158,7 +215,100 @@ pub fn read_study(text: &str, dir: &Path) -> Result<Study, String> {
         jobs,
         set,
         axes,
+        sample,
     })
+}
+
+/// `sample = { method = "latin-hypercube", points = N, seed = S }`.
+fn read_sample(item: &Item) -> Result<Sample, String> {
+    let t = item.as_table_like().ok_or(
+        "`sample` must be a table: { method = \"latin-hypercube\", points = 20, seed = 1 }",
+    )?;
+    for (key, _) in t.iter() {
+        if !["method", "points", "seed"].contains(&key) {
+            return Err(format!(
+                "sample.{key} is not a key of a sample (allowed: method, points, seed)"
+            ));
+        }
+    }
+    match t.get("method").and_then(Item::as_str) {
+        Some("latin-hypercube") => {}
+        Some(other) => {
+            return Err(format!(
+                "sample.method = \"{other}\" is not a sampling method (\"latin-hypercube\")"
+            ));
+        }
+        None => return Err("sample.method is missing: method = \"latin-hypercube\"".into()),
+    }
+    let points = match t.get("points").and_then(Item::as_integer) {
+        Some(n) if n >= 2 => n as usize,
+        _ => return Err("sample.points must be a whole number of points, 2 or more".into()),
+    };
+    let seed = match t.get("seed") {
+        None => 1,
+        Some(s) => match s.as_integer() {
+            Some(n) if n >= 0 => n as u64,
+            _ => return Err("sample.seed must be a whole number, 0 or more".into()),
+        },
+    };
+    Ok(Sample { points, seed })
+}
+
+/// `range = { from = a, to = b, count = n }`: n evenly spaced numbers from a to b.
+fn read_range(item: &Item, i: usize) -> Result<Vec<Value>, String> {
+    let t = item.as_table_like().ok_or_else(|| {
+        format!("axis[{i}].range must be a table: {{ from = 0.1, to = 0.5, count = 5 }}")
+    })?;
+    let number = |k: &str| -> Result<f64, String> {
+        t.get(k)
+            .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|n| n as f64)))
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("axis[{i}].range.{k} must be a number"))
+    };
+    let (from, to) = (number("from")?, number("to")?);
+    let count = match t.get("count").and_then(Item::as_integer) {
+        Some(n) if n >= 2 => n as usize,
+        _ => {
+            return Err(format!(
+                "axis[{i}].range.count must be a whole number, 2 or more"
+            ));
+        }
+    };
+    Ok((0..count)
+        .map(|k| {
+            let x = from + (to - from) * k as f64 / (count - 1) as f64;
+            // Twelve significant digits: 0.1 + 3 x 0.05 shows as 0.25.
+            let x: f64 = format!("{x:.11e}").parse().unwrap_or(x);
+            Value::from(x)
+        })
+        .collect())
+}
+
+/// A Latin hypercube sample: `points` rows of one value per interval.
+pub fn latin_hypercube(intervals: &[(f64, f64)], sample: Sample) -> Vec<Vec<f64>> {
+    let n = sample.points;
+    let mut rng = dustsim_core::random::SplitMix64::new(sample.seed);
+    let columns: Vec<Vec<f64>> = intervals
+        .iter()
+        .map(|&(lo, hi)| {
+            // A random permutation of the strata (Fisher-Yates), a random place in each.
+            let mut strata: Vec<usize> = (0..n).collect();
+            for k in (1..n).rev() {
+                let j = (rng.next_u64() % (k as u64 + 1)) as usize;
+                strata.swap(k, j);
+            }
+            strata
+                .iter()
+                .map(|&s| {
+                    let x = lo + (hi - lo) * (s as f64 + rng.uniform()) / n as f64;
+                    format!("{x:.5e}").parse().unwrap_or(x)
+                })
+                .collect()
+        })
+        .collect();
+    (0..n)
+        .map(|row| columns.iter().map(|c| c[row]).collect())
+        .collect()
 }
 
 /// `text` (a scenario) with every relative input file (`file`, `template_file`) made absolute
@@ -202,6 +352,29 @@ impl Study {
         let mut text = base.to_string();
         for (key, value) in &self.set {
             text = set_key(&text, key, value.clone()).map_err(|e| format!("set: {e}"))?;
+        }
+        if let Some(sample) = self.sample {
+            let intervals: Vec<(f64, f64)> = self
+                .axes
+                .iter()
+                .map(|a| a.interval.unwrap_or((0.0, 1.0)))
+                .collect();
+            return latin_hypercube(&intervals, sample)
+                .into_iter()
+                .enumerate()
+                .map(|(k, row)| {
+                    let mut scenario = text.clone();
+                    for (axis, x) in self.axes.iter().zip(&row) {
+                        scenario = set_key(&scenario, &axis.key, Value::from(*x))
+                            .map_err(|e| format!("axis {}: {e}", axis.name))?;
+                    }
+                    Ok(StudyPoint {
+                        name: format!("sample-{:03}", k + 1),
+                        values: row.iter().map(|x| x.to_string()).collect(),
+                        scenario,
+                    })
+                })
+                .collect();
         }
         let mut points = vec![(Vec::<String>::new(), Vec::<String>::new(), text)];
         for axis in &self.axes {
@@ -278,6 +451,50 @@ placement = "front"
             points
                 .iter()
                 .all(|p| p.scenario.contains("duration = \"5 s\""))
+        );
+    }
+
+    #[test]
+    fn a_range_axis_and_a_latin_hypercube() {
+        let study = read_study(
+            "base = \"t.toml\"\n[[axis]]\nname = \"friction\"\nkey = \"interactions[0].friction\"\nrange = { from = 0.1, to = 0.3, count = 5 }\n",
+            Path::new("."),
+        )
+        .unwrap();
+        let points = study.points(BASE).unwrap();
+        let shown: Vec<&str> = points.iter().map(|p| p.values[0].as_str()).collect();
+        assert_eq!(shown, ["0.1", "0.15", "0.2", "0.25", "0.3"]);
+        let text = "base = \"t.toml\"\nsample = { method = \"latin-hypercube\", points = 8, seed = 3 }\n[[axis]]\nname = \"friction\"\nkey = \"interactions[0].friction\"\nmin = 0.1\nmax = 0.9\n[[axis]]\nname = \"duration\"\nkey = \"simulation.duration\"\nmin = 1\nmax = 2\n";
+        let study = read_study(text, Path::new(".")).unwrap();
+        let points = study.points(BASE).unwrap();
+        assert_eq!(points.len(), 8);
+        assert_eq!(points[0].name, "sample-001");
+        // Every axis: one value in each of the 8 equal strata.
+        for (axis, (lo, hi)) in [(0, (0.1, 0.9)), (1, (1.0, 2.0))] {
+            let mut strata: Vec<usize> = points
+                .iter()
+                .map(|p| {
+                    let x: f64 = p.values[axis].parse().unwrap();
+                    assert!(x >= lo && x <= hi);
+                    ((x - lo) / (hi - lo) * 8.0) as usize
+                })
+                .collect();
+            strata.sort();
+            assert_eq!(strata, (0..8).collect::<Vec<_>>());
+        }
+        assert!(
+            points[3]
+                .scenario
+                .contains(&format!("friction = {}", points[3].values[0]))
+        );
+        // The same seed, the same sample; another seed, another.
+        assert_eq!(study.points(BASE).unwrap(), points);
+        let other = read_study(&text.replace("seed = 3", "seed = 4"), Path::new(".")).unwrap();
+        assert_ne!(other.points(BASE).unwrap()[0].values, points[0].values);
+        let e = read_study(&text.replace("min = 0.1", "values = [1]"), Path::new(".")).unwrap_err();
+        assert!(
+            e.contains("axis[0].values is not a key of a sampled axis"),
+            "{e}"
         );
     }
 

@@ -38,6 +38,20 @@ pub struct StudyArgs {
     /// figures (its contact sheets copied into a folder named after it).
     #[arg(long)]
     write_doc: Option<PathBuf>,
+    /// Write a cluster scheduler's job-array script for the points (each task runs one point,
+    /// single-threaded, resuming it when it was stopped) instead of running them here.
+    #[arg(long, value_enum)]
+    emit: Option<Emit>,
+    /// Run nothing: gather the points' results into the tables (after the job array ran).
+    #[arg(long)]
+    collect: bool,
+}
+
+/// A cluster scheduler to write a job-array script for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Emit {
+    /// Slurm (`sbatch`): `slurm.sh`, one array task per point, listed in `points.txt`.
+    Slurm,
 }
 
 /// Where a point stands.
@@ -134,18 +148,58 @@ pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
     say!(
         "study of {} points ({}) in {}",
         points.len(),
-        study
-            .axes
-            .iter()
-            .map(|a| format!("{} x {}", a.values.len(), a.name))
-            .collect::<Vec<_>>()
-            .join(", "),
+        match study.sample {
+            Some(s) => format!(
+                "a Latin hypercube of {} over {}",
+                s.points,
+                study
+                    .axes
+                    .iter()
+                    .map(|a| a.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            None => study
+                .axes
+                .iter()
+                .map(|a| format!("{} x {}", a.values.len(), a.name))
+                .collect::<Vec<_>>()
+                .join(", "),
+        },
         out.display()
     );
     if args.list {
         for (p, s) in points.iter().zip(&states) {
             say!("  {:<40} {}", p.name, s.name());
         }
+        return Ok(ExitCode::SUCCESS);
+    }
+    if args.emit == Some(Emit::Slurm) {
+        let script = write_slurm(&out, &args.file, &points)?;
+        say!(
+            "wrote {} ({} array tasks, one per point; points.txt lists them); submit with: sbatch {}\nthen gather the results with: dustsim study {} --out {} --collect",
+            script.display(),
+            points.len(),
+            script.display(),
+            args.file.display(),
+            out.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    if args.collect {
+        let table = write_tables(&out, &axes, &points)?;
+        say!("{table}");
+        if let Ok(sheets) = write_sheets(&out, &points, study.axes.len())
+            && !sheets.is_empty()
+        {
+            say!("contact sheets: {}", sheets.len());
+        }
+        let done = states.iter().filter(|s| **s == State::Finished).count();
+        say!(
+            "{done} of {} points finished; wrote {}",
+            points.len(),
+            out.join("study.csv").display()
+        );
         return Ok(ExitCode::SUCCESS);
     }
     let jobs = args
@@ -303,6 +357,50 @@ pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
         )));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Writes `points.txt` (one point name per line) and `slurm.sh`, a Slurm job array whose task
+/// k runs point k single-threaded in its folder under `out` (resuming it when it was started
+/// before); returns the script's path. `DUSTSIM` in the environment names the program (default:
+/// this one's path).
+fn write_slurm(out: &Path, file: &Path, points: &[StudyPoint]) -> Result<PathBuf, Failure> {
+    let io = |p: &Path, e: std::io::Error| Failure::run(format!("{}: {e}", p.display()));
+    let out_abs = out.canonicalize().map_err(|e| io(out, e))?;
+    let list = out.join("points.txt");
+    let names: String = points.iter().map(|p| format!("{}\n", p.name)).collect();
+    std::fs::write(&list, names).map_err(|e| io(&list, e))?;
+    let exe = std::env::current_exe().map_err(|e| Failure::run(e.to_string()))?;
+    let stem = file
+        .file_stem()
+        .map_or("study".into(), |s| s.to_string_lossy().to_string());
+    let script = format!(
+        "#!/bin/bash\n\
+         # The study {file} as a Slurm job array: task k runs the k-th point of points.txt,\n\
+         # single-threaded, in its own folder. Written by: dustsim study {file} --emit slurm\n\
+         # Submit: sbatch slurm.sh   Gather the results: dustsim study {file} --out {out} --collect\n\
+         #SBATCH --job-name=dustsim-{stem}\n\
+         #SBATCH --array=1-{n}\n\
+         #SBATCH --ntasks=1\n\
+         #SBATCH --cpus-per-task=1\n\
+         #SBATCH --output={dir}/%x-%a.out\n\
+         set -euo pipefail\n\
+         cd {dir:?}\n\
+         dustsim=\"${{DUSTSIM:-{exe:?}}}\"\n\
+         name=$(sed -n \"${{SLURM_ARRAY_TASK_ID}}p\" points.txt)\n\
+         if [ -f \"$name/checkpoint.dsc\" ]; then\n\
+         \x20   exec \"$dustsim\" resume \"$name\" --threads 1\n\
+         else\n\
+         \x20   exec \"$dustsim\" run \"points/$name.toml\" --out \"$name\" --force --threads 1\n\
+         fi\n",
+        file = file.display(),
+        out = out.display(),
+        n = points.len(),
+        dir = out_abs.display().to_string(),
+        exe = exe.display().to_string(),
+    );
+    let path = out.join("slurm.sh");
+    std::fs::write(&path, script).map_err(|e| io(&path, e))?;
+    Ok(path)
 }
 
 /// The simulated time a run has reached, from the last row of its time series.

@@ -88,6 +88,30 @@ fn bulk_density_of_poured_spheres_and_its_fall_with_rolling_friction() {
             result(dir)["values"]["bulk_density"].as_f64().unwrap()
         );
     }
+    // The same study for a cluster: a Slurm job array of the two points; and the tables
+    // gathered again without running anything.
+    let o = dustsim(
+        &["study", s(&study), "--out", s(&runs), "--emit", "slurm"],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let script = std::fs::read_to_string(runs.join("slurm.sh")).unwrap();
+    assert!(script.contains("#SBATCH --array=1-2"), "{script}");
+    assert!(script.contains("--threads 1"), "{script}");
+    let listed = std::fs::read_to_string(runs.join("points.txt")).unwrap();
+    assert_eq!(listed, format!("{}\n{}\n", rows[0][0], rows[1][0]));
+    std::fs::remove_file(runs.join("study.csv")).unwrap();
+    let o = dustsim(&["study", s(&study), "--out", s(&runs), "--collect"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("2 of 2 points finished"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(runs.join("study.csv")).unwrap(),
+        table
+    );
     let (ra, rb) = (result(&a), result(&b));
     let density = |r: &serde_json::Value| r["values"]["bulk_density"].as_f64().unwrap();
     let solid = |r: &serde_json::Value| r["values"]["solid_fraction"].as_f64().unwrap();
