@@ -202,3 +202,42 @@ fn a_bad_bulk_density_section_is_named() {
         assert!(stderr(&o).contains(says), "{to}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn pellet_4s_bulk_density_also_falls_with_rolling_friction() {
+    let dir = scratch("bulk-pellets");
+    let pellets = |rolling: f64| {
+        let path = small_bulk(&dir, rolling);
+        let text = std::fs::read_to_string(&path)
+            .unwrap()
+            .replace(
+                "kind = \"sphere\"\ndiameter = \"3.8 mm\"",
+                "kind = \"clump\"\ntemplate = \"pellet-4s\"",
+            )
+            .replace("count = 1500", "count = 900")
+            .replace(
+                "radius = \"38 mm\", length = \"100 mm\"",
+                "radius = \"38 mm\", length = \"200 mm\"",
+            )
+            .replace("at = \"1.2 s\"", "at = \"1.5 s\"");
+        assert!(text.contains("pellet-4s") && text.contains("count = 900"));
+        let path = dir.join(format!("pellets-{rolling}.toml"));
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let run = |file: &Path| {
+        let out = dir.join(file.file_stem().unwrap());
+        let o = dustsim(&["run", s(file), "--out", s(&out), "--threads", "1"], &dir);
+        assert!(o.status.success(), "{}", stderr(&o));
+        result(&out)["values"]["bulk_density"].as_f64().unwrap()
+    };
+    let (low, high) = (pellets(0.01), pellets(0.2));
+    let (a, b) = std::thread::scope(|scope| {
+        let first = scope.spawn(|| run(&low));
+        let b = run(&high);
+        (first.join().unwrap(), b)
+    });
+    // Measured: 580 and 543 kg/m^3 (at the material's 950 kg/m^3).
+    assert!(b < a - 15.0, "{a} -> {b}");
+    assert!(a > 450.0 && a < 650.0, "{a}");
+}
