@@ -189,6 +189,9 @@ pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
     if args.collect {
         let table = write_tables(&out, &axes, &points)?;
         say!("{table}");
+        if let Some(plot) = write_test_plot(&out, &axes, &points) {
+            say!("plot: {}", plot.display());
+        }
         if let Ok(sheets) = write_sheets(&out, &points, study.axes.len())
             && !sheets.is_empty()
         {
@@ -314,6 +317,9 @@ pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
     }
     let table = write_tables(&out, &axes, &points)?;
     say!("{table}");
+    if let Some(plot) = write_test_plot(&out, &axes, &points) {
+        say!("plot: {}", plot.display());
+    }
     match write_sheets(&out, &points, study.axes.len()) {
         Ok(sheets) if !sheets.is_empty() => say!(
             "contact sheets: {}",
@@ -548,6 +554,64 @@ fn write_tables(out: &Path, axes: &[String], points: &[StudyPoint]) -> Result<St
             .map_err(|e| Failure::run(format!("{}: {e}", path.display())))?;
     }
     Ok(md)
+}
+
+/// The value a laboratory test's study plots, with its label.
+fn headline(test: &str) -> (&'static str, &'static str, &'static str) {
+    match test {
+        "slump" => ("angle_of_repose", "angle of repose", "deg"),
+        "drop" => ("restitution_mean", "restitution", ""),
+        "tilting-plate" => ("onset_angle_mean", "onset angle", "deg"),
+        _ => ("bulk_density", "bulk density", "kg/m^3"),
+    }
+}
+
+/// `study.png` of a laboratory test's study: its headline value (angle of repose, bulk
+/// density...) against the first axis whose values are all numbers, one line per combination
+/// of the other axes' values (the source paper's Figure 2: bulk density against rolling
+/// friction, a line per shape model; Figure 4 as lines). None when no axis is numeric.
+fn write_test_plot(out: &Path, axes: &[String], points: &[StudyPoint]) -> Option<PathBuf> {
+    let test = points
+        .iter()
+        .find_map(|p| test_result_of(&out.join(&p.name)))?
+        .0;
+    let (key, label, unit) = headline(&test);
+    let x_axis =
+        (0..axes.len()).find(|&a| points.iter().all(|p| p.values[a].parse::<f64>().is_ok()))?;
+    let mut lines: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for p in points {
+        let Some(y) = test_result_of(&out.join(&p.name))
+            .and_then(|(_, v)| v.get(key).and_then(|y| y.as_f64()))
+        else {
+            continue;
+        };
+        let x: f64 = p.values[x_axis].parse().ok()?;
+        let name: Vec<String> = (0..axes.len())
+            .filter(|&a| a != x_axis)
+            .map(|a| format!("{} {}", axes[a], p.values[a]))
+            .collect();
+        let name = if name.is_empty() {
+            test.clone()
+        } else {
+            name.join(", ")
+        };
+        match lines.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, line)) => line.push((x, y)),
+            None => lines.push((name, vec![(x, y)])),
+        }
+    }
+    let mut plot = dustsim_analysis::plot::LinePlot::new(
+        format!("{label} against {}", axes[x_axis]),
+        dustsim_analysis::plot::Axis::new(axes[x_axis].clone(), ""),
+        dustsim_analysis::plot::Axis::new(label, unit),
+    );
+    for (name, mut line) in lines {
+        line.sort_by(|a, b| a.0.total_cmp(&b.0));
+        plot = plot.series(name, line);
+    }
+    let path = out.join("study.png");
+    plot.save(&path).ok()?;
+    Some(path)
 }
 
 /// [`write_tables`] for a laboratory test: the state and the result file's `columns`.

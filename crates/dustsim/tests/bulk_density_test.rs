@@ -88,6 +88,9 @@ fn bulk_density_of_poured_spheres_and_its_fall_with_rolling_friction() {
             result(dir)["values"]["bulk_density"].as_f64().unwrap()
         );
     }
+    // Its plot: the bulk density against the rolling friction.
+    let plot = std::fs::read(runs.join("study.png")).unwrap();
+    assert!(plot.starts_with(b"\x89PNG"));
     // The same study for a cluster: a Slurm job array of the two points; and the tables
     // gathered again without running anything.
     let o = dustsim(
