@@ -11,9 +11,9 @@ use std::path::Path;
 use dustsim_core::math::DVec3;
 use serde::{Deserialize, Serialize};
 
-use crate::analyse::{AnalysisError, FRAMES_FILE};
-use crate::frames::{Frame, FramesHeader, FramesReader};
-use crate::laboratory::{TestResult, png};
+use crate::analyse::AnalysisError;
+use crate::frames::{Frame, FramesHeader};
+use crate::laboratory::{TestResult, last_frame, open_test, png};
 use crate::plot::{Axis, LinePlot};
 use crate::raster::{Image, PictureError};
 use crate::render::{SideView, side_view};
@@ -119,23 +119,9 @@ pub struct BulkAnalysis {
 
 /// The bulk density test of the run folder `dir` (its last frame).
 pub fn analyse_bulk(dir: &Path) -> Result<BulkAnalysis, AnalysisError> {
-    let mut reader = FramesReader::open(&dir.join(FRAMES_FILE))?;
-    let header = reader.header.clone();
-    let Some(spec) = header.bulk.clone() else {
-        return Err(AnalysisError::Nothing(format!(
-            "{}: the run is no bulk density test (add [calibration] test = \"bulk-density\")",
-            dir.display()
-        )));
-    };
-    if reader.is_empty() {
-        return Err(AnalysisError::Nothing(format!(
-            "{}: {FRAMES_FILE} holds no frame yet",
-            dir.display()
-        )));
-    }
-    let mut frame = Frame::default();
-    reader.read_into(reader.len() - 1, &mut frame)?;
-    Ok(bulk_of(header, spec, frame))
+    let (mut reader, spec) = open_test(dir, |h| h.bulk.clone(), "bulk density")?;
+    let frame = last_frame(&mut reader)?;
+    Ok(bulk_of(reader.header, spec, frame))
 }
 
 /// The bulk density test of one frame.

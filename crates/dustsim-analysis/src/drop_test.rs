@@ -21,9 +21,9 @@ use std::path::Path;
 use dustsim_core::math::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
-use crate::analyse::{AnalysisError, FRAMES_FILE};
-use crate::frames::{Frame, FramesHeader, FramesReader};
-use crate::laboratory::{TestResult, png};
+use crate::analyse::AnalysisError;
+use crate::frames::{Frame, FramesHeader};
+use crate::laboratory::{TestResult, open_test, png};
 use crate::plot::{Axis, LinePlot};
 use crate::raster::{Image, PictureError};
 
@@ -233,22 +233,9 @@ pub fn drops_of(header: &FramesHeader, spec: &DropSpec, frames: &[Frame]) -> Dro
 
 /// The drop test of the run folder `dir`.
 pub fn analyse_drop(dir: &Path) -> Result<DropAnalysis, AnalysisError> {
-    let mut reader = FramesReader::open(&dir.join(FRAMES_FILE))?;
-    let header = reader.header.clone();
-    let Some(spec) = header.drop.clone() else {
-        return Err(AnalysisError::Nothing(format!(
-            "{}: the run is no drop test (add [calibration] test = \"drop\")",
-            dir.display()
-        )));
-    };
+    let (mut reader, spec) = open_test(dir, |h| h.drop.clone(), "drop")?;
     let frames = reader.read_all()?;
-    if frames.is_empty() {
-        return Err(AnalysisError::Nothing(format!(
-            "{}: {FRAMES_FILE} holds no frame yet",
-            dir.display()
-        )));
-    }
-    Ok(drops_of(&header, &spec, &frames))
+    Ok(drops_of(&reader.header, &spec, &frames))
 }
 
 impl DropAnalysis {

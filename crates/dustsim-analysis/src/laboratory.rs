@@ -17,6 +17,38 @@ pub trait TestResult {
     fn summary_text(&self) -> String;
 }
 
+/// The frames of the run folder `dir` with the spec of its test (`spec` picks it from the
+/// header; `test` names the test in the error when the run is another): an error when the
+/// run is no such test or has no frame yet.
+pub fn open_test<S>(
+    dir: &Path,
+    spec: impl Fn(&crate::frames::FramesHeader) -> Option<S>,
+    test: &str,
+) -> Result<(FramesReader, S), AnalysisError> {
+    let reader = FramesReader::open(&dir.join(FRAMES_FILE))?;
+    let Some(found) = spec(&reader.header) else {
+        return Err(AnalysisError::Nothing(format!(
+            "{}: the run is no {test} test (add [calibration] test = \"{}\")",
+            dir.display(),
+            test.replace(' ', "-")
+        )));
+    };
+    if reader.is_empty() {
+        return Err(AnalysisError::Nothing(format!(
+            "{}: {FRAMES_FILE} holds no frame yet",
+            dir.display()
+        )));
+    }
+    Ok((reader, found))
+}
+
+/// The last frame of `reader`'s file.
+pub fn last_frame(reader: &mut FramesReader) -> Result<crate::frames::Frame, AnalysisError> {
+    let mut frame = crate::frames::Frame::default();
+    reader.read_into(reader.len().saturating_sub(1), &mut frame)?;
+    Ok(frame)
+}
+
 /// A picture as PNG bytes.
 pub fn png(image: Result<Image, PictureError>) -> Result<Vec<u8>, AnalysisError> {
     image

@@ -10,10 +10,10 @@ use std::path::Path;
 use dustsim_core::math::DVec3;
 use serde::Serialize;
 
-use crate::analyse::{AnalysisError, FRAMES_FILE};
-use crate::frames::{Frame, FramesHeader, FramesReader};
+use crate::analyse::AnalysisError;
+use crate::frames::{Frame, FramesHeader};
 use crate::heap::{HeapProfile, ReposeFit, SlumpSpec, fit_repose, heap_profile};
-use crate::laboratory::{TestResult, png};
+use crate::laboratory::{TestResult, last_frame, open_test, png};
 use crate::plot::{Axis, LinePlot};
 use crate::raster::{Image, PictureError};
 use crate::render::{SideView, side_view};
@@ -129,23 +129,9 @@ pub fn analyse_slump(
     dir: &Path,
     measured: Option<Vec<(f64, f64)>>,
 ) -> Result<SlumpAnalysis, AnalysisError> {
-    let mut reader = FramesReader::open(&dir.join(FRAMES_FILE))?;
-    let header = reader.header.clone();
-    let Some(spec) = header.slump.clone() else {
-        return Err(AnalysisError::Nothing(format!(
-            "{}: the run is no slump test (add [calibration] test = \"slump\")",
-            dir.display()
-        )));
-    };
-    if reader.is_empty() {
-        return Err(AnalysisError::Nothing(format!(
-            "{}: {FRAMES_FILE} holds no frame yet",
-            dir.display()
-        )));
-    }
-    let mut frame = Frame::default();
-    reader.read_into(reader.len() - 1, &mut frame)?;
-    Ok(slump_of(header, spec, frame, measured))
+    let (mut reader, spec) = open_test(dir, |h| h.slump.clone(), "slump")?;
+    let frame = last_frame(&mut reader)?;
+    Ok(slump_of(reader.header, spec, frame, measured))
 }
 
 /// The slump test of one frame.

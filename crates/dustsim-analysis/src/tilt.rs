@@ -20,9 +20,9 @@ use std::path::Path;
 use dustsim_core::math::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
-use crate::analyse::{AnalysisError, FRAMES_FILE};
-use crate::frames::{Frame, FramesHeader, FramesReader};
-use crate::laboratory::{TestResult, png};
+use crate::analyse::AnalysisError;
+use crate::frames::{Frame, FramesHeader};
+use crate::laboratory::{TestResult, open_test, png};
 use crate::plot::{Axis, LinePlot};
 use crate::raster::{Image, PictureError};
 
@@ -220,22 +220,9 @@ pub fn onsets_of(header: &FramesHeader, spec: &TiltSpec, frames: &[Frame]) -> Ti
 
 /// The tilting plate test of the run folder `dir`.
 pub fn analyse_tilt(dir: &Path) -> Result<TiltAnalysis, AnalysisError> {
-    let mut reader = FramesReader::open(&dir.join(FRAMES_FILE))?;
-    let header = reader.header.clone();
-    let Some(spec) = header.tilt.clone() else {
-        return Err(AnalysisError::Nothing(format!(
-            "{}: the run is no tilting plate test (add [calibration] test = \"tilting-plate\")",
-            dir.display()
-        )));
-    };
+    let (mut reader, spec) = open_test(dir, |h| h.tilt.clone(), "tilting plate")?;
     let frames = reader.read_all()?;
-    if frames.is_empty() {
-        return Err(AnalysisError::Nothing(format!(
-            "{}: {FRAMES_FILE} holds no frame yet",
-            dir.display()
-        )));
-    }
-    Ok(onsets_of(&header, &spec, &frames))
+    Ok(onsets_of(&reader.header, &spec, &frames))
 }
 
 impl TiltAnalysis {

@@ -41,6 +41,13 @@ pub(super) struct Context<'a> {
     pub removals: &'a [Removal],
 }
 
+impl Context<'_> {
+    /// The names of the meshes.
+    fn mesh_names(&self) -> Vec<&str> {
+        self.meshes.iter().map(|(n, _)| n.as_str()).collect()
+    }
+}
+
 /// The `[calibration]` section, or None without one (or with errors, which are reported).
 pub(super) fn read_calibration(
     root: &Node<'_>,
@@ -80,8 +87,7 @@ fn tilting_plate(
     gravity: Option<DVec3>,
     seed: u64,
 ) -> Option<Calibration> {
-    let walls = context.walls;
-    let mesh_names: Vec<&str> = context.meshes.iter().map(|(n, _)| n.as_str()).collect();
+    let (walls, mesh_names) = (context.walls, context.mesh_names());
     let meshes = mesh_names.as_slice();
     let up = up_of(node, d, gravity, "tilting-plate")?;
     let tilted = |w: &Wall| {
@@ -96,22 +102,18 @@ fn tilting_plate(
         tilted,
         "a level plane (kind = \"plane\", normal against gravity) that tilts (motion = { tilt = { axis = [1, 0, 0], rate = \"2 deg/s\", start = \"0.3 s\", final_angle = \"45 deg\" } })",
     );
-    let distance = match node.quantity(d, "distance", Length) {
-        Some(x) if x > 0.0 => x,
-        Some(x) => {
-            d.error(
-                &node.path_of("distance"),
-                node.value("distance").and_then(|f| f.span),
-                format!("= {x} m is not positive"),
-                Some(
-                    "distance = \"0.5 mm\": a body moving farther on the plate has started".into(),
-                ),
-            );
-            return None;
-        }
-        None if node.has("distance") => return None,
-        None => 5e-4,
-    };
+    let distance = optional(
+        node,
+        d,
+        "distance",
+        Length,
+        5e-4,
+        (
+            |x| x > 0.0,
+            "a positive length (m)",
+            "distance = \"0.5 mm\": a body moving farther on the plate has started",
+        ),
+    )?;
     let (name, wall) = plate?;
     let (
         WallShape::Plane { normal, .. },
@@ -148,8 +150,7 @@ fn drop(
     gravity: Option<DVec3>,
     seed: u64,
 ) -> Option<Calibration> {
-    let walls = context.walls;
-    let mesh_names: Vec<&str> = context.meshes.iter().map(|(n, _)| n.as_str()).collect();
+    let (walls, mesh_names) = (context.walls, context.mesh_names());
     let meshes = mesh_names.as_slice();
     let up = up_of(node, d, gravity, "drop")?;
     let g = gravity.map_or(0.0, |g| g.length());
@@ -162,20 +163,18 @@ fn drop(
         level,
         "a level plane (kind = \"plane\", normal against gravity)",
     );
-    let selection = match node.quantity(d, "selection", Dimensionless) {
-        Some(x) if x > 0.0 && x < 1.0 => x,
-        Some(x) => {
-            d.error(
-                &node.path_of("selection"),
-                node.value("selection").and_then(|f| f.span),
-                format!("= {x} is not a share between 0 and 1"),
-                Some("selection = 0.1 keeps rebounds whose sideways speed and spin are below a tenth of their vertical speed".into()),
-            );
-            return None;
-        }
-        None if node.has("selection") => return None,
-        None => 0.1,
-    };
+    let selection = optional(
+        node,
+        d,
+        "selection",
+        Dimensionless,
+        0.1,
+        (
+            |x| x > 0.0 && x < 1.0,
+            "a share between 0 and 1",
+            "selection = 0.1 keeps rebounds whose sideways speed and spin are below a tenth of their vertical speed",
+        ),
+    )?;
     let (name, wall) = plate?;
     let WallShape::Plane { point, .. } = wall.shape else {
         return None;
@@ -265,20 +264,18 @@ fn bulk_density(
         .iter()
         .map(|(_, s)| 2.0 * s.bounding_radius())
         .fold(0.0, f64::max);
-    let slice = match node.quantity(d, "slice", Length) {
-        Some(b) if b > 0.0 && b <= height => b,
-        Some(b) => {
-            d.error(
-                &node.path_of("slice"),
-                node.value("slice").and_then(|f| f.span),
-                format!("= {b} m is not between 0 and the container's height {height} m"),
-                Some("give a slice about one particle thick, e.g. \"4 mm\"".into()),
-            );
-            return None;
-        }
-        None if node.has("slice") => return None,
-        None => largest.clamp(1e-6, height),
-    };
+    let slice = optional(
+        node,
+        d,
+        "slice",
+        Length,
+        largest.clamp(1e-6, height),
+        (
+            |b| b > 0.0 && b <= height,
+            &format!("between 0 and the container's height {height} m"),
+            "give a slice about one particle thick, e.g. \"4 mm\"",
+        ),
+    )?;
     let complete_after = context.removals.iter().map(|r| r.at).fold(0.0, f64::max);
     Some(Calibration::BulkDensity {
         container: name,
@@ -294,6 +291,32 @@ fn bulk_density(
             seed,
         },
     })
+}
+
+/// An optional quantity `key` of `dimension`: `default` when absent; with `rule` = (valid,
+/// what, hint), an error saying it is not `what` (with `hint`) when `valid` refuses it.
+fn optional(
+    node: &Node<'_>,
+    d: &mut Diagnostics,
+    key: &str,
+    dimension: crate::units::Dimension,
+    default: f64,
+    (valid, what, hint): (impl Fn(f64) -> bool, &str, &str),
+) -> Option<f64> {
+    match node.quantity(d, key, dimension) {
+        Some(x) if valid(x) => Some(x),
+        Some(x) => {
+            d.error(
+                &node.path_of(key),
+                node.value(key).and_then(|f| f.span),
+                format!("= {x} is not {what}"),
+                Some(hint.into()),
+            );
+            None
+        }
+        None if node.has(key) => None,
+        None => Some(default),
+    }
 }
 
 /// The unit vector up (against gravity) for test `test`; an error when gravity is zero.
@@ -386,8 +409,7 @@ fn slump(
     gravity: Option<DVec3>,
     seed: u64,
 ) -> Option<Calibration> {
-    let walls = context.walls;
-    let mesh_names: Vec<&str> = context.meshes.iter().map(|(n, _)| n.as_str()).collect();
+    let (walls, mesh_names) = (context.walls, context.mesh_names());
     let meshes = mesh_names.as_slice();
     let up = up_of(node, d, gravity, "slump")?;
     let lifted = |w: &Wall| {
@@ -415,20 +437,18 @@ fn slump(
         .iter()
         .map(|(_, s)| 2.0 * s.bounding_radius())
         .fold(0.0, f64::max);
-    let profile_bin = match node.quantity(d, "profile_bin", Length) {
-        Some(b) if b > 0.0 => b,
-        Some(b) => {
-            d.error(
-                &node.path_of("profile_bin"),
-                node.value("profile_bin").and_then(|f| f.span),
-                format!("= {b} m is not positive"),
-                Some("give a ring width about one particle across, e.g. \"4 mm\"".into()),
-            );
-            return None;
-        }
-        None if node.has("profile_bin") => return None,
-        None => largest.max(1e-6),
-    };
+    let profile_bin = optional(
+        node,
+        d,
+        "profile_bin",
+        Length,
+        largest.max(1e-6),
+        (
+            |b| b > 0.0,
+            "a positive length (m)",
+            "give a ring width about one particle across, e.g. \"4 mm\"",
+        ),
+    )?;
     let sectors = match node.count(d, "sectors") {
         Some(n) if (1..=360).contains(&n) => n as u32,
         Some(n) => {
