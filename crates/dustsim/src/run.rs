@@ -988,6 +988,7 @@ fn run_loop<L: ForceLaw>(
                 None => say!("{message}"),
             }
             log.append(&format!("{message}\n"))?;
+            progress.particles = world.particles.len();
         }
         // Once per process, the first time the mesh contact limits have dropped a contact
         // (at the start, for a resume whose checkpoint already counts some).
@@ -1002,7 +1003,6 @@ fn run_loop<L: ForceLaw>(
                 None => say!("{message}"),
             }
             log.append(&format!("{message}\n"))?;
-            progress.particles = world.particles.len();
         }
         if csv_due.due(step) {
             csv.row(&world).map_err(|e| io_failure(&out, e))?;
