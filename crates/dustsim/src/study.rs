@@ -436,12 +436,7 @@ fn test_result_of(dir: &Path) -> Option<(String, serde_json::Map<String, serde_j
 
 fn one_line(dir: &Path) -> String {
     if let Some((test, values)) = test_result_of(dir) {
-        let key = match test.as_str() {
-            "slump" => "angle_of_repose",
-            "drop" => "restitution_mean",
-            "tilting-plate" => "onset_angle_mean",
-            _ => "bulk_density",
-        };
+        let (key, _, _) = headline(&test);
         return match values.get(key).and_then(|v| v.as_f64()) {
             Some(x) => format!("{test}: {key} {x:.4}"),
             None => format!("{test}: no {key}"),
@@ -548,7 +543,12 @@ fn write_tables(out: &Path, axes: &[String], points: &[StudyPoint]) -> Result<St
         let _ = writeln!(csv, "{}", row.join(","));
         let _ = writeln!(md, "| {} |", row[1..].join(" | "));
     }
-    for (name, text) in [("study.csv", &csv), ("study.md", &md)] {
+    save_tables(out, &csv, md)
+}
+
+/// Writes `study.csv` and `study.md` into `out`; returns the Markdown.
+fn save_tables(out: &Path, csv: &str, md: String) -> Result<String, Failure> {
+    for (name, text) in [("study.csv", csv), ("study.md", md.as_str())] {
         let path = out.join(name);
         std::fs::write(&path, text)
             .map_err(|e| Failure::run(format!("{}: {e}", path.display())))?;
@@ -660,12 +660,7 @@ fn write_test_tables(
         let _ = writeln!(csv, "{}", row.join(","));
         let _ = writeln!(md, "| {} |", short[1..].join(" | "));
     }
-    for (name, text) in [("study.csv", &csv), ("study.md", &md)] {
-        let path = out.join(name);
-        std::fs::write(&path, text)
-            .map_err(|e| Failure::run(format!("{}: {e}", path.display())))?;
-    }
-    Ok(md)
+    save_tables(out, &csv, md)
 }
 
 /// The frame of `dir` nearest `time` s after its drum's start.

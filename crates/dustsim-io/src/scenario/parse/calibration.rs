@@ -90,10 +90,7 @@ fn tilting_plate(
     let (walls, mesh_names) = (context.walls, context.mesh_names());
     let meshes = mesh_names.as_slice();
     let up = up_of(node, d, gravity, "tilting-plate")?;
-    let tilted = |w: &Wall| {
-        matches!(w.shape, WallShape::Plane { normal, .. } if normal.dot(up) > 1.0 - 1e-9)
-            && matches!(w.motion, Motion::Tilt { .. })
-    };
+    let tilted = |w: &Wall| level(w, up) && matches!(w.motion, Motion::Tilt { .. });
     let plate = named_wall(
         node,
         d,
@@ -154,13 +151,12 @@ fn drop(
     let meshes = mesh_names.as_slice();
     let up = up_of(node, d, gravity, "drop")?;
     let g = gravity.map_or(0.0, |g| g.length());
-    let level = |w: &Wall| matches!(w.shape, WallShape::Plane { normal, .. } if normal.dot(up) > 1.0 - 1e-9);
     let plate = named_wall(
         node,
         d,
         "plate",
         (walls, meshes),
-        level,
+        |w| level(w, up),
         "a level plane (kind = \"plane\", normal against gravity)",
     );
     let selection = optional(
@@ -319,6 +315,11 @@ fn optional(
     }
 }
 
+/// Whether `w` is a plane whose normal points `up` (a level floor or plate).
+fn level(w: &Wall, up: DVec3) -> bool {
+    matches!(w.shape, WallShape::Plane { normal, .. } if normal.dot(up) > 1.0 - 1e-9)
+}
+
 /// The unit vector up (against gravity) for test `test`; an error when gravity is zero.
 fn up_of(
     node: &Node<'_>,
@@ -424,13 +425,12 @@ fn slump(
         lifted,
         "an upright analytic cylinder (kind = \"cylinder\", axis against gravity) lifted upwards (motion = { translate = { velocity = [0, 0, \"7 mm/s\"], start = \"1 s\" } })",
     );
-    let level = |w: &Wall| matches!(w.shape, WallShape::Plane { normal, .. } if normal.dot(up) > 1.0 - 1e-9);
     let floor = named_wall(
         node,
         d,
         "floor",
         (walls, meshes),
-        level,
+        |w| level(w, up),
         "a level plane (kind = \"plane\", normal against gravity)",
     );
     let largest = shapes
