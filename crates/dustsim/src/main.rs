@@ -31,11 +31,13 @@ macro_rules! tell {
 
 mod analyse;
 mod bench;
+mod calibrate;
 mod export;
 mod frames;
 mod new;
 mod report;
 mod run;
+mod runner;
 mod study;
 mod validate;
 
@@ -102,6 +104,16 @@ enum Command {
     ///   dustsim study study.toml --list
     #[command(verbatim_doc_comment)]
     Study(study::StudyArgs),
+    /// Fit scenario parameters (friction, rolling friction, restitution...) to measured
+    /// bench-test results: runs an initial design and refinement rounds of the tests,
+    /// fits response surfaces, and reports the fitted values with standard errors, each
+    /// target's residual, the sensitivity table and which parameters the targets leave loose.
+    /// A stopped calibration continues where it was.
+    ///
+    /// Example:
+    ///   dustsim calibrate examples/calibration-fit/calibration.toml
+    #[command(verbatim_doc_comment)]
+    Calibrate(calibrate::CalibrateArgs),
     /// Write a scenario's mesh walls (generated drums, meshes from files) as STL files.
     ///
     /// Example:
@@ -151,6 +163,7 @@ fn main() -> ExitCode {
         Command::Analyse(args) => analyse::run(&args),
         Command::Report(args) => report::run(&args),
         Command::Study(args) => study::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Validate(args) => {
             validate::run(&args).map_err(|message| run::Failure { code: 1, message })

@@ -6,10 +6,9 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitCode, Stdio};
+use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
 
 use clap::Args;
 use dustsim_analysis::analyse::{FRAMES_FILE, SummaryFile};
@@ -18,7 +17,8 @@ use dustsim_analysis::frames::{Frame, FramesHeader, FramesReader};
 use dustsim_analysis::render::{Colouring, RenderOptions, Scene, SheetRow, View, contact_sheet};
 use dustsim_io::study::{StudyPoint, absolute_inputs, read_study};
 
-use crate::run::{Failure, human_time};
+use crate::run::Failure;
+use crate::runner::{Job, State, run_jobs};
 
 /// Options of `dustsim study`.
 #[derive(Debug, Args)]
@@ -52,37 +52,6 @@ pub struct StudyArgs {
 pub enum Emit {
     /// Slurm (`sbatch`): `slurm.sh`, one array task per point, listed in `points.txt`.
     Slurm,
-}
-
-/// Where a point stands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum State {
-    /// Not started.
-    New,
-    /// Started and stopped: it resumes.
-    Stopped,
-    /// Finished.
-    Finished,
-}
-
-impl State {
-    fn of(dir: &Path) -> State {
-        let log = std::fs::read_to_string(dir.join("run.log")).unwrap_or_default();
-        match log.lines().rev().find(|l| l.starts_with("status: ")) {
-            Some("status: finished") => State::Finished,
-            Some(_) => State::Stopped,
-            None if dir.join("checkpoint.dsc").exists() => State::Stopped,
-            None => State::New,
-        }
-    }
-
-    fn name(self) -> &'static str {
-        match self {
-            State::New => "to run",
-            State::Stopped => "stopped (resumes)",
-            State::Finished => "finished",
-        }
-    }
 }
 
 /// Runs the study.
@@ -215,106 +184,20 @@ pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
     let flag = interrupted.clone();
     let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
 
-    let exe = std::env::current_exe().map_err(|e| Failure::run(e.to_string()))?;
-    let mut queue: Vec<usize> = (0..points.len())
-        .filter(|&k| states[k] != State::Finished)
+    let batch: Vec<Job> = points
+        .iter()
+        .map(|p| Job {
+            name: p.name.clone(),
+            scenario: scenarios.join(format!("{}.toml", p.name)),
+            dir: out.join(&p.name),
+            log: out.join(format!("{}.log", p.name)),
+        })
         .collect();
-    queue.reverse();
-    let skipped = points.len() - queue.len();
+    let skipped = states.iter().filter(|s| **s == State::Finished).count();
     if skipped > 0 {
         say!("{skipped} points already finished: skipped");
     }
-    let mut running: Vec<(usize, Child, Instant)> = Vec::new();
-    let mut failed = Vec::new();
-    let started = Instant::now();
-    let mut last_report = Instant::now();
-    loop {
-        while running.len() < jobs && !interrupted.load(Ordering::SeqCst) {
-            let Some(k) = queue.pop() else { break };
-            let p = &points[k];
-            let run_dir = out.join(&p.name);
-            let log_path = out.join(format!("{}.log", p.name));
-            let log = std::fs::OpenOptions::new()
-                .create(true)
-                .append(true)
-                .open(&log_path)
-                .map_err(|e| Failure::run(format!("{}: {e}", log_path.display())))?;
-            let mut command = Command::new(&exe);
-            let file = scenarios.join(format!("{}.toml", p.name));
-            match State::of(&run_dir) {
-                State::New => command
-                    .arg("run")
-                    .arg(&file)
-                    .arg("--out")
-                    .arg(&run_dir)
-                    .arg("--force"),
-                _ => command.arg("resume").arg(&run_dir),
-            };
-            command.args(["--threads", "1"]);
-            let line = format!("{command:?}");
-            let _ = std::fs::write(out.join(format!("{}.command", p.name)), format!("{line}\n"));
-            let child = command
-                .stdin(Stdio::null())
-                .stdout(log.try_clone().map_err(|e| Failure::run(e.to_string()))?)
-                .stderr(log)
-                .spawn()
-                .map_err(|e| Failure::run(format!("cannot start {line}: {e}")))?;
-            say!("started  {} ({} of {})", p.name, k + 1, points.len());
-            running.push((k, child, Instant::now()));
-        }
-        if running.is_empty() {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(200));
-        let mut k = 0;
-        while k < running.len() {
-            let status = running[k]
-                .1
-                .try_wait()
-                .map_err(|e| Failure::run(e.to_string()))?;
-            match status {
-                None => k += 1,
-                Some(status) => {
-                    let (index, _, since) = running.swap_remove(k);
-                    let p = &points[index];
-                    let took = human_time(since.elapsed().as_secs_f64());
-                    if status.success() {
-                        say!(
-                            "finished {} in {took}: {}",
-                            p.name,
-                            one_line(&out.join(&p.name))
-                        );
-                    } else if status.code() == Some(130) {
-                        say!("stopped  {} after {took} (resumes with the study)", p.name);
-                    } else {
-                        say!(
-                            "failed   {} after {took} (exit {:?}); see {}",
-                            p.name,
-                            status.code(),
-                            out.join(format!("{}.log", p.name)).display()
-                        );
-                        failed.push(p.name.clone());
-                    }
-                }
-            }
-        }
-        if last_report.elapsed() > Duration::from_secs(60) && !running.is_empty() {
-            last_report = Instant::now();
-            let now: Vec<String> = running
-                .iter()
-                .map(|(k, _, _)| {
-                    let name = &points[*k].name;
-                    format!("{name} at t = {}", simulated_time(&out.join(name)))
-                })
-                .collect();
-            say!(
-                "after {}: {} to start; running {}",
-                human_time(started.elapsed().as_secs_f64()),
-                queue.len(),
-                now.join(", ")
-            );
-        }
-    }
+    let outcome = run_jobs(&batch, jobs, &interrupted, &|job: &Job| one_line(&job.dir))?;
     let table = write_tables(&out, &axes, &points)?;
     say!("{table}");
     if let Some(plot) = write_test_plot(&out, &axes, &points) {
@@ -344,7 +227,7 @@ pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
         write_doc(doc, &command, &text, &out, &axes, &points, &table)?;
         say!("wrote {}", doc.display());
     }
-    if interrupted.load(Ordering::SeqCst) || !queue.is_empty() {
+    if outcome.stopped {
         say!(
             "study stopped; continue with: dustsim study {}{}",
             args.file.display(),
@@ -354,12 +237,12 @@ pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
         );
         return Ok(ExitCode::from(130));
     }
-    if !failed.is_empty() {
+    if !outcome.failed.is_empty() {
         return Err(Failure::run(format!(
             "{} of {} runs failed: {}",
-            failed.len(),
+            outcome.failed.len(),
             points.len(),
-            failed.join(", ")
+            outcome.failed.join(", ")
         )));
     }
     Ok(ExitCode::SUCCESS)
@@ -407,16 +290,6 @@ fn write_slurm(out: &Path, file: &Path, points: &[StudyPoint]) -> Result<PathBuf
     let path = out.join("slurm.sh");
     std::fs::write(&path, script).map_err(|e| io(&path, e))?;
     Ok(path)
-}
-
-/// The simulated time a run has reached, from the last row of its time series.
-fn simulated_time(dir: &Path) -> String {
-    let text = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap_or_default();
-    text.lines()
-        .last()
-        .and_then(|l| l.split(',').next())
-        .and_then(|t| t.parse::<f64>().ok())
-        .map_or("?".into(), |t| format!("{t:.1} s"))
 }
 
 fn summary_of(dir: &Path) -> Option<SummaryFile> {
