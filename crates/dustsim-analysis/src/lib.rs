@@ -48,6 +48,7 @@ pub mod energy;
 pub mod figures;
 pub mod frames;
 pub mod heap;
+pub mod heat_map;
 pub mod laboratory;
 mod numbers;
 pub mod plot;

@@ -25,6 +25,11 @@
 //! axis then giving `min` and `max`; the points are named `sample-001` ... and each axis's range
 //! is cut into `points` equal strata, every stratum sampled once (McKay et al. 1979), the
 //! strata paired at random from the seed.
+//!
+//! `plot = { x = "rolling friction", y = "friction", value = "angle_of_repose" }` chooses what
+//! a laboratory test's study plots: the axis along the line plot's x (default: the first axis of
+//! numbers), the second axis of a heat map over a grid (default: the next axis of numbers), and
+//! the result value (default: the test's headline value). Each names an axis by its `name`.
 
 use std::path::{Path, PathBuf};
 
@@ -54,6 +59,17 @@ pub struct Sample {
     pub seed: u64,
 }
 
+/// What a study's plots show (`plot = { x, y, value }`); None: the defaults.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlotChoice {
+    /// The axis along x (an axis name).
+    pub x: Option<String>,
+    /// The heat map's second axis (an axis name).
+    pub y: Option<String>,
+    /// The result value plotted (a key of `result.json`'s values).
+    pub value: Option<String>,
+}
+
 /// A study file, read.
 #[derive(Debug, Clone)]
 pub struct Study {
@@ -67,6 +83,8 @@ pub struct Study {
     pub axes: Vec<StudyAxis>,
     /// A Latin hypercube sample of the axes instead of their grid.
     pub sample: Option<Sample>,
+    /// What the plots show.
+    pub plot: PlotChoice,
 }
 
 /// One point of the grid.
@@ -106,9 +124,9 @@ pub fn read_study(text: &str, dir: &Path) -> Result<Study, String> {
         .parse()
         .map_err(|e: toml_edit::TomlError| format!("is not valid TOML: {}", e.message()))?;
     for (key, _) in doc.iter() {
-        if !["base", "jobs", "set", "axis", "sample"].contains(&key) {
+        if !["base", "jobs", "set", "axis", "sample", "plot"].contains(&key) {
             return Err(format!(
-                "`{key}` is not a key of a study (allowed: base, jobs, set, axis, sample)"
+                "`{key}` is not a key of a study (allowed: base, jobs, set, axis, sample, plot)"
             ));
         }
     }
@@ -210,13 +228,60 @@ pub fn read_study(text: &str, dir: &Path) -> Result<Study, String> {
     if axes.is_empty() {
         return Err("a study needs at least one [[axis]] with a key and its values".into());
     }
+    let plot = match doc.get("plot") {
+        None => PlotChoice::default(),
+        Some(item) => read_plot(item, &axes)?,
+    };
     Ok(Study {
         base: dir.join(base),
         jobs,
         set,
         axes,
         sample,
+        plot,
     })
+}
+
+/// `plot = { x = "axis", y = "axis", value = "result key" }`, the axes by name.
+fn read_plot(item: &Item, axes: &[StudyAxis]) -> Result<PlotChoice, String> {
+    let t = item.as_table_like().ok_or(
+        "`plot` must be a table: { x = \"axis name\", y = \"axis name\", value = \"result value\" }",
+    )?;
+    let mut choice = PlotChoice::default();
+    for (key, v) in t.iter() {
+        let text = v
+            .as_str()
+            .ok_or_else(|| format!("plot.{key} must be a name in quotes"))?
+            .to_string();
+        match key {
+            "x" | "y" => {
+                if !axes.iter().any(|a| a.name == text) {
+                    return Err(format!(
+                        "plot.{key} = \"{text}\" is not an axis of the study (its axes: {})",
+                        axes.iter()
+                            .map(|a| format!("\"{}\"", a.name))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ));
+                }
+                if key == "x" {
+                    choice.x = Some(text);
+                } else {
+                    choice.y = Some(text);
+                }
+            }
+            "value" => choice.value = Some(text),
+            _ => {
+                return Err(format!(
+                    "plot.{key} is not a key of plot (allowed: x, y, value)"
+                ));
+            }
+        }
+    }
+    if choice.x.is_some() && choice.x == choice.y {
+        return Err("plot.x and plot.y name the same axis: give two different ones".into());
+    }
+    Ok(choice)
 }
 
 /// `sample = { method = "latin-hypercube", points = N, seed = S }`.

@@ -15,7 +15,7 @@ use dustsim_analysis::analyse::{FRAMES_FILE, SummaryFile};
 use dustsim_analysis::figures::DEFAULT_PICTURE_TIMES;
 use dustsim_analysis::frames::{Frame, FramesHeader, FramesReader};
 use dustsim_analysis::render::{Colouring, RenderOptions, Scene, SheetRow, View, contact_sheet};
-use dustsim_io::study::{StudyPoint, absolute_inputs, read_study};
+use dustsim_io::study::{Study, StudyPoint, absolute_inputs, read_study};
 
 use crate::run::Failure;
 use crate::runner::{Job, State, run_jobs};
@@ -158,7 +158,7 @@ pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
     if args.collect {
         let table = write_tables(&out, &axes, &points)?;
         say!("{table}");
-        if let Some(plot) = write_test_plot(&out, &axes, &points) {
+        for plot in write_test_plot(&out, &study, &points) {
             say!("plot: {}", plot.display());
         }
         if let Ok(sheets) = write_sheets(&out, &points, study.axes.len())
@@ -200,7 +200,7 @@ pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
     let outcome = run_jobs(&batch, jobs, &interrupted, &|job: &Job| one_line(&job.dir))?;
     let table = write_tables(&out, &axes, &points)?;
     say!("{table}");
-    if let Some(plot) = write_test_plot(&out, &axes, &points) {
+    for plot in write_test_plot(&out, &study, &points) {
         say!("plot: {}", plot.display());
     }
     match write_sheets(&out, &points, study.axes.len()) {
@@ -439,26 +439,43 @@ fn headline(test: &str) -> (&'static str, &'static str, &'static str) {
     }
 }
 
-/// `study.png` of a laboratory test's study: its headline value (angle of repose, bulk
-/// density...) against the first axis whose values are all numbers, one line per combination
-/// of the other axes' values (the source paper's Figure 2: bulk density against rolling
-/// friction, a line per shape model; Figure 4 as lines). None when no axis is numeric.
-fn write_test_plot(out: &Path, axes: &[String], points: &[StudyPoint]) -> Option<PathBuf> {
-    let test = points
+/// The plots of a laboratory test's study, as `plot` chooses them: `study.png`, the value
+/// (default: the test's headline, the angle of repose, bulk density...) against the x axis
+/// (default: the first axis whose values are all numbers), one line per combination of the
+/// other axes' values (the source paper's Figure 2: bulk density against rolling friction, a
+/// line per shape model); and for a grid with a second axis of numbers (`plot.y`, default the
+/// next one), `study-map.png`, a heat map of the value over the two with contours (Figure 4:
+/// the angle of repose over static and rolling friction), one per combination of any further
+/// axes. Empty when no axis is numeric.
+fn write_test_plot(out: &Path, study: &Study, points: &[StudyPoint]) -> Vec<PathBuf> {
+    let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
+    let Some((test, _)) = points
         .iter()
-        .find_map(|p| test_result_of(&out.join(&p.name)))?
-        .0;
-    let (key, label, unit) = headline(&test);
-    let x_axis =
-        (0..axes.len()).find(|&a| points.iter().all(|p| p.values[a].parse::<f64>().is_ok()))?;
+        .find_map(|p| test_result_of(&out.join(&p.name)))
+    else {
+        return Vec::new();
+    };
+    let (key, label, unit) = match &study.plot.value {
+        Some(v) => (v.as_str(), v.replace('_', " "), unit_of(out, points, v)),
+        None => {
+            let (k, l, u) = headline(&test);
+            (k, l.to_string(), u.to_string())
+        }
+    };
+    let numeric = |a: usize| points.iter().all(|p| p.values[a].parse::<f64>().is_ok());
+    let by_name =
+        |name: &Option<String>| name.as_ref().and_then(|n| axes.iter().position(|a| a == n));
+    let Some(x_axis) = by_name(&study.plot.x).or_else(|| (0..axes.len()).find(|&a| numeric(a)))
+    else {
+        return Vec::new();
+    };
+    let value_of = |p: &StudyPoint| {
+        test_result_of(&out.join(&p.name)).and_then(|(_, v)| v.get(key).and_then(|y| y.as_f64()))
+    };
+    let number = |p: &StudyPoint, a: usize| p.values[a].parse::<f64>().unwrap_or(f64::NAN);
     let mut lines: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     for p in points {
-        let Some(y) = test_result_of(&out.join(&p.name))
-            .and_then(|(_, v)| v.get(key).and_then(|y| y.as_f64()))
-        else {
-            continue;
-        };
-        let x: f64 = p.values[x_axis].parse().ok()?;
+        let Some(y) = value_of(p) else { continue };
         let name: Vec<String> = (0..axes.len())
             .filter(|&a| a != x_axis)
             .map(|a| format!("{} {}", axes[a], p.values[a]))
@@ -469,22 +486,126 @@ fn write_test_plot(out: &Path, axes: &[String], points: &[StudyPoint]) -> Option
             name.join(", ")
         };
         match lines.iter_mut().find(|(n, _)| *n == name) {
-            Some((_, line)) => line.push((x, y)),
-            None => lines.push((name, vec![(x, y)])),
+            Some((_, line)) => line.push((number(p, x_axis), y)),
+            None => lines.push((name, vec![(number(p, x_axis), y)])),
         }
     }
     let mut plot = dustsim_analysis::plot::LinePlot::new(
         format!("{label} against {}", axes[x_axis]),
         dustsim_analysis::plot::Axis::new(axes[x_axis].clone(), ""),
-        dustsim_analysis::plot::Axis::new(label, unit),
+        dustsim_analysis::plot::Axis::new(label.clone(), unit.clone()),
     );
     for (name, mut line) in lines {
         line.sort_by(|a, b| a.0.total_cmp(&b.0));
         plot = plot.series(name, line);
     }
+    let mut written = Vec::new();
     let path = out.join("study.png");
-    plot.save(&path).ok()?;
-    Some(path)
+    if plot.save(&path).is_ok() {
+        written.push(path);
+    }
+    // The heat map: a grid (not a sample) with a second numeric axis.
+    if study.sample.is_some() {
+        return written;
+    }
+    let Some(y_axis) =
+        by_name(&study.plot.y).or_else(|| (0..axes.len()).find(|&a| a != x_axis && numeric(a)))
+    else {
+        return written;
+    };
+    let sorted = |a: usize| {
+        let mut v: Vec<f64> = points.iter().map(|p| number(p, a)).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let (xs, ys) = (sorted(x_axis), sorted(y_axis));
+    let rest: Vec<usize> = (0..axes.len())
+        .filter(|&a| a != x_axis && a != y_axis)
+        .collect();
+    let mut combos: Vec<Vec<String>> = Vec::new();
+    for p in points {
+        let c: Vec<String> = rest.iter().map(|&a| p.values[a].clone()).collect();
+        if !combos.contains(&c) {
+            combos.push(c);
+        }
+    }
+    for combo in combos {
+        let mut values = vec![vec![f64::NAN; xs.len()]; ys.len()];
+        for p in points {
+            if rest.iter().zip(&combo).any(|(&a, v)| p.values[a] != *v) {
+                continue;
+            }
+            let (Some(i), Some(j)) = (
+                xs.iter().position(|x| *x == number(p, x_axis)),
+                ys.iter().position(|y| *y == number(p, y_axis)),
+            ) else {
+                continue;
+            };
+            values[j][i] = value_of(p).unwrap_or(f64::NAN);
+        }
+        let named: Vec<String> = rest
+            .iter()
+            .zip(&combo)
+            .map(|(&a, v)| format!("{} {v}", axes[a]))
+            .collect();
+        let title = if named.is_empty() {
+            format!("{label} over {} and {}", axes[x_axis], axes[y_axis])
+        } else {
+            format!(
+                "{label} over {} and {} ({})",
+                axes[x_axis],
+                axes[y_axis],
+                named.join(", ")
+            )
+        };
+        let file = if named.is_empty() {
+            "study-map.png".to_string()
+        } else {
+            let safe: String = named
+                .join("_")
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '.' || c == '-' {
+                        c
+                    } else {
+                        '-'
+                    }
+                })
+                .collect();
+            format!("study-map-{safe}.png")
+        };
+        let map = dustsim_analysis::heat_map::HeatMap::new(
+            title,
+            (
+                dustsim_analysis::plot::Axis::new(axes[x_axis].clone(), ""),
+                dustsim_analysis::plot::Axis::new(axes[y_axis].clone(), ""),
+                dustsim_analysis::plot::Axis::new(label.clone(), unit.clone()),
+            ),
+            xs.clone(),
+            ys.clone(),
+            values,
+        );
+        let path = out.join(file);
+        if map.save(&path).is_ok() {
+            written.push(path);
+        }
+    }
+    written
+}
+
+/// The unit `result.json` gives the value `key` in, from the first point that has it.
+fn unit_of(out: &Path, points: &[StudyPoint], key: &str) -> String {
+    points
+        .iter()
+        .find_map(|p| {
+            let text =
+                std::fs::read_to_string(out.join(&p.name).join("analysis/result.json")).ok()?;
+            let json: serde_json::Value = serde_json::from_str(&text).ok()?;
+            json["units"][key].as_str().map(String::from)
+        })
+        .filter(|u| u != "1")
+        .unwrap_or_default()
 }
 
 /// [`write_tables`] for a laboratory test: the state and the result file's `columns`.

@@ -119,3 +119,52 @@ fn pellets_at_random_orientations_and_the_selection() {
     assert!(e < 0.58 && e > 0.1, "{e}");
     assert!(selected < 25, "{selected}");
 }
+
+/// A study of the drop test over two numeric axes draws `study.png` along the axis `plot.x`
+/// names and the heat map `study-map.png` over both (the source paper's Figure 4 form); a
+/// `plot` naming no axis of the study is refused with the axes it has.
+#[test]
+fn a_two_axis_study_draws_its_heat_map() {
+    let dir = scratch("drop-map");
+    let base = dir.join("drop.toml");
+    std::fs::write(&base, example()).unwrap();
+    let study = |plot: &str| {
+        format!(
+            "base = {:?}\nplot = {plot}\n\n[[axis]]\nname = \"e\"\nkey = \"interactions[1].restitution\"\nvalues = [0.4, 0.6, 0.8]\n\n[[axis]]\nname = \"mu\"\nkey = \"interactions[1].friction\"\nvalues = [0.2, 0.4]\n",
+            s(&base)
+        )
+    };
+    let file = dir.join("study.toml");
+    std::fs::write(&file, study("{ x = \"mu\", value = \"restitution_mean\" }")).unwrap();
+    let runs = dir.join("runs");
+    let o = dustsim(&["study", s(&file), "--out", s(&runs), "--jobs", "2"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for png in ["study.png", "study-map.png"] {
+        let bytes = std::fs::read(runs.join(png)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{png}");
+    }
+    assert!(stderr(&o).contains("study-map.png"), "{}", stderr(&o));
+    // The restitution follows e, not mu: every row of the table says so (within 5 % at this
+    // time step of 20 % of the Rayleigh time: 0.386 for e = 0.4, 0.593 for 0.6).
+    let table = std::fs::read_to_string(runs.join("study.csv")).unwrap();
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == "restitution_mean")
+        .unwrap();
+    for row in table.lines().skip(1) {
+        let f: Vec<&str> = row.split(',').collect();
+        let (e, measured): (f64, f64) = (f[1].parse().unwrap(), f[col].parse().unwrap());
+        assert!((measured / e - 1.0).abs() < 0.05, "{row}");
+    }
+    std::fs::write(&file, study("{ x = \"friction\" }")).unwrap();
+    let o = dustsim(&["study", s(&file), "--out", s(&runs), "--list"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains(
+            "plot.x = \"friction\" is not an axis of the study (its axes: \"e\", \"mu\")"
+        ),
+        "{}",
+        stderr(&o)
+    );
+}
