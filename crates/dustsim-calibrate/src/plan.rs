@@ -3,7 +3,8 @@
 //! of the search.
 //!
 //! ```toml
-//! seed = 1                  # of the initial Latin hypercube
+//! seed = 1                  # of the initial design
+//! design = "latin-hypercube" # or "sobol"
 //! surface = "quadratic"     # or "linear"
 //! initial = 12              # points of the initial design (default: twice the surface's terms)
 //! rounds = 4                # refinement rounds after it
@@ -36,7 +37,7 @@
 
 use std::path::{Path, PathBuf};
 
-use dustsim_io::study::{Sample, absolute_inputs, latin_hypercube};
+use dustsim_io::study::{Sample, SampleMethod, absolute_inputs, sample_points};
 use toml_edit::{DocumentMut, Item, TableLike, Value};
 
 use crate::surface::Degree;
@@ -146,6 +147,8 @@ pub struct Plan {
     pub per_round: usize,
     /// Seed of the initial design.
     pub seed: u64,
+    /// How the initial design is drawn.
+    pub design: SampleMethod,
     /// Runs at once (None: the number of cores).
     pub jobs: Option<usize>,
 }
@@ -201,6 +204,7 @@ pub fn read_plan(text: &str, dir: &Path) -> Result<Plan, String> {
         "",
         &[
             "seed",
+            "design",
             "surface",
             "initial",
             "rounds",
@@ -475,8 +479,14 @@ pub fn read_plan(text: &str, dir: &Path) -> Result<Plan, String> {
             _ => return Err("`seed` must be a whole number, 0 or more".into()),
         },
     };
+    let design = match doc.get("design").map(|s| s.as_str()) {
+        None | Some(Some("latin-hypercube")) => SampleMethod::LatinHypercube,
+        Some(Some("sobol")) => SampleMethod::Sobol,
+        Some(_) => return Err("`design` must be \"latin-hypercube\" or \"sobol\"".into()),
+    };
     Ok(Plan {
         tests,
+        design,
         parameters,
         targets,
         degree,
@@ -489,13 +499,14 @@ pub fn read_plan(text: &str, dir: &Path) -> Result<Plan, String> {
 }
 
 impl Plan {
-    /// The initial design: a Latin hypercube of [`Plan::initial`] points in scaled
-    /// coordinates, from the seed.
+    /// The initial design: [`Plan::initial`] points of a Latin hypercube (or a Sobol
+    /// sequence) in scaled coordinates, from the seed.
     pub fn initial_design(&self) -> Vec<Vec<f64>> {
         let unit = vec![(0.0, 1.0); self.parameters.len()];
-        latin_hypercube(
+        sample_points(
             &unit,
             Sample {
+                method: self.design,
                 points: self.initial,
                 seed: self.seed,
             },

@@ -24,7 +24,8 @@
 //! space-filling design: `sample = { method = "latin-hypercube", points = 20, seed = 1 }`, each
 //! axis then giving `min` and `max`; the points are named `sample-001` ... and each axis's range
 //! is cut into `points` equal strata, every stratum sampled once (McKay et al. 1979), the
-//! strata paired at random from the seed.
+//! strata paired at random from the seed. `method = "sobol"` takes the first `points` of an
+//! Owen-scrambled Sobol sequence instead (best with a power of two).
 //!
 //! `plot = { x = "rolling friction", y = "friction", value = "angle_of_repose" }` chooses what
 //! a laboratory test's study plots: the axis along the line plot's x (default: the first axis of
@@ -50,9 +51,33 @@ pub struct StudyAxis {
     pub interval: Option<(f64, f64)>,
 }
 
+/// How a space-filling sample is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SampleMethod {
+    /// A Latin hypercube: every axis cut into equal strata, each sampled once (McKay et al.
+    /// 1979), the strata paired at random.
+    LatinHypercube,
+    /// The first points of a Sobol sequence (Joe and Kuo direction numbers), Owen-scrambled
+    /// from the seed (Burley 2020): balanced in every projection when the count is a power of
+    /// two.
+    Sobol,
+}
+
+impl SampleMethod {
+    /// Its name in a study file.
+    pub fn name(self) -> &'static str {
+        match self {
+            SampleMethod::LatinHypercube => "latin-hypercube",
+            SampleMethod::Sobol => "sobol",
+        }
+    }
+}
+
 /// A space-filling sample of a study's axes (instead of their grid).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
+    /// How the points are drawn.
+    pub method: SampleMethod,
     /// Number of points.
     pub points: usize,
     /// Seed of the strata's pairing and the places within them.
@@ -296,15 +321,20 @@ fn read_sample(item: &Item) -> Result<Sample, String> {
             ));
         }
     }
-    match t.get("method").and_then(Item::as_str) {
-        Some("latin-hypercube") => {}
+    let method = match t.get("method").and_then(Item::as_str) {
+        Some("latin-hypercube") => SampleMethod::LatinHypercube,
+        Some("sobol") => SampleMethod::Sobol,
         Some(other) => {
             return Err(format!(
-                "sample.method = \"{other}\" is not a sampling method (\"latin-hypercube\")"
+                "sample.method = \"{other}\" is not a sampling method (\"latin-hypercube\" or \"sobol\")"
             ));
         }
-        None => return Err("sample.method is missing: method = \"latin-hypercube\"".into()),
-    }
+        None => {
+            return Err(
+                "sample.method is missing: method = \"latin-hypercube\" or \"sobol\"".into(),
+            );
+        }
+    };
     let points = match t.get("points").and_then(Item::as_integer) {
         Some(n) if n >= 2 => n as usize,
         _ => return Err("sample.points must be a whole number of points, 2 or more".into()),
@@ -316,7 +346,14 @@ fn read_sample(item: &Item) -> Result<Sample, String> {
             _ => return Err("sample.seed must be a whole number, 0 or more".into()),
         },
     };
-    Ok(Sample { points, seed })
+    if method == SampleMethod::Sobol && points > 1 << 16 {
+        return Err("sample.points: a Sobol sample has at most 65536 points".into());
+    }
+    Ok(Sample {
+        method,
+        points,
+        seed,
+    })
 }
 
 /// `range = { from = a, to = b, count = n }`: n evenly spaced numbers from a to b.
@@ -349,8 +386,35 @@ fn read_range(item: &Item, i: usize) -> Result<Vec<Value>, String> {
         .collect())
 }
 
+/// The points of `sample` over `intervals`: `points` rows of one value per interval, each
+/// rounded to six significant digits (what the scenario files hold).
+pub fn sample_points(intervals: &[(f64, f64)], sample: Sample) -> Vec<Vec<f64>> {
+    match sample.method {
+        SampleMethod::LatinHypercube => latin_hypercube(intervals, sample),
+        SampleMethod::Sobol => sobol(intervals, sample),
+    }
+}
+
+/// The first `points` points of the Owen-scrambled Sobol sequence of seed `seed` (the
+/// sobol_burley crate; at most 256 intervals).
+fn sobol(intervals: &[(f64, f64)], sample: Sample) -> Vec<Vec<f64>> {
+    (0..sample.points as u32)
+        .map(|i| {
+            intervals
+                .iter()
+                .enumerate()
+                .map(|(d, &(lo, hi))| {
+                    let u = sobol_burley::sample(i, d as u32, sample.seed as u32) as f64;
+                    let x = lo + (hi - lo) * u;
+                    format!("{x:.5e}").parse().unwrap_or(x)
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// A Latin hypercube sample: `points` rows of one value per interval.
-pub fn latin_hypercube(intervals: &[(f64, f64)], sample: Sample) -> Vec<Vec<f64>> {
+fn latin_hypercube(intervals: &[(f64, f64)], sample: Sample) -> Vec<Vec<f64>> {
     let n = sample.points;
     let mut rng = dustsim_core::random::SplitMix64::new(sample.seed);
     let columns: Vec<Vec<f64>> = intervals
@@ -424,7 +488,7 @@ impl Study {
                 .iter()
                 .map(|a| a.interval.unwrap_or((0.0, 1.0)))
                 .collect();
-            return latin_hypercube(&intervals, sample)
+            return sample_points(&intervals, sample)
                 .into_iter()
                 .enumerate()
                 .map(|(k, row)| {
@@ -561,6 +625,43 @@ placement = "front"
             e.contains("axis[0].values is not a key of a sampled axis"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_sobol_sample_of_a_power_of_two_fills_every_half_and_quarter_equally() {
+        let text = "base = \"t.toml\"\nsample = { method = \"sobol\", points = 16, seed = 2 }\n[[axis]]\nname = \"mu\"\nkey = \"interactions[0].friction\"\nmin = 0.0\nmax = 1.0\n[[axis]]\nname = \"mu_r\"\nkey = \"interactions[0].rolling_friction\"\nmin = 0.0\nmax = 0.2\n";
+        let study = read_study(text, Path::new(".")).unwrap();
+        let points = study.points(BASE).unwrap();
+        assert_eq!(points.len(), 16);
+        let xy: Vec<(f64, f64)> = points
+            .iter()
+            .map(|p| {
+                (
+                    p.values[0].parse().unwrap(),
+                    p.values[1].parse::<f64>().unwrap() / 0.2,
+                )
+            })
+            .collect();
+        // A (0, 4, 2)-net in base 2: every box of area 1/16 of the forms 1/16 x 1, 1/4 x 1/4,
+        // 1 x 1/16 holds one point; checked here for the 4 x 4 boxes and each axis's sixteenths.
+        let mut boxes = [0; 16];
+        for (x, y) in &xy {
+            assert!((0.0..1.0).contains(x) && (0.0..1.0).contains(y));
+            boxes[(x * 4.0) as usize * 4 + (y * 4.0) as usize] += 1;
+        }
+        assert_eq!(boxes, [1; 16], "{xy:?}");
+        for axis in 0..2 {
+            let mut cells: Vec<usize> = xy
+                .iter()
+                .map(|p| ((if axis == 0 { p.0 } else { p.1 }) * 16.0) as usize)
+                .collect();
+            cells.sort();
+            assert_eq!(cells, (0..16).collect::<Vec<_>>());
+        }
+        let other = read_study(&text.replace("seed = 2", "seed = 3"), Path::new(".")).unwrap();
+        assert_ne!(other.points(BASE).unwrap()[0].values, points[0].values);
+        let e = read_study(&text.replace("\"sobol\"", "\"halton\""), Path::new(".")).unwrap_err();
+        assert!(e.contains("(\"latin-hypercube\" or \"sobol\")"), "{e}");
     }
 
     #[test]

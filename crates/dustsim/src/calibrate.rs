@@ -245,7 +245,8 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode, Failure> {
         }
     };
     say!(
-        "initial design: a Latin hypercube of {} points (seed {}), {} runs",
+        "initial design: a {} sample of {} points (seed {}), {} runs",
+        plan.design.name(),
         plan.initial,
         plan.seed,
         plan.initial * plan.tests.len()

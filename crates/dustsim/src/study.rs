@@ -119,7 +119,8 @@ pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
         points.len(),
         match study.sample {
             Some(s) => format!(
-                "a Latin hypercube of {} over {}",
+                "a {} sample of {} over {}",
+                s.method.name(),
                 s.points,
                 study
                     .axes
