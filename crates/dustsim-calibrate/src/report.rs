@@ -86,7 +86,14 @@ pub struct Report {
     pub best_run: (String, f64),
     /// The number of points run and of those the final surfaces were fitted to.
     pub points: (usize, usize),
+    /// The runs that match the targets: actual chi^2 at most [`MATCH_CHI2`] per component,
+    /// best first (name, parameter values, chi^2).
+    pub matching: Vec<(String, Vec<f64>, f64)>,
 }
+
+/// A run matches the targets when its chi^2 is at most this per target component (two
+/// standard uncertainties each, on average).
+pub const MATCH_CHI2: f64 = 4.0;
 
 fn words(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
@@ -221,7 +228,7 @@ pub fn report(
                     if d.extent.is_finite() {
                         "one standard uncertainty"
                     } else {
-                        "nothing"
+                        "nothing, to first order"
                     }
                 )
             };
@@ -267,6 +274,18 @@ pub fn report(
             measured_chi2(specs, &best.result).unwrap_or(f64::NAN),
         ),
         points: (evals.len(), fit.local.len()),
+        matching: {
+            let mut m: Vec<(String, Vec<f64>, f64)> = evals
+                .iter()
+                .filter_map(|e| {
+                    measured_chi2(specs, &e.result)
+                        .filter(|c| *c <= MATCH_CHI2 * specs.len() as f64)
+                        .map(|c| (e.name.clone(), e.values.clone(), c))
+                })
+                .collect();
+            m.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)));
+            m
+        },
     }
 }
 
@@ -316,6 +335,7 @@ impl Report {
             "chi2": self.chi2,
             "components": self.targets.len(),
             "best_run": { "point": self.best_run.0, "chi2": finite(self.best_run.1) },
+            "matching_runs": self.matching.iter().map(|(n, v, c)| json!({"point": n, "values": v, "chi2": c})).collect::<Vec<_>>(),
             "points_run": self.points.0,
             "points_fitted": self.points.1,
             "surface": plan.degree.name(),
@@ -327,6 +347,7 @@ impl Report {
                 "extent": "one standard deviation along the direction, as a fraction of the bounds (scaled parameters); a direction is loose above 0.25",
                 "would_pin": "quantities of the tests' results, not targets, ranked by how far they change over a quarter of the bounds along a loose direction against their scatter",
                 "best_run": "the point run whose actual results have the least chi2 (measurement uncertainty only)",
+                "matching_runs": "the runs whose actual chi2 is at most 4 per target component (within two uncertainties on average), best first",
             },
         })
     }
@@ -441,6 +462,30 @@ impl Report {
                         "many".into()
                     }
                 );
+            }
+        }
+        let _ = writeln!(
+            s,
+            "\n## Runs that match the targets\n\nActual chi^2 at most {MATCH_CHI2} per target component; runs far apart here show what the targets leave open.\n"
+        );
+        if self.matching.is_empty() {
+            let _ = writeln!(s, "None yet.");
+        } else {
+            let _ = write!(s, "| point |");
+            for p in &self.parameters {
+                let _ = write!(s, " {} |", p.name);
+            }
+            let _ = writeln!(
+                s,
+                " chi^2 |\n|---|{}---|",
+                "---|".repeat(self.parameters.len())
+            );
+            for (name, values, c) in &self.matching {
+                let _ = write!(s, "| {name} |");
+                for v in values {
+                    let _ = write!(s, " {v} |");
+                }
+                let _ = writeln!(s, " {c:.3} |");
             }
         }
         s

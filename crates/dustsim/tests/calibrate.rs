@@ -130,6 +130,11 @@ fn a_fit_to_synthetic_targets_recovers_the_parameters_and_names_the_loose_one() 
     assert!(at(0, 0) > 0.95 && at(0, 0) < 1.1, "{sens}");
     assert!(at(1, 1) > 0.9 && at(1, 1) < 1.1, "{sens}");
     assert!(at(0, 1).abs() < 0.02 && at(1, 0).abs() < 0.01, "{sens}");
+    // The runs that match: within two uncertainties on average, the best run first.
+    let matching = json["matching_runs"].as_array().unwrap();
+    assert!(!matching.is_empty());
+    assert_eq!(matching[0]["point"], json["best_run"]["point"]);
+    assert!(matching.iter().all(|m| m["chi2"].as_f64().unwrap() <= 8.0));
     for t in json["targets"].as_array().unwrap() {
         assert!(
             t["normalised_residual"].as_f64().unwrap().abs() < 1.0,
