@@ -159,6 +159,10 @@ pub fn onsets_of(header: &FramesHeader, spec: &TiltSpec, frames: &[Frame]) -> Ti
     let mut onsets = Vec::new();
     let mut curves = Vec::new();
     for b in 0..header.bodies() {
+        // A body removed before the tilt began is no part of the test.
+        if !frames[start].position[b].is_finite() {
+            continue;
+        }
         let at_start = spec.to_plate(frames[start].time, frames[start].position[b]);
         let mut onset = Onset {
             body: b,

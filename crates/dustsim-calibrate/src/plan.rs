@@ -15,6 +15,7 @@
 //! name = "drop"
 //! base = "drop-test.toml"   # relative to the calibration file
 //! set = { "output.vtk_every" = "1 s" }
+//! settle = "0.3 s"          # run once to this time; every point starts from that state
 //!
 //! [[parameter]]
 //! name = "restitution"
@@ -51,6 +52,21 @@ pub struct TestPlan {
     pub base: PathBuf,
     /// The base scenario's text, its input files made absolute, with `set` applied.
     pub scenario: String,
+    /// `settle`: the time (s) to which the base scenario is run once, every point then
+    /// starting from that state with its own parameters (None: each point runs from the start).
+    pub settle: Option<f64>,
+}
+
+impl TestPlan {
+    /// The base scenario run to `settle` s: the state the points start from.
+    pub fn settling_scenario(&self, settle: f64) -> Result<String, String> {
+        dustsim_io::scenario::edit::set_key(
+            &self.scenario,
+            "simulation.duration",
+            Value::from(settle),
+        )
+        .map_err(|e| e.to_string())
+    }
 }
 
 /// One parameter to fit: scenario keys set to one value, within bounds.
@@ -218,7 +234,11 @@ pub fn read_plan(text: &str, dir: &Path) -> Result<Plan, String> {
 
     let mut tests = Vec::new();
     for (i, t) in tables(&doc, "test")?.into_iter().enumerate() {
-        only(t, &format!("test[{i}]."), &["name", "base", "set"])?;
+        only(
+            t,
+            &format!("test[{i}]."),
+            &["name", "base", "set", "settle"],
+        )?;
         let name = t
             .get("name")
             .and_then(Item::as_str)
@@ -259,10 +279,31 @@ pub fn read_plan(text: &str, dir: &Path) -> Result<Plan, String> {
                     .map_err(|e| format!("test[{i}].set: {e}"))?;
             }
         }
+        let settle = match t.get("settle") {
+            None => None,
+            Some(item) => {
+                let seconds = match item.as_str() {
+                    Some(text) => {
+                        dustsim_io::units::parse_quantity(text, dustsim_io::units::Dimension::Time)
+                            .ok()
+                    }
+                    None => number(item),
+                };
+                match seconds {
+                    Some(s) if s > 0.0 => Some(s),
+                    _ => {
+                        return Err(format!(
+                            "test[{i}].settle must be a time above 0, e.g. \"0.5 s\" (the state every point starts from)"
+                        ));
+                    }
+                }
+            }
+        };
         tests.push(TestPlan {
             name: name.to_string(),
             base,
             scenario,
+            settle,
         });
     }
     if tests.is_empty() {

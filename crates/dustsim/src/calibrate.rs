@@ -78,7 +78,71 @@ struct Calibration<'a> {
     evals: Vec<Evaluation>,
 }
 
+/// The folder of test `test`'s settled state.
+fn settled_dir(out: &Path, test: &str) -> PathBuf {
+    out.join("settled").join(test)
+}
+
 impl Calibration<'_> {
+    /// Runs each test that has a `settle` time once to it, with the base's parameters: the
+    /// state its points start from.
+    fn settle(&self) -> Result<(), Halt> {
+        let plan = self.plan;
+        let mut jobs = Vec::new();
+        for test in &plan.tests {
+            let Some(settle) = test.settle else { continue };
+            let scenario = test
+                .settling_scenario(settle)
+                .map_err(|e| Failure::input(format!("test {}: settle: {e}", test.name)))?;
+            let dir = settled_dir(&self.out, &test.name);
+            std::fs::create_dir_all(self.out.join("settled"))
+                .map_err(|e| Failure::run(format!("{}: {e}", self.out.display())))?;
+            let file = self.out.join("settled").join(format!("{}.toml", test.name));
+            if State::of(&dir) != State::New {
+                let used = std::fs::read_to_string(dir.join("scenario.toml")).unwrap_or_default();
+                if used != scenario {
+                    return Err(Failure::input(format!(
+                        "test {}: its settled state in {} was made from another scenario; give the calibration another --out, or remove that folder",
+                        test.name,
+                        dir.display()
+                    ))
+                    .into());
+                }
+            }
+            std::fs::write(&file, &scenario)
+                .map_err(|e| Failure::run(format!("{}: {e}", file.display())))?;
+            jobs.push(Job {
+                name: format!("settled/{}", test.name),
+                scenario: file,
+                log: self.out.join("settled").join(format!("{}.log", test.name)),
+                dir,
+                start_from: None,
+            });
+        }
+        if jobs.is_empty() {
+            return Ok(());
+        }
+        say!(
+            "settling {} once: every point starts from that state",
+            jobs.iter()
+                .map(|j| j.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        let outcome = run_jobs(&jobs, self.jobs, &self.interrupted, &|_| "settled".into())?;
+        if !outcome.failed.is_empty() {
+            return Err(Failure::run(format!(
+                "the settling runs failed: {}; their logs say why",
+                outcome.failed.join(", ")
+            ))
+            .into());
+        }
+        if outcome.stopped {
+            return Err(Halt::Stopped);
+        }
+        Ok(())
+    }
+
     /// Runs the points `us` (scaled) of `round`, every test of each, and reads their results.
     fn batch(&mut self, us: &[Vec<f64>], round: usize) -> Result<(), Halt> {
         let plan = self.plan;
@@ -113,6 +177,7 @@ impl Calibration<'_> {
                     scenario: file,
                     log: self.out.join(&name).join(format!("{}.log", test.name)),
                     dir,
+                    start_from: test.settle.map(|_| settled_dir(&self.out, &test.name)),
                 });
             }
             std::fs::create_dir_all(self.out.join(&name))
@@ -251,6 +316,9 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode, Failure> {
         plan.seed,
         plan.initial * plan.tests.len()
     );
+    if let Err(h) = cal.settle() {
+        return halted(h);
+    }
     if let Err(h) = cal.batch(&plan.initial_design(), 0) {
         return halted(h);
     }

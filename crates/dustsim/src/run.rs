@@ -28,6 +28,7 @@ use dustsim_io::impacts::{
     IMPACTS_FILE, IMPACTS_SUMMARY_FILE, histogram_table, kind_names, write_impacts,
 };
 use dustsim_io::run_folder::{ContentHash, InputChange, InputFile, RunFolder, RunFolderError};
+use dustsim_io::scenario::continuation::check_continuation;
 use dustsim_io::scenario::model::{Calibration, Removal};
 use dustsim_io::scenario::{Scenario, parse_in};
 use dustsim_io::units::{Dimension, parse_quantity};
@@ -61,6 +62,12 @@ pub struct RunArgs {
     /// are the same for any).
     #[arg(long)]
     threads: Option<usize>,
+    /// Start from the state another run saved (its folder's last checkpoint: a settled fill),
+    /// going on with this scenario's parameters. The scenario must build the same bodies and
+    /// walls: it may differ from that run's only in the interactions, the duration, the output,
+    /// the calibration section and wall motions that start after the state's time.
+    #[arg(long, value_name = "RUN_DIR")]
+    start_from: Option<PathBuf>,
     /// Stop as if interrupted after this many steps (writes the checkpoint; for testing resume).
     #[arg(long, hide = true)]
     stop_after_steps: Option<u64>,
@@ -246,6 +253,10 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(stem));
+    let from = match &args.start_from {
+        None => None,
+        Some(dir) => Some(Box::new(settled_state(dir, &scenario)?)),
+    };
     let contact = scenario.simulation.contact;
     contact.visit(Runner {
         scenario,
@@ -255,10 +266,38 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
             force: args.force,
             source,
             scenario_file: args.file.clone(),
+            from,
         },
         stop_after: args.stop_after_steps,
         abort_after: args.abort_after_steps,
     })
+}
+
+/// The state the run in `dir` saved last, checked to be one `scenario` can continue
+/// ([`check_continuation`]).
+fn settled_state(dir: &Path, scenario: &Scenario) -> Result<WorldState, Failure> {
+    let loaded = load_run_checkpoint(dir).map_err(|e| {
+        Failure::input(format!(
+            "--start-from {}: {e}; give the folder of a run that wrote a checkpoint",
+            dir.display()
+        ))
+    })?;
+    let at = loaded.state.time;
+    if at >= scenario.simulation.duration {
+        return Err(Failure::input(format!(
+            "--start-from {}: its state is at t = {at} s, not before this scenario's end ({} s)",
+            dir.display(),
+            scenario.simulation.duration
+        )));
+    }
+    check_continuation(&loaded.record.scenario, &scenario.to_toml(), at)
+        .map_err(|e| Failure::input(format!("--start-from {}: {e}", dir.display())))?;
+    say!(
+        "starting from the state of {} at t = {at} s (step {}), with this scenario's parameters",
+        dir.display(),
+        loaded.state.step_count
+    );
+    Ok(loaded.state)
 }
 
 /// `dustsim resume`.
@@ -640,6 +679,8 @@ enum Start {
         source: String,
         /// The scenario file (None: the built-in drop test).
         scenario_file: Option<PathBuf>,
+        /// Another run's state to start from (`--start-from`).
+        from: Option<Box<WorldState>>,
     },
     Resume {
         folder: RunFolder,
@@ -783,8 +824,12 @@ impl LawVisitor for Runner {
                 force,
                 source,
                 scenario_file,
+                from,
             } => {
-                let w = prepared_world(&scenario, law)?;
+                let w = match from {
+                    Some(state) => restored_world(&scenario, law, *state)?,
+                    None => prepared_world(&scenario, law)?,
+                };
                 let mut folder = RunFolder::create(&out, force, scenario_file.as_deref())
                     .map_err(folder_failure)?;
                 let inputs = copy_inputs(
@@ -960,7 +1005,11 @@ fn run_loop<L: ForceLaw>(
         .removals
         .iter()
         .map(|r| ((r.at / dt - 1e-9).ceil().max(0.0) as u64, r))
-        .filter(|(s, _)| resumed_from.is_none_or(|from| *s > from))
+        .filter(|(s, _)| {
+            // A run started from another's state: that run made the removals up to its step.
+            let done = resumed_from.or((first_step > 0).then_some(first_step));
+            done.is_none_or(|from| *s > from)
+        })
         .collect();
     removals.reverse();
     loop {

@@ -54,6 +54,8 @@ pub struct Job {
     pub dir: PathBuf,
     /// Where its output goes (appended), and its command line (`.command` beside it).
     pub log: PathBuf,
+    /// Another run's folder whose state it starts from (`dustsim run --start-from`).
+    pub start_from: Option<PathBuf>,
 }
 
 /// How a batch ended.
@@ -104,12 +106,18 @@ pub fn run_jobs(
                 .map_err(|e| Failure::run(format!("{}: {e}", job.log.display())))?;
             let mut command = Command::new(&exe);
             match State::of(&job.dir) {
-                State::New => command
-                    .arg("run")
-                    .arg(&job.scenario)
-                    .arg("--out")
-                    .arg(&job.dir)
-                    .arg("--force"),
+                State::New => {
+                    command
+                        .arg("run")
+                        .arg(&job.scenario)
+                        .arg("--out")
+                        .arg(&job.dir)
+                        .arg("--force");
+                    if let Some(from) = &job.start_from {
+                        command.arg("--start-from").arg(from);
+                    }
+                    &mut command
+                }
                 _ => command.arg("resume").arg(&job.dir),
             };
             command.args(["--threads", "1"]);

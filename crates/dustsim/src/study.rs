@@ -192,6 +192,7 @@ pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
             scenario: scenarios.join(format!("{}.toml", p.name)),
             dir: out.join(&p.name),
             log: out.join(format!("{}.log", p.name)),
+            start_from: None,
         })
         .collect();
     let skipped = states.iter().filter(|s| **s == State::Finished).count();

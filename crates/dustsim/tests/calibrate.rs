@@ -171,6 +171,10 @@ fn a_fit_to_synthetic_targets_recovers_the_parameters_and_names_the_loose_one() 
         assert!((chi2 / f(7) - 1.0).abs() < 1e-9, "{r:?}");
     }
     assert_eq!(rows.iter().filter(|r| r[1] == "0").count(), 20);
+    // The tilt settles once (settle = "0.3 s"): every point's tilt starts from that state.
+    assert!(out.join("settled/tilt/checkpoint.dsc").exists());
+    let log = std::fs::read_to_string(out.join(&rows[3][0]).join("tilt.log")).unwrap();
+    assert!(log.contains("starting from the state of"), "{log}");
     assert!(out.join("calibration.png").exists() && out.join("calibration.md").exists());
 
     // Again: every point is reused, the same fit comes out.

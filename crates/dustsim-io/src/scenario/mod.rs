@@ -4,6 +4,7 @@
 //! collects every problem, each with the key's path, line and column, the value, what is allowed
 //! and a hint.
 
+pub mod continuation;
 pub mod diagnostics;
 pub mod edit;
 pub mod model;
