@@ -2,7 +2,7 @@
 //! fill reused by every point of a sweep or a calibration, each going on with its own
 //! parameters. The two scenarios (as resolved, every default written out) must build the same
 //! bodies and walls: they may differ only in the interactions (friction, rolling friction,
-//! restitution), the duration, the output, the `[calibration]` section, and wall motions that
+//! restitution), the duration, the Verlet skin, the output, the `[calibration]` section, and wall motions that
 //! start at or after the time the state was saved (a motion already under way would put the
 //! wall somewhere else than the state has it).
 
@@ -80,6 +80,8 @@ pub fn check_continuation(settled: &str, next: &str, at: f64) -> Result<(), Stri
             || path.starts_with("output.")
             || path.starts_with("calibration.")
             || path == "simulation.duration"
+            // The skin changes which pairs are candidates, never a result.
+            || path == "simulation.skin"
     };
     let mut differ = Vec::new();
     let mut motions = Vec::new();
@@ -146,6 +148,7 @@ csv_every = 0.01
     fn parameters_duration_and_later_motions_may_differ() {
         let next = SETTLED
             .replace("friction = 0.2", "friction = 0.7")
+            .replace("seed = 1", "seed = 1\nskin = 1e-3")
             .replace("duration = 0.5", "duration = 30")
             .replace("0.007", "0.03")
             .replace("csv_every = 0.01", "csv_every = 0.02");
