@@ -42,6 +42,57 @@ pub fn open_test<S>(
     Ok((reader, found))
 }
 
+/// The numbers a laboratory test's `result.json` holds under `values`, by the test's name in
+/// `[calibration] test = ...` (None for a name that is no laboratory test): what a calibration
+/// target may name before anything has run. The end-to-end test of each test checks its list
+/// against the file it writes.
+pub fn value_names(test: &str) -> Option<&'static [&'static str]> {
+    match test {
+        "slump" => Some(&[
+            "angle_of_repose",
+            "angle_standard_error",
+            "heap_height",
+            "flank_from",
+            "flank_to",
+            "flank_rings",
+            "bodies",
+            "mass",
+        ]),
+        "bulk-density" => Some(&[
+            "bulk_density",
+            "solid_fraction",
+            "mass",
+            "container_volume",
+            "bodies",
+            "particle_density",
+        ]),
+        "drop" => Some(&[
+            "drop_height_mean",
+            "rebounds",
+            "restitution_mean",
+            "restitution_sd",
+            "selected_rebounds",
+            "selected_restitution_mean",
+            "selected_restitution_sd",
+        ]),
+        "tilting-plate" => Some(&[
+            "at_rest",
+            "largest_angle",
+            "moved",
+            "onset_angle_mean",
+            "onset_angle_sd",
+            "onset_tan_mean",
+            "rolling",
+            "rolling_angle_mean",
+            "rolling_tan_mean",
+            "sliding",
+            "sliding_angle_mean",
+            "sliding_tan_mean",
+        ]),
+        _ => None,
+    }
+}
+
 /// The last frame of `reader`'s file.
 pub fn last_frame(reader: &mut FramesReader) -> Result<crate::frames::Frame, AnalysisError> {
     let mut frame = crate::frames::Frame::default();

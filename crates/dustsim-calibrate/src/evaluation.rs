@@ -199,7 +199,11 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("dustsim-point-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(dir.join("p/slump/analysis")).unwrap();
-        std::fs::write(dir.join("base.toml"), "[[interactions]]\nfriction = 0.3\n").unwrap();
+        std::fs::write(
+            dir.join("base.toml"),
+            "[[interactions]]\nfriction = 0.3\n[calibration]\ntest = \"slump\"\n",
+        )
+        .unwrap();
         std::fs::write(
             dir.join("measured.csv"),
             "radius_m,height_m\n0.015,0.02\n0.045,0.004\n",
@@ -258,15 +262,15 @@ uncertainty = 0.001
         assert_eq!(r.quantities["slump.heap_height"], 0.03);
         assert_eq!(r.units["slump.angle_of_repose"], "deg");
         assert!(!r.quantities.contains_key("slump.fit"));
-        // A quantity the result does not have is named with those it has.
-        let bad = read_plan(
+        // A quantity the test's result does not have is refused before anything runs, with
+        // those it has.
+        let e = read_plan(
             "[[test]]\nname = \"slump\"\nbase = \"base.toml\"\n[[parameter]]\nkey = \"interactions[0].friction\"\nmin = 0.1\nmax = 0.9\n[[target]]\ntest = \"slump\"\nquantity = \"repose\"\nmeasured = 30\nuncertainty = 1\n",
             &dir,
         )
-        .unwrap();
-        let e = read_point(&bad, &dir.join("p")).unwrap_err();
+        .unwrap_err();
         assert!(
-            e.contains("no value `repose`") && e.contains("angle_of_repose"),
+            e.contains("quantity = \"repose\" is not a value of the slump test's result (its values: angle_of_repose,"),
             "{e}"
         );
     }

@@ -55,6 +55,8 @@ pub struct TestPlan {
     /// `settle`: the time (s) to which the base scenario is run once, every point then
     /// starting from that state with its own parameters (None: each point runs from the start).
     pub settle: Option<f64>,
+    /// The laboratory test its scenario is (`[calibration] test`: `slump`, `drop`...).
+    pub kind: String,
 }
 
 impl TestPlan {
@@ -299,11 +301,28 @@ pub fn read_plan(text: &str, dir: &Path) -> Result<Plan, String> {
                 }
             }
         };
+        let kind = scenario
+            .parse::<DocumentMut>()
+            .ok()
+            .and_then(|d| {
+                d.get("calibration")
+                    .and_then(|c| c.get("test"))
+                    .and_then(Item::as_str)
+                    .map(String::from)
+            })
+            .filter(|k| dustsim_analysis::laboratory::value_names(k).is_some())
+            .ok_or_else(|| {
+                format!(
+                    "test[{i}].base = {}: the scenario is no laboratory test; a calibration fits the results of scenarios with [calibration] test = \"slump\", \"bulk-density\", \"drop\" or \"tilting-plate\"",
+                    base.display()
+                )
+            })?;
         tests.push(TestPlan {
             name: name.to_string(),
             base,
             scenario,
             settle,
+            kind,
         });
     }
     if tests.is_empty() {
@@ -444,6 +463,14 @@ pub fn read_plan(text: &str, dir: &Path) -> Result<Plan, String> {
                         "target[{i}].measured is missing or not a number: the measured {quantity}"
                     )
                 })?;
+                let kind = &tests[test].kind;
+                let names = dustsim_analysis::laboratory::value_names(kind).unwrap_or(&[]);
+                if !names.contains(&quantity) {
+                    return Err(format!(
+                        "target[{i}].quantity = \"{quantity}\" is not a value of the {kind} test's result (its values: {})",
+                        names.join(", ")
+                    ));
+                }
                 Measured::Value {
                     quantity: quantity.to_string(),
                     measured,
@@ -453,6 +480,12 @@ pub fn read_plan(text: &str, dir: &Path) -> Result<Plan, String> {
                 if t.get("measured").is_some() {
                     return Err(format!(
                         "target[{i}]: a profile target takes its heights from `profile`; remove `measured`"
+                    ));
+                }
+                if tests[test].kind != "slump" {
+                    return Err(format!(
+                        "target[{i}]: a heap profile is measured by a slump test; test {} is a {} test",
+                        tests[test].name, tests[test].kind
                     ));
                 }
                 let file = dir.join(

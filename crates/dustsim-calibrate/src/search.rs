@@ -170,7 +170,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(
             dir.join("t.toml"),
-            "[[interactions]]\npair = [\"a\", \"a\"]\nfriction = 0.3\nrestitution = 0.5\n",
+            "[[interactions]]\npair = [\"a\", \"a\"]\nfriction = 0.3\nrestitution = 0.5\n[calibration]\ntest = \"drop\"\n",
         )
         .unwrap();
         let plan = read_plan(
@@ -191,7 +191,7 @@ min = 0.2
 max = 0.8
 [[target]]
 test = "t"
-quantity = "x"
+quantity = "restitution_mean"
 measured = 1.0
 uncertainty = 0.1
 "#,

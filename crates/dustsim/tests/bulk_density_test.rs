@@ -46,6 +46,7 @@ fn result(out: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(out.join("analysis/result.json")).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(json["test"], "bulk-density");
+    common::assert_value_names(&json);
     json
 }
 

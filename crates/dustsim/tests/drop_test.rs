@@ -60,6 +60,7 @@ fn single_spheres_recover_the_input_restitution() {
         serde_json::from_str(&std::fs::read_to_string(out.join("analysis/result.json")).unwrap())
             .unwrap();
     assert_eq!(json["test"], "drop");
+    common::assert_value_names(&json);
     assert_eq!(json["warnings"].as_array().unwrap().len(), 0, "{json}");
     let v = &json["values"];
     let e = v["restitution_mean"].as_f64().unwrap();

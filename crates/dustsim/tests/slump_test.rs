@@ -64,6 +64,7 @@ fn values(out: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(out.join("analysis/result.json")).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(json["test"], "slump");
+    common::assert_value_names(&json);
     json["values"].clone()
 }
 

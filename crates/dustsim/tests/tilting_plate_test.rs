@@ -20,6 +20,7 @@ fn run(dir: &Path, name: &str, text: &str) -> (serde_json::Value, String) {
     let json =
         serde_json::from_str(&std::fs::read_to_string(out.join("analysis/result.json")).unwrap())
             .unwrap();
+    common::assert_value_names(&json);
     let csv = std::fs::read_to_string(out.join("analysis/onsets.csv")).unwrap();
     (json, csv)
 }

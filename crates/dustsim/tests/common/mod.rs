@@ -51,3 +51,25 @@ pub fn short_drop_test(dir: &Path, duration: &str) -> PathBuf {
 pub fn s(path: &Path) -> &str {
     path.to_str().unwrap()
 }
+
+/// Checks that a laboratory test's `result.json` holds exactly the values
+/// `dustsim_analysis::laboratory::value_names` lists for its test (what a calibration target
+/// may name before anything runs).
+pub fn assert_value_names(json: &serde_json::Value) {
+    let test = json["test"].as_str().expect("result.json names its test");
+    let mut listed: Vec<&str> = dustsim_analysis::laboratory::value_names(test)
+        .unwrap_or_else(|| panic!("no value list for test {test}"))
+        .to_vec();
+    let mut written: Vec<&str> = json["values"]
+        .as_object()
+        .expect("values")
+        .keys()
+        .map(String::as_str)
+        .collect();
+    listed.sort_unstable();
+    written.sort_unstable();
+    assert_eq!(
+        written, listed,
+        "the values of the {test} test's result.json"
+    );
+}
