@@ -9,6 +9,8 @@ use crate::frames::Frame;
 use crate::plot::{Axis, Histogram, LinePlot};
 use crate::raster::PictureError;
 use crate::render::{Colouring, RenderOptions, Scene, SheetRow, View, contact_sheet, render};
+use crate::tester::DrumSpec;
+use glam::DVec3;
 
 /// The times (s after the drum's start) at which the pictures are drawn by default: the start,
 /// the paper's 2, 5, 15, 30 and 60 s, within the run.
@@ -65,6 +67,73 @@ pub fn picture_files(times: &[f64]) -> Vec<String> {
         out.push("analysis/pictures/sheet.png".into());
     }
     out
+}
+
+/// A field of the bodies a picture can be coloured by (besides speed and starting location).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Field {
+    /// The angular speed of each body, rad/s (from frames that record it).
+    Spin,
+    /// The height of each body's centre above the drum's lowest line, m (along `-down`).
+    Height,
+    /// The position of each body's centre along the drum's axis from its inlet end, m.
+    Axial,
+}
+
+impl Field {
+    /// Every field, for listings.
+    pub const ALL: [Field; 3] = [Field::Spin, Field::Height, Field::Axial];
+
+    /// Its name on the command line and in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            Field::Spin => "spin",
+            Field::Height => "height",
+            Field::Axial => "axial",
+        }
+    }
+
+    /// The field by its name.
+    pub fn from_name(name: &str) -> Option<Field> {
+        Field::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    /// What the colour bar says: (quantity, unit).
+    pub fn label(self) -> (&'static str, &'static str) {
+        match self {
+            Field::Spin => ("angular speed", "rad/s"),
+            Field::Height => ("height above the drum's bottom", "m"),
+            Field::Axial => ("distance along the axis", "m"),
+        }
+    }
+
+    /// The field's value for every body of `frame` in `drum` (NaN for a removed body).
+    pub fn values(self, drum: &DrumSpec, frame: &Frame) -> Vec<f64> {
+        let origin = DVec3::from_array(drum.origin);
+        let axis = drum.axis();
+        let down = DVec3::from_array(drum.down).normalize_or_zero();
+        (0..frame.position.len())
+            .map(|b| {
+                let x = frame.position[b] - origin;
+                match self {
+                    Field::Spin => frame
+                        .angular_velocity
+                        .get(b)
+                        .map_or(f64::NAN, |w| w.length()),
+                    Field::Height => drum.radius + x.dot(-down),
+                    Field::Axial => x.dot(axis),
+                }
+            })
+            .collect()
+    }
+}
+
+/// The pictures of the frames at `times` (s) coloured by `field`, relative to the run folder.
+pub fn field_picture_files(times: &[f64], field: Field) -> Vec<String> {
+    times
+        .iter()
+        .map(|t| format!("analysis/pictures/axial-{}-t{t:07.2}s.png", field.name()))
+        .collect()
 }
 
 fn make_dir(path: &Path) -> Result<(), PictureError> {
@@ -322,5 +391,93 @@ impl DrumAnalysis {
         sheet.save_png(&path)?;
         written.push(path);
         Ok(written)
+    }
+
+    /// Renders `frames` along the axis coloured by `field` into [`field_picture_files`]
+    /// (one colour scale for all of them: the field's range over the frames).
+    pub fn write_field_pictures(
+        &self,
+        dir: &Path,
+        frames: &[Frame],
+        field: Field,
+    ) -> Result<Vec<PathBuf>, PictureError> {
+        if field == Field::Spin && !self.header.angular_velocity {
+            return Err(PictureError::Invalid(
+                "the run's frames.bin does not record angular velocities (written by an older dustsim): no spin to colour by".into(),
+            ));
+        }
+        let times: Vec<f64> = frames.iter().map(|f| f.time).collect();
+        let values: Vec<Vec<f64>> = frames.iter().map(|f| field.values(&self.drum, f)).collect();
+        let (lo, hi) = values
+            .iter()
+            .flatten()
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            });
+        if !lo.is_finite() {
+            return Err(PictureError::Invalid(format!(
+                "no body has a {} in these frames{}",
+                field.label().0,
+                if field == Field::Spin {
+                    " (the run's frames do not record angular velocities)"
+                } else {
+                    ""
+                }
+            )));
+        }
+        make_dir(&dir.join("analysis/pictures"))?;
+        let (name, unit) = field.label();
+        let options = RenderOptions {
+            view: View::Axial,
+            colouring: Colouring::Scalar {
+                name: name.into(),
+                unit: unit.into(),
+            },
+            range: Some((lo, hi.max(lo + 1e-12))),
+            diameter_px: 600,
+            ..RenderOptions::default()
+        };
+        let mut written = Vec::new();
+        for ((frame, v), file) in frames
+            .iter()
+            .zip(&values)
+            .zip(field_picture_files(&times, field))
+        {
+            let scene = Scene::new(&self.header, &self.drum, frame).with_values(v);
+            let path = dir.join(file);
+            render(&scene, &options)?.save_png(&path)?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+}
+
+#[cfg(test)]
+mod field_tests {
+    use super::*;
+    use crate::drum::tests::en15051;
+
+    #[test]
+    fn the_fields_are_spin_height_above_the_bottom_and_distance_along_the_axis() {
+        let drum = en15051();
+        let frame = Frame {
+            position: vec![DVec3::new(0.05, 0.0, -0.15), DVec3::new(0.2, 0.03, 0.1)],
+            angular_velocity: vec![DVec3::new(0.0, 3.0, 4.0), DVec3::ZERO],
+            ..Frame::default()
+        };
+        assert_eq!(Field::Spin.values(&drum, &frame), vec![5.0, 0.0]);
+        // Down is -z, the radius 0.15 m: the bottom line is at z = -0.15.
+        let h = Field::Height.values(&drum, &frame);
+        assert!(h[0].abs() < 1e-15 && (h[1] - 0.25).abs() < 1e-15, "{h:?}");
+        assert_eq!(Field::Axial.values(&drum, &frame), vec![0.05, 0.2]);
+        // Frames without angular velocities: no spin.
+        let old = Frame {
+            angular_velocity: Vec::new(),
+            ..frame
+        };
+        assert!(Field::Spin.values(&drum, &old).iter().all(|v| v.is_nan()));
+        assert_eq!(Field::from_name("height"), Some(Field::Height));
+        assert_eq!(Field::from_name("colour"), None);
     }
 }

@@ -8,7 +8,9 @@ use clap::Args;
 use dustsim_analysis::analyse::{
     ANALYSIS_DIR, DrumAnalysis, FRAMES_FILE, TABLE_FILES, analyse_drum,
 };
-use dustsim_analysis::figures::{DEFAULT_PICTURE_TIMES, PLOT_FILES, picture_files, picture_frames};
+use dustsim_analysis::figures::{
+    DEFAULT_PICTURE_TIMES, Field, PLOT_FILES, field_picture_files, picture_files, picture_frames,
+};
 use dustsim_analysis::frames::Frame;
 use dustsim_analysis::frames::FramesReader;
 use dustsim_analysis::laboratory::{analyse_test, write_outputs};
@@ -41,10 +43,25 @@ pub struct AnalyseArgs {
     /// Times of the pictures, s after the drum's start (the last frame is always drawn).
     #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_PICTURE_TIMES)]
     pictures_at: Vec<f64>,
+    /// Drum: also draw each picture's frame along the axis coloured by this field: `spin`
+    /// (angular speed, rad/s), `height` (above the drum's bottom, m) or `axial` (along the
+    /// axis from the inlet end, m), as `analysis/pictures/axial-FIELD-t*.png`.
+    #[arg(long, value_parser = parse_field)]
+    colour_by: Option<Field>,
     /// Slump test: a measured heap profile to plot beside the simulated one (CSV: radial
     /// distance and height per line, m).
     #[arg(long)]
     measured_profile: Option<PathBuf>,
+}
+
+/// A `--colour-by` field by its name.
+fn parse_field(name: &str) -> Result<Field, String> {
+    Field::from_name(name).ok_or_else(|| {
+        format!(
+            "`{name}` is no field to colour by (one of: {})",
+            Field::ALL.map(Field::name).join(", ")
+        )
+    })
 }
 
 /// The laboratory test of the run folder (the slump test with an optional measured profile,
@@ -146,7 +163,7 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
         analyse_drum(&args.dir, Some(settings)).map_err(|e| Failure::input(e.to_string()))?;
     // The folder is locked while its files are written: a run still writing it refuses.
     let mut folder = RunFolder::open(&args.dir).map_err(|e| Failure::input(e.to_string()))?;
-    let written = write_analysis(&analysis, &mut folder, &args.pictures_at)?;
+    let written = write_analysis(&analysis, &mut folder, &args.pictures_at, args.colour_by)?;
     say!("{}", summary_text(&analysis));
     say!(
         "wrote {} files in {} (tables, plots, pictures)",
@@ -163,6 +180,7 @@ pub fn write_analysis(
     analysis: &DrumAnalysis,
     folder: &mut RunFolder,
     picture_times: &[f64],
+    field: Option<Field>,
 ) -> Result<Vec<PathBuf>, Failure> {
     let fail = |e: &dyn std::fmt::Display| Failure::run(e.to_string());
     let mut times = picture_times.to_vec();
@@ -189,6 +207,7 @@ pub fn write_analysis(
         .chain(PLOT_FILES.iter())
         .map(|s| s.to_string())
         .chain(picture_files(&frame_times))
+        .chain(field.map_or_else(Vec::new, |f| field_picture_files(&frame_times, f)))
         .collect();
     for name in &names {
         folder.claim(name).map_err(|e| fail(&e))?;
@@ -201,6 +220,13 @@ pub fn write_analysis(
             .write_pictures(dir, &frames)
             .map_err(|e| fail(&e))?,
     );
+    if let Some(field) = field {
+        written.extend(
+            analysis
+                .write_field_pictures(dir, &frames, field)
+                .map_err(|e| Failure::input(e.to_string()))?,
+        );
+    }
     Ok(written)
 }
 

@@ -35,7 +35,7 @@ pub fn run(args: &ReportArgs) -> Result<ExitCode, Failure> {
         .map_err(|d| Failure::input(d.render(&resolved.display().to_string(), &source)))?
         .0;
     let mut folder = RunFolder::open(&args.dir).map_err(|e| Failure::input(e.to_string()))?;
-    let written = write_analysis(&analysis, &mut folder, &DEFAULT_PICTURE_TIMES)?;
+    let written = write_analysis(&analysis, &mut folder, &DEFAULT_PICTURE_TIMES, None)?;
     let path = folder
         .claim(REPORT_FILE)
         .map_err(|e| Failure::run(e.to_string()))?;

@@ -1176,6 +1176,7 @@ fn run_loop<L: ForceLaw>(
                             &analysis,
                             &mut folder,
                             &dustsim_analysis::figures::DEFAULT_PICTURE_TIMES,
+                            None,
                         )
                         .map(|_| crate::analyse::summary_text(&analysis))
                     });

@@ -107,6 +107,30 @@ fn the_drum_angle_of_every_frame_is_the_drum_speed_s_and_a_resume_continues_the_
         .map(|l| l.split(',').nth(4).unwrap().parse::<usize>().unwrap())
         .sum();
     assert_eq!(frame_count, 100);
+    // Pictures coloured by a chosen field, beside the others; an unknown field is refused
+    // with the names of those there are.
+    let o = dustsim(&["analyse", s(&whole), "--colour-by", "height"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let pictures: Vec<String> = std::fs::read_dir(whole.join("analysis/pictures"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    let coloured = pictures
+        .iter()
+        .filter(|p| p.starts_with("axial-height-t"))
+        .count();
+    let by_speed = pictures
+        .iter()
+        .filter(|p| p.starts_with("axial-speed-t"))
+        .count();
+    assert!(coloured > 0 && coloured == by_speed, "{pictures:?}");
+    let o = dustsim(&["analyse", s(&whole), "--colour-by", "temperature"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("one of: spin, height, axial"),
+        "{}",
+        stderr(&o)
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
