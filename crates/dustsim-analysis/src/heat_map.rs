@@ -9,10 +9,10 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::numbers::{significant, ticks};
-use crate::plot::Axis;
-use crate::raster::{Image, PictureError, WHITE};
+use crate::plot::{Axis, draw};
+use crate::raster::{Image, PictureError};
 use crate::render::viridis;
-use crate::text::{FAMILY, register_with_plotters};
+use crate::text::FAMILY;
 
 /// A heat map over a grid `xs` x `ys` (each increasing); `values[j][i]` is the value at
 /// (`xs[i]`, `ys[j]`), NaN where missing.
@@ -187,12 +187,7 @@ impl HeatMap {
                 "a heat map of {width} x {height} pixels is too small (at least 300 x 200)"
             )));
         }
-        register_with_plotters();
-        let mut image = Image::new(width, height, WHITE);
-        let fs = (width.min(2 * height) as f64 / 50.0).clamp(11.0, 30.0);
-        {
-            let root =
-                BitMapBackend::with_buffer(image.data_mut(), (width, height)).into_drawing_area();
+        draw(width, height, |root, fs| {
             let title_h = (2.2 * fs) as u32;
             let (top, body) = root.split_vertically(title_h);
             top.titled(&self.title, (FAMILY, 1.25 * fs))
@@ -294,9 +289,8 @@ impl HeatMap {
                     Rectangle::new([(0.0, a), (1.0, b)], colour((a + b) / 2.0).filled())
                 }))
                 .map_err(drawing)?;
-            root.present().map_err(drawing)?;
-        }
-        Ok(image)
+            Ok(())
+        })
     }
 
     /// Writes the heat map as a PNG file.

@@ -361,7 +361,7 @@ fn drawing(e: impl std::fmt::Display) -> PictureError {
 
 /// A white picture of `width` x `height` drawn by `f` (given the drawing area and the font
 /// size in pixels).
-fn draw(
+pub(crate) fn draw(
     width: u32,
     height: u32,
     f: impl FnOnce(&DrawingArea<BitMapBackend, Shift>, f64) -> Result<(), PictureError>,

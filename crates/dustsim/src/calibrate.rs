@@ -17,7 +17,7 @@ use dustsim_calibrate::plan::{Plan, read_plan};
 use dustsim_calibrate::report::{misfit_plot, points_csv, report};
 use dustsim_calibrate::search::{fit_surfaces, measured_chi2, propose};
 
-use crate::run::Failure;
+use crate::run::{Failure, read_input};
 use crate::runner::{Job, State, run_jobs};
 
 /// Options of `dustsim calibrate`.
@@ -238,12 +238,7 @@ impl Calibration<'_> {
 
 /// Runs the calibration.
 pub fn run(args: &CalibrateArgs) -> Result<ExitCode, Failure> {
-    let text = std::fs::read_to_string(&args.file)
-        .map_err(|e| Failure::input(format!("cannot read {}: {e}", args.file.display())))?;
-    let dir = args
-        .file
-        .parent()
-        .map_or(PathBuf::from("."), Path::to_path_buf);
+    let (text, dir) = read_input(&args.file)?;
     let plan = read_plan(&text, &dir)
         .map_err(|e| Failure::input(format!("{}: {e}", args.file.display())))?;
     let stem = args

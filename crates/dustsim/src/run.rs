@@ -162,6 +162,12 @@ fn read_file(path: &Path) -> Result<String, Failure> {
         .map_err(|e| Failure::input(format!("cannot read {}: {e}", path.display())))
 }
 
+/// An input file's text and the folder holding it (what its relative paths are relative to).
+pub fn read_input(path: &Path) -> Result<(String, PathBuf), Failure> {
+    let dir = path.parent().map_or(PathBuf::from("."), Path::to_path_buf);
+    Ok((read_file(path)?, dir))
+}
+
 /// The thread pool a world steps on, of `threads` threads (1 or more: `check_threads` and the
 /// bench refuse 0). The stepping loop runs inside it (`ThreadPool::install`), so that the
 /// calling thread is one of its workers and a parallel stage does not wake a sleeping thread to

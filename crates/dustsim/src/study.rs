@@ -17,7 +17,7 @@ use dustsim_analysis::frames::{Frame, FramesHeader, FramesReader};
 use dustsim_analysis::render::{Colouring, RenderOptions, Scene, SheetRow, View, contact_sheet};
 use dustsim_io::study::{Study, StudyPoint, absolute_inputs, read_study};
 
-use crate::run::Failure;
+use crate::run::{Failure, read_input};
 use crate::runner::{Job, State, run_jobs};
 
 /// Options of `dustsim study`.
@@ -56,12 +56,7 @@ pub enum Emit {
 
 /// Runs the study.
 pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
-    let text = std::fs::read_to_string(&args.file)
-        .map_err(|e| Failure::input(format!("cannot read {}: {e}", args.file.display())))?;
-    let dir = args
-        .file
-        .parent()
-        .map_or(PathBuf::from("."), Path::to_path_buf);
+    let (text, dir) = read_input(&args.file)?;
     let study = read_study(&text, &dir)
         .map_err(|e| Failure::input(format!("{}: {e}", args.file.display())))?;
     let base = std::fs::read_to_string(&study.base).map_err(|e| {
