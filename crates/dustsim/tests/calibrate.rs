@@ -28,6 +28,27 @@ fn with_contact(text: &str, e: f64, mu: f64, mu_r: f64) -> String {
     format!("{}{mu_r}{}", &text[..at], &text[at + 4..])
 }
 
+/// The calibration example with its bases made absolute (it is written into a scratch folder).
+fn example_plan() -> String {
+    let examples = root().join("examples");
+    std::fs::read_to_string(examples.join("calibration-fit/calibration.toml"))
+        .unwrap()
+        .replace(
+            "base = \"../drop-test/scenario.toml\"",
+            &format!(
+                "base = \"{}\"",
+                examples.join("drop-test/scenario.toml").display()
+            ),
+        )
+        .replace(
+            "base = \"../tilting-plate-test/scenario.toml\"",
+            &format!(
+                "base = \"{}\"",
+                examples.join("tilting-plate-test/scenario.toml").display()
+            ),
+        )
+}
+
 fn value(dir: &Path, key: &str) -> f64 {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("analysis/result.json")).unwrap())
@@ -64,22 +85,7 @@ fn a_fit_to_synthetic_targets_recovers_the_parameters_and_names_the_loose_one() 
         measured.push(value(&out, key));
     }
     let (u_e, u_tan) = (0.005, 0.002);
-    let plan = std::fs::read_to_string(examples.join("calibration-fit/calibration.toml"))
-        .unwrap()
-        .replace(
-            "base = \"../drop-test/scenario.toml\"",
-            &format!(
-                "base = \"{}\"",
-                examples.join("drop-test/scenario.toml").display()
-            ),
-        )
-        .replace(
-            "base = \"../tilting-plate-test/scenario.toml\"",
-            &format!(
-                "base = \"{}\"",
-                examples.join("tilting-plate-test/scenario.toml").display()
-            ),
-        )
+    let plan = example_plan()
         .replace("measured = 0.5418", &format!("measured = {}", measured[0]))
         .replace("measured = 0.0889", &format!("measured = {}", measured[1]));
     assert!(plan.contains(&format!("measured = {}", measured[1])));
@@ -190,23 +196,7 @@ fn a_fit_to_synthetic_targets_recovers_the_parameters_and_names_the_loose_one() 
 #[test]
 fn a_bad_calibration_file_names_the_key_and_the_fix() {
     let dir = scratch("calibrate-bad");
-    let examples = root().join("examples");
-    let plan = std::fs::read_to_string(examples.join("calibration-fit/calibration.toml"))
-        .unwrap()
-        .replace(
-            "base = \"../drop-test/scenario.toml\"",
-            &format!(
-                "base = \"{}\"",
-                examples.join("drop-test/scenario.toml").display()
-            ),
-        )
-        .replace(
-            "base = \"../tilting-plate-test/scenario.toml\"",
-            &format!(
-                "base = \"{}\"",
-                examples.join("tilting-plate-test/scenario.toml").display()
-            ),
-        );
+    let plan = example_plan();
     let cases = [
         (
             plan.replace(
