@@ -611,3 +611,26 @@ impl Plan {
         Ok(text)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every calibration file among the examples reads (their bases, keys and targets).
+    #[test]
+    fn the_example_calibrations_read() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/calibration-fit");
+        let mut read = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                let text = std::fs::read_to_string(&path).unwrap();
+                let plan =
+                    read_plan(&text, &dir).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                assert!(!plan.targets.is_empty());
+                read += 1;
+            }
+        }
+        assert_eq!(read, 2);
+    }
+}
