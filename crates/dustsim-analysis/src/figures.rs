@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use crate::analyse::DrumAnalysis;
 use crate::frames::Frame;
+use crate::numbers::finite_range;
 use crate::plot::{Axis, Histogram, LinePlot};
 use crate::raster::PictureError;
 use crate::render::{Colouring, RenderOptions, Scene, SheetRow, View, contact_sheet, render};
@@ -408,24 +409,12 @@ impl DrumAnalysis {
         }
         let times: Vec<f64> = frames.iter().map(|f| f.time).collect();
         let values: Vec<Vec<f64>> = frames.iter().map(|f| field.values(&self.drum, f)).collect();
-        let (lo, hi) = values
-            .iter()
-            .flatten()
-            .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(*v), b.max(*v))
-            });
-        if !lo.is_finite() {
+        let Some((lo, hi)) = finite_range(values.iter().flatten().copied()) else {
             return Err(PictureError::Invalid(format!(
-                "no body has a {} in these frames{}",
-                field.label().0,
-                if field == Field::Spin {
-                    " (the run's frames do not record angular velocities)"
-                } else {
-                    ""
-                }
+                "no body has a {} in these frames",
+                field.label().0
             )));
-        }
+        };
         make_dir(&dir.join("analysis/pictures"))?;
         let (name, unit) = field.label();
         let options = RenderOptions {

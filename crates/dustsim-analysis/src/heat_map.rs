@@ -8,7 +8,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::numbers::{significant, ticks};
+use crate::numbers::{finite_range, significant, ticks};
 use crate::plot::{Axis, draw};
 use crate::raster::{Image, PictureError};
 use crate::render::viridis;
@@ -145,20 +145,10 @@ impl HeatMap {
 
     /// The range of the finite values (a non-empty one).
     fn range(&self) -> (f64, f64) {
-        let (lo, hi) = self
-            .values
-            .iter()
-            .flatten()
-            .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(*v), b.max(*v))
-            });
-        if !lo.is_finite() {
-            (0.0, 1.0)
-        } else if hi > lo {
-            (lo, hi)
-        } else {
-            (lo - 0.5, hi + 0.5)
+        match finite_range(self.values.iter().flatten().copied()) {
+            None => (0.0, 1.0),
+            Some((lo, hi)) if hi > lo => (lo, hi),
+            Some((lo, hi)) => (lo - 0.5, hi + 0.5),
         }
     }
 

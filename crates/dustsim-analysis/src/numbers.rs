@@ -1,6 +1,17 @@
 //! Numbers as the pictures, plots and the report print them: tick positions and labels, values
 //! to a few significant digits.
 
+/// The smallest and largest of the finite `values`; None when none is finite.
+pub(crate) fn finite_range(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    lo.is_finite().then_some((lo, hi))
+}
+
 /// Round tick values (1, 2 or 5 times a power of ten apart) in [`lo`, `hi`], about `count` of
 /// them, and their spacing.
 pub(crate) fn ticks(lo: f64, hi: f64, count: usize) -> (Vec<f64>, f64) {
