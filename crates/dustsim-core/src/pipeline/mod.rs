@@ -1,7 +1,9 @@
 //! The simulation world and its time step, as named stages.
 
+mod diagnostics;
 pub mod removal;
 pub mod snapshot;
+mod spatial_sort;
 mod stages;
 pub mod step;
 pub mod timings;

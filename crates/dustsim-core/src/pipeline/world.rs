@@ -1,9 +1,12 @@
 //! The simulation world: particles, walls, materials, the contact law and the neighbour
-//! structures, advanced one time step at a time by [`World::step`].
+//! structures, advanced one time step at a time by [`World::step`]. Here: the world's state, its
+//! construction (bodies, walls and meshes added and checked), its preparation and the stepping;
+//! the stages of a step are in `stages`, the spatial sort of the particles in `spatial_sort`,
+//! the energies, contact counts and diagnosis in `diagnostics`, snapshots in `snapshot`.
 
 use crate::body::clump::ClumpTemplate;
 use crate::body::clumps::{ClumpSpec, ClumpState, Clumps};
-use crate::body::{NO_CLUMP, ParticleId, Particles, SphereSpec};
+use crate::body::{ParticleId, Particles, SphereSpec};
 use crate::contact::PairContacts;
 use crate::contact::impacts::{ImpactStatistics, KindImpacts};
 use crate::error::DemError;
@@ -11,9 +14,9 @@ use crate::material::{MaterialId, MaterialTable};
 use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
 use crate::neighbour::VerletList;
-use crate::pipeline::step::{self, PARTICLE_CHUNK, WallSlot};
+use crate::pipeline::step::{PARTICLE_CHUNK, WallSlot};
 use crate::pipeline::timings::{Stage, StageTimings};
-use crate::timestep::{self, TimeStepChoice, TimeStepReport};
+use crate::timestep::TimeStepChoice;
 use crate::wall::mesh::TriangleGrid;
 use crate::wall::{DroppedContacts, MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad, WallShape};
 use std::time::Instant;
@@ -279,49 +282,6 @@ impl<L: ForceLaw> World<L> {
         Ok(self.meshes.len() - 1)
     }
 
-    /// Reorders the particles along a Morton (Z-order) curve through cells one largest diameter
-    /// wide, so that particles close in space are close in memory (neighbour search, contact
-    /// loops and wall lookups then hit the cache). Particles placed at random positions are in no
-    /// spatial order otherwise. Allowed only before the first step, while no contact has history;
-    /// ids stay with their particles.
-    pub fn sort_particles_spatially(&mut self) -> Result<(), DemError> {
-        if self.step_count > 0 {
-            return Err(invalid(
-                "sort_particles_spatially",
-                self.step_count as f64,
-                "before the first step",
-            ));
-        }
-        let p = &self.particles;
-        if p.is_empty() {
-            return Ok(());
-        }
-        let cell = (2.0 * p.max_radius()).max(f64::MIN_POSITIVE);
-        let lo = p
-            .position
-            .iter()
-            .fold(DVec3::splat(f64::INFINITY), |a, x| a.min(*x));
-        let key = |x: DVec3| {
-            let c = ((x - lo) / cell)
-                .floor()
-                .max(DVec3::ZERO)
-                .min(DVec3::splat(2_097_151.0));
-            morton(c.x as u64) | (morton(c.y as u64) << 1) | (morton(c.z as u64) << 2)
-        };
-        // Members of a clump are sorted by their clump's centre and stay together.
-        let clumps = &self.clumps;
-        let centre = |k: usize| match p.clump[k] {
-            NO_CLUMP => p.position[k],
-            c => clumps.position[c as usize],
-        };
-        let mut order: Vec<usize> = (0..p.len()).collect();
-        order.sort_by_key(|&k| (key(centre(k)), p.clump[k], k));
-        self.particles.permute(&order);
-        self.clumps.rebuild_members(&self.particles.clump);
-        self.ready = false;
-        Ok(())
-    }
-
     /// Advances the world by one time step: the stages below, in order (ARCHITECTURE.md, "The
     /// time step"), each timed into [`Self::stage_timings`].
     pub fn step(&mut self) -> Result<(), DemError> {
@@ -433,103 +393,12 @@ impl<L: ForceLaw> World<L> {
         }
     }
 
-    /// The error for the first particle whose state is not finite.
-    pub(crate) fn non_finite_error(&self) -> DemError {
-        let (index, quantity) = step::first_non_finite(&self.particles).unwrap_or((0, "state"));
-        step::non_finite_error(
-            self.particles.id[index],
-            quantity,
-            self.time,
-            self.step_count,
-            self.diagnose(index),
-        )
-    }
-
-    /// The likely cause of particle `index` going non-finite.
-    fn diagnose(&self, index: usize) -> String {
-        let report = self.time_step_report();
-        if let Ok(report) = report
-            && !report.warnings.is_empty()
-        {
-            return format!("time step too large: {}", report.warnings.join("; "));
-        }
-        let radius = self.particles.radius[index];
-        let p = &self.particles;
-        let deepest = self
-            .contacts
-            .pairs_of(index)
-            .map(|c| {
-                let [i, j] = self.contacts.pairs[c].map(|k| k as usize);
-                p.radius[i] + p.radius[j] - p.position[i].distance(p.position[j])
-            })
-            .filter(|d| d.is_finite())
-            .fold(0.0, f64::max);
-        if deepest > 0.05 * radius {
-            return format!(
-                "overlap too deep: {:.1} % of the radius; particles created overlapping, or contacts too soft for the load",
-                100.0 * deepest / radius
-            );
-        }
-        "unknown: check the initial positions, velocities and material parameters".into()
-    }
-
     /// The time step from the settings, s.
-    fn resolve_time_step(&self) -> Result<f64, DemError> {
+    pub(super) fn resolve_time_step(&self) -> Result<f64, DemError> {
         match self.settings.time_step {
             TimeStepChoice::Fixed(dt) => Ok(dt),
             TimeStepChoice::RayleighFraction(f) => Ok(f * self.rayleigh_time()?),
         }
-    }
-
-    /// Smallest Rayleigh time over the particles, s.
-    pub fn rayleigh_time(&self) -> Result<f64, DemError> {
-        let p = &self.particles;
-        let t = (0..p.len())
-            .map(|k| {
-                let m = self.materials.material(p.material[k]);
-                let density = match p.clump[k] {
-                    NO_CLUMP => m.density,
-                    c => self.clumps.density[c as usize],
-                };
-                timestep::rayleigh_time(p.radius[k], density, m.shear_modulus, m.poisson_ratio)
-            })
-            .fold(f64::INFINITY, f64::min);
-        if t.is_finite() {
-            Ok(t)
-        } else {
-            Err(invalid(
-                "time_step.rayleigh_fraction",
-                f64::NAN,
-                "a world with particles",
-            ))
-        }
-    }
-
-    /// The time step in use and the Rayleigh and Hertz contact times that judge it. The
-    /// contact time is that of the lightest particle against the stiffest partner material at
-    /// the expected impact speed.
-    pub fn time_step_report(&self) -> Result<TimeStepReport, DemError> {
-        let rayleigh = self.rayleigh_time()?;
-        let dt = self.resolve_time_step()?;
-        let p = &self.particles;
-        let lightest = (0..p.len())
-            .min_by(|&a, &b| p.mass[a].total_cmp(&p.mass[b]))
-            .expect("rayleigh_time checked that particles exist");
-        let stiffest = (0..self.materials.len() as u32)
-            .map(|m| {
-                self.materials
-                    .pair(p.material[lightest], m)
-                    .effective_youngs_modulus
-            })
-            .fold(0.0, f64::max);
-        let speed = self.settings.expected_impact_speed;
-        let contact = timestep::hertz_contact_time(
-            0.5 * p.mass[lightest],
-            0.5 * p.radius[lightest],
-            stiffest,
-            speed,
-        );
-        Ok(TimeStepReport::new(dt, rayleigh, contact, speed))
     }
 
     /// The time step, s (resolved at the first step; 0 before).
@@ -584,94 +453,10 @@ impl<L: ForceLaw> World<L> {
     pub fn set_gravity(&mut self, gravity: DVec3) {
         self.settings.gravity = gravity;
     }
-
-    /// Number of touching particle pairs in the last force evaluation.
-    pub fn pair_contact_count(&self) -> usize {
-        self.contacts.touching_count()
-    }
-
-    /// Number of sphere-wall contacts in the last force evaluation.
-    pub fn wall_contact_count(&self) -> usize {
-        self.wall_loads.iter().map(|l| l.contacts as usize).sum()
-    }
-
-    /// Mesh contacts (and candidate triangles) the fixed limits of the sphere-mesh search
-    /// dropped, summed over every force evaluation since the start of the run (carried through
-    /// a snapshot), by limit; see [`DroppedContacts`]. Zero unless a sphere touches more than
-    /// the limits allow.
-    pub fn dropped_contacts(&self) -> DroppedContacts {
-        self.dropped_contacts
-    }
-
-    /// Impacts since the start of the run (carried through a snapshot): per contact kind
-    /// (particle-particle, then each analytic wall, then each mesh), the contacts that began
-    /// (first touch) and the distributions of their normal impact speeds and energies; see
-    /// [`crate::contact::impacts`]. Sized to the world's kinds once it is prepared.
-    pub fn impacts(&self) -> &ImpactStatistics {
-        &self.impacts
-    }
-
-    /// Candidate pairs in the Verlet list.
-    pub fn candidate_pairs(&self) -> &[[u32; 2]] {
-        &self.contacts.pairs
-    }
-
-    /// The (particle, triangle) entries of the mesh triangle lists: the triangles the contact
-    /// stage tests each step.
-    pub fn listed_triangles(&self) -> usize {
-        self.mesh_list.len()
-    }
-
-    /// Number of neighbour list rebuilds so far.
-    pub fn neighbour_rebuilds(&self) -> u64 {
-        self.neighbours.rebuilds
-    }
-
-    /// Total kinetic energy (translational plus rotational, free spheres and clumps), J.
-    pub fn kinetic_energy(&self) -> f64 {
-        self.translational_kinetic_energy() + self.rotational_kinetic_energy()
-    }
-
-    /// Translational kinetic energy of the free spheres and the clumps, J.
-    pub fn translational_kinetic_energy(&self) -> f64 {
-        self.particles.translational_kinetic_energy() + self.clumps.translational_kinetic_energy()
-    }
-
-    /// Rotational kinetic energy of the free spheres and the clumps, J.
-    pub fn rotational_kinetic_energy(&self) -> f64 {
-        self.particles.rotational_kinetic_energy() + self.clumps.rotational_kinetic_energy()
-    }
-
-    /// Gravitational potential energy of the free spheres and the clumps in the current
-    /// gravity, J (zero at the origin).
-    pub fn potential_energy(&self) -> f64 {
-        let g = self.settings.gravity;
-        self.particles.potential_energy(g) + self.clumps.potential_energy(g)
-    }
-
-    /// Number of rigid bodies: free spheres plus clumps.
-    pub fn body_count(&self) -> usize {
-        self.particles
-            .clump
-            .iter()
-            .filter(|&&c| c == NO_CLUMP)
-            .count()
-            + self.clumps.len()
-    }
 }
 
-/// Spreads the low 21 bits of `v` to every third bit (for a 3D Morton key).
-fn morton(v: u64) -> u64 {
-    let mut x = v & 0x1f_ffff;
-    x = (x | (x << 32)) & 0x1f_0000_0000_ffff;
-    x = (x | (x << 16)) & 0x1f_0000_ff00_00ff;
-    x = (x | (x << 8)) & 0x100f_00f0_0f00_f00f;
-    x = (x | (x << 4)) & 0x10c3_0c30_c30c_30c3;
-    x = (x | (x << 2)) & 0x1249_2492_4924_9249;
-    x
-}
-
-fn invalid(name: &str, value: f64, allowed: &str) -> DemError {
+/// The error for a parameter `name` of `value` outside the range `allowed`.
+pub(super) fn invalid(name: &str, value: f64, allowed: &str) -> DemError {
     DemError::InvalidParameter {
         name: name.into(),
         value,
@@ -719,63 +504,4 @@ fn check_shape(shape: &WallShape) -> Result<(), DemError> {
         }
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::body::SphereSpec;
-    use crate::material::{InteractionProperties, Material, MaterialTable};
-    use crate::model::law::ContactLaw;
-    use crate::model::normal::Hertz;
-    use crate::model::rolling::NoRollingResistance;
-    use crate::model::tangential::Mindlin;
-
-    #[test]
-    fn morton_spreads_bits() {
-        assert_eq!(morton(0b1), 0b1);
-        assert_eq!(morton(0b10), 0b1000);
-        assert_eq!(morton(0b11), 0b1001);
-        assert_eq!(morton(0x1f_ffff).count_ones(), 21);
-        assert_eq!(morton(0x1f_ffff), 0x1249_2492_4924_9249);
-    }
-
-    #[test]
-    fn spatial_sort_keeps_each_particle_whole_and_groups_neighbours() {
-        let pe = Material {
-            density: 950.0,
-            poisson_ratio: 0.4,
-            shear_modulus: 1e7,
-        };
-        let pair = InteractionProperties {
-            restitution: 0.5,
-            friction: 0.2,
-            rolling_friction: 0.0,
-        };
-        let law = ContactLaw {
-            normal: Hertz::default(),
-            tangential: Mindlin,
-            rolling: NoRollingResistance,
-        };
-        let materials = MaterialTable::new(vec![pe], &[(0, 0, pair)]).unwrap();
-        let mut world = World::new(materials, law, WorldSettings::default()).unwrap();
-        let xs = [0.5, 0.0, 0.25, 0.01, 0.49];
-        for (k, x) in xs.iter().enumerate() {
-            let mut s = SphereSpec::at_rest(1e-3, 0, DVec3::new(*x, 0.0, 0.0));
-            s.velocity = DVec3::X * k as f64;
-            world.add_sphere(s).unwrap();
-        }
-        world.sort_particles_spatially().unwrap();
-        let p = &world.particles;
-        let order: Vec<f64> = p.position.iter().map(|x| x.x).collect();
-        assert_eq!(order, vec![0.0, 0.01, 0.25, 0.49, 0.5]);
-        for k in 0..p.len() {
-            assert_eq!(
-                p.velocity[k].x, p.id[k] as f64,
-                "velocity stays with its particle"
-            );
-        }
-        world.step().unwrap();
-        assert!(world.sort_particles_spatially().is_err());
-    }
 }
