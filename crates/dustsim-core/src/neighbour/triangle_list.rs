@@ -17,10 +17,16 @@ const BLOCK: usize = 256;
 
 /// The list: for particle p, entries `start[k]..start[k + 1]` of its block (k = p mod
 /// `BLOCK`), sorted by mesh and then by triangle.
+///
+/// It also keeps, per particle, where the particle was at the build and how far its surface
+/// then was from the nearest listed triangle (its gap), and how far the meshes may have moved
+/// since: a particle that has moved less than its gap less that bound touches none of its
+/// triangles ([`Self::out_of_reach`]), so the contact stage skips its mesh search.
 #[derive(Debug, Clone, Default)]
 pub struct TriangleList {
     blocks: Vec<Block>,
     particles: usize,
+    mesh_moved: f64,
 }
 
 /// The entries of `BLOCK` consecutive particles.
@@ -29,7 +35,17 @@ struct Block {
     start: Vec<u32>,
     mesh: Vec<u32>,
     triangle: Vec<u32>,
+    /// Per particle: its centre at the build, m.
+    at: Vec<DVec3>,
+    /// Per particle: the distance from its surface to the nearest listed triangle at the
+    /// build (m, negative when touching; infinite when none is listed), less a margin far
+    /// above the rounding of the distances.
+    gap: Vec<f64>,
 }
+
+/// What the gaps are reduced by, m: far above the rounding of a distance computed in a frame
+/// within a few metres of the origin (1e-16 relative), far below any particle's size.
+const GAP_MARGIN: f64 = 1e-9;
 
 impl TriangleList {
     /// Rebuilds the list for spheres at `positions` (m) with `radii` (m) and the `meshes` at
@@ -38,6 +54,7 @@ impl TriangleList {
     pub fn rebuild(&mut self, meshes: &[MeshWall], positions: &[DVec3], radii: &[f64], reach: f64) {
         let n = positions.len();
         self.particles = n;
+        self.mesh_moved = 0.0;
         self.blocks.resize_with(n.div_ceil(BLOCK), Block::default);
         self.blocks
             .par_iter_mut()
@@ -46,20 +63,28 @@ impl TriangleList {
                 block.start.clear();
                 block.mesh.clear();
                 block.triangle.clear();
+                block.at.clear();
+                block.gap.clear();
                 block.start.push(0);
                 for p in b * BLOCK..((b + 1) * BLOCK).min(n) {
                     let limit = radii[p] + reach;
+                    let mut nearest_sq = f64::INFINITY;
                     for (m, wall) in meshes.iter().enumerate() {
                         let Some(grid) = &wall.grid else { continue };
                         let y = wall.to_mesh_frame(positions[p]);
                         for &t in grid.near(y) {
-                            if wall.mesh.closest_within(t as usize, y, limit).is_some() {
+                            if let Some((_, _, d_sq)) =
+                                wall.mesh.closest_within(t as usize, y, limit)
+                            {
                                 block.mesh.push(m as u32);
                                 block.triangle.push(t);
+                                nearest_sq = nearest_sq.min(d_sq);
                             }
                         }
                     }
                     block.start.push(block.triangle.len() as u32);
+                    block.at.push(positions[p]);
+                    block.gap.push(nearest_sq.sqrt() - radii[p] - GAP_MARGIN);
                 }
             });
     }
@@ -75,6 +100,26 @@ impl TriangleList {
         let k = p % BLOCK;
         let range = block.start[k] as usize..block.start[k + 1] as usize;
         (&block.mesh[range.clone()], &block.triangle[range])
+    }
+
+    /// Records that no point of any mesh has moved more than `bound` (m) since the build.
+    pub fn set_mesh_moved(&mut self, bound: f64) {
+        self.mesh_moved = bound;
+    }
+
+    /// True when particle `p`, now at `x` (m), can touch none of its listed triangles: it has
+    /// moved less than its gap at the build less the meshes' movement since (the distance to a
+    /// triangle shrinks by at most the two movements). A particle beyond the last build is
+    /// never out of reach.
+    #[inline(always)]
+    pub fn out_of_reach(&self, p: usize, x: DVec3) -> bool {
+        if p >= self.particles {
+            return false;
+        }
+        let block = &self.blocks[p / BLOCK];
+        let k = p % BLOCK;
+        let room = block.gap[k] - self.mesh_moved;
+        room > 0.0 && x.distance_squared(block.at[k]) < room * room
     }
 
     /// The number of (particle, triangle) entries over all particles.
@@ -112,6 +157,52 @@ pub fn mesh_runs<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::wall::Motion;
+    use crate::wall::mesh::{TriangleGrid, TriangleMesh};
+    use std::sync::Arc;
+
+    /// A square of two triangles in the plane z = 0, 0.1 m wide, with its grid.
+    fn square() -> MeshWall {
+        let vertices = vec![
+            DVec3::new(-0.05, -0.05, 0.0),
+            DVec3::new(0.05, -0.05, 0.0),
+            DVec3::new(0.05, 0.05, 0.0),
+            DVec3::new(-0.05, 0.05, 0.0),
+        ];
+        let (mesh, _) = TriangleMesh::new(vertices, vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+        let mut wall = MeshWall::new(Arc::new(mesh), Default::default(), Motion::Fixed);
+        wall.grid = Some(TriangleGrid::new(&wall.mesh, 0.01, 0.01));
+        wall
+    }
+
+    #[test]
+    fn a_particle_is_out_of_reach_until_it_or_the_mesh_has_moved_its_gap() {
+        let meshes = [square()];
+        let (r, reach) = (0.002, 0.004);
+        // The surface is 3 mm above the square: within reach (listed), 3 mm short of touching.
+        let x = DVec3::new(0.002, 0.0, 0.005);
+        let mut list = TriangleList::default();
+        list.rebuild(&meshes, &[x], &[r], reach);
+        assert_eq!(list.of(0).1.len(), 2);
+        assert!(list.out_of_reach(0, x));
+        // 2.9 mm down (or sideways and down, less than the gap in all): still out of reach.
+        assert!(list.out_of_reach(0, x - DVec3::new(0.0, 0.0, 0.0029)));
+        assert!(list.out_of_reach(0, x + DVec3::new(0.002, 0.0, -0.002)));
+        // 3 mm down it touches: no longer out of reach.
+        assert!(!list.out_of_reach(0, x - DVec3::new(0.0, 0.0, 0.003)));
+        // The meshes may have moved 1 mm: the room left is 2 mm.
+        list.set_mesh_moved(0.001);
+        assert!(list.out_of_reach(0, x - DVec3::new(0.0, 0.0, 0.0019)));
+        assert!(!list.out_of_reach(0, x - DVec3::new(0.0, 0.0, 0.0021)));
+        list.set_mesh_moved(0.003);
+        assert!(!list.out_of_reach(0, x));
+        // A rebuild starts again from no movement; a touching sphere is never out of reach,
+        // nor is a particle the list was not built for.
+        let touching = DVec3::new(0.002, 0.0, 0.0015);
+        list.rebuild(&meshes, &[touching], &[r], reach);
+        assert!(!list.out_of_reach(0, touching));
+        assert!(!list.out_of_reach(1, x));
+    }
 
     #[test]
     fn runs_split_the_entries_by_mesh() {

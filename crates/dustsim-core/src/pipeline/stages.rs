@@ -54,13 +54,17 @@ impl<L: ForceLaw> World<L> {
             return;
         }
         let skin = self.neighbours.skin;
-        let moved = self.mesh_checked_at.len() != self.meshes.len()
-            || self
-                .meshes
+        let moved_by = if self.mesh_checked_at.len() != self.meshes.len() {
+            f64::INFINITY
+        } else {
+            self.meshes
                 .iter()
                 .zip(&self.mesh_checked_at)
-                .any(|(m, then)| m.displacement_bound(then) > 0.5 * skin);
-        if !(rebuilt || moved) {
+                .map(|(m, then)| m.displacement_bound(then))
+                .fold(0.0, f64::max)
+        };
+        if !(rebuilt || moved_by > 0.5 * skin) {
+            self.mesh_list.set_mesh_moved(moved_by);
             return;
         }
         step::mesh_proximity(

@@ -527,7 +527,15 @@ pub fn surface_contacts<L: ForceLaw>(
                     // NOTE: a particle near no triangle (and so remembering no mesh contact) skips
                     // the meshes without touching its contact memory.
                     let near = mesh_list.of(p);
-                    if !near.1.is_empty() {
+                    if near.1.is_empty() {
+                        // (It remembers no mesh contact either: see above.)
+                    } else if mesh_list.out_of_reach(p, bodies.position[p]) {
+                        // Near triangles, but still too far to touch any: what the search
+                        // would find is nothing, so its remembered contacts end.
+                        if memory[0].mesh != u32::MAX {
+                            memory.fill(MeshSlot::default());
+                        }
+                    } else {
                         let view = MeshesNear { meshes, near };
                         let mesh_out = ChunkOut {
                             loads: &mut loads[n_walls..],
