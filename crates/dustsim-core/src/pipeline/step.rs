@@ -693,8 +693,15 @@ fn mesh_contacts<L: ForceLaw>(
         previous,
         beyond_slots,
     } = scratch;
-    previous[..remembered].copy_from_slice(&memory[..remembered]);
-    memory[..remembered].fill(MeshSlot::default());
+    // NOTE: most particles remember none or one contact; a slice copy of a length known only
+    // at run time is a call of the C library's memcpy (and memset), dearer than the copy.
+    if remembered == 1 {
+        previous[0] = memory[0];
+        memory[0] = MeshSlot::default();
+    } else if remembered > 1 {
+        previous[..remembered].copy_from_slice(&memory[..remembered]);
+        memory[..remembered].fill(MeshSlot::default());
+    }
     let mut used = 0;
     let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
     for (m, triangles) in mesh_runs(near_meshes, near_triangles) {
