@@ -41,7 +41,6 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
         dt: f64,
     ) -> ContactForce<S>;
     /// Evaluates the contact and advances its history by `dt` (s).
-    /// Evaluates the contact and advances its history by `dt` (s).
     #[inline(always)]
     fn evaluate(
         &self,
