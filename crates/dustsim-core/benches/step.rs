@@ -26,9 +26,9 @@ fn bed_step(c: &mut Criterion) {
     group.bench_function("neighbour-rebuild", |b| {
         b.iter(|| {
             list.rebuild(
-                &world.particles.position,
-                &world.particles.radius,
-                &world.particles.clump,
+                world.particles.positions(),
+                world.particles.radii(),
+                world.particles.clumps(),
                 &mut pairs,
             )
         })

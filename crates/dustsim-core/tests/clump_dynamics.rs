@@ -89,9 +89,9 @@ fn free_clump_in_the_world_conserves_angular_momentum_and_energy() {
     let p = &world.particles;
     for (k, member) in template.members().iter().enumerate() {
         let expected = c.position[0] + c.orientation[0] * member.centre;
-        assert!((p.position[k] - expected).length() < 1e-15);
-        let v = c.velocity[0] + c.angular_velocity[0].cross(p.position[k] - c.position[0]);
-        assert!((p.velocity[k] - v).length() < 1e-12);
+        assert!((p.positions()[k] - expected).length() < 1e-15);
+        let v = c.velocity[0] + c.angular_velocity[0].cross(p.positions()[k] - c.position[0]);
+        assert!((p.velocities()[k] - v).length() < 1e-12);
     }
 }
 
@@ -122,21 +122,21 @@ fn one_sphere_clump_moves_exactly_as_a_sphere() {
     spec.velocity = v0;
     spec.angular_velocity = w0;
     world.add_clump(&pellet("pellet-1s"), spec).unwrap();
-    let p0 = world.particles.mass[0];
+    let p0 = world.particles.masses()[0];
     assert!((world.clumps().mass[0] - p0).abs() < 1e-12 * p0);
     for _ in 0..20_000 {
         world.step().unwrap();
     }
     let p = &world.particles;
     let c = world.clumps();
-    let dx = (p.position[0] + DVec3::new(0.5, 0.0, 0.0) - c.position[0]).length();
-    let dv = (p.velocity[0] - c.velocity[0]).length() / p.velocity[0].length();
-    let dw =
-        (p.angular_velocity[0] - c.angular_velocity[0]).length() / p.angular_velocity[0].length();
+    let dx = (p.positions()[0] + DVec3::new(0.5, 0.0, 0.0) - c.position[0]).length();
+    let dv = (p.velocities()[0] - c.velocity[0]).length() / p.velocities()[0].length();
+    let dw = (p.angular_velocities()[0] - c.angular_velocity[0]).length()
+        / p.angular_velocities()[0].length();
     println!("after 20 000 steps: |dx| = {dx:.1e} m, |dv|/|v| = {dv:.1e}, |dw|/|w| = {dw:.1e}");
     // Equal up to round-off (the clump's rotation goes through its quaternion and angular
     // momentum), amplified by the stick-slip transitions of the impact and the rolling.
-    let travelled = (p.position[0] - DVec3::new(0.0, 0.0, 1.2 * r)).length();
+    let travelled = (p.positions()[0] - DVec3::new(0.0, 0.0, 1.2 * r)).length();
     assert!(dx < 1e-7 * travelled && dv < 1e-7 && dw < 1e-7);
 }
 

@@ -127,18 +127,18 @@ fn same_on_1_2_and_4_threads<L: ForceLaw + Default>(steps: u64) {
                 .collect::<Vec<_>>()
         };
         assert_eq!(
-            bits(&a.position),
-            bits(&b.position),
+            bits(a.positions()),
+            bits(b.positions()),
             "positions differ on {threads} threads"
         );
         assert_eq!(
-            bits(&a.velocity),
-            bits(&b.velocity),
+            bits(a.velocities()),
+            bits(b.velocities()),
             "velocities differ on {threads} threads"
         );
         assert_eq!(
-            bits(&a.angular_velocity),
-            bits(&b.angular_velocity),
+            bits(a.angular_velocities()),
+            bits(b.angular_velocities()),
             "spins differ on {threads} threads"
         );
         assert_eq!(

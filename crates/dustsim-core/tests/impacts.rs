@@ -92,7 +92,7 @@ fn impacts_of(
     let mut seen = Vec::new();
     let (mut speed_sum, mut energy_sum) = (0.0, 0.0);
     for _ in 0..max_steps {
-        let before = world.particles.velocity[0];
+        let before = world.particles.velocities()[0];
         let n = world.impacts().total_new_contacts(kind);
         world.step().unwrap();
         let stats = world.impacts().kind(kind);
@@ -108,7 +108,7 @@ fn impacts_of(
                     energy: stats.energy_sum - energy_sum,
                 },
                 before,
-                world.particles.position[0].z,
+                world.particles.positions()[0].z,
             ));
             (speed_sum, energy_sum) = (stats.speed_sum, stats.energy_sum);
             if seen.len() == count {
@@ -133,7 +133,7 @@ fn check_drop(mut world: World<Law>, kind: usize, h: f64) {
         .unwrap();
     world.prepare().unwrap();
     assert_eq!(world.impacts().kinds(), 2, "pairs and the floor");
-    let mass = world.particles.mass[0];
+    let mass = world.particles.masses()[0];
     let impacts = impacts_of(&mut world, kind, 4, 400_000);
     let stats = world.impacts();
     assert_eq!(stats.total_new_contacts(PAIR_KIND), 0);
@@ -262,9 +262,9 @@ fn two_spheres_head_on_count_one_pair_impact_at_their_relative_speed() {
     world.add_sphere(b).unwrap();
     world.prepare().unwrap();
     let p = &world.particles;
-    let m_eff = p.mass[0] * p.mass[1] / (p.mass[0] + p.mass[1]);
+    let m_eff = p.masses()[0] * p.masses()[1] / (p.masses()[0] + p.masses()[1]);
     world.run_steps(2000).unwrap();
-    let v = &world.particles.velocity;
+    let v = world.particles.velocities();
     assert!(
         v[0].x < v[1].x && world.pair_contact_count() == 0,
         "they collided and separated"
@@ -324,7 +324,7 @@ fn a_settled_bed_adds_no_impacts_while_its_list_is_rebuilt_every_step() {
     };
     let mut world = settled_bed(Law::default(), 300, s, 0.25, 7).unwrap();
     // A sphere high above the bed, moving fast: it rebuilds the list at every step.
-    let mut fast = SphereSpec::at_rest(R, PE, world.particles.position[0] + DVec3::Z);
+    let mut fast = SphereSpec::at_rest(R, PE, world.particles.positions()[0] + DVec3::Z);
     fast.velocity = DVec3::new(0.0, 1.0, 0.0);
     world.add_sphere(fast).unwrap();
     world.run_steps(100).unwrap();
@@ -349,21 +349,21 @@ fn a_settled_bed_adds_no_impacts_while_its_list_is_rebuilt_every_step() {
 /// every pair closer in x than two largest radii is tested (sort and sweep).
 fn touching_pairs(p: &Particles) -> Vec<[u64; 2]> {
     let mut order: Vec<usize> = (0..p.len()).collect();
-    order.sort_by(|&a, &b| p.position[a].x.total_cmp(&p.position[b].x));
+    order.sort_by(|&a, &b| p.positions()[a].x.total_cmp(&p.positions()[b].x));
     let reach_max = 2.0 * p.max_radius();
     let mut out = Vec::new();
     for (k, &i) in order.iter().enumerate() {
         for &j in &order[k + 1..] {
-            if p.position[j].x - p.position[i].x > reach_max {
+            if p.positions()[j].x - p.positions()[i].x > reach_max {
                 break;
             }
-            if p.clump[i] != NO_CLUMP && p.clump[i] == p.clump[j] {
+            if p.clumps()[i] != NO_CLUMP && p.clumps()[i] == p.clumps()[j] {
                 continue;
             }
-            let reach = p.radius[i] + p.radius[j];
-            let d = p.position[i].distance_squared(p.position[j]);
+            let reach = p.radii()[i] + p.radii()[j];
+            let d = p.positions()[i].distance_squared(p.positions()[j]);
             if d < reach * reach && d != 0.0 {
-                let (a, b) = (p.id[i], p.id[j]);
+                let (a, b) = (p.ids()[i], p.ids()[j]);
                 out.push([a.min(b), a.max(b)]);
             }
         }

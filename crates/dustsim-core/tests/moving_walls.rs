@@ -69,8 +69,8 @@ fn translating_plane_drags_a_sphere_into_rolling_at_two_sevenths() {
         .unwrap();
     resting_sphere(&mut world);
     world.run_for(0.3).unwrap();
-    let v = world.particles.velocity[0];
-    let w = world.particles.angular_velocity[0];
+    let v = world.particles.velocities()[0];
+    let w = world.particles.angular_velocities()[0];
     let contact_point_velocity = v.x - R * w.y;
     assert!((v.x / (2.0 / 7.0 * speed) - 1.0).abs() < 0.01, "v = {v}");
     assert!(
@@ -107,7 +107,8 @@ fn tilting_plate_onset_of_rolling_is_atan_of_rolling_friction() {
     let onset = loop {
         world.run_steps(50).unwrap();
         let pose = world.walls()[0].pose;
-        let in_plate_frame = pose.rotation.inverse() * (world.particles.position[0] - pose.pivot);
+        let in_plate_frame =
+            pose.rotation.inverse() * (world.particles.positions()[0] - pose.pivot);
         if in_plate_frame.truncate().length() > 0.1 * R {
             break pose.rotation.to_axis_angle().1;
         }
@@ -173,14 +174,14 @@ fn drive_torque_balances_the_gravitational_torque_of_the_bed() {
         let p = &world.particles;
         wall_torque += world.wall_loads()[0].torque.dot(axis);
         gravity_torque += (0..p.len())
-            .map(|k| (p.position[k].cross(p.mass[k] * g)).dot(axis))
+            .map(|k| (p.positions()[k].cross(p.masses()[k] * g)).dot(axis))
             .sum::<f64>();
         samples += 1.0;
     }
     let (wall_torque, gravity_torque) = (wall_torque / samples, gravity_torque / samples);
     let contained = |x: &DVec3| x.y.hypot(x.z) < 0.04 && x.x > 0.0 && x.x < 0.02;
     assert!(
-        world.particles.position.iter().all(contained),
+        world.particles.positions().iter().all(contained),
         "no sphere may leave the drum"
     );
     assert!(

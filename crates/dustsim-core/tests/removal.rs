@@ -68,23 +68,23 @@ fn the_rest_goes_on_as_if_the_removed_bodies_never_were() {
     let removed = both.remove_bodies(|x| x.x > 0.05).unwrap();
     assert_eq!(removed.bodies, n);
     assert_eq!(removed.spheres, n);
-    let mass: f64 = both.particles.mass.iter().sum();
+    let mass: f64 = both.particles.masses().iter().sum();
     assert!((removed.mass - mass).abs() <= 1e-12 * mass, "{removed:?}");
     assert_eq!(both.particles.len(), n);
     alone.run_steps(2000).unwrap();
     both.run_steps(2000).unwrap();
-    assert_eq!(alone.particles.id, both.particles.id);
+    assert_eq!(alone.particles.ids(), both.particles.ids());
     assert_eq!(
-        bits(&alone.particles.position),
-        bits(&both.particles.position)
+        bits(alone.particles.positions()),
+        bits(both.particles.positions())
     );
     assert_eq!(
-        bits(&alone.particles.velocity),
-        bits(&both.particles.velocity)
+        bits(alone.particles.velocities()),
+        bits(both.particles.velocities())
     );
     assert_eq!(
-        bits(&alone.particles.angular_velocity),
-        bits(&both.particles.angular_velocity)
+        bits(alone.particles.angular_velocities()),
+        bits(both.particles.angular_velocities())
     );
     assert_eq!(alone.time().to_bits(), both.time().to_bits());
 }
@@ -99,7 +99,7 @@ fn removing_nothing_changes_nothing() {
     assert_eq!(removed.bodies, 0);
     a.run_steps(500).unwrap();
     b.run_steps(500).unwrap();
-    assert_eq!(bits(&a.particles.position), bits(&b.particles.position));
+    assert_eq!(bits(a.particles.positions()), bits(b.particles.positions()));
 }
 
 /// Pellet-4s above a floor, half of them high up.
@@ -163,10 +163,10 @@ fn clumps_go_whole_by_their_centre_of_mass() {
         assert_eq!(members.len(), 4);
         for &k in members {
             let k = k as usize;
-            assert_eq!(world.particles.clump[k] as usize, c);
+            assert_eq!(world.particles.clumps()[k] as usize, c);
             let placed =
-                clumps.position[c] + clumps.orientation[c] * world.particles.clump_offset[k];
-            assert!((placed - world.particles.position[k]).length() < 1e-12);
+                clumps.position[c] + clumps.orientation[c] * world.particles.clump_offsets()[k];
+            assert!((placed - world.particles.positions()[k]).length() < 1e-12);
         }
     }
     // It goes on, and a snapshot after the removal carries on bit for bit.
@@ -178,8 +178,8 @@ fn clumps_go_whole_by_their_centre_of_mass() {
     resumed.run_steps(1000).unwrap();
     assert_eq!(world.clumps(), resumed.clumps());
     assert_eq!(
-        bits(&world.particles.position),
-        bits(&resumed.particles.position)
+        bits(world.particles.positions()),
+        bits(resumed.particles.positions())
     );
     assert!(world.clumps().position.iter().all(|x| x.is_finite()));
 }

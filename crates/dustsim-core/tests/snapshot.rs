@@ -44,9 +44,9 @@ fn restored_world_continues_bit_for_bit() {
             .collect::<Vec<_>>()
     };
     let (a, b) = (&original.particles, &resumed.particles);
-    assert_eq!(bits(&a.position), bits(&b.position));
-    assert_eq!(bits(&a.velocity), bits(&b.velocity));
-    assert_eq!(bits(&a.angular_velocity), bits(&b.angular_velocity));
+    assert_eq!(bits(a.positions()), bits(b.positions()));
+    assert_eq!(bits(a.velocities()), bits(b.velocities()));
+    assert_eq!(bits(a.angular_velocities()), bits(b.angular_velocities()));
     assert_eq!(original.time().to_bits(), resumed.time().to_bits());
     assert_eq!(original.wall_loads(), resumed.wall_loads());
     assert!(!original.clumps().is_empty(), "the drum holds clumps");

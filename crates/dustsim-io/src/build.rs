@@ -322,7 +322,7 @@ impl PlacedParticles {
     fn added<L: ForceLaw>(&mut self, world: &World<L>) {
         let n = world.particles.len();
         if n - self.gridded >= REGRID_EVERY {
-            self.grid.build(&world.particles.position, self.cell);
+            self.grid.build(world.particles.positions(), self.cell);
             self.gridded = n;
         }
     }
@@ -331,8 +331,8 @@ impl PlacedParticles {
     fn overlaps<L: ForceLaw>(&self, world: &World<L>, x: DVec3, radius: f64) -> bool {
         let p = &world.particles;
         let touches = |j: usize| {
-            let reach = radius + p.radius[j];
-            x.distance_squared(p.position[j]) < reach * reach
+            let reach = radius + p.radii()[j];
+            x.distance_squared(p.positions()[j]) < reach * reach
         };
         let mut found = false;
         if self.gridded > 0 {

@@ -45,7 +45,9 @@
 //! cannot be read.
 
 use dustsim_core::body::clumps::Clumps;
-use dustsim_core::body::{NO_CLUMP, Particles};
+use dustsim_core::body::{
+    NO_CLUMP, ParticleArrays, ParticleArraysError, ParticleSlices, Particles,
+};
 use dustsim_core::contact::impacts::{ENERGY_BINS, ImpactStatistics, KindImpacts, SPEED_BINS};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::pipeline::WorldState;
@@ -231,11 +233,16 @@ pub fn write_checkpoint(
 pub fn read_checkpoint(path: &Path) -> Result<(WorldState, RunRecord), CheckpointError> {
     let bytes = fs::read(path).map_err(|source| io_error(path, "read it", source))?;
     let (version, payload) = check_envelope(path, &bytes)?;
-    let (state, record) =
-        decode_payload(payload, version).map_err(|reason| CheckpointError::Malformed {
+    let (state, record) = decode_payload(payload, version).map_err(|error| match error {
+        DecodeError::Malformed(reason) => CheckpointError::Malformed {
             path: path.to_path_buf(),
             reason,
-        })?;
+        },
+        DecodeError::Inconsistent(error) => CheckpointError::Inconsistent {
+            path: path.to_path_buf(),
+            reason: error.to_string(),
+        },
+    })?;
     check_consistency(&state).map_err(|reason| CheckpointError::Inconsistent {
         path: path.to_path_buf(),
         reason,
@@ -419,8 +426,9 @@ fn encode(state: &WorldState, record: &RunRecord) -> Vec<u8> {
 }
 
 fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
-    // Destructured, so that a field added to `WorldState` or `Particles` fails to compile here
-    // instead of being silently left out of the format.
+    // Destructured, so that a field added to `WorldState` or `Particles` (whose every array
+    // `ParticleSlices` holds) fails to compile here instead of being silently left out of the
+    // format.
     let WorldState {
         time,
         step_count,
@@ -439,7 +447,7 @@ fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
         dropped_contacts,
         impacts,
     } = state;
-    let Particles {
+    let ParticleSlices {
         id,
         position,
         velocity,
@@ -454,7 +462,7 @@ fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
         clump,
         clump_offset,
         next_id,
-    } = particles;
+    } = particles.arrays();
     let Clumps {
         position: clump_position,
         velocity: clump_velocity,
@@ -494,7 +502,7 @@ fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
     out.list(material, |o, m| o.u32(*m));
     out.list(clump, |o, c| o.u32(*c));
     out.list(clump_offset, |o, v| o.vec3(*v));
-    out.u64(*next_id);
+    out.u64(next_id);
     out.list(pairs, |o, [i, j]| {
         o.u32(*i);
         o.u32(*j);
@@ -575,9 +583,24 @@ fn read_kind_impacts(r: &mut Reader<'_>) -> Result<KindImpacts, String> {
     Ok(kind)
 }
 
-/// The inverse of [`encode_payload`] for format `version`; the reason as text when the bytes
-/// do not decode.
-fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord), String> {
+/// Why a payload did not decode.
+enum DecodeError {
+    /// The bytes are not the format: the reason as text.
+    Malformed(String),
+    /// The bytes decode, but the particle arrays disagree in length.
+    Inconsistent(ParticleArraysError),
+}
+
+impl From<String> for DecodeError {
+    fn from(reason: String) -> Self {
+        Self::Malformed(reason)
+    }
+}
+
+/// The inverse of [`encode_payload`] for format `version`; the reason when the bytes do not
+/// decode. The particle arrays are checked to agree in length last, after every byte has
+/// decoded (as the first of the consistency checks).
+fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord), DecodeError> {
     let mut r = Reader::new(payload);
     let scenario = r.string("scenario")?;
     let inputs = if version >= 3 {
@@ -603,7 +626,7 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
     let wall_slots = r.usize()?;
     let particle_count = r.usize()?;
     let with_clumps = version >= 2;
-    let mut particles = Particles {
+    let mut particles = ParticleArrays {
         id: r.list(8, Reader::u64)?,
         position: r.list(24, Reader::vec3)?,
         velocity: r.list(24, Reader::vec3)?,
@@ -628,14 +651,15 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
         next_id: r.u64()?,
     };
     if !with_clumps {
-        particles.clump = vec![NO_CLUMP; particles.len()];
-        particles.clump_offset = vec![DVec3::ZERO; particles.len()];
+        particles.clump = vec![NO_CLUMP; particles.position.len()];
+        particles.clump_offset = vec![DVec3::ZERO; particles.position.len()];
     }
-    if particles.len() != particle_count {
+    if particles.position.len() != particle_count {
         return Err(format!(
             "particle count {particle_count} but {} positions",
-            particles.len()
-        ));
+            particles.position.len()
+        )
+        .into());
     }
     let pairs = r.list(8, |r| Ok([r.u32()?, r.u32()?]))?;
     let pair_history = r.list(8, Reader::f64)?;
@@ -692,8 +716,9 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
         (touching, ImpactStatistics::default())
     };
     if !r.rest().is_empty() {
-        return Err(format!("{} unread bytes after the state", r.rest().len()));
+        return Err(format!("{} unread bytes after the state", r.rest().len()).into());
     }
+    let particles = Particles::from_arrays(particles).map_err(DecodeError::Inconsistent)?;
     let state = WorldState {
         time,
         step_count,
@@ -722,18 +747,18 @@ fn check_consistency(state: &WorldState) -> Result<(), String> {
     let p = &state.particles;
     let n = p.len();
     let lengths = [
-        ("id", p.id.len()),
-        ("velocity", p.velocity.len()),
-        ("angular_velocity", p.angular_velocity.len()),
-        ("force", p.force.len()),
-        ("torque", p.torque.len()),
-        ("radius", p.radius.len()),
-        ("mass", p.mass.len()),
-        ("inverse_mass", p.inverse_mass.len()),
-        ("inverse_inertia", p.inverse_inertia.len()),
-        ("material", p.material.len()),
-        ("clump", p.clump.len()),
-        ("clump_offset", p.clump_offset.len()),
+        ("id", p.ids().len()),
+        ("velocity", p.velocities().len()),
+        ("angular_velocity", p.angular_velocities().len()),
+        ("force", p.forces().len()),
+        ("torque", p.torques().len()),
+        ("radius", p.radii().len()),
+        ("mass", p.masses().len()),
+        ("inverse_mass", p.inverse_masses().len()),
+        ("inverse_inertia", p.inverse_inertias().len()),
+        ("material", p.materials().len()),
+        ("clump", p.clumps().len()),
+        ("clump_offset", p.clump_offsets().len()),
     ];
     if let Some((name, len)) = lengths.iter().find(|(_, len)| *len != n) {
         return Err(format!("{name} has {len} entries for {n} particles"));
@@ -765,7 +790,7 @@ fn check_consistency(state: &WorldState) -> Result<(), String> {
         return Err(format!("clump member {k} is not a particle (< {n})"));
     }
     if let Some(k) = p
-        .clump
+        .clumps()
         .iter()
         .find(|&&k| k != NO_CLUMP && k as usize >= n_clumps)
     {

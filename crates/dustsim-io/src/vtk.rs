@@ -70,9 +70,9 @@ pub fn write_particles(
     clumps: &Clumps,
 ) -> Result<(), VtkError> {
     let n = particles.len();
-    let material: Vec<i32> = to_signed(path, "material", &particles.material)?;
+    let material: Vec<i32> = to_signed(path, "material", particles.materials())?;
     if let Some(c) = particles
-        .clump
+        .clumps()
         .iter()
         .find(|&&c| c != NO_CLUMP && c as usize >= clumps.len())
     {
@@ -81,7 +81,7 @@ pub fn write_particles(
             format!("clump_id {c} is not one of the {} clumps", clumps.len()),
         ));
     }
-    let clump = |k: usize| match particles.clump[k] {
+    let clump = |k: usize| match particles.clumps()[k] {
         NO_CLUMP => None,
         c => Some(c as usize),
     };
@@ -92,16 +92,16 @@ pub fn write_particles(
         connectivity: &vertices,
     };
     write_atomically(path, |out| {
-        write_unstructured_grid(out, &particles.position, cells, |out| {
-            write_data_array(out, "velocity", 3, components(&particles.velocity))?;
+        write_unstructured_grid(out, particles.positions(), cells, |out| {
+            write_data_array(out, "velocity", 3, components(particles.velocities()))?;
             write_data_array(
                 out,
                 "angular_velocity",
                 3,
-                components(&particles.angular_velocity),
+                components(particles.angular_velocities()),
             )?;
-            write_data_array(out, "radius", 1, particles.radius.iter().copied())?;
-            write_data_array(out, "particle_id", 1, particles.id.iter().copied())?;
+            write_data_array(out, "radius", 1, particles.radii().iter().copied())?;
+            write_data_array(out, "particle_id", 1, particles.ids().iter().copied())?;
             write_data_array(out, "material", 1, material.iter().copied())?;
             let clump_id = |k: usize| clump(k).map_or(-1, |c| c as i64);
             write_data_array(out, "clump_id", 1, (0..n).map(clump_id))?;
@@ -116,7 +116,7 @@ pub fn write_particles(
                     .to_array()
             };
             write_data_array(out, "axis", 3, (0..n).flat_map(axis))?;
-            let speed = particles.velocity.iter().map(|v| v.length());
+            let speed = particles.velocities().iter().map(|v| v.length());
             write_data_array(out, "speed", 1, speed)
         })
     })
@@ -625,9 +625,11 @@ mod tests {
     #[test]
     fn a_sphere_of_a_missing_clump_is_an_error_and_writes_nothing() {
         let materials = pellet_materials();
-        let mut particles = Particles::default();
-        particles.add_sphere(SphereSpec::at_rest(0.002, PE, DVec3::ZERO), &materials);
-        particles.clump[0] = 0;
+        let mut sphere = Particles::default();
+        sphere.add_sphere(SphereSpec::at_rest(0.002, PE, DVec3::ZERO), &materials);
+        let mut arrays = sphere.into_arrays();
+        arrays.clump[0] = 0;
+        let particles = Particles::from_arrays(arrays).unwrap();
         let dir = scratch_dir("mismatch");
         let path = dir.join("particles.vtu");
         let written = write_particles(&path, &particles, &Clumps::default());

@@ -2,7 +2,7 @@
 //! rejected with its own error and without a panic.
 
 use dustsim_core::body::clumps::Clumps;
-use dustsim_core::body::{NO_CLUMP, Particles};
+use dustsim_core::body::{NO_CLUMP, ParticleArrays, Particles};
 use dustsim_core::contact::impacts::{
     ENERGY_BINS, ImpactStatistics, KindImpacts, SPEED_BINS, energy_bin, speed_bin,
 };
@@ -67,15 +67,15 @@ fn assert_bitwise_equal(a: &WorldState, b: &WorldState) {
     assert_eq!(a.time_step.to_bits(), b.time_step.to_bits());
     assert_eq!(bits3(&[a.gravity]), bits3(&[b.gravity]));
     let (p, q) = (&a.particles, &b.particles);
-    assert_eq!(bits3(&p.position), bits3(&q.position));
-    assert_eq!(bits3(&p.velocity), bits3(&q.velocity));
-    assert_eq!(bits3(&p.angular_velocity), bits3(&q.angular_velocity));
-    assert_eq!(bits3(&p.force), bits3(&q.force));
-    assert_eq!(bits3(&p.torque), bits3(&q.torque));
-    assert_eq!(bits(&p.radius), bits(&q.radius));
-    assert_eq!(bits(&p.mass), bits(&q.mass));
-    assert_eq!(bits(&p.inverse_mass), bits(&q.inverse_mass));
-    assert_eq!(bits(&p.inverse_inertia), bits(&q.inverse_inertia));
+    assert_eq!(bits3(p.positions()), bits3(q.positions()));
+    assert_eq!(bits3(p.velocities()), bits3(q.velocities()));
+    assert_eq!(bits3(p.angular_velocities()), bits3(q.angular_velocities()));
+    assert_eq!(bits3(p.forces()), bits3(q.forces()));
+    assert_eq!(bits3(p.torques()), bits3(q.torques()));
+    assert_eq!(bits(p.radii()), bits(q.radii()));
+    assert_eq!(bits(p.masses()), bits(q.masses()));
+    assert_eq!(bits(p.inverse_masses()), bits(q.inverse_masses()));
+    assert_eq!(bits(p.inverse_inertias()), bits(q.inverse_inertias()));
     assert_eq!(bits(&a.pair_history), bits(&b.pair_history));
     assert_eq!(bits(&a.wall_history), bits(&b.wall_history));
     assert_eq!(a.wall_touching, b.wall_touching);
@@ -88,8 +88,8 @@ fn assert_bitwise_equal(a: &WorldState, b: &WorldState) {
     };
     assert_eq!(sums(a), sums(b));
     assert_eq!(a.impacts, b.impacts);
-    assert_eq!(p.clump, q.clump);
-    assert_eq!(bits3(&p.clump_offset), bits3(&q.clump_offset));
+    assert_eq!(p.clumps(), q.clumps());
+    assert_eq!(bits3(p.clump_offsets()), bits3(q.clump_offsets()));
     let (c, d) = (&a.clumps, &b.clumps);
     assert_eq!(bits3(&c.position), bits3(&d.position));
     assert_eq!(bits3(&c.angular_momentum), bits3(&d.angular_momentum));
@@ -110,7 +110,7 @@ fn small_state() -> WorldState {
         step_count: 7,
         time_step: 1e-6,
         gravity: v(0.0, 0.0, -9.81),
-        particles: Particles {
+        particles: Particles::from_arrays(ParticleArrays {
             id: vec![4, 9, 11],
             position: vec![v(0.1, 0.2, 0.3), v(-0.0, 1e-300, 5.0), v(1.0, 2.0, 3.0)],
             velocity: vec![v(1.0, -1.0, 0.5); 3],
@@ -125,7 +125,8 @@ fn small_state() -> WorldState {
             clump: vec![NO_CLUMP, 0, 0],
             clump_offset: vec![v(0.0, 0.0, 0.0), v(-1e-3, 0.0, 0.0), v(1e-3, 0.0, 0.0)],
             next_id: 12,
-        },
+        })
+        .expect("one entry per particle in every array"),
         clumps: Clumps {
             position: vec![v(1.0, 2.0, 3.0)],
             velocity: vec![v(0.1, 0.0, -0.2)],
@@ -311,9 +312,9 @@ fn a_world_resumed_from_a_file_continues_bit_for_bit() {
     resumed.run_steps(MORE_STEPS).unwrap();
 
     let (a, b) = (&original.particles, &resumed.particles);
-    assert_eq!(bits3(&a.position), bits3(&b.position));
-    assert_eq!(bits3(&a.velocity), bits3(&b.velocity));
-    assert_eq!(bits3(&a.angular_velocity), bits3(&b.angular_velocity));
+    assert_eq!(bits3(a.positions()), bits3(b.positions()));
+    assert_eq!(bits3(a.velocities()), bits3(b.velocities()));
+    assert_eq!(bits3(a.angular_velocities()), bits3(b.angular_velocities()));
     assert_eq!(original.time().to_bits(), resumed.time().to_bits());
     assert_eq!(original.step_count(), resumed.step_count());
     assert_eq!(original.wall_loads(), resumed.wall_loads());
@@ -343,7 +344,7 @@ fn a_small_state_round_trips_bit_for_bit() {
     assert_bitwise_equal(&read, &small_state());
     assert_eq!(metadata.scenario, SCENARIO);
     // -0.0 == 0.0, so `==` alone would not see a lost sign.
-    assert!(read.particles.position[1].x.is_sign_negative());
+    assert!(read.particles.positions()[1].x.is_sign_negative());
     let _ = fs::remove_dir_all(&dir);
 }
 
@@ -433,8 +434,10 @@ fn a_version_1_file_reads_as_a_world_without_clumps() {
     let dir = scratch_dir("version-1");
     let mut state = small_state();
     let n = state.particles.len();
-    state.particles.clump = vec![NO_CLUMP; n];
-    state.particles.clump_offset = vec![DVec3::ZERO; n];
+    let mut arrays = state.particles.into_arrays();
+    arrays.clump = vec![NO_CLUMP; n];
+    arrays.clump_offset = vec![DVec3::ZERO; n];
+    state.particles = Particles::from_arrays(arrays).unwrap();
     state.clumps = Clumps::default();
     let path = dir.join("v2.ckpt");
     write_checkpoint(&path, &state, &RunRecord::new(SCENARIO)).unwrap();
@@ -493,9 +496,16 @@ fn trailing_bytes_are_rejected() {
 #[test]
 fn arrays_that_disagree_with_the_particle_count_are_rejected() {
     let dir = scratch_dir("inconsistent");
-    // Writing such a state is refused, and nothing is written.
+    // Particles with one radius too few cannot be put together: the array is named.
+    let mut arrays = small_state().particles.into_arrays();
+    arrays.radius.pop();
+    let error = Particles::from_arrays(arrays).unwrap_err();
+    assert_eq!(error.to_string(), "radius has 2 entries for 3 particles");
+
+    // Writing a state whose wall history disagrees with the particle count is refused, and
+    // nothing is written.
     let mut state = small_state();
-    state.particles.radius.pop();
+    state.wall_history.pop();
     let path = dir.join("bad.ckpt");
     let error = write_checkpoint(&path, &state, &RunRecord::new("")).unwrap_err();
     assert!(
@@ -507,7 +517,7 @@ fn arrays_that_disagree_with_the_particle_count_are_rejected() {
     // A file with an intact checksum but one radius too few is refused on reading: drop the
     // last radius, shorten its list and the payload by 8 bytes, and reseal.
     let mut bytes = small_file().to_vec();
-    let radius = small_state().particles.radius;
+    let radius = small_state().particles.radii().to_vec();
     let first = radius[0].to_bits().to_le_bytes();
     let at = bytes
         .windows(8)

@@ -143,10 +143,14 @@ fn particles_read_back_by_meshio_are_exact() {
         ..Clumps::default()
     };
     write_particles(&plain, &particles, &Clumps::default()).expect("write without clumps");
-    let mut members = particles.clone();
-    members.clump = vec![NO_CLUMP, 1, 0];
+    let with_clumps = |clump: Vec<u32>| {
+        let mut arrays = particles.clone().into_arrays();
+        arrays.clump = clump;
+        Particles::from_arrays(arrays).unwrap()
+    };
+    let members = with_clumps(vec![NO_CLUMP, 1, 0]);
     write_particles(&clumped, &members, &clumps).expect("write with clumps");
-    members.clump[0] = 2;
+    let members = with_clumps(vec![2, 1, 0]);
     assert!(
         write_particles(&dir.join("bad.vtu"), &members, &clumps).is_err(),
         "a clump index beyond the clumps is refused"
@@ -154,22 +158,22 @@ fn particles_read_back_by_meshio_are_exact() {
 
     let meshes = python_json(READ_WITH_MESHIO, &[&plain, &clumped]);
     for mesh in meshes.as_array().expect("one mesh per file") {
-        assert_eq!(numbers(&mesh["points"]), components(&particles.position));
+        assert_eq!(numbers(&mesh["points"]), components(particles.positions()));
         assert_eq!(mesh["cells"][0]["type"], "vertex");
         assert_eq!(integers(&mesh["cells"][0]["connectivity"]), [0, 1, 2]);
         let arrays = &mesh["arrays"];
         assert_eq!(
             numbers(&arrays["velocity"]),
-            components(&particles.velocity)
+            components(particles.velocities())
         );
         assert_eq!(
             numbers(&arrays["angular_velocity"]),
-            components(&particles.angular_velocity)
+            components(particles.angular_velocities())
         );
-        assert_eq!(numbers(&arrays["radius"]), particles.radius);
+        assert_eq!(numbers(&arrays["radius"]), particles.radii());
         assert_eq!(integers(&arrays["particle_id"]), [0, 1, 2]);
         assert_eq!(integers(&arrays["material"]), [0, 1, 0]);
-        let speed: Vec<f64> = particles.velocity.iter().map(|v| v.length()).collect();
+        let speed: Vec<f64> = particles.velocities().iter().map(|v| v.length()).collect();
         assert_eq!(numbers(&arrays["speed"]), speed);
         let dtypes = &mesh["dtypes"];
         assert_eq!(dtypes["particle_id"], "uint64");

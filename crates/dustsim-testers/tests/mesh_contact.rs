@@ -120,8 +120,8 @@ fn pressed_sphere_feels_the_plane_force_on_face_edge_and_vertex() {
             mesh.add_sphere(spec).unwrap();
             plane.prepare().unwrap();
             mesh.prepare().unwrap();
-            let (fp, fm) = (plane.particles.force[0], mesh.particles.force[0]);
-            let (tp, tm) = (plane.particles.torque[0], mesh.particles.torque[0]);
+            let (fp, fm) = (plane.particles.forces()[0], mesh.particles.forces()[0]);
+            let (tp, tm) = (plane.particles.torques()[0], mesh.particles.torques()[0]);
             assert!(fp.length() > 0.0);
             assert!(
                 (fp - fm).length() <= 1e-9 * fp.length(),
@@ -151,7 +151,7 @@ fn trajectory<L: ForceLaw>(world: &mut World<L>, spin: bool) -> Vec<DVec3> {
     let mut out = Vec::new();
     for _ in 0..200 {
         world.run_steps(100).unwrap();
-        out.push(world.particles.position[0]);
+        out.push(world.particles.positions()[0]);
     }
     out
 }
@@ -242,7 +242,7 @@ fn concave_corner_pushes_from_both_faces_and_convex_tip_gives_one_contact() {
     // In the corner: touching the floor and the vane's side face (at x = +1 mm).
     let corner = make(DVec3::new(0.001 + 0.999 * R, 0.0, 0.999 * R));
     assert_eq!(corner.wall_contact_count(), 2);
-    let f = corner.particles.force[0];
+    let f = corner.particles.forces()[0];
     assert!(
         f.x > 0.0 && f.z > 0.0 && (f.x / f.z - 1.0).abs() < 1e-9,
         "pushed out of the corner along (1, 0, 1): {f}"
@@ -251,7 +251,7 @@ fn concave_corner_pushes_from_both_faces_and_convex_tip_gives_one_contact() {
     let tip = DVec3::new(0.001, 0.0, 0.025) + DVec3::new(1.0, 0.0, 1.0).normalize() * 0.999 * R;
     let edge = make(tip);
     assert_eq!(edge.wall_contact_count(), 1);
-    let f = edge.particles.force[0];
+    let f = edge.particles.forces()[0];
     assert!(
         (f.normalize() - DVec3::new(1.0, 0.0, 1.0).normalize()).length() < 1e-9,
         "{f}"
@@ -305,11 +305,11 @@ fn sphere_rolling_in_a_rotating_mesh_drum_does_not_slip() {
         .unwrap();
     world.run_for(0.5).unwrap();
     let p = &world.particles;
-    let x = p.position[0];
+    let x = p.positions()[0];
     // The contact point is on the shell, radially outward from the sphere's centre.
     let outward = DVec3::new(0.0, x.y, x.z).normalize();
     let arm = outward * R;
-    let contact_velocity = p.velocity[0] + p.angular_velocity[0].cross(arm);
+    let contact_velocity = p.velocities()[0] + p.angular_velocities()[0].cross(arm);
     let wall_velocity = (DVec3::X * speed).cross(x + arm);
     assert!(
         (contact_velocity - wall_velocity).length() < 0.01 * wall_velocity.length(),
@@ -327,7 +327,7 @@ fn bed_angle<L: ForceLaw>(mut world: World<L>, speed: f64) -> f64 {
     while world.time() < end {
         world.run_steps(20).unwrap();
         let p = &world.particles;
-        let com = p.position.iter().fold(DVec3::ZERO, |a, x| a + *x) / p.len() as f64;
+        let com = p.positions().iter().fold(DVec3::ZERO, |a, x| a + *x) / p.len() as f64;
         sum += com.y.atan2(-com.z);
         n += 1.0;
     }
@@ -442,11 +442,11 @@ fn every_touched_triangle_is_in_the_particles_list() {
             let (meshes, near) = world.triangles_near(k);
             listed += near.len();
             for (m, wall) in world.meshes().iter().enumerate() {
-                let y = wall.to_mesh_frame(p.position[k]);
+                let y = wall.to_mesh_frame(p.positions()[k]);
                 for t in 0..wall.mesh.triangles.len() {
                     let [a, b, c] = wall.mesh.corners(t);
                     let distance = closest_point_on_triangle(y, a, b, c).0.distance(y);
-                    if distance >= p.radius[k] {
+                    if distance >= p.radii()[k] {
                         continue;
                     }
                     touched += 1;
@@ -458,7 +458,7 @@ fn every_touched_triangle_is_in_the_particles_list() {
                         in_list,
                         "particle {k} touches triangle {t} of mesh {m} ({distance} m, radius {}) \
                          but its list is {meshes:?} {near:?}",
-                        p.radius[k]
+                        p.radii()[k]
                     );
                 }
             }
@@ -512,7 +512,7 @@ fn a_sphere_at_the_centre_of_a_drum_end_feels_the_plane_force() {
         mesh.add_sphere(spec).unwrap();
         plane.prepare().unwrap();
         mesh.prepare().unwrap();
-        let (fp, fm) = (plane.particles.force[0], mesh.particles.force[0]);
+        let (fp, fm) = (plane.particles.forces()[0], mesh.particles.forces()[0]);
         assert!(fp.length() > 0.0);
         assert!(
             (fp - fm).length() <= 1e-9 * fp.length(),
@@ -642,15 +642,15 @@ fn a_mesh_drum_runs_bitwise_identically_on_1_2_and_4_threads() {
         let other = run_on(threads);
         let (a, b) = (&reference.particles, &other.particles);
         assert!(
-            a.position == b.position,
+            a.positions() == b.positions(),
             "positions differ on {threads} threads"
         );
         assert!(
-            a.velocity == b.velocity,
+            a.velocities() == b.velocities(),
             "velocities differ on {threads} threads"
         );
         assert!(
-            a.angular_velocity == b.angular_velocity,
+            a.angular_velocities() == b.angular_velocities(),
             "spins differ on {threads} threads"
         );
         assert!(

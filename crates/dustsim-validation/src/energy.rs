@@ -22,26 +22,26 @@ pub fn total_energy_hertz<L: ForceLaw>(world: &World<L>) -> f64 {
         |e_star: f64, r_star: f64, d: f64| 8.0 / 15.0 * e_star * r_star.sqrt() * d.powf(2.5);
     for i in 0..p.len() {
         for j in i + 1..p.len() {
-            let d = p.radius[i] + p.radius[j] - p.position[i].distance(p.position[j]);
+            let d = p.radii()[i] + p.radii()[j] - p.positions()[i].distance(p.positions()[j]);
             if d > 0.0 {
                 let e = table
-                    .pair(p.material[i], p.material[j])
+                    .pair(p.materials()[i], p.materials()[j])
                     .effective_youngs_modulus;
                 elastic += hertz_u(
                     e,
-                    p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]),
+                    p.radii()[i] * p.radii()[j] / (p.radii()[i] + p.radii()[j]),
                     d,
                 );
             }
         }
         for wall in world.walls() {
             if let WallShape::Plane { point, normal } = wall.current {
-                let d = p.radius[i] - (p.position[i] - point).dot(normal);
+                let d = p.radii()[i] - (p.positions()[i] - point).dot(normal);
                 if d > 0.0 {
                     let e = table
-                        .pair(p.material[i], wall.material)
+                        .pair(p.materials()[i], wall.material)
                         .effective_youngs_modulus;
-                    elastic += hertz_u(e, p.radius[i], d);
+                    elastic += hertz_u(e, p.radii()[i], d);
                 }
             }
         }

@@ -70,17 +70,17 @@ pub fn normal_impact<L: ForceLaw>(
     let overlap_of = |w: &World<L>| {
         let p = &w.particles;
         if against_wall {
-            radius - p.position[0].x
+            radius - p.positions()[0].x
         } else {
-            2.0 * radius - (p.position[1].x - p.position[0].x)
+            2.0 * radius - (p.positions()[1].x - p.positions()[0].x)
         }
     };
     let relative_speed = |w: &World<L>| {
         let p = &w.particles;
         if against_wall {
-            p.velocity[0].x
+            p.velocities()[0].x
         } else {
-            p.velocity[1].x - p.velocity[0].x
+            p.velocities()[1].x - p.velocities()[0].x
         }
     };
     let (mut max_overlap, mut max_force) = (0.0f64, 0.0f64);
@@ -91,7 +91,7 @@ pub fn normal_impact<L: ForceLaw>(
         world.step().expect("impact stays finite");
         let (t, d) = (world.time(), overlap_of(&world));
         max_overlap = max_overlap.max(d);
-        max_force = max_force.max(world.particles.force[0].length());
+        max_force = max_force.max(world.particles.forces()[0].length());
         if previous.1 <= 0.0 && d > 0.0 && start.is_none() {
             start = Some(previous.0 + (t - previous.0) * (-previous.1) / (d - previous.1));
         }

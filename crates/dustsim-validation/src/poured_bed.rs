@@ -106,22 +106,22 @@ pub fn pour<L: ForceLaw>(
     let p = &world.particles;
     let escaped = (0..p.len())
         .filter(|&k| {
-            let x = p.position[k];
+            let x = p.positions()[k];
             x.truncate().length() > CYLINDER_RADIUS || x.z < 0.0 || x.z > height
         })
         .count();
     let bed_height = (0..p.len())
-        .map(|k| p.position[k].z + p.radius[k])
+        .map(|k| p.positions()[k].z + p.radii()[k])
         .fold(0.0, f64::max);
     let margin = 4.0 * RADIUS;
     let (r_core, z_lo, z_hi) = (CYLINDER_RADIUS - margin, margin, bed_height - margin);
     let core_volume = std::f64::consts::PI * r_core * r_core * (z_hi - z_lo);
     let solid: f64 = (0..p.len())
         .filter(|&k| {
-            let x = p.position[k];
+            let x = p.positions()[k];
             x.truncate().length() < r_core && x.z > z_lo && x.z < z_hi
         })
-        .map(|k| 4.0 / 3.0 * std::f64::consts::PI * p.radius[k].powi(3))
+        .map(|k| 4.0 / 3.0 * std::f64::consts::PI * p.radii()[k].powi(3))
         .sum();
     let bed = PouredBed {
         kinetic_ratio,

@@ -172,7 +172,7 @@ fn measure<L: ForceLaw>(
         .count();
     let p = &world.particles;
     let bed_height = (0..p.len())
-        .map(|k| p.position[k].z + p.radius[k])
+        .map(|k| p.positions()[k].z + p.radii()[k])
         .fold(0.0, f64::max);
     let volume = template.volume();
     let margin = 4.0 * template.bounding_radius();

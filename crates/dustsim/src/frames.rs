@@ -31,13 +31,16 @@ impl Bodies {
         let p = &world.particles;
         let clumps = world.clumps();
         let mut first: Vec<ParticleId> = (0..p.len())
-            .filter(|&k| p.clump[k] == NO_CLUMP)
-            .map(|k| p.id[k])
+            .filter(|&k| p.clumps()[k] == NO_CLUMP)
+            .map(|k| p.ids()[k])
             .collect();
-        first.extend(
-            (0..clumps.len())
-                .filter_map(|c| clumps.members_of(c).iter().map(|&k| p.id[k as usize]).min()),
-        );
+        first.extend((0..clumps.len()).filter_map(|c| {
+            clumps
+                .members_of(c)
+                .iter()
+                .map(|&k| p.ids()[k as usize])
+                .min()
+        }));
         first.sort_unstable();
         Self::with_ids(first)
     }
@@ -57,7 +60,7 @@ impl Bodies {
             return None;
         }
         let k = k as usize;
-        Some(match world.particles.clump[k] {
+        Some(match world.particles.clumps()[k] {
             NO_CLUMP => Body::Sphere(k),
             c => Body::Clump(c as usize),
         })
@@ -121,11 +124,11 @@ impl Bodies {
                     size.push(0.0);
                 }
                 Some(Body::Sphere(k)) => {
-                    mass.push(p.mass[k]);
-                    size.push(2.0 * p.radius[k]);
+                    mass.push(p.masses()[k]);
+                    size.push(2.0 * p.radii()[k]);
                     slot.get_or_insert_with(|| BodyShape {
                         name: shape_name(scenario, shape[b] as usize, "sphere"),
-                        members: vec![[0.0, 0.0, 0.0, p.radius[k]]],
+                        members: vec![[0.0, 0.0, 0.0, p.radii()[k]]],
                         sphere: true,
                     });
                 }
@@ -138,8 +141,8 @@ impl Bodies {
                             .members_of(c)
                             .iter()
                             .map(|&k| {
-                                let (o, r) = (p.clump_offset[k as usize], p.radius[k as usize]);
-                                (p.id[k as usize], [o.x, o.y, o.z, r])
+                                let (o, r) = (p.clump_offsets()[k as usize], p.radii()[k as usize]);
+                                (p.ids()[k as usize], [o.x, o.y, o.z, r])
                             })
                             .collect();
                         members.sort_by_key(|(id, _)| *id);
@@ -202,8 +205,8 @@ impl Bodies {
     fn refresh<L: ForceLaw>(&mut self, world: &World<L>) {
         let p = &world.particles;
         self.index_of_id.clear();
-        self.index_of_id.resize(p.next_id as usize, u32::MAX);
-        for (k, &id) in p.id.iter().enumerate() {
+        self.index_of_id.resize(p.next_id() as usize, u32::MAX);
+        for (k, &id) in p.ids().iter().enumerate() {
             self.index_of_id[id as usize] = k as u32;
         }
     }
@@ -218,10 +221,10 @@ impl Bodies {
         let clumps = world.clumps();
         (0..self.len()).map(move |b| match self.now(world, b) {
             Some(Body::Sphere(k)) => (
-                p.position[k],
-                p.velocity[k],
+                p.positions()[k],
+                p.velocities()[k],
                 DQuat::IDENTITY,
-                p.angular_velocity[k],
+                p.angular_velocities()[k],
             ),
             Some(Body::Clump(c)) => (
                 clumps.position[c],

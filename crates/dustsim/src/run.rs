@@ -1257,7 +1257,7 @@ fn test_complete<L: ForceLaw>(calibration: &Calibration, world: &World<L>) -> bo
             let p = &world.particles;
             spec.complete(
                 world.time(),
-                (0..p.len()).map(|k| (p.position[k], p.radius[k], p.velocity[k].length())),
+                (0..p.len()).map(|k| (p.positions()[k], p.radii()[k], p.velocities()[k].length())),
                 dustsim_analysis::slump::AT_REST_SPEED,
             )
         }
@@ -1270,7 +1270,7 @@ fn test_complete<L: ForceLaw>(calibration: &Calibration, world: &World<L>) -> bo
             let p = &world.particles;
             spec.complete(
                 world.time(),
-                (0..p.len()).map(|k| (p.position[k], p.velocity[k].length())),
+                (0..p.len()).map(|k| (p.positions()[k], p.velocities()[k].length())),
                 dustsim_analysis::slump::AT_REST_SPEED,
             )
         }

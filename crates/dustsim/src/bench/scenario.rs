@@ -212,7 +212,7 @@ impl LawVisitor for Timer {
         }
         let same = copies
             .windows(2)
-            .all(|w| w[0].particles.position == w[1].particles.position);
+            .all(|w| w[0].particles.positions() == w[1].particles.positions());
         if copies.len() > 1 {
             tell!(
                 "results on every thread count: {}",
