@@ -4,7 +4,7 @@
 
 use dustsim_core::DemError;
 use dustsim_core::body::SphereSpec;
-use dustsim_core::material::{InteractionProperties, Material, MaterialTable};
+use dustsim_core::material::{InteractionProperties, Material, MaterialId, MaterialTable};
 use dustsim_core::math::DVec3;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::timestep::TimeStepChoice;
@@ -21,7 +21,7 @@ fn steel_world(dt: f64) -> World<dustsim_validation::HertzMindlin> {
         friction: 0.3,
         rolling_friction: 0.0,
     };
-    let materials = MaterialTable::new(vec![steel], &[(0, 0, i)]).unwrap();
+    let materials = MaterialTable::new(vec![steel], &[(MaterialId(0), MaterialId(0), i)]).unwrap();
     let settings = WorldSettings {
         gravity: DVec3::ZERO,
         time_step: TimeStepChoice::Fixed(dt),
@@ -36,9 +36,9 @@ fn blow_up_names_particle_and_cause() {
     // A step of 1e10 s on steel spheres moving at 1e300 m/s: the positions overflow.
     let mut world = steel_world(1e10);
     world
-        .add_sphere(SphereSpec::at_rest(1e-3, 0, DVec3::ZERO))
+        .add_sphere(SphereSpec::at_rest(1e-3, MaterialId(0), DVec3::ZERO))
         .unwrap();
-    let mut fast = SphereSpec::at_rest(1e-3, 0, DVec3::X * 0.01);
+    let mut fast = SphereSpec::at_rest(1e-3, MaterialId(0), DVec3::X * 0.01);
     fast.velocity = DVec3::X * 1e300;
     world.add_sphere(fast).unwrap();
     let error = world.step().expect_err("the state must overflow");
@@ -65,15 +65,19 @@ fn blow_up_names_particle_and_cause() {
 fn bad_inputs_are_refused_with_the_parameter_named() {
     let mut world = steel_world(1e-7);
     let e = world
-        .add_sphere(SphereSpec::at_rest(-1.0, 0, DVec3::ZERO))
+        .add_sphere(SphereSpec::at_rest(-1.0, MaterialId(0), DVec3::ZERO))
         .unwrap_err();
     assert!(e.to_string().contains("radius"), "{e}");
     let e = world
-        .add_sphere(SphereSpec::at_rest(1e-3, 5, DVec3::ZERO))
+        .add_sphere(SphereSpec::at_rest(1e-3, MaterialId(5), DVec3::ZERO))
         .unwrap_err();
     assert!(matches!(e, DemError::UnknownMaterial { index: 5, .. }));
     let e = world
-        .add_sphere(SphereSpec::at_rest(1e-3, 0, DVec3::splat(f64::NAN)))
+        .add_sphere(SphereSpec::at_rest(
+            1e-3,
+            MaterialId(0),
+            DVec3::splat(f64::NAN),
+        ))
         .unwrap_err();
     assert!(e.to_string().contains("position"), "{e}");
 }

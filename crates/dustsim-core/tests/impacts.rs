@@ -19,7 +19,7 @@ use std::sync::Arc;
 use dustsim_core::body::SphereSpec;
 use dustsim_core::body::clump::DensityConvention;
 use dustsim_core::body::clumps::ClumpSpec;
-use dustsim_core::body::{NO_CLUMP, Particles};
+use dustsim_core::body::{NO_CLUMP, ParticleId, Particles};
 use dustsim_core::contact::impacts::{PAIR_KIND, energy_bin, speed_bin};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::model::law::ContactLaw;
@@ -347,7 +347,7 @@ fn a_settled_bed_adds_no_impacts_while_its_list_is_rebuilt_every_step() {
 
 /// The pairs of `p` that touch (the pair stage's test; not two members of one clump), by id:
 /// every pair closer in x than two largest radii is tested (sort and sweep).
-fn touching_pairs(p: &Particles) -> Vec<[u64; 2]> {
+fn touching_pairs(p: &Particles) -> Vec<[ParticleId; 2]> {
     let mut order: Vec<usize> = (0..p.len()).collect();
     order.sort_by(|&a, &b| p.positions()[a].x.total_cmp(&p.positions()[b].x));
     let reach_max = 2.0 * p.max_radius();

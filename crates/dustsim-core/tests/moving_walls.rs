@@ -9,7 +9,7 @@
 //!   balance). Tolerance 3 %.
 
 use dustsim_core::body::SphereSpec;
-use dustsim_core::material::{InteractionProperties, MaterialTable};
+use dustsim_core::material::{InteractionProperties, MaterialId, MaterialTable};
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::Hertz;
@@ -30,7 +30,7 @@ fn single_material(friction: f64, rolling_friction: f64) -> MaterialTable {
         friction,
         rolling_friction,
     };
-    MaterialTable::new(vec![POLYETHYLENE], &[(0, 0, i)]).unwrap()
+    MaterialTable::new(vec![POLYETHYLENE], &[(MaterialId(0), MaterialId(0), i)]).unwrap()
 }
 
 fn settings() -> WorldSettings {
@@ -44,7 +44,11 @@ fn settings() -> WorldSettings {
 fn resting_sphere<L: ForceLaw>(world: &mut World<L>) {
     // Settle onto the plane first.
     world
-        .add_sphere(SphereSpec::at_rest(R, 0, DVec3::new(0.0, 0.0, R)))
+        .add_sphere(SphereSpec::at_rest(
+            R,
+            MaterialId(0),
+            DVec3::new(0.0, 0.0, R),
+        ))
         .unwrap();
 }
 
@@ -59,7 +63,7 @@ fn translating_plane_drags_a_sphere_into_rolling_at_two_sevenths() {
                 point: DVec3::ZERO,
                 normal: DVec3::Z,
             },
-            0,
+            MaterialId(0),
             Motion::Translate {
                 velocity: DVec3::X * speed,
                 start: 0.05,
@@ -98,7 +102,7 @@ fn tilting_plate_onset_of_rolling_is_atan_of_rolling_friction() {
                 point: DVec3::ZERO,
                 normal: DVec3::Z,
             },
-            0,
+            MaterialId(0),
             motion,
         ))
         .unwrap();

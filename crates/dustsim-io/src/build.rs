@@ -41,13 +41,19 @@ pub enum BuildError {
     },
 }
 
+/// The engine's id of the scenario's material `index` (its place in `[materials]`, as the
+/// scenario's name lookups give it).
+fn material_id(index: usize) -> MaterialId {
+    MaterialId(index as u32)
+}
+
 /// The material table of a scenario.
 pub fn materials(s: &Scenario) -> Result<MaterialTable, DemError> {
     let list = s.materials.iter().map(|(_, m)| *m).collect();
     let pairs: Vec<_> = s
         .interactions
         .iter()
-        .map(|&(a, b, p)| (a as MaterialId, b as MaterialId, p))
+        .map(|&(a, b, p)| (material_id(a), material_id(b), p))
         .collect();
     MaterialTable::new(list, &pairs)
 }
@@ -71,7 +77,7 @@ pub fn empty_world<L: ForceLaw>(s: &Scenario, law: L) -> Result<World<L>, BuildE
     for (_, m) in &s.meshes {
         world.add_mesh(MeshWall::new(
             m.mesh.clone(),
-            m.material as MaterialId,
+            material_id(m.material),
             m.motion,
         ))?;
     }
@@ -192,7 +198,7 @@ impl<L: ForceLaw> Placer<'_, L> {
         if blocked {
             return Ok(false);
         }
-        let material = self.shape.material as MaterialId;
+        let material = material_id(self.shape.material);
         match (draw, &self.shape.kind) {
             (Draw::Clump(q), ShapeKind::Clump(c)) => {
                 let mut spec = ClumpSpec::at_rest(material, c.density, x, q);

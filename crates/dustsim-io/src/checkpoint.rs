@@ -44,11 +44,13 @@
 //! [`load_run_checkpoint`] falls back to the previous one, with the reason, when the latest
 //! cannot be read.
 
+use dustsim_core::body::ParticleId;
 use dustsim_core::body::clumps::Clumps;
 use dustsim_core::body::{
     NO_CLUMP, ParticleArrays, ParticleArraysError, ParticleSlices, Particles,
 };
 use dustsim_core::contact::impacts::{ENERGY_BINS, ImpactStatistics, KindImpacts, SPEED_BINS};
+use dustsim_core::material::MaterialId;
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::pipeline::WorldState;
 use dustsim_core::wall::DroppedContacts;
@@ -492,17 +494,17 @@ fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
     out.len(*history_words);
     out.len(*wall_slots);
     out.len(particles.len());
-    out.list(id, |o, x| o.u64(*x));
+    out.list(id, |o, x| o.u64(x.0));
     for vectors in [position, velocity, angular_velocity, force, torque] {
         out.list(vectors, |o, v| o.vec3(*v));
     }
     for scalars in [radius, mass, inverse_mass, inverse_inertia] {
         out.list(scalars, |o, x| o.f64(*x));
     }
-    out.list(material, |o, m| o.u32(*m));
+    out.list(material, |o, m| o.u32(m.0));
     out.list(clump, |o, c| o.u32(*c));
     out.list(clump_offset, |o, v| o.vec3(*v));
-    out.u64(next_id);
+    out.u64(next_id.0);
     out.list(pairs, |o, [i, j]| {
         o.u32(*i);
         o.u32(*j);
@@ -627,7 +629,7 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
     let particle_count = r.usize()?;
     let with_clumps = version >= 2;
     let mut particles = ParticleArrays {
-        id: r.list(8, Reader::u64)?,
+        id: r.list(8, |r| Ok(ParticleId(r.u64()?)))?,
         position: r.list(24, Reader::vec3)?,
         velocity: r.list(24, Reader::vec3)?,
         angular_velocity: r.list(24, Reader::vec3)?,
@@ -637,7 +639,7 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
         mass: r.list(8, Reader::f64)?,
         inverse_mass: r.list(8, Reader::f64)?,
         inverse_inertia: r.list(8, Reader::f64)?,
-        material: r.list(4, Reader::u32)?,
+        material: r.list(4, |r| Ok(MaterialId(r.u32()?)))?,
         clump: if with_clumps {
             r.list(4, Reader::u32)?
         } else {
@@ -648,7 +650,7 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
         } else {
             Vec::new()
         },
-        next_id: r.u64()?,
+        next_id: ParticleId(r.u64()?),
     };
     if !with_clumps {
         particles.clump = vec![NO_CLUMP; particles.position.len()];

@@ -70,7 +70,8 @@ pub fn write_particles(
     clumps: &Clumps,
 ) -> Result<(), VtkError> {
     let n = particles.len();
-    let material: Vec<i32> = to_signed(path, "material", particles.materials())?;
+    let material: Vec<i32> =
+        to_signed(path, "material", particles.materials().iter().map(|m| m.0))?;
     if let Some(c) = particles
         .clumps()
         .iter()
@@ -101,7 +102,7 @@ pub fn write_particles(
                 components(particles.angular_velocities()),
             )?;
             write_data_array(out, "radius", 1, particles.radii().iter().copied())?;
-            write_data_array(out, "particle_id", 1, particles.ids().iter().copied())?;
+            write_data_array(out, "particle_id", 1, particles.ids().iter().map(|id| id.0))?;
             write_data_array(out, "material", 1, material.iter().copied())?;
             let clump_id = |k: usize| clump(k).map_or(-1, |c| c as i64);
             write_data_array(out, "clump_id", 1, (0..n).map(clump_id))?;
@@ -324,14 +325,18 @@ fn unescape_xml(text: &str) -> String {
 }
 
 /// `values` converted to the signed integer type VTK (and ParaView) expect.
-fn to_signed<U, S>(path: &Path, name: &str, values: &[U]) -> Result<Vec<S>, VtkError>
+fn to_signed<U, S>(
+    path: &Path,
+    name: &str,
+    values: impl IntoIterator<Item = U>,
+) -> Result<Vec<S>, VtkError>
 where
     U: Copy + Display,
     S: TryFrom<U>,
 {
     values
-        .iter()
-        .map(|&value| {
+        .into_iter()
+        .map(|value| {
             S::try_from(value).map_err(|_| {
                 format_error(
                     path,

@@ -2,10 +2,11 @@
 //! rejected with its own error and without a panic.
 
 use dustsim_core::body::clumps::Clumps;
-use dustsim_core::body::{NO_CLUMP, ParticleArrays, Particles};
+use dustsim_core::body::{NO_CLUMP, ParticleArrays, ParticleId, Particles};
 use dustsim_core::contact::impacts::{
     ENERGY_BINS, ImpactStatistics, KindImpacts, SPEED_BINS, energy_bin, speed_bin,
 };
+use dustsim_core::material::MaterialId;
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::model::law::ContactLaw;
 use dustsim_core::model::normal::Hertz;
@@ -111,7 +112,7 @@ fn small_state() -> WorldState {
         time_step: 1e-6,
         gravity: v(0.0, 0.0, -9.81),
         particles: Particles::from_arrays(ParticleArrays {
-            id: vec![4, 9, 11],
+            id: vec![ParticleId(4), ParticleId(9), ParticleId(11)],
             position: vec![v(0.1, 0.2, 0.3), v(-0.0, 1e-300, 5.0), v(1.0, 2.0, 3.0)],
             velocity: vec![v(1.0, -1.0, 0.5); 3],
             angular_velocity: vec![v(f64::MIN_POSITIVE, 0.0, -2.0); 3],
@@ -121,10 +122,10 @@ fn small_state() -> WorldState {
             mass: vec![1e-5, 2e-5, 3e-5],
             inverse_mass: vec![1e5, 5e4, 3.3e4],
             inverse_inertia: vec![1e9, 2e9, 3e9],
-            material: vec![0, 1, 1],
+            material: vec![MaterialId(0), MaterialId(1), MaterialId(1)],
             clump: vec![NO_CLUMP, 0, 0],
             clump_offset: vec![v(0.0, 0.0, 0.0), v(-1e-3, 0.0, 0.0), v(1e-3, 0.0, 0.0)],
-            next_id: 12,
+            next_id: ParticleId(12),
         })
         .expect("one entry per particle in every array"),
         clumps: Clumps {

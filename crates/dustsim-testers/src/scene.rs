@@ -43,9 +43,9 @@ pub const PE_STEEL: InteractionProperties = InteractionProperties {
 };
 
 /// Material index of polyethylene in [`pellet_materials`].
-pub const PE: MaterialId = 0;
+pub const PE: MaterialId = MaterialId(0);
 /// Material index of steel in [`pellet_materials`].
-pub const STEEL: MaterialId = 1;
+pub const STEEL: MaterialId = MaterialId(1);
 
 /// The seed's two materials and their three interactions.
 pub fn pellet_materials() -> MaterialTable {

@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 use dustsim_core::body::SphereSpec;
 use dustsim_core::geometry::sphere_triangle::closest_point_on_triangle;
-use dustsim_core::material::{InteractionProperties, MaterialTable};
+use dustsim_core::material::{InteractionProperties, MaterialId, MaterialTable};
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::Hertz;
@@ -37,7 +37,7 @@ fn materials(friction: f64, rolling_friction: f64) -> MaterialTable {
         friction,
         rolling_friction,
     };
-    MaterialTable::new(vec![POLYETHYLENE], &[(0, 0, i)]).unwrap()
+    MaterialTable::new(vec![POLYETHYLENE], &[(MaterialId(0), MaterialId(0), i)]).unwrap()
 }
 
 fn settings(gravity: DVec3) -> WorldSettings {
@@ -55,7 +55,7 @@ fn floor_plane() -> Wall {
             point: DVec3::ZERO,
             normal: DVec3::Z,
         },
-        0,
+        MaterialId(0),
         Motion::Fixed,
     )
 }
@@ -70,7 +70,7 @@ fn floor_mesh(nu: usize, nv: usize) -> MeshWall {
         nv,
     )
     .unwrap();
-    MeshWall::new(Arc::new(mesh), 0, Motion::Fixed)
+    MeshWall::new(Arc::new(mesh), MaterialId(0), Motion::Fixed)
 }
 
 fn world_with<L: ForceLaw>(
@@ -106,7 +106,7 @@ fn pressed_sphere_feels_the_plane_force_on_face_edge_and_vertex() {
     for (nu, nv) in [(1, 1), (50, 20)] {
         for &(x, y) in &spots {
             let position = DVec3::new(x, y, R * 0.999);
-            let mut spec = SphereSpec::at_rest(R, 0, position);
+            let mut spec = SphereSpec::at_rest(R, MaterialId(0), position);
             spec.velocity = DVec3::new(0.01, -0.02, -0.003);
             spec.angular_velocity = DVec3::new(1.0, 2.0, 3.0);
             let mut plane = world_with(hertz_mindlin(false), 0.3, DVec3::ZERO, None);
@@ -140,9 +140,12 @@ fn pressed_sphere_feels_the_plane_force_on_face_edge_and_vertex() {
 fn trajectory<L: ForceLaw>(world: &mut World<L>, spin: bool) -> Vec<DVec3> {
     let g = 9.81;
     let m = POLYETHYLENE.density * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3);
-    let e_star = world.materials().pair(0, 0).effective_youngs_modulus;
+    let e_star = world
+        .materials()
+        .pair(MaterialId(0), MaterialId(0))
+        .effective_youngs_modulus;
     let overlap = (m * g / (4.0 / 3.0 * e_star * R.sqrt())).powf(2.0 / 3.0);
-    let mut spec = SphereSpec::at_rest(R, 0, DVec3::new(-0.04, -0.013, R - overlap));
+    let mut spec = SphereSpec::at_rest(R, MaterialId(0), DVec3::new(-0.04, -0.013, R - overlap));
     spec.velocity = DVec3::new(0.3, 0.1, 0.0);
     if spin {
         spec.angular_velocity = DVec3::new(-0.1, 0.3, 0.0) / (R - overlap);
@@ -216,8 +219,8 @@ fn floor_and_vane() -> Vec<MeshWall> {
     .unwrap()
     .0;
     vec![
-        MeshWall::new(Arc::new(floor), 0, Motion::Fixed),
-        MeshWall::new(Arc::new(vane), 0, Motion::Fixed),
+        MeshWall::new(Arc::new(floor), MaterialId(0), Motion::Fixed),
+        MeshWall::new(Arc::new(vane), MaterialId(0), Motion::Fixed),
     ]
 }
 
@@ -234,7 +237,7 @@ fn concave_corner_pushes_from_both_faces_and_convex_tip_gives_one_contact() {
             world.add_mesh(mesh).unwrap();
         }
         world
-            .add_sphere(SphereSpec::at_rest(R, 0, position))
+            .add_sphere(SphereSpec::at_rest(R, MaterialId(0), position))
             .unwrap();
         world.prepare().unwrap();
         world
@@ -297,11 +300,19 @@ fn sphere_rolling_in_a_rotating_mesh_drum_does_not_slip() {
     .unwrap();
     for mesh in small_drum(256) {
         world
-            .add_mesh(MeshWall::new(Arc::new(mesh), 0, drum_motion(speed)))
+            .add_mesh(MeshWall::new(
+                Arc::new(mesh),
+                MaterialId(0),
+                drum_motion(speed),
+            ))
             .unwrap();
     }
     world
-        .add_sphere(SphereSpec::at_rest(R, 0, DVec3::new(0.01, 0.0, -0.04 + R)))
+        .add_sphere(SphereSpec::at_rest(
+            R,
+            MaterialId(0),
+            DVec3::new(0.01, 0.0, -0.04 + R),
+        ))
         .unwrap();
     world.run_for(0.5).unwrap();
     let p = &world.particles;
@@ -355,7 +366,11 @@ fn fill_drum<L: ForceLaw>(world: &mut World<L>, length: f64, count: usize) {
     assert_eq!(points.len(), count);
     for x in points {
         world
-            .add_sphere(SphereSpec::at_rest(R * rng.range(0.95, 1.0), 0, x))
+            .add_sphere(SphereSpec::at_rest(
+                R * rng.range(0.95, 1.0),
+                MaterialId(0),
+                x,
+            ))
             .unwrap();
     }
 }
@@ -375,7 +390,11 @@ fn add_lifter_drum<L: ForceLaw>(world: &mut World<L>, length: f64, speed: f64) {
     };
     for mesh in drum.meshes().unwrap() {
         world
-            .add_mesh(MeshWall::new(Arc::new(mesh), 0, drum_motion(speed)))
+            .add_mesh(MeshWall::new(
+                Arc::new(mesh),
+                MaterialId(0),
+                drum_motion(speed),
+            ))
             .unwrap();
     }
 }
@@ -395,15 +414,19 @@ fn mesh_drum_moves_the_bed_as_the_analytic_drum() {
                 length: 0.02,
                 capped: true,
             },
-            0,
+            MaterialId(0),
             drum_motion(speed),
         ))
         .unwrap();
     fill(&mut analytic);
     let mut mesh = World::new(materials(0.5, 0.05), EpsdLaw::default(), settings(gravity)).unwrap();
     for m in small_drum(256) {
-        mesh.add_mesh(MeshWall::new(Arc::new(m), 0, drum_motion(speed)))
-            .unwrap();
+        mesh.add_mesh(MeshWall::new(
+            Arc::new(m),
+            MaterialId(0),
+            drum_motion(speed),
+        ))
+        .unwrap();
     }
     fill(&mut mesh);
     let (a, m) = (bed_angle(analytic, speed), bed_angle(mesh, speed));
@@ -482,7 +505,7 @@ fn a_sphere_at_the_centre_of_a_drum_end_feels_the_plane_force() {
             point: DVec3::ZERO,
             normal: DVec3::X,
         },
-        0,
+        MaterialId(0),
         Motion::Fixed,
     );
     // Pressed 1 % of its radius into the disc, a sphere reaches 0.27 mm across it: every wedge
@@ -492,7 +515,7 @@ fn a_sphere_at_the_centre_of_a_drum_end_feels_the_plane_force() {
         (5e-5 * a.cos(), 5e-5 * a.sin())
     });
     for (y, z) in spots.chain([(3e-4, 2e-4), (-1e-3, 5e-4)]) {
-        let spec = SphereSpec::at_rest(R, 0, DVec3::new(R * 0.99, y, z));
+        let spec = SphereSpec::at_rest(R, MaterialId(0), DVec3::new(R * 0.99, y, z));
         let mut plane = World::new(
             materials(0.3, 0.0),
             hertz_mindlin(false),
@@ -506,8 +529,12 @@ fn a_sphere_at_the_centre_of_a_drum_end_feels_the_plane_force() {
             settings(DVec3::ZERO),
         )
         .unwrap();
-        mesh.add_mesh(MeshWall::new(Arc::new(shell.clone()), 0, Motion::Fixed))
-            .unwrap();
+        mesh.add_mesh(MeshWall::new(
+            Arc::new(shell.clone()),
+            MaterialId(0),
+            Motion::Fixed,
+        ))
+        .unwrap();
         plane.add_sphere(spec).unwrap();
         mesh.add_sphere(spec).unwrap();
         plane.prepare().unwrap();
@@ -554,7 +581,7 @@ fn contacts_beyond_the_mesh_limits_are_counted() {
     // limit), two dropped. Two such meshes give eight kept per mesh, of which the particle
     // remembers six (its slots): two more dropped.
     let centre = DVec3::new(0.01, 0.02, 0.03);
-    let spec = SphereSpec::at_rest(R, 0, centre);
+    let spec = SphereSpec::at_rest(R, MaterialId(0), centre);
     let world_of = |meshes: usize| {
         let mut world = World::new(
             materials(0.3, 0.0),
@@ -565,7 +592,7 @@ fn contacts_beyond_the_mesh_limits_are_counted() {
         for _ in 0..meshes {
             let mesh = six_faces_around(centre, 0.999 * R);
             world
-                .add_mesh(MeshWall::new(Arc::new(mesh), 0, Motion::Fixed))
+                .add_mesh(MeshWall::new(Arc::new(mesh), MaterialId(0), Motion::Fixed))
                 .unwrap();
         }
         world.add_sphere(spec).unwrap();

@@ -4,7 +4,7 @@
 
 use super::{CaseReport, Check, hertz_mindlin, two_materials};
 use dustsim_core::body::SphereSpec;
-use dustsim_core::material::InteractionProperties;
+use dustsim_core::material::{InteractionProperties, MaterialId};
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::pipeline::{World, WorldSettings};
@@ -65,7 +65,9 @@ pub fn energy_drift(steps: u64) -> (f64, usize) {
     let radius: f64 = 4e-3;
     let speed = 1.0;
     let mass = POLYETHYLENE.density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
-    let e_star = materials.pair(0, 0).effective_youngs_modulus;
+    let e_star = materials
+        .pair(MaterialId(0), MaterialId(0))
+        .effective_youngs_modulus;
     let dt = hertz_contact_time(0.5 * mass, 0.5 * radius, e_star, 2.0 * speed) / 50.0;
     let settings = WorldSettings {
         gravity: DVec3::ZERO,
@@ -75,12 +77,12 @@ pub fn energy_drift(steps: u64) -> (f64, usize) {
     };
     let mut world = World::new(materials, hertz_mindlin(false), settings).expect("valid");
     let (lo, hi) = (DVec3::ZERO, DVec3::splat(0.1));
-    for wall in box_walls(lo, hi, 1) {
+    for wall in box_walls(lo, hi, MaterialId(1)) {
         world.add_wall(wall).expect("valid wall");
     }
     let mut rng = SplitMix64::new(7);
     for x in lattice(lo, hi, 0.02, 125) {
-        let mut s = SphereSpec::at_rest(radius, 0, x);
+        let mut s = SphereSpec::at_rest(radius, MaterialId(0), x);
         let dir = DVec3::new(
             rng.range(-1.0, 1.0),
             rng.range(-1.0, 1.0),

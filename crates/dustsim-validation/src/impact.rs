@@ -6,7 +6,7 @@
 
 use super::{CaseReport, Check, hertz_mindlin, linear, material_from_youngs, two_materials};
 use dustsim_core::body::SphereSpec;
-use dustsim_core::material::{InteractionProperties, MaterialTable, PairCoefficients};
+use dustsim_core::material::{InteractionProperties, MaterialId, MaterialTable, PairCoefficients};
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::ForceLaw;
 use dustsim_core::pipeline::{World, WorldSettings};
@@ -56,13 +56,16 @@ pub fn normal_impact<L: ForceLaw>(
     let gap = 1e-3 * radius;
     if against_wall {
         world.add_wall(super::floor(DVec3::X)).expect("valid wall");
-        let mut s = SphereSpec::at_rest(radius, 0, DVec3::new(radius + gap, 0.0, 0.0));
+        let mut s = SphereSpec::at_rest(radius, MaterialId(0), DVec3::new(radius + gap, 0.0, 0.0));
         s.velocity = DVec3::new(-speed, 0.0, 0.0);
         world.add_sphere(s).expect("valid sphere");
     } else {
         for sign in [-1.0, 1.0] {
-            let mut s =
-                SphereSpec::at_rest(radius, 0, DVec3::new(sign * (radius + 0.5 * gap), 0.0, 0.0));
+            let mut s = SphereSpec::at_rest(
+                radius,
+                MaterialId(0),
+                DVec3::new(sign * (radius + 0.5 * gap), 0.0, 0.0),
+            );
             s.velocity = DVec3::new(-sign * 0.5 * speed, 0.0, 0.0);
             world.add_sphere(s).expect("valid sphere");
         }

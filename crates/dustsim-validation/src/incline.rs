@@ -4,7 +4,7 @@
 
 use super::{CaseReport, Check, hertz_mindlin, two_materials};
 use dustsim_core::body::SphereSpec;
-use dustsim_core::material::{InteractionProperties, PairCoefficients};
+use dustsim_core::material::{InteractionProperties, MaterialId, PairCoefficients};
 use dustsim_core::math::DVec3;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::timestep::TimeStepChoice;
@@ -42,7 +42,7 @@ pub fn incline_acceleration(angle: f64) -> f64 {
     world
         .add_sphere(SphereSpec::at_rest(
             RADIUS,
-            0,
+            MaterialId(0),
             DVec3::new(0.0, 0.0, RADIUS - overlap),
         ))
         .expect("valid sphere");

@@ -12,7 +12,7 @@ pub mod poured_bed;
 pub mod poured_pellets;
 pub mod rolling;
 
-use dustsim_core::material::{InteractionProperties, Material, MaterialTable};
+use dustsim_core::material::{InteractionProperties, Material, MaterialId, MaterialTable};
 use dustsim_core::model::law::ContactLaw;
 use dustsim_core::model::normal::{Hertz, LinearSpringDashpot};
 use dustsim_core::model::rolling::NoRollingResistance;
@@ -179,9 +179,9 @@ pub fn two_materials(
     MaterialTable::new(
         vec![particle, wall],
         &[
-            (0, 0, interaction),
-            (0, 1, interaction),
-            (1, 1, interaction),
+            (MaterialId(0), MaterialId(0), interaction),
+            (MaterialId(0), MaterialId(1), interaction),
+            (MaterialId(1), MaterialId(1), interaction),
         ],
     )
     .expect("validation materials are valid")
@@ -195,7 +195,7 @@ pub fn floor(normal: dustsim_core::math::DVec3) -> dustsim_core::wall::Wall {
             point: dustsim_core::math::DVec3::ZERO,
             normal,
         },
-        1,
+        MaterialId(1),
         Motion::Fixed,
     )
 }

@@ -13,7 +13,7 @@
 
 use super::{CaseReport, Check, hertz_mindlin, material_from_youngs};
 use dustsim_core::body::SphereSpec;
-use dustsim_core::material::{InteractionProperties, MaterialTable};
+use dustsim_core::material::{InteractionProperties, MaterialId, MaterialTable};
 use dustsim_core::math::DVec3;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::timestep::{TimeStepChoice, hertz_contact_time};
@@ -48,13 +48,23 @@ fn materials() -> MaterialTable {
         friction: FRICTION,
         rolling_friction: 0.0,
     };
-    MaterialTable::new(vec![alumina, alloy], &[(0, 0, i), (0, 1, i), (1, 1, i)]).expect("valid")
+    MaterialTable::new(
+        vec![alumina, alloy],
+        &[
+            (MaterialId(0), MaterialId(0), i),
+            (MaterialId(0), MaterialId(1), i),
+            (MaterialId(1), MaterialId(1), i),
+        ],
+    )
+    .expect("valid")
 }
 
 /// Runs one impact at incidence `angle` (rad from the normal).
 pub fn oblique_impact(angle: f64) -> ObliqueRebound {
     let table = materials();
-    let e_star = table.pair(0, 1).effective_youngs_modulus;
+    let e_star = table
+        .pair(MaterialId(0), MaterialId(1))
+        .effective_youngs_modulus;
     let mass = 4000.0 * 4.0 / 3.0 * std::f64::consts::PI * RADIUS.powi(3);
     let (vn, vt) = (SPEED * angle.cos(), SPEED * angle.sin());
     let dt = hertz_contact_time(mass, RADIUS, e_star, vn) / 2000.0;
@@ -66,7 +76,7 @@ pub fn oblique_impact(angle: f64) -> ObliqueRebound {
     };
     let mut world = World::new(table, hertz_mindlin(false), settings).expect("valid");
     world.add_wall(super::floor(DVec3::Z)).expect("valid wall");
-    let mut s = SphereSpec::at_rest(RADIUS, 0, DVec3::new(0.0, 0.0, RADIUS * 1.0001));
+    let mut s = SphereSpec::at_rest(RADIUS, MaterialId(0), DVec3::new(0.0, 0.0, RADIUS * 1.0001));
     s.velocity = DVec3::new(vt, 0.0, -vn);
     world.add_sphere(s).expect("valid sphere");
     let mut touched = false;

@@ -6,7 +6,7 @@
 use super::{CaseReport, Check};
 use dustsim_core::body::SphereSpec;
 use dustsim_core::error::DemError;
-use dustsim_core::material::{InteractionProperties, Material, MaterialTable};
+use dustsim_core::material::{InteractionProperties, Material, MaterialId, MaterialTable};
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::Hertz;
@@ -57,7 +57,10 @@ pub fn pour<L: ForceLaw>(
         friction: 0.5,
         rolling_friction: 0.02,
     };
-    let materials = MaterialTable::new(vec![material], &[(0, 0, interaction)])?;
+    let materials = MaterialTable::new(
+        vec![material],
+        &[(MaterialId(0), MaterialId(0), interaction)],
+    )?;
     let settings = WorldSettings {
         gravity: DVec3::new(0.0, 0.0, -9.81),
         time_step: TimeStepChoice::RayleighFraction(0.2),
@@ -74,7 +77,7 @@ pub fn pour<L: ForceLaw>(
             length: height,
             capped: true,
         },
-        0,
+        MaterialId(0),
         Motion::Fixed,
     ))?;
     let spacing = 2.3 * RADIUS;
@@ -87,7 +90,7 @@ pub fn pour<L: ForceLaw>(
         .filter(|x| x.truncate().length() < reach)
         .take(count);
     for x in inside {
-        let mut s = SphereSpec::at_rest(RADIUS * rng.range(0.9, 1.1), 0, x);
+        let mut s = SphereSpec::at_rest(RADIUS * rng.range(0.9, 1.1), MaterialId(0), x);
         s.velocity = DVec3::new(rng.range(-0.05, 0.05), rng.range(-0.05, 0.05), 0.0);
         world.add_sphere(s)?;
     }

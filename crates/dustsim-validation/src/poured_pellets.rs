@@ -15,7 +15,7 @@ use super::{CaseReport, Check};
 use dustsim_core::body::clump::{ClumpTemplate, DensityConvention};
 use dustsim_core::body::clumps::ClumpSpec;
 use dustsim_core::error::DemError;
-use dustsim_core::material::{InteractionProperties, MaterialTable};
+use dustsim_core::material::{InteractionProperties, MaterialId, MaterialTable};
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::Hertz;
@@ -91,9 +91,9 @@ pub fn pour_pellets(
     let materials = MaterialTable::new(
         vec![POLYETHYLENE, STAINLESS_STEEL],
         &[
-            (0, 0, pellet_pellet),
-            (0, 1, pellet_steel),
-            (1, 1, pellet_steel),
+            (MaterialId(0), MaterialId(0), pellet_pellet),
+            (MaterialId(0), MaterialId(1), pellet_steel),
+            (MaterialId(1), MaterialId(1), pellet_steel),
         ],
     )?;
     let settings = WorldSettings {
@@ -111,7 +111,7 @@ pub fn pour_pellets(
             length: CYLINDER_HEIGHT,
             capped: true,
         },
-        1,
+        MaterialId(1),
         Motion::Fixed,
     ))?;
     let bound = template.bounding_radius();
@@ -134,7 +134,7 @@ pub fn pour_pellets(
     }
     for x in sites {
         let mut spec = ClumpSpec::at_rest(
-            0,
+            MaterialId(0),
             DensityConvention::Material,
             x,
             random_orientation(&mut rng),

@@ -15,7 +15,7 @@
 use super::{CaseReport, Check, two_materials};
 use dustsim_core::body::SphereSpec;
 use dustsim_core::geometry::sphere_sphere::{BodyAtContact, sphere_sphere};
-use dustsim_core::material::{InteractionProperties, PairCoefficients};
+use dustsim_core::material::{InteractionProperties, MaterialId, PairCoefficients};
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::{Hertz, LinearSpringDashpot};
@@ -58,7 +58,11 @@ pub fn stopping_distance<L: ForceLaw>(law: L) -> f64 {
     world.add_wall(super::floor(DVec3::Z)).expect("valid wall");
     let mass = POLYETHYLENE.density * 4.0 / 3.0 * std::f64::consts::PI * RADIUS.powi(3);
     let overlap = (mass * G / (4.0 / 3.0 * e_star * RADIUS.sqrt())).powf(2.0 / 3.0);
-    let mut s = SphereSpec::at_rest(RADIUS, 0, DVec3::new(0.0, 0.0, RADIUS - overlap));
+    let mut s = SphereSpec::at_rest(
+        RADIUS,
+        MaterialId(0),
+        DVec3::new(0.0, 0.0, RADIUS - overlap),
+    );
     s.velocity = DVec3::new(LAUNCH_SPEED, 0.0, 0.0);
     s.angular_velocity = DVec3::new(0.0, LAUNCH_SPEED / (RADIUS - overlap), 0.0);
     world.add_sphere(s).expect("valid sphere");

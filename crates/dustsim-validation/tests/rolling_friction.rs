@@ -15,7 +15,7 @@
 use dustsim_core::body::SphereSpec;
 use dustsim_core::body::clump::{ClumpSphere, ClumpTemplate, DensityConvention};
 use dustsim_core::body::clumps::ClumpSpec;
-use dustsim_core::material::{InteractionProperties, PairCoefficients};
+use dustsim_core::material::{InteractionProperties, MaterialId, PairCoefficients};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::model::RollingModel;
 use dustsim_core::model::law::ContactLaw;
@@ -159,9 +159,13 @@ fn twisting_pairs<R: RollingModel>(rolling: R) -> Vec<DVec3> {
         } else {
             (DVec3::ZERO, spin)
         };
-        let mut a = SphereSpec::at_rest(r, 0, base);
+        let mut a = SphereSpec::at_rest(r, MaterialId(0), base);
         a.angular_velocity = w_first;
-        let mut b = SphereSpec::at_rest(r, 0, base + DVec3::new(2.0 * r - 1e-5, 0.0, 0.0));
+        let mut b = SphereSpec::at_rest(
+            r,
+            MaterialId(0),
+            base + DVec3::new(2.0 * r - 1e-5, 0.0, 0.0),
+        );
         b.angular_velocity = w_second;
         world.add_sphere(a).unwrap();
         world.add_sphere(b).unwrap();
@@ -245,7 +249,7 @@ fn clump_spin_down<R: RollingModel>(rolling: R) -> (f64, f64, f64) {
     .effective_youngs_modulus;
     let overlap = (0.5 * mass * g / (4.0 / 3.0 * e_star * r.sqrt())).powf(2.0 / 3.0);
     let mut spec = ClumpSpec::at_rest(
-        0,
+        MaterialId(0),
         DensityConvention::Material,
         DVec3::new(0.0, 0.0, r - overlap),
         orientation,

@@ -55,7 +55,7 @@ impl Bodies {
 
     /// Body `b` in the world now (None once removed; call after `refresh`).
     fn now<L: ForceLaw>(&self, world: &World<L>, b: usize) -> Option<Body> {
-        let k = *self.index_of_id.get(self.bodies[b] as usize)?;
+        let k = *self.index_of_id.get(self.bodies[b].0 as usize)?;
         if k == u32::MAX {
             return None;
         }
@@ -172,7 +172,7 @@ impl Bodies {
             size,
             group,
             groups,
-            body_ids: self.bodies.clone(),
+            body_ids: self.bodies.iter().map(|id| id.0).collect(),
             angular_velocity: true,
             impact_kinds,
             drum: scenario.tester.as_ref().map(|t| t.drum.clone()),
@@ -205,9 +205,9 @@ impl Bodies {
     fn refresh<L: ForceLaw>(&mut self, world: &World<L>) {
         let p = &world.particles;
         self.index_of_id.clear();
-        self.index_of_id.resize(p.next_id() as usize, u32::MAX);
+        self.index_of_id.resize(p.next_id().0 as usize, u32::MAX);
         for (k, &id) in p.ids().iter().enumerate() {
-            self.index_of_id[id as usize] = k as u32;
+            self.index_of_id[id.0 as usize] = k as u32;
         }
     }
 

@@ -11,6 +11,7 @@ use std::time::Instant;
 use clap::Args;
 use dustsim_analysis::analyse::analyse_drum;
 use dustsim_analysis::frames::FramesWriter;
+use dustsim_core::body::ParticleId;
 use dustsim_core::contact::impacts::ImpactStatistics;
 use dustsim_core::geometry::sphere_mesh::{MAX_CANDIDATES, MAX_MESH_CONTACTS, MESH_SLOTS};
 use dustsim_core::math::DQuat;
@@ -1344,7 +1345,8 @@ fn open_frames<L: ForceLaw>(
     };
     let (bodies, writer) = match (resumed_from, existing) {
         (Some(step), Some(header)) if !header.body_ids.is_empty() => {
-            let bodies = Bodies::with_ids(header.body_ids.clone());
+            let bodies =
+                Bodies::with_ids(header.body_ids.iter().copied().map(ParticleId).collect());
             (bodies, FramesWriter::resume(&path, header, step))
         }
         (resumed, existing) => {

@@ -14,9 +14,21 @@ pub mod rigid_body;
 
 use crate::material::{MaterialId, MaterialTable};
 use crate::math::DVec3;
+use std::fmt;
 
-/// Stable identity of a particle, unchanged by reordering.
-pub type ParticleId = u64;
+/// Stable identity of a particle, unchanged by reordering and removals: particles are numbered
+/// 0, 1, 2... in the order they are added, and an id is never given twice. Its own type, so that
+/// an id is never taken for the particle's place in the arrays (the dense index, which a sort or
+/// a removal changes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+#[repr(transparent)]
+pub struct ParticleId(pub u64);
+
+impl fmt::Display for ParticleId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.0.fmt(f)
+    }
+}
 
 /// The `clump` entry of a free sphere (one that belongs to no clump).
 pub const NO_CLUMP: u32 = u32::MAX;
@@ -420,7 +432,7 @@ impl Particles {
         offset: DVec3,
     ) -> ParticleId {
         let id = self.next_id;
-        self.next_id += 1;
+        self.next_id.0 += 1;
         self.id.push(id);
         self.position.push(spec.position);
         self.velocity.push(spec.velocity);
@@ -516,10 +528,11 @@ mod tests {
             friction: 0.2,
             rolling_friction: 0.0,
         };
-        let materials = MaterialTable::new(vec![pe], &[(0, 0, pair)]).unwrap();
+        let materials =
+            MaterialTable::new(vec![pe], &[(MaterialId(0), MaterialId(0), pair)]).unwrap();
         let mut particles = Particles::default();
         for x in [0.0, 0.01] {
-            let spec = SphereSpec::at_rest(1e-3, 0, DVec3::new(x, 0.0, 0.0));
+            let spec = SphereSpec::at_rest(1e-3, MaterialId(0), DVec3::new(x, 0.0, 0.0));
             particles.add_sphere(spec, &materials);
         }
         particles
@@ -529,7 +542,7 @@ mod tests {
     fn arrays_round_trip_and_a_short_one_is_named() {
         let particles = two_spheres();
         let arrays = particles.clone().into_arrays();
-        assert_eq!(arrays.next_id, 2);
+        assert_eq!(arrays.next_id, ParticleId(2));
         assert_eq!(
             Particles::from_arrays(arrays.clone()),
             Ok(particles.clone())

@@ -8,9 +8,28 @@
 //! beta = -ln e / sqrt(ln^2 e + pi^2), so that beta = 0 for e = 1.
 
 use crate::error::DemError;
+use std::fmt;
 
-/// Index of a material in a [`MaterialTable`].
-pub type MaterialId = u32;
+/// Index of a material in a [`MaterialTable`]: its place in the table's list of materials (a
+/// scenario's materials in the order they are written). Its own type, so that a material index
+/// is never taken for another integer; [`MaterialId::index`] gives it for indexing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+#[repr(transparent)]
+pub struct MaterialId(pub u32);
+
+impl MaterialId {
+    /// The index as a `usize`, for indexing the material arrays.
+    #[inline(always)]
+    pub const fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl fmt::Display for MaterialId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.0.fmt(f)
+    }
+}
 
 /// Bulk properties of one solid material.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -133,7 +152,7 @@ impl MaterialTable {
         }
         let mut slots: Vec<Option<PairCoefficients>> = vec![None; n * n];
         for (k, &(a, b, props)) in interactions.iter().enumerate() {
-            let (a, b) = (a as usize, b as usize);
+            let (a, b) = (a.index(), b.index());
             for idx in [a, b] {
                 if idx >= n {
                     return Err(DemError::UnknownMaterial {
@@ -168,7 +187,7 @@ impl MaterialTable {
 
     /// The material with index `id`.
     pub fn material(&self, id: MaterialId) -> &Material {
-        &self.materials[id as usize]
+        &self.materials[id.index()]
     }
 
     /// All materials.
@@ -178,7 +197,7 @@ impl MaterialTable {
 
     /// The effective coefficients of the pair (a, b).
     pub fn pair(&self, a: MaterialId, b: MaterialId) -> &PairCoefficients {
-        &self.pairs[a as usize * self.materials.len() + b as usize]
+        &self.pairs[a.index() * self.materials.len() + b.index()]
     }
 
     /// The flat n x n table, row-major.
@@ -253,19 +272,35 @@ mod tests {
             rolling_friction: 0.1,
         };
         assert!(matches!(
-            MaterialTable::new(vec![m, m], &[(0, 0, p), (1, 1, p)]),
+            MaterialTable::new(
+                vec![m, m],
+                &[
+                    (MaterialId(0), MaterialId(0), p),
+                    (MaterialId(1), MaterialId(1), p)
+                ]
+            ),
             Err(DemError::MissingInteraction { a: 0, b: 1 })
         ));
         let bad = Material {
             poisson_ratio: 0.5,
             ..m
         };
-        assert!(MaterialTable::new(vec![bad], &[(0, 0, p)]).is_err());
+        assert!(MaterialTable::new(vec![bad], &[(MaterialId(0), MaterialId(0), p)]).is_err());
         let bad_e = InteractionProperties {
             restitution: 0.0,
             ..p
         };
-        assert!(MaterialTable::new(vec![m], &[(0, 0, bad_e)]).is_err());
-        assert!(MaterialTable::new(vec![m, m], &[(0, 0, p), (0, 1, p), (1, 1, p)]).is_ok());
+        assert!(MaterialTable::new(vec![m], &[(MaterialId(0), MaterialId(0), bad_e)]).is_err());
+        assert!(
+            MaterialTable::new(
+                vec![m, m],
+                &[
+                    (MaterialId(0), MaterialId(0), p),
+                    (MaterialId(0), MaterialId(1), p),
+                    (MaterialId(1), MaterialId(1), p)
+                ]
+            )
+            .is_ok()
+        );
     }
 }

@@ -5,6 +5,7 @@
 use crate::body::NO_CLUMP;
 use crate::contact::impacts::ImpactStatistics;
 use crate::error::DemError;
+use crate::material::MaterialId;
 use crate::model::law::ForceLaw;
 use crate::pipeline::World;
 use crate::pipeline::step;
@@ -124,7 +125,7 @@ impl<L: ForceLaw> World<L> {
         let stiffest = (0..self.materials.len() as u32)
             .map(|m| {
                 self.materials
-                    .pair(p.material[lightest], m)
+                    .pair(p.material[lightest], MaterialId(m))
                     .effective_youngs_modulus
             })
             .fold(0.0, f64::max);
@@ -142,7 +143,7 @@ impl<L: ForceLaw> World<L> {
     pub(crate) fn non_finite_error(&self) -> DemError {
         let (index, quantity) = step::first_non_finite(&self.particles).unwrap_or((0, "state"));
         step::non_finite_error(
-            self.particles.id[index],
+            self.particles.id[index].0,
             quantity,
             self.time,
             self.step_count,

@@ -68,7 +68,7 @@ fn morton(v: u64) -> u64 {
 mod tests {
     use super::*;
     use crate::body::SphereSpec;
-    use crate::material::{InteractionProperties, Material, MaterialTable};
+    use crate::material::{InteractionProperties, Material, MaterialId, MaterialTable};
     use crate::model::law::ContactLaw;
     use crate::model::normal::Hertz;
     use crate::model::rolling::NoRollingResistance;
@@ -101,11 +101,12 @@ mod tests {
             tangential: Mindlin,
             rolling: NoRollingResistance,
         };
-        let materials = MaterialTable::new(vec![pe], &[(0, 0, pair)]).unwrap();
+        let materials =
+            MaterialTable::new(vec![pe], &[(MaterialId(0), MaterialId(0), pair)]).unwrap();
         let mut world = World::new(materials, law, WorldSettings::default()).unwrap();
         let xs = [0.5, 0.0, 0.25, 0.01, 0.49];
         for (k, x) in xs.iter().enumerate() {
-            let mut s = SphereSpec::at_rest(1e-3, 0, DVec3::new(*x, 0.0, 0.0));
+            let mut s = SphereSpec::at_rest(1e-3, MaterialId(0), DVec3::new(*x, 0.0, 0.0));
             s.velocity = DVec3::X * k as f64;
             world.add_sphere(s).unwrap();
         }
@@ -115,7 +116,7 @@ mod tests {
         assert_eq!(order, vec![0.0, 0.01, 0.25, 0.49, 0.5]);
         for k in 0..p.len() {
             assert_eq!(
-                p.velocity[k].x, p.id[k] as f64,
+                p.velocity[k].x, p.id[k].0 as f64,
                 "velocity stays with its particle"
             );
         }

@@ -63,7 +63,7 @@ impl<'a, L: ForceLaw> LawTable<'a, L> {
     /// The parameters of the contact between materials `a` and `b`.
     #[inline(always)]
     pub fn of(&self, a: MaterialId, b: MaterialId) -> &'a L::Params {
-        &self.params[a as usize * self.n_materials + b as usize]
+        &self.params[a.index() * self.n_materials + b.index()]
     }
 }
 

@@ -169,9 +169,9 @@ impl<L: ForceLaw> World<L> {
         material: MaterialId,
         state: [DVec3; 3],
     ) -> Result<(), DemError> {
-        if material as usize >= self.materials.len() {
+        if material.index() >= self.materials.len() {
             return Err(DemError::UnknownMaterial {
-                index: material as usize,
+                index: material.index(),
                 count: self.materials.len(),
             });
         }
@@ -244,9 +244,9 @@ impl<L: ForceLaw> World<L> {
 
     /// Adds a wall; returns its index.
     pub fn add_wall(&mut self, mut wall: Wall) -> Result<usize, DemError> {
-        if wall.material as usize >= self.materials.len() {
+        if wall.material.index() >= self.materials.len() {
             return Err(DemError::UnknownMaterial {
-                index: wall.material as usize,
+                index: wall.material.index(),
                 count: self.materials.len(),
             });
         }
@@ -269,9 +269,9 @@ impl<L: ForceLaw> World<L> {
     /// Adds a triangle-mesh wall; returns its index among the meshes. Its loads follow the
     /// analytic walls' in [`World::wall_loads`].
     pub fn add_mesh(&mut self, mut mesh: MeshWall) -> Result<usize, DemError> {
-        if mesh.material as usize >= self.materials.len() {
+        if mesh.material.index() >= self.materials.len() {
             return Err(DemError::UnknownMaterial {
-                index: mesh.material as usize,
+                index: mesh.material.index(),
                 count: self.materials.len(),
             });
         }

@@ -203,7 +203,7 @@ impl Scenario {
             let _ = writeln!(
                 o,
                 "material = \"{}\"",
-                self.materials[wall.material as usize].0
+                self.materials[wall.material.index()].0
             );
             write_motion(&mut o, &wall.motion);
             o.push('\n');

@@ -15,6 +15,7 @@ use crate::scenario::model::{MeshGeometry, MeshPart, MeshSource};
 use crate::scenario::reader::Node;
 use crate::stl::{Placement, read_stl};
 use crate::units::Dimension::*;
+use dustsim_core::material::MaterialId;
 
 /// The walls of `[geometry.*]`: analytic walls, and meshes (from STL files or generated drums).
 pub(super) fn read_geometry(
@@ -107,7 +108,7 @@ pub(super) fn read_geometry(
         node.finish(d, &allowed);
         match (shape, material, motion) {
             (Some(Geometry::Analytic(shape)), Some(material), Some(motion)) => {
-                walls.push((name, Wall::new(shape, material as u32, motion)))
+                walls.push((name, Wall::new(shape, MaterialId(material as u32), motion)))
             }
             (Some(Geometry::Mesh(source, parts)), Some(material), Some(motion)) => {
                 for (part, mesh) in parts {
