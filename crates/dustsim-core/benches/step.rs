@@ -16,19 +16,19 @@ type Law = ContactLaw<Hertz, Mindlin, RelativeConstantTorque>;
 fn bed_step(c: &mut Criterion) {
     let mut world =
         settled_bed(Law::default(), 10_000, WorldSettings::default(), 0.08, 1).expect("bed builds");
-    let n = world.particles.len();
+    let n = world.particles().len();
     let mut group = c.benchmark_group("bed-10k");
     group.throughput(Throughput::Elements(n as u64));
     group.sample_size(20);
     group.bench_function("step", |b| b.iter(|| world.step().expect("finite")));
-    let mut list = VerletList::new(0.5 * world.particles.max_radius());
+    let mut list = VerletList::new(0.5 * world.particles().max_radius());
     let mut pairs = Vec::new();
     group.bench_function("neighbour-rebuild", |b| {
         b.iter(|| {
             list.rebuild(
-                world.particles.positions(),
-                world.particles.radii(),
-                world.particles.clumps(),
+                world.particles().positions(),
+                world.particles().radii(),
+                world.particles().clumps(),
                 &mut pairs,
             )
         })

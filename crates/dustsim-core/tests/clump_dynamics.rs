@@ -86,7 +86,7 @@ fn free_clump_in_the_world_conserves_angular_momentum_and_energy() {
     );
     // The members still sit at their body-frame places.
     let c = world.clumps();
-    let p = &world.particles;
+    let p = world.particles();
     for (k, member) in template.members().iter().enumerate() {
         let expected = c.position[0] + c.orientation[0] * member.centre;
         assert!((p.positions()[k] - expected).length() < 1e-15);
@@ -122,12 +122,12 @@ fn one_sphere_clump_moves_exactly_as_a_sphere() {
     spec.velocity = v0;
     spec.angular_velocity = w0;
     world.add_clump(&pellet("pellet-1s"), spec).unwrap();
-    let p0 = world.particles.masses()[0];
+    let p0 = world.particles().masses()[0];
     assert!((world.clumps().mass[0] - p0).abs() < 1e-12 * p0);
     for _ in 0..20_000 {
         world.step().unwrap();
     }
-    let p = &world.particles;
+    let p = world.particles();
     let c = world.clumps();
     let dx = (p.positions()[0] + DVec3::new(0.5, 0.0, 0.0) - c.position[0]).length();
     let dv = (p.velocities()[0] - c.velocity[0]).length() / p.velocities()[0].length();

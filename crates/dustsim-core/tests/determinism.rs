@@ -120,7 +120,7 @@ fn same_on_1_2_and_4_threads<L: ForceLaw + Default>(steps: u64) {
     );
     for threads in [2, 4] {
         let other = run_on::<L>(threads, steps);
-        let (a, b) = (&reference.particles, &other.particles);
+        let (a, b) = (reference.particles(), other.particles());
         let bits = |v: &[DVec3]| {
             v.iter()
                 .flat_map(|x| x.to_array().map(f64::to_bits))

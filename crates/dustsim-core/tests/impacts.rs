@@ -92,7 +92,7 @@ fn impacts_of(
     let mut seen = Vec::new();
     let (mut speed_sum, mut energy_sum) = (0.0, 0.0);
     for _ in 0..max_steps {
-        let before = world.particles.velocities()[0];
+        let before = world.particles().velocities()[0];
         let n = world.impacts().total_new_contacts(kind);
         world.step().unwrap();
         let stats = world.impacts().kind(kind);
@@ -108,7 +108,7 @@ fn impacts_of(
                     energy: stats.energy_sum - energy_sum,
                 },
                 before,
-                world.particles.positions()[0].z,
+                world.particles().positions()[0].z,
             ));
             (speed_sum, energy_sum) = (stats.speed_sum, stats.energy_sum);
             if seen.len() == count {
@@ -133,7 +133,7 @@ fn check_drop(mut world: World<Law>, kind: usize, h: f64) {
         .unwrap();
     world.prepare().unwrap();
     assert_eq!(world.impacts().kinds(), 2, "pairs and the floor");
-    let mass = world.particles.masses()[0];
+    let mass = world.particles().masses()[0];
     let impacts = impacts_of(&mut world, kind, 4, 400_000);
     let stats = world.impacts();
     assert_eq!(stats.total_new_contacts(PAIR_KIND), 0);
@@ -261,10 +261,10 @@ fn two_spheres_head_on_count_one_pair_impact_at_their_relative_speed() {
     world.add_sphere(a).unwrap();
     world.add_sphere(b).unwrap();
     world.prepare().unwrap();
-    let p = &world.particles;
+    let p = world.particles();
     let m_eff = p.masses()[0] * p.masses()[1] / (p.masses()[0] + p.masses()[1]);
     world.run_steps(2000).unwrap();
-    let v = world.particles.velocities();
+    let v = world.particles().velocities();
     assert!(
         v[0].x < v[1].x && world.pair_contact_count() == 0,
         "they collided and separated"
@@ -324,7 +324,7 @@ fn a_settled_bed_adds_no_impacts_while_its_list_is_rebuilt_every_step() {
     };
     let mut world = settled_bed(Law::default(), 300, s, 0.25, 7).unwrap();
     // A sphere high above the bed, moving fast: it rebuilds the list at every step.
-    let mut fast = SphereSpec::at_rest(R, PE, world.particles.positions()[0] + DVec3::Z);
+    let mut fast = SphereSpec::at_rest(R, PE, world.particles().positions()[0] + DVec3::Z);
     fast.velocity = DVec3::new(0.0, 1.0, 0.0);
     world.add_sphere(fast).unwrap();
     world.run_steps(100).unwrap();
@@ -376,12 +376,12 @@ fn touching_pairs(p: &Particles) -> Vec<[ParticleId; 2]> {
 fn pair_impacts_equal_a_brute_force_count_of_first_touches() {
     let mut world = small_filled_drum(Law::default()).unwrap();
     world.prepare().unwrap();
-    let mut previous = touching_pairs(&world.particles);
+    let mut previous = touching_pairs(world.particles());
     let mut new = 0;
     // 50 ms: the spheres and clumps fall onto the shell and each other.
     for _ in 0..15_000 {
         world.step().unwrap();
-        let now = touching_pairs(&world.particles);
+        let now = touching_pairs(world.particles());
         new += now
             .iter()
             .filter(|pair| previous.binary_search(pair).is_err())

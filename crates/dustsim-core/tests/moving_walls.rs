@@ -73,8 +73,8 @@ fn translating_plane_drags_a_sphere_into_rolling_at_two_sevenths() {
         .unwrap();
     resting_sphere(&mut world);
     world.run_for(0.3).unwrap();
-    let v = world.particles.velocities()[0];
-    let w = world.particles.angular_velocities()[0];
+    let v = world.particles().velocities()[0];
+    let w = world.particles().angular_velocities()[0];
     let contact_point_velocity = v.x - R * w.y;
     assert!((v.x / (2.0 / 7.0 * speed) - 1.0).abs() < 0.01, "v = {v}");
     assert!(
@@ -112,7 +112,7 @@ fn tilting_plate_onset_of_rolling_is_atan_of_rolling_friction() {
         world.run_steps(50).unwrap();
         let pose = world.walls()[0].pose;
         let in_plate_frame =
-            pose.rotation.inverse() * (world.particles.positions()[0] - pose.pivot);
+            pose.rotation.inverse() * (world.particles().positions()[0] - pose.pivot);
         if in_plate_frame.truncate().length() > 0.1 * R {
             break pose.rotation.to_axis_angle().1;
         }
@@ -175,7 +175,7 @@ fn drive_torque_balances_the_gravitational_torque_of_the_bed() {
     let end = world.time() + 1.5;
     while world.time() < end {
         world.step().unwrap();
-        let p = &world.particles;
+        let p = world.particles();
         wall_torque += world.wall_loads()[0].torque.dot(axis);
         gravity_torque += (0..p.len())
             .map(|k| (p.positions()[k].cross(p.masses()[k] * g)).dot(axis))
@@ -185,7 +185,7 @@ fn drive_torque_balances_the_gravitational_torque_of_the_bed() {
     let (wall_torque, gravity_torque) = (wall_torque / samples, gravity_torque / samples);
     let contained = |x: &DVec3| x.y.hypot(x.z) < 0.04 && x.x > 0.0 && x.x < 0.02;
     assert!(
-        world.particles.positions().iter().all(contained),
+        world.particles().positions().iter().all(contained),
         "no sphere may leave the drum"
     );
     assert!(

@@ -60,31 +60,31 @@ fn bits(v: &[DVec3]) -> Vec<u64> {
 fn the_rest_goes_on_as_if_the_removed_bodies_never_were() {
     let mut alone = columns(false);
     let mut both = columns(true);
-    let n = alone.particles.len();
-    assert_eq!(both.particles.len(), 2 * n);
+    let n = alone.particles().len();
+    assert_eq!(both.particles().len(), 2 * n);
     // While the columns settle they touch each other and the floor: history to carry.
     alone.run_steps(3000).unwrap();
     both.run_steps(3000).unwrap();
     let removed = both.remove_bodies(|x| x.x > 0.05).unwrap();
     assert_eq!(removed.bodies, n);
     assert_eq!(removed.spheres, n);
-    let mass: f64 = both.particles.masses().iter().sum();
+    let mass: f64 = both.particles().masses().iter().sum();
     assert!((removed.mass - mass).abs() <= 1e-12 * mass, "{removed:?}");
-    assert_eq!(both.particles.len(), n);
+    assert_eq!(both.particles().len(), n);
     alone.run_steps(2000).unwrap();
     both.run_steps(2000).unwrap();
-    assert_eq!(alone.particles.ids(), both.particles.ids());
+    assert_eq!(alone.particles().ids(), both.particles().ids());
     assert_eq!(
-        bits(alone.particles.positions()),
-        bits(both.particles.positions())
+        bits(alone.particles().positions()),
+        bits(both.particles().positions())
     );
     assert_eq!(
-        bits(alone.particles.velocities()),
-        bits(both.particles.velocities())
+        bits(alone.particles().velocities()),
+        bits(both.particles().velocities())
     );
     assert_eq!(
-        bits(alone.particles.angular_velocities()),
-        bits(both.particles.angular_velocities())
+        bits(alone.particles().angular_velocities()),
+        bits(both.particles().angular_velocities())
     );
     assert_eq!(alone.time().to_bits(), both.time().to_bits());
 }
@@ -99,7 +99,10 @@ fn removing_nothing_changes_nothing() {
     assert_eq!(removed.bodies, 0);
     a.run_steps(500).unwrap();
     b.run_steps(500).unwrap();
-    assert_eq!(bits(a.particles.positions()), bits(b.particles.positions()));
+    assert_eq!(
+        bits(a.particles().positions()),
+        bits(b.particles().positions())
+    );
 }
 
 /// Pellet-4s above a floor, half of them high up.
@@ -155,7 +158,7 @@ fn clumps_go_whole_by_their_centre_of_mass() {
     assert_eq!(removed.spheres, 4 * above);
     let clumps = world.clumps();
     assert_eq!(clumps.len(), before - above);
-    assert_eq!(world.particles.len(), 4 * clumps.len());
+    assert_eq!(world.particles().len(), 4 * clumps.len());
     assert!(clumps.position.iter().all(|x| x.z <= height));
     // Every member points at its clump and sits where the clump puts it.
     for c in 0..clumps.len() {
@@ -163,10 +166,10 @@ fn clumps_go_whole_by_their_centre_of_mass() {
         assert_eq!(members.len(), 4);
         for &k in members {
             let k = k as usize;
-            assert_eq!(world.particles.clumps()[k] as usize, c);
+            assert_eq!(world.particles().clumps()[k] as usize, c);
             let placed =
-                clumps.position[c] + clumps.orientation[c] * world.particles.clump_offsets()[k];
-            assert!((placed - world.particles.positions()[k]).length() < 1e-12);
+                clumps.position[c] + clumps.orientation[c] * world.particles().clump_offsets()[k];
+            assert!((placed - world.particles().positions()[k]).length() < 1e-12);
         }
     }
     // It goes on, and a snapshot after the removal carries on bit for bit.
@@ -178,8 +181,8 @@ fn clumps_go_whole_by_their_centre_of_mass() {
     resumed.run_steps(1000).unwrap();
     assert_eq!(world.clumps(), resumed.clumps());
     assert_eq!(
-        bits(world.particles.positions()),
-        bits(resumed.particles.positions())
+        bits(world.particles().positions()),
+        bits(resumed.particles().positions())
     );
     assert!(world.clumps().position.iter().all(|x| x.is_finite()));
 }

@@ -43,7 +43,7 @@ fn restored_world_continues_bit_for_bit() {
             .flat_map(|x| x.to_array().map(f64::to_bits))
             .collect::<Vec<_>>()
     };
-    let (a, b) = (&original.particles, &resumed.particles);
+    let (a, b) = (original.particles(), resumed.particles());
     assert_eq!(bits(a.positions()), bits(b.positions()));
     assert_eq!(bits(a.velocities()), bits(b.velocities()));
     assert_eq!(bits(a.angular_velocities()), bits(b.angular_velocities()));

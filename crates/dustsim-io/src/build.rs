@@ -326,16 +326,16 @@ impl PlacedParticles {
 
     /// Takes the particles added to `world` since the last call into account.
     fn added<L: ForceLaw>(&mut self, world: &World<L>) {
-        let n = world.particles.len();
+        let n = world.particles().len();
         if n - self.gridded >= REGRID_EVERY {
-            self.grid.build(world.particles.positions(), self.cell);
+            self.grid.build(world.particles().positions(), self.cell);
             self.gridded = n;
         }
     }
 
     /// Whether a sphere at `x` of `radius` overlaps a particle of `world`.
     fn overlaps<L: ForceLaw>(&self, world: &World<L>, x: DVec3, radius: f64) -> bool {
-        let p = &world.particles;
+        let p = world.particles();
         let touches = |j: usize| {
             let reach = radius + p.radii()[j];
             x.distance_squared(p.positions()[j]) < reach * reach

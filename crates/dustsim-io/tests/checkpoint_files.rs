@@ -312,7 +312,7 @@ fn a_world_resumed_from_a_file_continues_bit_for_bit() {
     resumed.restore(state).unwrap();
     resumed.run_steps(MORE_STEPS).unwrap();
 
-    let (a, b) = (&original.particles, &resumed.particles);
+    let (a, b) = (original.particles(), resumed.particles());
     assert_eq!(bits3(a.positions()), bits3(b.positions()));
     assert_eq!(bits3(a.velocities()), bits3(b.velocities()));
     assert_eq!(bits3(a.angular_velocities()), bits3(b.angular_velocities()));

@@ -43,7 +43,7 @@ fn every_example_validates_and_builds() {
             warnings.render("example", source)
         );
         let world = build_world(&scenario, validation_law()).expect("the example builds");
-        assert!(!world.particles.is_empty());
+        assert!(!world.particles().is_empty());
     }
 }
 
@@ -62,7 +62,7 @@ fn the_scenario_as_run_parses_back_to_the_same_scenario() {
 fn rotating_drum_sample_is_35_cm3_at_560_kg_m3() {
     let (scenario, _) = parse(EXAMPLES[2]).unwrap();
     let world = build_world(&scenario, validation_law()).unwrap();
-    let mass: f64 = world.particles.masses().iter().sum();
+    let mass: f64 = world.particles().masses().iter().sum();
     assert!(
         (mass / (35e-6 * 560.0) - 1.0).abs() < 0.01,
         "sample mass {mass} kg"
@@ -176,7 +176,7 @@ fn clump_shapes_build_as_rigid_pellets_at_random_orientations() {
     let expected = (35e-6f64 * 560.0 / 47e-6).round() as usize;
     let clumps = world.clumps();
     assert_eq!(clumps.len(), expected);
-    assert_eq!(world.particles.len(), 4 * expected);
+    assert_eq!(world.particles().len(), 4 * expected);
     assert!(clumps.mass.iter().all(|m| (m - 47e-6).abs() < 1e-12));
     // Orientations differ: the long axes point every way.
     let axes: Vec<_> = clumps
@@ -307,7 +307,7 @@ fn the_en15051_preset_is_the_standard_drum_with_eight_vanes() {
     let (vlo, vhi) = scenario.meshes[2].1.mesh.bounds();
     assert!((vhi.x - vlo.x - 0.23).abs() < 1e-9 && vhi.z < 0.15 && vlo.z > -0.15 - 1e-9);
     let world = build_world(&scenario, validation_law()).unwrap();
-    let mass: f64 = world.particles.masses().iter().sum();
+    let mass: f64 = world.particles().masses().iter().sum();
     assert!((mass / (35e-6 * 560.0) - 1.0).abs() < 0.01);
     let without_vanes =
         EXAMPLES[3].replace("preset = \"en15051\"", "preset = \"en15051\"\nlifters = 0");
@@ -492,7 +492,7 @@ fn a_lattice_fill_is_dense_starts_from_the_bottom_and_avoids_the_vanes() {
         );
     let (scenario, _) = parse(&source).unwrap_or_else(|d| panic!("{}", d.render("t", &source)));
     let world = build_world(&scenario, validation_law()).unwrap();
-    let p = &world.particles;
+    let p = world.particles();
     assert_eq!(p.len(), 3000);
     let top = p
         .positions()
@@ -619,7 +619,7 @@ fn placements_put_the_sample_at_the_front_the_end_the_middle_or_along_the_length
         );
         let (scenario, _) = parse(&source).unwrap_or_else(|d| panic!("{}", d.render("p", &source)));
         let world = build_world(&scenario, validation_law()).unwrap();
-        let x: Vec<f64> = world.particles.positions().iter().map(|p| p.x).collect();
+        let x: Vec<f64> = world.particles().positions().iter().map(|p| p.x).collect();
         let mean = x.iter().sum::<f64>() / x.len() as f64;
         let lo = x.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -728,7 +728,7 @@ fn a_drum_from_stl_files_is_a_tester_when_its_axis_radius_and_vanes_are_stated()
     );
     // The placement works in it too, and the scenario as run reads back the same.
     let world = build_world(&scenario, validation_law()).unwrap();
-    assert!(world.particles.positions().iter().all(|p| p.x < 0.03));
+    assert!(world.particles().positions().iter().all(|p| p.x < 0.03));
     let resolved = scenario.to_toml();
     let (again, _) = dustsim_io::scenario::parse_in(&resolved, &dir)
         .unwrap_or_else(|d| panic!("{}", d.render("resolved", &resolved)));

@@ -120,8 +120,11 @@ fn pressed_sphere_feels_the_plane_force_on_face_edge_and_vertex() {
             mesh.add_sphere(spec).unwrap();
             plane.prepare().unwrap();
             mesh.prepare().unwrap();
-            let (fp, fm) = (plane.particles.forces()[0], mesh.particles.forces()[0]);
-            let (tp, tm) = (plane.particles.torques()[0], mesh.particles.torques()[0]);
+            let (fp, fm) = (plane.particles().forces()[0], mesh.particles().forces()[0]);
+            let (tp, tm) = (
+                plane.particles().torques()[0],
+                mesh.particles().torques()[0],
+            );
             assert!(fp.length() > 0.0);
             assert!(
                 (fp - fm).length() <= 1e-9 * fp.length(),
@@ -154,7 +157,7 @@ fn trajectory<L: ForceLaw>(world: &mut World<L>, spin: bool) -> Vec<DVec3> {
     let mut out = Vec::new();
     for _ in 0..200 {
         world.run_steps(100).unwrap();
-        out.push(world.particles.positions()[0]);
+        out.push(world.particles().positions()[0]);
     }
     out
 }
@@ -245,7 +248,7 @@ fn concave_corner_pushes_from_both_faces_and_convex_tip_gives_one_contact() {
     // In the corner: touching the floor and the vane's side face (at x = +1 mm).
     let corner = make(DVec3::new(0.001 + 0.999 * R, 0.0, 0.999 * R));
     assert_eq!(corner.wall_contact_count(), 2);
-    let f = corner.particles.forces()[0];
+    let f = corner.particles().forces()[0];
     assert!(
         f.x > 0.0 && f.z > 0.0 && (f.x / f.z - 1.0).abs() < 1e-9,
         "pushed out of the corner along (1, 0, 1): {f}"
@@ -254,7 +257,7 @@ fn concave_corner_pushes_from_both_faces_and_convex_tip_gives_one_contact() {
     let tip = DVec3::new(0.001, 0.0, 0.025) + DVec3::new(1.0, 0.0, 1.0).normalize() * 0.999 * R;
     let edge = make(tip);
     assert_eq!(edge.wall_contact_count(), 1);
-    let f = edge.particles.forces()[0];
+    let f = edge.particles().forces()[0];
     assert!(
         (f.normalize() - DVec3::new(1.0, 0.0, 1.0).normalize()).length() < 1e-9,
         "{f}"
@@ -315,7 +318,7 @@ fn sphere_rolling_in_a_rotating_mesh_drum_does_not_slip() {
         ))
         .unwrap();
     world.run_for(0.5).unwrap();
-    let p = &world.particles;
+    let p = world.particles();
     let x = p.positions()[0];
     // The contact point is on the shell, radially outward from the sphere's centre.
     let outward = DVec3::new(0.0, x.y, x.z).normalize();
@@ -337,7 +340,7 @@ fn bed_angle<L: ForceLaw>(mut world: World<L>, speed: f64) -> f64 {
     let end = world.time() + period;
     while world.time() < end {
         world.run_steps(20).unwrap();
-        let p = &world.particles;
+        let p = world.particles();
         let com = p.positions().iter().fold(DVec3::ZERO, |a, x| a + *x) / p.len() as f64;
         sum += com.y.atan2(-com.z);
         n += 1.0;
@@ -460,7 +463,7 @@ fn every_touched_triangle_is_in_the_particles_list() {
     let (mut touched, mut listed) = (0usize, 0usize);
     for _ in 0..400 {
         world.run_steps(5).unwrap();
-        let p = &world.particles;
+        let p = world.particles();
         for k in 0..p.len() {
             let (meshes, near) = world.triangles_near(k);
             listed += near.len();
@@ -487,7 +490,7 @@ fn every_touched_triangle_is_in_the_particles_list() {
             }
         }
     }
-    let checked = 400 * world.particles.len() * triangles;
+    let checked = 400 * world.particles().len() * triangles;
     println!("{touched} touching pairs, {listed} listed, of {checked} particle-triangle pairs");
     // The list must matter (a small share of all pairs) and the test must see contacts.
     assert!(touched > 2_000, "{touched}");
@@ -539,7 +542,7 @@ fn a_sphere_at_the_centre_of_a_drum_end_feels_the_plane_force() {
         mesh.add_sphere(spec).unwrap();
         plane.prepare().unwrap();
         mesh.prepare().unwrap();
-        let (fp, fm) = (plane.particles.forces()[0], mesh.particles.forces()[0]);
+        let (fp, fm) = (plane.particles().forces()[0], mesh.particles().forces()[0]);
         assert!(fp.length() > 0.0);
         assert!(
             (fp - fm).length() <= 1e-9 * fp.length(),
@@ -667,7 +670,7 @@ fn a_mesh_drum_runs_bitwise_identically_on_1_2_and_4_threads() {
     );
     for threads in [2, 4] {
         let other = run_on(threads);
-        let (a, b) = (&reference.particles, &other.particles);
+        let (a, b) = (reference.particles(), other.particles());
         assert!(
             a.positions() == b.positions(),
             "positions differ on {threads} threads"

@@ -15,7 +15,7 @@ use dustsim_testers::scene::{POLYETHYLENE, box_walls, lattice};
 
 /// Total energy of a world under a Hertz law: kinetic plus elastic, J (brute force, for tests).
 pub fn total_energy_hertz<L: ForceLaw>(world: &World<L>) -> f64 {
-    let p = &world.particles;
+    let p = world.particles();
     let table = world.materials();
     let mut elastic = 0.0;
     let hertz_u =

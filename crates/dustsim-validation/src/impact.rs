@@ -71,7 +71,7 @@ pub fn normal_impact<L: ForceLaw>(
         }
     }
     let overlap_of = |w: &World<L>| {
-        let p = &w.particles;
+        let p = w.particles();
         if against_wall {
             radius - p.positions()[0].x
         } else {
@@ -79,7 +79,7 @@ pub fn normal_impact<L: ForceLaw>(
         }
     };
     let relative_speed = |w: &World<L>| {
-        let p = &w.particles;
+        let p = w.particles();
         if against_wall {
             p.velocities()[0].x
         } else {
@@ -94,7 +94,7 @@ pub fn normal_impact<L: ForceLaw>(
         world.step().expect("impact stays finite");
         let (t, d) = (world.time(), overlap_of(&world));
         max_overlap = max_overlap.max(d);
-        max_force = max_force.max(world.particles.forces()[0].length());
+        max_force = max_force.max(world.particles().forces()[0].length());
         if previous.1 <= 0.0 && d > 0.0 && start.is_none() {
             start = Some(previous.0 + (t - previous.0) * (-previous.1) / (d - previous.1));
         }

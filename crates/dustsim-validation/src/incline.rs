@@ -54,7 +54,7 @@ pub fn incline_acceleration(angle: f64) -> f64 {
     while world.time() < 0.3 {
         world.run_steps(20).expect("finite");
         let t = world.time() - t0;
-        let x = world.particles.positions()[0].x;
+        let x = world.particles().positions()[0].x;
         n += 1.0;
         st += t;
         sx += x;

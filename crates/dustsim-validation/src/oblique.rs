@@ -89,8 +89,8 @@ pub fn oblique_impact(angle: f64) -> ObliqueRebound {
             break;
         }
     }
-    let v = world.particles.velocities()[0];
-    let w = world.particles.angular_velocities()[0];
+    let v = world.particles().velocities()[0];
+    let w = world.particles().angular_velocities()[0];
     ObliqueRebound {
         angle,
         normal_speed: vn,

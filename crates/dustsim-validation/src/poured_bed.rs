@@ -96,17 +96,17 @@ pub fn pour<L: ForceLaw>(
     }
     world.prepare()?;
     let g = world.settings().gravity;
-    let initial_potential = world.particles.potential_energy(g);
+    let initial_potential = world.particles().potential_energy(g);
     let mut kinetic_ratio = f64::INFINITY;
     while world.time() < max_time {
         world.run_for(0.05)?;
-        let released = initial_potential - world.particles.potential_energy(g);
+        let released = initial_potential - world.particles().potential_energy(g);
         kinetic_ratio = world.kinetic_energy() / released;
         if world.time() > 0.3 && kinetic_ratio < 1e-6 {
             break;
         }
     }
-    let p = &world.particles;
+    let p = world.particles();
     let escaped = (0..p.len())
         .filter(|&k| {
             let x = p.positions()[k];

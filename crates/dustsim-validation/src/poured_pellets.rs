@@ -170,7 +170,7 @@ fn measure<L: ForceLaw>(
         .iter()
         .filter(|x| x.truncate().length() > CYLINDER_RADIUS || x.z < 0.0 || x.z > CYLINDER_HEIGHT)
         .count();
-    let p = &world.particles;
+    let p = world.particles();
     let bed_height = (0..p.len())
         .map(|k| p.positions()[k].z + p.radii()[k])
         .fold(0.0, f64::max);

@@ -69,11 +69,11 @@ pub fn stopping_distance<L: ForceLaw>(law: L) -> f64 {
     let expected_time = LAUNCH_SPEED / (5.0 / 7.0 * ROLLING_FRICTION * G);
     while world.time() < 3.0 * expected_time {
         world.step().expect("finite");
-        if world.particles.velocities()[0].x <= 0.0 {
+        if world.particles().velocities()[0].x <= 0.0 {
             break;
         }
     }
-    world.particles.positions()[0].x
+    world.particles().positions()[0].x
 }
 
 fn hertz_mindlin<R>(rolling: R) -> ContactLaw<Hertz, Mindlin, R> {

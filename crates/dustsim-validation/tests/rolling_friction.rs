@@ -171,7 +171,7 @@ fn twisting_pairs<R: RollingModel>(rolling: R) -> Vec<DVec3> {
         world.add_sphere(b).unwrap();
     }
     world.step().unwrap();
-    world.particles.angular_velocities().to_vec()
+    world.particles().angular_velocities().to_vec()
 }
 
 #[test]

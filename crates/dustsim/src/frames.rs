@@ -28,7 +28,7 @@ enum Body {
 impl Bodies {
     /// The bodies of `world`, each at the place of its first sphere's id.
     pub fn of<L: ForceLaw>(world: &World<L>) -> Self {
-        let p = &world.particles;
+        let p = world.particles();
         let clumps = world.clumps();
         let mut first: Vec<ParticleId> = (0..p.len())
             .filter(|&k| p.clumps()[k] == NO_CLUMP)
@@ -60,7 +60,7 @@ impl Bodies {
             return None;
         }
         let k = k as usize;
-        Some(match world.particles.clumps()[k] {
+        Some(match world.particles().clumps()[k] {
             NO_CLUMP => Body::Sphere(k),
             c => Body::Clump(c as usize),
         })
@@ -80,7 +80,7 @@ impl Bodies {
         walls: Vec<String>,
     ) -> FramesHeader {
         self.refresh(world);
-        let p = &world.particles;
+        let p = world.particles();
         let clumps = world.clumps();
         // The fill of each body: fills place their particles in order, one body per particle.
         let mut group = Vec::with_capacity(self.len());
@@ -203,7 +203,7 @@ impl Bodies {
     }
 
     fn refresh<L: ForceLaw>(&mut self, world: &World<L>) {
-        let p = &world.particles;
+        let p = world.particles();
         self.index_of_id.clear();
         self.index_of_id.resize(p.next_id().0 as usize, u32::MAX);
         for (k, &id) in p.ids().iter().enumerate() {
@@ -217,7 +217,7 @@ impl Bodies {
         world: &'a World<L>,
     ) -> impl Iterator<Item = (DVec3, DVec3, DQuat, DVec3)> + 'a {
         self.refresh(world);
-        let p = &world.particles;
+        let p = world.particles();
         let clumps = world.clumps();
         (0..self.len()).map(move |b| match self.now(world, b) {
             Some(Body::Sphere(k)) => (

@@ -521,7 +521,7 @@ fn settle<L: ForceLaw>(world: &mut World<L>, max_steps: u64) -> Result<Settled, 
             .map_err(|e| Failure::run(e.to_string()))?;
         taken += BLOCK;
         let now = world.pair_contact_count();
-        if 2 * now >= world.particles.len() && now.abs_diff(last) as f64 <= 0.05 * now as f64 {
+        if 2 * now >= world.particles().len() && now.abs_diff(last) as f64 <= 0.05 * now as f64 {
             return Ok(Settled {
                 time: world.time(),
                 levelled: true,
@@ -543,7 +543,7 @@ fn output_cost<L: ForceLaw>(world: &World<L>, extent: f64) -> f64 {
         return 0.0;
     }
     let start = Instant::now();
-    let _ = write_particles(&dir.join("p.vtu"), &world.particles, world.clumps());
+    let _ = write_particles(&dir.join("p.vtu"), world.particles(), world.clumps());
     for (k, wall) in world.walls().iter().enumerate() {
         let _ = write_wall(&dir.join(format!("w{k}.vtu")), &wall.current, extent);
     }
@@ -562,7 +562,7 @@ impl LawVisitor for Checker {
         let scenario = &self.scenario;
         let world = prepared_world(scenario, law)?;
         // Timed on the threads `dustsim run` would choose.
-        let pool = step_pool(auto_threads(world.particles.len()))?;
+        let pool = step_pool(auto_threads(world.particles().len()))?;
         pool.install(move || check_report(world, scenario))
     }
 }
@@ -588,7 +588,7 @@ fn check_report<L: ForceLaw>(
     // A fill placed at random falls as a loose cloud and settles into a bed whose steps cost
     // two to ten times more (contacts, longer neighbour lists): when the fill has few
     // contacts, run on until the contact count levels off (or a cap), then time again.
-    let spheres = world.particles.len();
+    let spheres = world.particles().len();
     let settled = if first.contacts < spheres / 2 {
         Some(settle(&mut world, steps / 4)?)
     } else {
@@ -860,7 +860,7 @@ impl LawVisitor for Runner {
             }
         };
         // The loop runs on its own pool, the calling thread one of its workers.
-        let threads = threads.unwrap_or_else(|| auto_threads(world.particles.len()));
+        let threads = threads.unwrap_or_else(|| auto_threads(world.particles().len()));
         let pool = step_pool(threads)?;
         pool.install(move || {
             run_loop(
@@ -1000,7 +1000,7 @@ fn run_loop<L: ForceLaw>(
     // A second handler cannot be installed in the same process; only the first run needs it.
     let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
 
-    let mut progress = Progress::new(total_steps, world.step_count(), world.particles.len());
+    let mut progress = Progress::new(total_steps, world.step_count(), world.particles().len());
     let start = Instant::now();
     let first_step = world.step_count();
     let extent = extent_of(scenario);
@@ -1044,7 +1044,7 @@ fn run_loop<L: ForceLaw>(
                 None => say!("{message}"),
             }
             log.append(&format!("{message}\n"))?;
-            progress.particles = world.particles.len();
+            progress.particles = world.particles().len();
         }
         // Once per process, the first time the mesh contact limits have dropped a contact
         // (at the start, for a resume whose checkpoint already counts some).
@@ -1081,7 +1081,7 @@ fn run_loop<L: ForceLaw>(
             let path = folder
                 .claim(Path::new("vtk").join(&file))
                 .map_err(folder_failure)?;
-            write_particles(&path, &world.particles, world.clumps())
+            write_particles(&path, world.particles(), world.clumps())
                 .map_err(|e| Failure::run(e.to_string()))?;
             particles_pvd
                 .add(t, &file)
@@ -1147,7 +1147,7 @@ fn run_loop<L: ForceLaw>(
             }
             let steps = step - first_step;
             let wall = start.elapsed().as_secs_f64();
-            let rate = world.particles.len() as f64 * steps as f64 / wall.max(1e-9);
+            let rate = world.particles().len() as f64 * steps as f64 / wall.max(1e-9);
             if complete {
                 log.append(&format!(
                     "the test is complete at t = {} s ({})\n",
@@ -1255,7 +1255,7 @@ fn run_loop<L: ForceLaw>(
 fn test_complete<L: ForceLaw>(calibration: &Calibration, world: &World<L>) -> bool {
     match calibration {
         Calibration::Slump { spec, .. } => {
-            let p = &world.particles;
+            let p = world.particles();
             spec.complete(
                 world.time(),
                 (0..p.len()).map(|k| (p.positions()[k], p.radii()[k], p.velocities()[k].length())),
@@ -1268,7 +1268,7 @@ fn test_complete<L: ForceLaw>(calibration: &Calibration, world: &World<L>) -> bo
         Calibration::BulkDensity { spec, .. } => {
             // Every sphere inside (a clump's members by their own centres: a clump whose
             // centre is inside has its members there or at the rim).
-            let p = &world.particles;
+            let p = world.particles();
             spec.complete(
                 world.time(),
                 (0..p.len()).map(|k| (p.positions()[k], p.velocities()[k].length())),
@@ -1613,7 +1613,7 @@ fn time_left(total: u64, first: u64, step: u64, elapsed: f64) -> f64 {
 /// The particles of `world` in words: "720 spheres", or "420 clumps of 1680 spheres and 0 free
 /// spheres".
 fn particle_summary<L: ForceLaw>(world: &World<L>) -> String {
-    let spheres = world.particles.len();
+    let spheres = world.particles().len();
     let clumps = world.clumps().len();
     if clumps == 0 {
         return count(spheres, "sphere");

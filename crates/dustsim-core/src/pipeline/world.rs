@@ -48,13 +48,15 @@ impl Default for WorldSettings {
 /// A DEM simulation of spheres, rigid clumps of spheres and walls under the contact law `L`.
 #[derive(Debug, Clone)]
 pub struct World<L: ForceLaw> {
-    /// The particles: free spheres and the member spheres of the clumps.
-    pub particles: Particles,
+    /// The particles: free spheres and the member spheres of the clumps (read with
+    /// [`World::particles`]; added and removed only through the world, which keeps its other
+    /// per-particle arrays in step).
+    pub(crate) particles: Particles,
     pub(crate) clumps: Clumps,
     pub(crate) walls: Vec<Wall>,
     pub(crate) meshes: Vec<MeshWall>,
     pub(crate) mesh_slots: Vec<MeshSlot<L::History>>,
-    /// Per particle, the meshes it may touch before the next proximity check (bit m).
+    /// Per particle, the mesh triangles it may touch before the next proximity check.
     pub(crate) mesh_list: crate::neighbour::TriangleList,
     /// The meshes' poses at the last proximity check.
     pub(crate) mesh_checked_at: Vec<crate::wall::Pose>,
@@ -235,6 +237,11 @@ impl<L: ForceLaw> World<L> {
         self.clumps.push(state, &members);
         self.ready = false;
         Ok(index as usize)
+    }
+
+    /// The particles: free spheres and the member spheres of the clumps.
+    pub fn particles(&self) -> &Particles {
+        &self.particles
     }
 
     /// The clumps.

@@ -226,7 +226,7 @@ fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> 
             "# {}-{}: {} spheres, {} pair and {} wall contacts after {} s",
             case.name(),
             walls.label(),
-            world.particles.len(),
+            world.particles().len(),
             world.pair_contact_count(),
             world.wall_contact_count(),
             case.settle_time()
@@ -290,7 +290,7 @@ fn compare(
             .iter()
             .zip(&elapsed)
             .map(|(world, time)| {
-                let rate = world.particles.len() as f64 * (per_round * ROUNDS) as f64 / time;
+                let rate = world.particles().len() as f64 * (per_round * ROUNDS) as f64 / time;
                 (rate, stage_shares(world))
             })
             .collect())
@@ -323,7 +323,7 @@ fn run_pellets(case: Case, threads: usize, steps_scale: f64) -> Result<(), Strin
     let spheres = pool(threads)?.install(|| {
         settled_bed(
             BenchLaw::default(),
-            pellets.particles.len(),
+            pellets.particles().len(),
             WorldSettings::default(),
             SETTLE_TIME,
             1,
@@ -337,8 +337,8 @@ fn run_pellets(case: Case, threads: usize, steps_scale: f64) -> Result<(), Strin
             "# {}-{label}: {} bodies, {} spheres, {contacts} contacts ({:.2} per sphere), {} candidate pairs, dt = {:.3e} s",
             case.name(),
             world.body_count(),
-            world.particles.len(),
-            contacts as f64 / world.particles.len() as f64,
+            world.particles().len(),
+            contacts as f64 / world.particles().len() as f64,
             world.candidate_pairs().len(),
             world.time_step()
         );
@@ -385,7 +385,7 @@ fn throughput(
         world.run_steps(steps).map_err(|e| e.to_string())?;
         let elapsed = start.elapsed().as_secs_f64();
         Ok((
-            world.particles.len() as f64 * steps as f64 / elapsed,
+            world.particles().len() as f64 * steps as f64 / elapsed,
             stage_shares(&world),
         ))
     })
@@ -502,9 +502,9 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
         say!(
             "# {}: {} spheres, {} contacts ({:.2} per sphere), {} candidate pairs, dt = {:.3e} s",
             case.name(),
-            world.particles.len(),
+            world.particles().len(),
             contacts,
-            contacts as f64 / world.particles.len() as f64,
+            contacts as f64 / world.particles().len() as f64,
             world.candidate_pairs().len(),
             world.time_step()
         );
@@ -512,7 +512,7 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
             tell!(
                 "{}/memory: {:.0} bytes per sphere (resident memory of the settled world)",
                 case.name(),
-                built.saturating_sub(before) as f64 / world.particles.len() as f64
+                built.saturating_sub(before) as f64 / world.particles().len() as f64
             );
         }
         let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);

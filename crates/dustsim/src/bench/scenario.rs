@@ -147,7 +147,7 @@ impl LawVisitor for Timer {
             );
         }
         let resident_built = resident_bytes();
-        let spheres = world.particles.len();
+        let spheres = world.particles().len();
         say!(
             "# {}: timing {} steps on {:?} threads",
             bench.source.label(),
@@ -212,7 +212,7 @@ impl LawVisitor for Timer {
         }
         let same = copies
             .windows(2)
-            .all(|w| w[0].particles.positions() == w[1].particles.positions());
+            .all(|w| w[0].particles().positions() == w[1].particles().positions());
         if copies.len() > 1 {
             tell!(
                 "results on every thread count: {}",
