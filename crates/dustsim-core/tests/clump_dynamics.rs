@@ -88,9 +88,10 @@ fn free_clump_in_the_world_conserves_angular_momentum_and_energy() {
     let c = world.clumps();
     let p = world.particles();
     for (k, member) in template.members().iter().enumerate() {
-        let expected = c.position[0] + c.orientation[0] * member.centre;
+        let expected = c.positions()[0] + c.orientations()[0] * member.centre;
         assert!((p.positions()[k] - expected).length() < 1e-15);
-        let v = c.velocity[0] + c.angular_velocity[0].cross(p.positions()[k] - c.position[0]);
+        let v = c.velocities()[0]
+            + c.angular_velocities()[0].cross(p.positions()[k] - c.positions()[0]);
         assert!((p.velocities()[k] - v).length() < 1e-12);
     }
 }
@@ -123,15 +124,15 @@ fn one_sphere_clump_moves_exactly_as_a_sphere() {
     spec.angular_velocity = w0;
     world.add_clump(&pellet("pellet-1s"), spec).unwrap();
     let p0 = world.particles().masses()[0];
-    assert!((world.clumps().mass[0] - p0).abs() < 1e-12 * p0);
+    assert!((world.clumps().masses()[0] - p0).abs() < 1e-12 * p0);
     for _ in 0..20_000 {
         world.step().unwrap();
     }
     let p = world.particles();
     let c = world.clumps();
-    let dx = (p.positions()[0] + DVec3::new(0.5, 0.0, 0.0) - c.position[0]).length();
-    let dv = (p.velocities()[0] - c.velocity[0]).length() / p.velocities()[0].length();
-    let dw = (p.angular_velocities()[0] - c.angular_velocity[0]).length()
+    let dx = (p.positions()[0] + DVec3::new(0.5, 0.0, 0.0) - c.positions()[0]).length();
+    let dv = (p.velocities()[0] - c.velocities()[0]).length() / p.velocities()[0].length();
+    let dw = (p.angular_velocities()[0] - c.angular_velocities()[0]).length()
         / p.angular_velocities()[0].length();
     println!("after 20 000 steps: |dx| = {dx:.1e} m, |dv|/|v| = {dv:.1e}, |dw|/|w| = {dw:.1e}");
     // Equal up to round-off (the clump's rotation goes through its quaternion and angular
@@ -204,7 +205,7 @@ fn drop(template: &ClumpTemplate, axis: DVec3, dt: f64) -> (Drop, f64, f64) {
     );
     spec.velocity = DVec3::new(0.0, 0.0, -speed);
     world.add_clump(template, spec).unwrap();
-    let m = world.clumps().mass[0];
+    let m = world.clumps().masses()[0];
     let mut impulse = DVec3::ZERO;
     let mut out = Drop {
         restitution: 0.0,
@@ -224,13 +225,13 @@ fn drop(template: &ClumpTemplate, axis: DVec3, dt: f64) -> (Drop, f64, f64) {
         out.max_contacts = out.max_contacts.max(contacts);
         out.max_spin = out
             .max_spin
-            .max(world.clumps().angular_velocity[0].length());
+            .max(world.clumps().angular_velocities()[0].length());
         touched |= contacts > 0;
         if touched && contacts == 0 {
             break;
         }
     }
-    let v = world.clumps().velocity[0];
+    let v = world.clumps().velocities()[0];
     out.restitution = v.z / speed;
     let dp = m * (v - DVec3::new(0.0, 0.0, -speed));
     out.momentum_error = (dp - impulse).length() / dp.length();
@@ -304,19 +305,22 @@ fn two_sphere_clump_on_its_side_stays_at_rest_for_10_s() {
         )
         .unwrap();
     world.run_for(0.5).unwrap();
-    let (x0, q0) = (world.clumps().position[0], world.clumps().orientation[0]);
+    let (x0, q0) = (
+        world.clumps().positions()[0],
+        world.clumps().orientations()[0],
+    );
     let mut max_w = 0.0f64;
     let steps = (10.0 / world.time_step()) as u64;
     for _ in 0..steps {
         world.step().unwrap();
-        max_w = max_w.max(world.clumps().angular_velocity[0].length());
+        max_w = max_w.max(world.clumps().angular_velocities()[0].length());
     }
     let c = world.clumps();
-    let drift = (c.position[0] - x0).length();
-    let turn = c.orientation[0].angle_between(q0);
+    let drift = (c.positions()[0] - x0).length();
+    let turn = c.orientations()[0].angle_between(q0);
     println!(
         "10 s at rest: drift {drift:.1e} m, turn {turn:.1e} rad, max |w| {max_w:.1e} rad/s, |v| {:.1e} m/s",
-        c.velocity[0].length()
+        c.velocities()[0].length()
     );
     assert!(drift < 1e-9, "drift {drift}");
     assert!(turn < 1e-9, "turn {turn}");
@@ -381,8 +385,8 @@ fn pellets_at_rest_in_a_heap_stay_at_rest_for_10_s() {
     }
     world.run_for(1.5).unwrap();
     let ke_settled = world.kinetic_energy();
-    let x0 = world.clumps().position.clone();
-    let q0 = world.clumps().orientation.clone();
+    let x0 = world.clumps().positions().to_vec();
+    let q0 = world.clumps().orientations().to_vec();
     let steps = (10.0 / world.time_step()) as u64;
     let mut max_ke = 0.0f64;
     for _ in 0..steps {
@@ -391,18 +395,18 @@ fn pellets_at_rest_in_a_heap_stay_at_rest_for_10_s() {
     }
     let c = world.clumps();
     let drift = c
-        .position
+        .positions()
         .iter()
         .zip(&x0)
         .map(|(a, b)| (*a - *b).length())
         .fold(0.0, f64::max);
     let max_turn = c
-        .orientation
+        .orientations()
         .iter()
         .zip(&q0)
         .map(|(a, b)| a.angle_between(*b))
         .fold(0.0, f64::max);
-    let weight = c.mass.iter().sum::<f64>() * 9.81 * 1.9e-3;
+    let weight = c.masses().iter().sum::<f64>() * 9.81 * 1.9e-3;
     println!(
         "heap of 40 pellet-4s: KE at 1.5 s {ke_settled:.1e} J, max KE over 10 s {max_ke:.1e} J (weight x radius {weight:.1e} J), largest drift {drift:.1e} m, largest turn {max_turn:.1e} rad, {} pair contacts",
         world.pair_contact_count()

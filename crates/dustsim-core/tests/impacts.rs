@@ -299,7 +299,7 @@ fn a_clump_s_impact_energy_takes_the_clump_s_mass() {
     );
     world.add_clump(&pellet, spec).unwrap();
     world.prepare().unwrap();
-    let mass = world.clumps().mass[0];
+    let mass = world.clumps().masses()[0];
     let mut n = 0;
     while world.impacts().total_new_contacts(1) == 0 {
         world.step().unwrap();

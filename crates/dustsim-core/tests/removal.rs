@@ -142,13 +142,13 @@ fn pellets() -> World<Law> {
 fn clumps_go_whole_by_their_centre_of_mass() {
     let mut world = pellets();
     world.run_steps(4000).unwrap();
-    let mut heights: Vec<f64> = world.clumps().position.iter().map(|x| x.z).collect();
+    let mut heights: Vec<f64> = world.clumps().positions().iter().map(|x| x.z).collect();
     heights.sort_by(f64::total_cmp);
     let height = heights[heights.len() * 2 / 3];
     let before = world.clumps().len();
     let above = world
         .clumps()
-        .position
+        .positions()
         .iter()
         .filter(|x| x.z > height)
         .count();
@@ -159,7 +159,7 @@ fn clumps_go_whole_by_their_centre_of_mass() {
     let clumps = world.clumps();
     assert_eq!(clumps.len(), before - above);
     assert_eq!(world.particles().len(), 4 * clumps.len());
-    assert!(clumps.position.iter().all(|x| x.z <= height));
+    assert!(clumps.positions().iter().all(|x| x.z <= height));
     // Every member points at its clump and sits where the clump puts it.
     for c in 0..clumps.len() {
         let members = clumps.members_of(c);
@@ -167,8 +167,8 @@ fn clumps_go_whole_by_their_centre_of_mass() {
         for &k in members {
             let k = k as usize;
             assert_eq!(world.particles().clumps()[k] as usize, c);
-            let placed =
-                clumps.position[c] + clumps.orientation[c] * world.particles().clump_offsets()[k];
+            let placed = clumps.positions()[c]
+                + clumps.orientations()[c] * world.particles().clump_offsets()[k];
             assert!((placed - world.particles().positions()[k]).length() < 1e-12);
         }
     }
@@ -184,5 +184,5 @@ fn clumps_go_whole_by_their_centre_of_mass() {
         bits(world.particles().positions()),
         bits(resumed.particles().positions())
     );
-    assert!(world.clumps().position.iter().all(|x| x.is_finite()));
+    assert!(world.clumps().positions().iter().all(|x| x.is_finite()));
 }

@@ -45,10 +45,8 @@
 //! cannot be read.
 
 use dustsim_core::body::ParticleId;
-use dustsim_core::body::clumps::Clumps;
-use dustsim_core::body::{
-    NO_CLUMP, ParticleArrays, ParticleArraysError, ParticleSlices, Particles,
-};
+use dustsim_core::body::clumps::{ClumpArrays, ClumpSlices, Clumps};
+use dustsim_core::body::{NO_CLUMP, ParticleArrays, ParticleSlices, Particles};
 use dustsim_core::contact::impacts::{ENERGY_BINS, ImpactStatistics, KindImpacts, SPEED_BINS};
 use dustsim_core::material::MaterialId;
 use dustsim_core::math::{DQuat, DVec3};
@@ -240,9 +238,9 @@ pub fn read_checkpoint(path: &Path) -> Result<(WorldState, RunRecord), Checkpoin
             path: path.to_path_buf(),
             reason,
         },
-        DecodeError::Inconsistent(error) => CheckpointError::Inconsistent {
+        DecodeError::Inconsistent(reason) => CheckpointError::Inconsistent {
             path: path.to_path_buf(),
-            reason: error.to_string(),
+            reason,
         },
     })?;
     check_consistency(&state).map_err(|reason| CheckpointError::Inconsistent {
@@ -428,9 +426,9 @@ fn encode(state: &WorldState, record: &RunRecord) -> Vec<u8> {
 }
 
 fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
-    // Destructured, so that a field added to `WorldState` or `Particles` (whose every array
-    // `ParticleSlices` holds) fails to compile here instead of being silently left out of the
-    // format.
+    // Destructured, so that a field added to `WorldState`, `Particles` or `Clumps` (whose
+    // every array `ParticleSlices` and `ClumpSlices` hold) fails to compile here instead of
+    // being silently left out of the format.
     let WorldState {
         time,
         step_count,
@@ -465,7 +463,7 @@ fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
         clump_offset,
         next_id,
     } = particles.arrays();
-    let Clumps {
+    let ClumpSlices {
         position: clump_position,
         velocity: clump_velocity,
         orientation,
@@ -478,7 +476,7 @@ fn encode_payload(state: &WorldState, record: &RunRecord) -> Vec<u8> {
         torque: clump_torque,
         member_start,
         members,
-    } = clumps;
+    } = clumps.arrays();
     let mut out = Writer::default();
     out.string(&record.scenario);
     out.list(&record.inputs, |o, input| {
@@ -589,8 +587,8 @@ fn read_kind_impacts(r: &mut Reader<'_>) -> Result<KindImpacts, String> {
 enum DecodeError {
     /// The bytes are not the format: the reason as text.
     Malformed(String),
-    /// The bytes decode, but the particle arrays disagree in length.
-    Inconsistent(ParticleArraysError),
+    /// The bytes decode, but the particle or clump arrays disagree: the reason as text.
+    Inconsistent(String),
 }
 
 impl From<String> for DecodeError {
@@ -600,8 +598,8 @@ impl From<String> for DecodeError {
 }
 
 /// The inverse of [`encode_payload`] for format `version`; the reason when the bytes do not
-/// decode. The particle arrays are checked to agree in length last, after every byte has
-/// decoded (as the first of the consistency checks).
+/// decode. The particle arrays, then the clump arrays, are checked to agree last, after every
+/// byte has decoded (as the first of the consistency checks).
 fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord), DecodeError> {
     let mut r = Reader::new(payload);
     let scenario = r.string("scenario")?;
@@ -669,7 +667,7 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
     let mesh_slots = r.usize()?;
     let mesh_memory = r.list(8, Reader::f64)?;
     let clumps = if with_clumps {
-        Clumps {
+        ClumpArrays {
             position: r.list(24, Reader::vec3)?,
             velocity: r.list(24, Reader::vec3)?,
             orientation: r.list(32, |r| {
@@ -686,7 +684,7 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
             members: r.list(4, Reader::u32)?,
         }
     } else {
-        Clumps::default()
+        ClumpArrays::default()
     };
     let dropped_contacts = if version >= 4 {
         DroppedContacts {
@@ -720,7 +718,10 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
     if !r.rest().is_empty() {
         return Err(format!("{} unread bytes after the state", r.rest().len()).into());
     }
-    let particles = Particles::from_arrays(particles).map_err(DecodeError::Inconsistent)?;
+    let particles = Particles::from_arrays(particles)
+        .map_err(|error| DecodeError::Inconsistent(error.to_string()))?;
+    let clumps = Clumps::from_arrays(clumps)
+        .map_err(|error| DecodeError::Inconsistent(error.to_string()))?;
     let state = WorldState {
         time,
         step_count,
@@ -766,29 +767,33 @@ fn check_consistency(state: &WorldState) -> Result<(), String> {
         return Err(format!("{name} has {len} entries for {n} particles"));
     }
     let c = &state.clumps;
-    let n_clumps = c.position.len();
+    let n_clumps = c.len();
     let clump_lengths = [
-        ("clump velocity", c.velocity.len()),
-        ("clump orientation", c.orientation.len()),
-        ("clump angular_momentum", c.angular_momentum.len()),
-        ("clump angular_velocity", c.angular_velocity.len()),
-        ("clump inertia", c.inertia.len()),
-        ("clump mass", c.mass.len()),
-        ("clump density", c.density.len()),
-        ("clump force", c.force.len()),
-        ("clump torque", c.torque.len()),
-        ("clump member_start", c.member_start.len().saturating_sub(1)),
+        ("clump velocity", c.velocities().len()),
+        ("clump orientation", c.orientations().len()),
+        ("clump angular_momentum", c.angular_momenta().len()),
+        ("clump angular_velocity", c.angular_velocities().len()),
+        ("clump inertia", c.inertias().len()),
+        ("clump mass", c.masses().len()),
+        ("clump density", c.densities().len()),
+        ("clump force", c.forces().len()),
+        ("clump torque", c.torques().len()),
+        (
+            "clump member_start",
+            c.member_start().len().saturating_sub(1),
+        ),
     ];
     if let Some((name, len)) = clump_lengths.iter().find(|(_, len)| *len != n_clumps) {
         return Err(format!("{name} has {len} entries for {n_clumps} clumps"));
     }
-    if c.member_start.first() != Some(&0)
-        || c.member_start.windows(2).any(|w| w[0] > w[1])
-        || c.member_start.last().map(|&k| k as usize) != Some(c.members.len())
+    let (member_start, members) = (c.member_start(), c.members());
+    if member_start.first() != Some(&0)
+        || member_start.windows(2).any(|w| w[0] > w[1])
+        || member_start.last().map(|&k| k as usize) != Some(members.len())
     {
         return Err("clump member_start is not an ascending index of the members".into());
     }
-    if let Some(k) = c.members.iter().find(|&&k| k as usize >= n) {
+    if let Some(k) = members.iter().find(|&&k| k as usize >= n) {
         return Err(format!("clump member {k} is not a particle (< {n})"));
     }
     if let Some(k) = p

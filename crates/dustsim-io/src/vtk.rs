@@ -107,13 +107,13 @@ pub fn write_particles(
             let clump_id = |k: usize| clump(k).map_or(-1, |c| c as i64);
             write_data_array(out, "clump_id", 1, (0..n).map(clump_id))?;
             let quaternion = |k: usize| {
-                let q = clump(k).map_or(DQuat::IDENTITY, |c| clumps.orientation[c]);
+                let q = clump(k).map_or(DQuat::IDENTITY, |c| clumps.orientations()[c]);
                 [q.w, q.x, q.y, q.z]
             };
             write_data_array(out, "orientation", 4, (0..n).flat_map(quaternion))?;
             let axis = |k: usize| {
                 clump(k)
-                    .map_or(DVec3::ZERO, |c| clumps.orientation[c] * DVec3::X)
+                    .map_or(DVec3::ZERO, |c| clumps.orientations()[c] * DVec3::X)
                     .to_array()
             };
             write_data_array(out, "axis", 3, (0..n).flat_map(axis))?;

@@ -1,7 +1,7 @@
 //! Checkpoint files: bit-exact round trips, resuming from a file, and every kind of damaged file
 //! rejected with its own error and without a panic.
 
-use dustsim_core::body::clumps::Clumps;
+use dustsim_core::body::clumps::{ClumpArrays, Clumps};
 use dustsim_core::body::{NO_CLUMP, ParticleArrays, ParticleId, Particles};
 use dustsim_core::contact::impacts::{
     ENERGY_BINS, ImpactStatistics, KindImpacts, SPEED_BINS, energy_bin, speed_bin,
@@ -92,14 +92,14 @@ fn assert_bitwise_equal(a: &WorldState, b: &WorldState) {
     assert_eq!(p.clumps(), q.clumps());
     assert_eq!(bits3(p.clump_offsets()), bits3(q.clump_offsets()));
     let (c, d) = (&a.clumps, &b.clumps);
-    assert_eq!(bits3(&c.position), bits3(&d.position));
-    assert_eq!(bits3(&c.angular_momentum), bits3(&d.angular_momentum));
+    assert_eq!(bits3(c.positions()), bits3(d.positions()));
+    assert_eq!(bits3(c.angular_momenta()), bits3(d.angular_momenta()));
     let quat_bits = |q: &[DQuat]| -> Vec<u64> {
         q.iter()
             .flat_map(|x| x.to_array().map(f64::to_bits))
             .collect()
     };
-    assert_eq!(quat_bits(&c.orientation), quat_bits(&d.orientation));
+    assert_eq!(quat_bits(c.orientations()), quat_bits(d.orientations()));
     assert_eq!(c, d);
 }
 
@@ -128,7 +128,7 @@ fn small_state() -> WorldState {
             next_id: ParticleId(12),
         })
         .expect("one entry per particle in every array"),
-        clumps: Clumps {
+        clumps: Clumps::from_arrays(ClumpArrays {
             position: vec![v(1.0, 2.0, 3.0)],
             velocity: vec![v(0.1, 0.0, -0.2)],
             orientation: vec![DQuat::from_xyzw(0.0, 0.6, 0.0, 0.8)],
@@ -141,7 +141,8 @@ fn small_state() -> WorldState {
             torque: vec![v(1e-8, 0.0, 0.0)],
             member_start: vec![0, 2],
             members: vec![1, 2],
-        },
+        })
+        .expect("one entry per clump in every array"),
         history_words: 2,
         pairs: vec![[0, 1], [1, 2]],
         pair_history: vec![1e-7, -2e-7, f64::EPSILON, 0.0],

@@ -177,10 +177,10 @@ fn clump_shapes_build_as_rigid_pellets_at_random_orientations() {
     let clumps = world.clumps();
     assert_eq!(clumps.len(), expected);
     assert_eq!(world.particles().len(), 4 * expected);
-    assert!(clumps.mass.iter().all(|m| (m - 47e-6).abs() < 1e-12));
+    assert!(clumps.masses().iter().all(|m| (m - 47e-6).abs() < 1e-12));
     // Orientations differ: the long axes point every way.
     let axes: Vec<_> = clumps
-        .orientation
+        .orientations()
         .iter()
         .map(|q| *q * dustsim_core::math::DVec3::X)
         .collect();

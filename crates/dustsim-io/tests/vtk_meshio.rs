@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use dustsim_core::body::NO_CLUMP;
-use dustsim_core::body::clumps::Clumps;
+use dustsim_core::body::clumps::{ClumpArrays, Clumps};
 use dustsim_core::body::{Particles, SphereSpec};
 use dustsim_core::math::{DQuat, DVec3};
 use dustsim_core::wall::WallShape;
@@ -134,14 +134,25 @@ fn particles_read_back_by_meshio_are_exact() {
     let dir = scratch_dir("particles");
     let plain = dir.join("plain.vtu");
     let clumped = dir.join("clumped.vtu");
-    let clumps = Clumps {
+    // Two clumps, only their orientations matter here: clump 0 holds sphere 2, clump 1 sphere 1.
+    let clumps = Clumps::from_arrays(ClumpArrays {
         position: vec![DVec3::ZERO; 2],
+        velocity: vec![DVec3::ZERO; 2],
         orientation: vec![
             DQuat::from_axis_angle(DVec3::Z, 0.7),
             DQuat::from_axis_angle(DVec3::new(0.6, 0.0, 0.8), -2.0),
         ],
-        ..Clumps::default()
-    };
+        angular_momentum: vec![DVec3::ZERO; 2],
+        angular_velocity: vec![DVec3::ZERO; 2],
+        inertia: vec![DVec3::ZERO; 2],
+        mass: vec![0.0; 2],
+        density: vec![0.0; 2],
+        force: vec![DVec3::ZERO; 2],
+        torque: vec![DVec3::ZERO; 2],
+        member_start: vec![0, 1, 2],
+        members: vec![2, 1],
+    })
+    .unwrap();
     write_particles(&plain, &particles, &Clumps::default()).expect("write without clumps");
     let with_clumps = |clump: Vec<u32>| {
         let mut arrays = particles.clone().into_arrays();
@@ -189,8 +200,8 @@ fn particles_read_back_by_meshio_are_exact() {
     assert_eq!(integers(&clumped["clump_id"]), [-1, 1, 0]);
     let per_sphere = [
         DQuat::IDENTITY,
-        clumps.orientation[1],
-        clumps.orientation[0],
+        clumps.orientations()[1],
+        clumps.orientations()[0],
     ];
     let wxyz: Vec<f64> = per_sphere
         .iter()
@@ -199,8 +210,8 @@ fn particles_read_back_by_meshio_are_exact() {
     assert_eq!(numbers(&clumped["orientation"]), wxyz);
     let axes: Vec<f64> = [
         DVec3::ZERO,
-        clumps.orientation[1] * DVec3::X,
-        clumps.orientation[0] * DVec3::X,
+        clumps.orientations()[1] * DVec3::X,
+        clumps.orientations()[0] * DVec3::X,
     ]
     .iter()
     .flat_map(|a| a.to_array())

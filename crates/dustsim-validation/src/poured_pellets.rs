@@ -165,7 +165,7 @@ fn measure<L: ForceLaw>(
     kinetic_ratio: f64,
 ) -> PouredPellets {
     let c = world.clumps();
-    let centres = &c.position;
+    let centres = c.positions();
     let escaped = centres
         .iter()
         .filter(|x| x.truncate().length() > CYLINDER_RADIUS || x.z < 0.0 || x.z > CYLINDER_HEIGHT)

@@ -259,7 +259,7 @@ fn clump_spin_down<R: RollingModel>(rolling: R) -> (f64, f64, f64) {
     while world.time() < 0.02 {
         world.step().unwrap();
     }
-    let w = world.clumps().angular_velocity[0];
+    let w = world.clumps().angular_velocities()[0];
     assert!(w.x.abs() < 1e-6 * W0 && w.y.abs() < 1e-6 * W0, "{w:?}");
     let measured = (W0 - w.z) / world.time();
     let member_lever = mu_r * (r - overlap) * mass * g / inertia;

@@ -133,9 +133,9 @@ impl Bodies {
                     });
                 }
                 Some(Body::Clump(c)) => {
-                    let m = clumps.mass[c];
+                    let m = clumps.masses()[c];
                     mass.push(m);
-                    size.push((6.0 * m / (clumps.density[c] * std::f64::consts::PI)).cbrt());
+                    size.push((6.0 * m / (clumps.densities()[c] * std::f64::consts::PI)).cbrt());
                     slot.get_or_insert_with(|| {
                         let mut members: Vec<(ParticleId, [f64; 4])> = clumps
                             .members_of(c)
@@ -227,10 +227,10 @@ impl Bodies {
                 p.angular_velocities()[k],
             ),
             Some(Body::Clump(c)) => (
-                clumps.position[c],
-                clumps.velocity[c],
-                clumps.orientation[c],
-                clumps.angular_velocity[c],
+                clumps.positions()[c],
+                clumps.velocities()[c],
+                clumps.orientations()[c],
+                clumps.angular_velocities()[c],
             ),
             None => (
                 DVec3::NAN,

@@ -36,8 +36,42 @@ const MIN_LEN: usize = crate::integrate::clumps::CLUMP_GRAIN;
 /// The state of all clumps, one array per quantity. A clump's index is its place in creation
 /// order among the clumps that remain (clumps are never reordered; a removal,
 /// [`crate::pipeline::removal`], renumbers those after it).
+///
+/// The arrays are the engine's: code outside it reads them through the accessors (slices, one
+/// entry per clump, `member_start` one more) and builds a whole set with
+/// [`Clumps::from_arrays`], which checks that they agree.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Clumps {
+    /// Centres of mass, m.
+    pub(crate) position: Vec<DVec3>,
+    /// Velocities of the centres of mass, m/s.
+    pub(crate) velocity: Vec<DVec3>,
+    /// Orientations: unit quaternions taking the body (principal) frame to the world frame.
+    pub(crate) orientation: Vec<DQuat>,
+    /// Angular momenta in the body frame, kg m^2/s.
+    pub(crate) angular_momentum: Vec<DVec3>,
+    /// Angular velocities in the world frame, rad/s (kept equal to q (pi / I)).
+    pub(crate) angular_velocity: Vec<DVec3>,
+    /// Principal moments of inertia, kg m^2.
+    pub(crate) inertia: Vec<DVec3>,
+    /// Masses, kg.
+    pub(crate) mass: Vec<f64>,
+    /// Densities the masses were computed with, kg/m^3 (for the Rayleigh time of the members).
+    pub(crate) density: Vec<f64>,
+    /// Total force of the last evaluation, gravity included, N.
+    pub(crate) force: Vec<DVec3>,
+    /// Total torque about the centre of mass of the last evaluation, N m.
+    pub(crate) torque: Vec<DVec3>,
+    /// Clump c's members are `members[member_start[c]..member_start[c + 1]]`.
+    pub(crate) member_start: Vec<u32>,
+    /// Particle indices of the members, clump by clump, ascending within a clump.
+    pub(crate) members: Vec<u32>,
+}
+
+/// Every array of [`Clumps`], owned and unchecked: what [`Clumps::from_arrays`] checks and
+/// takes, and what [`Clumps::into_arrays`] gives back. Units as in the accessors of [`Clumps`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClumpArrays {
     /// Centres of mass, m.
     pub position: Vec<DVec3>,
     /// Velocities of the centres of mass, m/s.
@@ -46,13 +80,13 @@ pub struct Clumps {
     pub orientation: Vec<DQuat>,
     /// Angular momenta in the body frame, kg m^2/s.
     pub angular_momentum: Vec<DVec3>,
-    /// Angular velocities in the world frame, rad/s (kept equal to q (pi / I)).
+    /// Angular velocities in the world frame, rad/s.
     pub angular_velocity: Vec<DVec3>,
     /// Principal moments of inertia, kg m^2.
     pub inertia: Vec<DVec3>,
     /// Masses, kg.
     pub mass: Vec<f64>,
-    /// Densities the masses were computed with, kg/m^3 (for the Rayleigh time of the members).
+    /// Densities the masses were computed with, kg/m^3.
     pub density: Vec<f64>,
     /// Total force of the last evaluation, gravity included, N.
     pub force: Vec<DVec3>,
@@ -60,8 +94,72 @@ pub struct Clumps {
     pub torque: Vec<DVec3>,
     /// Clump c's members are `members[member_start[c]..member_start[c + 1]]`.
     pub member_start: Vec<u32>,
-    /// Particle indices of the members, clump by clump, ascending within a clump.
+    /// Particle indices of the members, clump by clump.
     pub members: Vec<u32>,
+}
+
+impl Default for ClumpArrays {
+    /// The arrays of no clumps (`member_start` = `[0]`).
+    fn default() -> Self {
+        Clumps::default().into_arrays()
+    }
+}
+
+/// Every array of [`Clumps`] by reference ([`Clumps::arrays`]), for code that must see them
+/// all, such as a checkpoint's encoder. Units as in the accessors of [`Clumps`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClumpSlices<'a> {
+    /// Centres of mass, m.
+    pub position: &'a [DVec3],
+    /// Velocities of the centres of mass, m/s.
+    pub velocity: &'a [DVec3],
+    /// Orientations: unit quaternions taking the body (principal) frame to the world frame.
+    pub orientation: &'a [DQuat],
+    /// Angular momenta in the body frame, kg m^2/s.
+    pub angular_momentum: &'a [DVec3],
+    /// Angular velocities in the world frame, rad/s.
+    pub angular_velocity: &'a [DVec3],
+    /// Principal moments of inertia, kg m^2.
+    pub inertia: &'a [DVec3],
+    /// Masses, kg.
+    pub mass: &'a [f64],
+    /// Densities the masses were computed with, kg/m^3.
+    pub density: &'a [f64],
+    /// Total force of the last evaluation, gravity included, N.
+    pub force: &'a [DVec3],
+    /// Total torque about the centre of mass of the last evaluation, N m.
+    pub torque: &'a [DVec3],
+    /// Clump c's members are `members[member_start[c]..member_start[c + 1]]`.
+    pub member_start: &'a [u32],
+    /// Particle indices of the members, clump by clump.
+    pub members: &'a [u32],
+}
+
+/// Arrays given to [`Clumps::from_arrays`] that do not make a set of clumps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum ClumpArraysError {
+    /// A per-clump array whose length differs from the positions' (the first such).
+    #[error("clump {array} has {len} entries for {clumps} clumps")]
+    Length {
+        /// The array's name (`velocity`, `inertia`, ...).
+        array: &'static str,
+        /// Its length.
+        len: usize,
+        /// The number of clumps: the length of the positions.
+        clumps: usize,
+    },
+    /// `member_start` does not have one entry more than there are clumps.
+    #[error("clump member_start has {len} entries for {clumps} clumps (one more expected)")]
+    MemberStartLength {
+        /// Its length.
+        len: usize,
+        /// The number of clumps: the length of the positions.
+        clumps: usize,
+    },
+    /// `member_start` does not start at 0, decreases somewhere or does not end at the number
+    /// of members.
+    #[error("clump member_start is not an ascending index of the members")]
+    MemberStart,
 }
 
 impl Default for Clumps {
@@ -147,6 +245,194 @@ impl Clumps {
     /// True when there are no clumps.
     pub fn is_empty(&self) -> bool {
         self.position.is_empty()
+    }
+
+    /// Clumps from their arrays, when every per-clump array has one entry per position and
+    /// `member_start` is an index of the members (one entry more than there are clumps, from 0,
+    /// non-decreasing, ending at the number of members); the first fault otherwise (the arrays
+    /// in the order velocity, orientation, angular_momentum, angular_velocity, inertia, mass,
+    /// density, force, torque, then `member_start`'s length, then its entries).
+    pub fn from_arrays(arrays: ClumpArrays) -> Result<Self, ClumpArraysError> {
+        let ClumpArrays {
+            position,
+            velocity,
+            orientation,
+            angular_momentum,
+            angular_velocity,
+            inertia,
+            mass,
+            density,
+            force,
+            torque,
+            member_start,
+            members,
+        } = arrays;
+        let clumps = position.len();
+        let lengths = [
+            ("velocity", velocity.len()),
+            ("orientation", orientation.len()),
+            ("angular_momentum", angular_momentum.len()),
+            ("angular_velocity", angular_velocity.len()),
+            ("inertia", inertia.len()),
+            ("mass", mass.len()),
+            ("density", density.len()),
+            ("force", force.len()),
+            ("torque", torque.len()),
+        ];
+        if let Some(&(array, len)) = lengths.iter().find(|(_, len)| *len != clumps) {
+            return Err(ClumpArraysError::Length { array, len, clumps });
+        }
+        if member_start.len() != clumps + 1 {
+            return Err(ClumpArraysError::MemberStartLength {
+                len: member_start.len(),
+                clumps,
+            });
+        }
+        if member_start.first() != Some(&0)
+            || member_start.windows(2).any(|w| w[0] > w[1])
+            || member_start.last().map(|&k| k as usize) != Some(members.len())
+        {
+            return Err(ClumpArraysError::MemberStart);
+        }
+        Ok(Self {
+            position,
+            velocity,
+            orientation,
+            angular_momentum,
+            angular_velocity,
+            inertia,
+            mass,
+            density,
+            force,
+            torque,
+            member_start,
+            members,
+        })
+    }
+
+    /// The arrays, given back (the inverse of [`Clumps::from_arrays`]).
+    pub fn into_arrays(self) -> ClumpArrays {
+        let Self {
+            position,
+            velocity,
+            orientation,
+            angular_momentum,
+            angular_velocity,
+            inertia,
+            mass,
+            density,
+            force,
+            torque,
+            member_start,
+            members,
+        } = self;
+        ClumpArrays {
+            position,
+            velocity,
+            orientation,
+            angular_momentum,
+            angular_velocity,
+            inertia,
+            mass,
+            density,
+            force,
+            torque,
+            member_start,
+            members,
+        }
+    }
+
+    /// Every array by reference.
+    pub fn arrays(&self) -> ClumpSlices<'_> {
+        ClumpSlices {
+            position: &self.position,
+            velocity: &self.velocity,
+            orientation: &self.orientation,
+            angular_momentum: &self.angular_momentum,
+            angular_velocity: &self.angular_velocity,
+            inertia: &self.inertia,
+            mass: &self.mass,
+            density: &self.density,
+            force: &self.force,
+            torque: &self.torque,
+            member_start: &self.member_start,
+            members: &self.members,
+        }
+    }
+
+    /// Centres of mass, m, per clump.
+    #[inline]
+    pub fn positions(&self) -> &[DVec3] {
+        &self.position
+    }
+
+    /// Velocities of the centres of mass, m/s, per clump.
+    #[inline]
+    pub fn velocities(&self) -> &[DVec3] {
+        &self.velocity
+    }
+
+    /// Orientations, per clump: unit quaternions (dimensionless) taking the body (principal)
+    /// frame to the world frame.
+    #[inline]
+    pub fn orientations(&self) -> &[DQuat] {
+        &self.orientation
+    }
+
+    /// Angular momenta in the body frame, kg m^2/s, per clump.
+    #[inline]
+    pub fn angular_momenta(&self) -> &[DVec3] {
+        &self.angular_momentum
+    }
+
+    /// Angular velocities in the world frame, rad/s, per clump (q (pi / I)).
+    #[inline]
+    pub fn angular_velocities(&self) -> &[DVec3] {
+        &self.angular_velocity
+    }
+
+    /// Principal moments of inertia, kg m^2, per clump.
+    #[inline]
+    pub fn inertias(&self) -> &[DVec3] {
+        &self.inertia
+    }
+
+    /// Masses, kg, per clump.
+    #[inline]
+    pub fn masses(&self) -> &[f64] {
+        &self.mass
+    }
+
+    /// Densities the masses were computed with, kg/m^3, per clump.
+    #[inline]
+    pub fn densities(&self) -> &[f64] {
+        &self.density
+    }
+
+    /// Total force on each clump in the last evaluation, gravity included, N.
+    #[inline]
+    pub fn forces(&self) -> &[DVec3] {
+        &self.force
+    }
+
+    /// Total torque on each clump about its centre of mass in the last evaluation, N m.
+    #[inline]
+    pub fn torques(&self) -> &[DVec3] {
+        &self.torque
+    }
+
+    /// Where each clump's members start in [`Clumps::members`] (indices, no unit), one entry
+    /// more than there are clumps: clump c's members are
+    /// `members[member_start[c]..member_start[c + 1]]`.
+    #[inline]
+    pub fn member_start(&self) -> &[u32] {
+        &self.member_start
+    }
+
+    /// Particle indices (no unit) of the members, clump by clump, ascending within a clump.
+    #[inline]
+    pub fn members(&self) -> &[u32] {
+        &self.members
     }
 
     /// Adds a clump whose members are the particles `members` (ascending); returns its index.
@@ -260,5 +546,100 @@ impl Clumps {
                     + self.orientation[c] * self.angular_momentum[c]
             })
             .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn two_clumps() -> Clumps {
+        let mut clumps = Clumps::default();
+        for (x, members) in [(0.0, &[0u32, 1][..]), (0.01, &[2u32][..])] {
+            let state = ClumpState {
+                position: DVec3::new(x, 0.0, 0.0),
+                velocity: DVec3::new(0.0, 0.0, -1.0),
+                orientation: DQuat::IDENTITY,
+                angular_velocity: DVec3::new(0.0, 1.0, 0.0),
+                mass: 1e-6,
+                inertia: DVec3::new(1e-12, 2e-12, 3e-12),
+                density: 950.0,
+            };
+            clumps.push(state, members);
+        }
+        clumps
+    }
+
+    #[test]
+    fn arrays_round_trip_and_a_short_one_or_a_bad_member_start_is_named() {
+        let clumps = two_clumps();
+        let arrays = clumps.clone().into_arrays();
+        assert_eq!(arrays.member_start, [0, 2, 3]);
+        assert_eq!(Clumps::from_arrays(arrays.clone()), Ok(clumps.clone()));
+        assert_eq!(clumps.arrays().inertia, clumps.inertias());
+        assert_eq!(clumps.arrays().member_start, clumps.member_start());
+        assert_eq!(
+            Clumps::from_arrays(ClumpArrays::default()),
+            Ok(Clumps::default())
+        );
+
+        type Shorten = fn(&mut ClumpArrays);
+        let shorten: [(&str, Shorten); 9] = [
+            ("velocity", |a| a.velocity.truncate(1)),
+            ("orientation", |a| a.orientation.truncate(1)),
+            ("angular_momentum", |a| a.angular_momentum.truncate(1)),
+            ("angular_velocity", |a| a.angular_velocity.truncate(1)),
+            ("inertia", |a| a.inertia.truncate(1)),
+            ("mass", |a| a.mass.truncate(1)),
+            ("density", |a| a.density.truncate(1)),
+            ("force", |a| a.force.truncate(1)),
+            ("torque", |a| a.torque.truncate(1)),
+        ];
+        for (name, shorten) in shorten {
+            let mut short = arrays.clone();
+            shorten(&mut short);
+            assert_eq!(
+                Clumps::from_arrays(short),
+                Err(ClumpArraysError::Length {
+                    array: name,
+                    len: 1,
+                    clumps: 2,
+                })
+            );
+        }
+        let mut no_positions = arrays.clone();
+        no_positions.position.clear();
+        let error = Clumps::from_arrays(no_positions).unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "clump velocity has 2 entries for 0 clumps"
+        );
+
+        let mut short_start = arrays.clone();
+        short_start.member_start.truncate(2);
+        assert_eq!(
+            Clumps::from_arrays(short_start),
+            Err(ClumpArraysError::MemberStartLength { len: 2, clumps: 2 })
+        );
+        let with_start = |member_start: Vec<u32>| {
+            let mut a = arrays.clone();
+            a.member_start = member_start;
+            Clumps::from_arrays(a)
+        };
+        // Not from 0, decreasing, not ending at the number of members (3).
+        for bad in [vec![1, 2, 3], vec![0, 4, 3], vec![0, 2, 2], vec![0, 2, 4]] {
+            let error = with_start(bad).unwrap_err();
+            assert_eq!(error, ClumpArraysError::MemberStart);
+            assert_eq!(
+                error.to_string(),
+                "clump member_start is not an ascending index of the members"
+            );
+        }
+        let mut no_members = arrays;
+        no_members.members.pop();
+        assert_eq!(
+            Clumps::from_arrays(no_members),
+            Err(ClumpArraysError::MemberStart)
+        );
     }
 }
