@@ -743,56 +743,16 @@ fn decode_payload(payload: &[u8], version: u32) -> Result<(WorldState, RunRecord
     Ok((state, record))
 }
 
-/// Checks that every particle array has one entry per particle, that the histories have the
-/// sizes `history_words` and `wall_slots` give, and that the pairs are ascending with
-/// `i < j < n`; the reason as text otherwise.
+/// Checks what the particles and clumps themselves cannot (their own arrays agree in length by
+/// construction: `Particles::from_arrays`, `Clumps::from_arrays`): that the clumps' members are
+/// particles and the particles' clumps are clumps, that the histories have the sizes
+/// `history_words` and `wall_slots` give, and that the pairs are ascending with `i < j < n`;
+/// the reason as text otherwise.
 fn check_consistency(state: &WorldState) -> Result<(), String> {
     let p = &state.particles;
     let n = p.len();
-    let lengths = [
-        ("id", p.ids().len()),
-        ("velocity", p.velocities().len()),
-        ("angular_velocity", p.angular_velocities().len()),
-        ("force", p.forces().len()),
-        ("torque", p.torques().len()),
-        ("radius", p.radii().len()),
-        ("mass", p.masses().len()),
-        ("inverse_mass", p.inverse_masses().len()),
-        ("inverse_inertia", p.inverse_inertias().len()),
-        ("material", p.materials().len()),
-        ("clump", p.clumps().len()),
-        ("clump_offset", p.clump_offsets().len()),
-    ];
-    if let Some((name, len)) = lengths.iter().find(|(_, len)| *len != n) {
-        return Err(format!("{name} has {len} entries for {n} particles"));
-    }
-    let c = &state.clumps;
-    let n_clumps = c.len();
-    let clump_lengths = [
-        ("clump velocity", c.velocities().len()),
-        ("clump orientation", c.orientations().len()),
-        ("clump angular_momentum", c.angular_momenta().len()),
-        ("clump angular_velocity", c.angular_velocities().len()),
-        ("clump inertia", c.inertias().len()),
-        ("clump mass", c.masses().len()),
-        ("clump density", c.densities().len()),
-        ("clump force", c.forces().len()),
-        ("clump torque", c.torques().len()),
-        (
-            "clump member_start",
-            c.member_start().len().saturating_sub(1),
-        ),
-    ];
-    if let Some((name, len)) = clump_lengths.iter().find(|(_, len)| *len != n_clumps) {
-        return Err(format!("{name} has {len} entries for {n_clumps} clumps"));
-    }
-    let (member_start, members) = (c.member_start(), c.members());
-    if member_start.first() != Some(&0)
-        || member_start.windows(2).any(|w| w[0] > w[1])
-        || member_start.last().map(|&k| k as usize) != Some(members.len())
-    {
-        return Err("clump member_start is not an ascending index of the members".into());
-    }
+    let n_clumps = state.clumps.len();
+    let members = state.clumps.members();
     if let Some(k) = members.iter().find(|&&k| k as usize >= n) {
         return Err(format!("clump member {k} is not a particle (< {n})"));
     }
