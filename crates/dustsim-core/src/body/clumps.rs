@@ -30,12 +30,13 @@ use super::{NO_CLUMP, Particles};
 use crate::material::MaterialId;
 use crate::math::{DQuat, DVec3};
 
-/// Clumps per parallel work item.
-const MIN_LEN: usize = crate::integrate::clumps::CLUMP_GRAIN;
+/// Clumps per parallel work item (of the force sums outside the time step).
+const MIN_LEN: usize = 64;
 
-/// The state of all clumps, one array per quantity. A clump's index is its place in creation
-/// order among the clumps that remain (clumps are never reordered; a removal,
-/// [`crate::pipeline::removal`], renumbers those after it).
+/// The state of all clumps, one array per quantity. Clumps are numbered in the order of their
+/// member spheres, which are consecutive particles: in creation order, until
+/// [`crate::pipeline::World::sort_particles_spatially`] reorders the particles (and the clumps
+/// with them); a removal, [`crate::pipeline::removal`], renumbers those after it.
 ///
 /// The arrays are the engine's: code outside it reads them through the accessors (slices, one
 /// entry per clump, `member_start` one more) and builds a whole set with
@@ -486,7 +487,9 @@ impl Clumps {
 
     /// Sums the forces and torques of each clump's members (from the last evaluation, in
     /// `p.force` and `p.torque`) into the clump's force and torque about its centre of mass,
-    /// and adds gravity `gravity` (m/s^2) on the clump's mass.
+    /// and adds gravity `gravity` (m/s^2) on the clump's mass ([`load_from_members`]). The
+    /// time step does this in its second half-kick ([`crate::integrate::kick`]); this is for an
+    /// evaluation without a kick.
     pub(crate) fn gather_forces(&mut self, p: &Particles, gravity: DVec3) {
         let (member_start, members) = (&self.member_start, &self.members);
         (
@@ -499,16 +502,67 @@ impl Clumps {
             .enumerate()
             .with_min_len(MIN_LEN)
             .for_each(|(c, (f, t, x, m))| {
-                let mut force = *m * gravity;
-                let mut torque = DVec3::ZERO;
-                for &k in &members[member_start[c] as usize..member_start[c + 1] as usize] {
-                    let k = k as usize;
-                    force += p.force[k];
-                    torque += (p.position[k] - *x).cross(p.force[k]) + p.torque[k];
-                }
-                *f = force;
-                *t = torque;
+                let of_c = &members[member_start[c] as usize..member_start[c + 1] as usize];
+                (*f, *t) = load_from_members(*m, *x, of_c, MemberLoads::of(p), gravity);
             });
+    }
+
+    /// Whether every clump's members are consecutive particles and the clumps follow the order
+    /// of their members (clump c's before clump c + 1's), with at least one member each: what
+    /// the integration's single pass over the bodies needs ([`crate::integrate::body_pieces`]).
+    /// Clumps made by [`crate::pipeline::World::add_clump`] are, and stay so through removals
+    /// and [`Clumps::order_by_members`] after a reordering of the particles.
+    pub(crate) fn in_member_order(&self) -> bool {
+        let mut next = 0;
+        for c in 0..self.len() {
+            let m = self.members_of(c);
+            let Some(&first) = m.first() else {
+                return false;
+            };
+            if first < next || m.windows(2).any(|w| w[1] != w[0] + 1) {
+                return false;
+            }
+            next = first + m.len() as u32;
+        }
+        true
+    }
+
+    /// Renumbers the clumps in the order of their first members, with `clump_of` (each
+    /// particle's clump, [`NO_CLUMP`] for a free sphere) renumbered alike. Every clump must
+    /// have a member.
+    pub(crate) fn order_by_members(&mut self, clump_of: &mut [u32]) {
+        let first = |c: usize| {
+            self.members
+                .get(self.member_start[c] as usize)
+                .copied()
+                .unwrap_or(u32::MAX)
+        };
+        let mut order: Vec<usize> = (0..self.len()).collect();
+        order.sort_by_key(|&c| first(c));
+        if order.iter().enumerate().all(|(new, &old)| new == old) {
+            return;
+        }
+        let mut new_index = vec![0u32; self.len()];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old] = new as u32;
+        }
+        fn permute<T: Copy>(v: &mut Vec<T>, order: &[usize]) {
+            *v = order.iter().map(|&k| v[k]).collect();
+        }
+        permute(&mut self.position, &order);
+        permute(&mut self.velocity, &order);
+        permute(&mut self.orientation, &order);
+        permute(&mut self.angular_momentum, &order);
+        permute(&mut self.angular_velocity, &order);
+        permute(&mut self.inertia, &order);
+        permute(&mut self.mass, &order);
+        permute(&mut self.density, &order);
+        permute(&mut self.force, &order);
+        permute(&mut self.torque, &order);
+        for c in clump_of.iter_mut().filter(|c| **c != NO_CLUMP) {
+            *c = new_index[*c as usize];
+        }
+        self.rebuild_members(clump_of);
     }
 
     /// Translational kinetic energy of the clumps, J.
@@ -549,6 +603,48 @@ impl Clumps {
     }
 }
 
+/// What [`load_from_members`] reads of the particles: every particle's centre (m), force (N)
+/// and torque about its centre (N m).
+#[derive(Clone, Copy)]
+pub(crate) struct MemberLoads<'a> {
+    pub position: &'a [DVec3],
+    pub force: &'a [DVec3],
+    pub torque: &'a [DVec3],
+}
+
+impl<'a> MemberLoads<'a> {
+    /// The loads of `p`'s particles.
+    pub(crate) fn of(p: &'a Particles) -> Self {
+        Self {
+            position: &p.position,
+            force: &p.force,
+            torque: &p.torque,
+        }
+    }
+}
+
+/// The force (N) and torque about the centre of mass `centre` (m, N m) of a clump of mass
+/// `mass` (kg) from its `members` (particle indices, in member order): its weight under
+/// `gravity` (m/s^2) plus each member's force, and each member's lever arm crossed with its
+/// force plus its own torque, summed in member order.
+#[inline(always)]
+pub(crate) fn load_from_members(
+    mass: f64,
+    centre: DVec3,
+    members: &[u32],
+    p: MemberLoads<'_>,
+    gravity: DVec3,
+) -> (DVec3, DVec3) {
+    let mut force = mass * gravity;
+    let mut torque = DVec3::ZERO;
+    for &k in members {
+        let k = k as usize;
+        force += p.force[k];
+        torque += (p.position[k] - centre).cross(p.force[k]) + p.torque[k];
+    }
+    (force, torque)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -568,6 +664,30 @@ mod tests {
             clumps.push(state, members);
         }
         clumps
+    }
+
+    #[test]
+    fn clumps_are_renumbered_in_the_order_of_their_members() {
+        // Clump 0 holds particles 0 and 1, clump 1 particle 2: in member order.
+        let mut clumps = two_clumps();
+        assert!(clumps.in_member_order());
+        // The particles reordered (as by a spatial sort): clump 1's member now comes first,
+        // then a free sphere, then clump 0's members.
+        let mut clump_of = vec![1, NO_CLUMP, 0, 0];
+        clumps.rebuild_members(&clump_of);
+        assert!(!clumps.in_member_order());
+        let x1 = clumps.position[1];
+        clumps.order_by_members(&mut clump_of);
+        assert!(clumps.in_member_order());
+        assert_eq!(clump_of, [0, NO_CLUMP, 1, 1]);
+        assert_eq!(clumps.position[0], x1, "the state moves with its clump");
+        assert_eq!(clumps.members_of(0), [0]);
+        assert_eq!(clumps.members_of(1), [2, 3]);
+        // Members that are not consecutive particles cannot be put in order.
+        let mut split = vec![0, 1, 0];
+        clumps.rebuild_members(&split);
+        clumps.order_by_members(&mut split);
+        assert!(!clumps.in_member_order());
     }
 
     #[test]

@@ -1,67 +1,55 @@
-//! Velocity Verlet of rigid clumps: translation of the centre of mass as for a sphere, rotation
-//! by the symmetric splitting of [`super::rigid`] (half-kick of the body-frame angular
-//! momentum, free rotation, half-kick). In parallel over clumps; each clump's update is its own,
-//! so results do not depend on the thread count.
-
-use rayon::prelude::*;
+//! Velocity Verlet of one rigid clump: translation of the centre of mass as for a sphere,
+//! rotation by the symmetric splitting of [`super::rigid`] (half-kick of the body-frame angular
+//! momentum, free rotation, half-kick). [`super::kick_drift`] and [`super::kick`] call these for
+//! each clump, in the pass that then places or moves its members; each clump's update is its
+//! own, so results do not depend on the thread count.
 
 use super::rigid;
-use crate::body::clumps::Clumps;
 use crate::body::rigid_body;
-use crate::math::is_finite;
+use crate::math::{DQuat, DVec3, is_finite};
 
-/// Clumps per parallel work item (a rotation costs about as much as integrating ten spheres).
-pub(crate) const CLUMP_GRAIN: usize = 64;
-
-/// First half-kick with the last forces and torques, drift of the centres of mass and
-/// free rotation over `dt` (s). Returns false when some state is no longer finite.
-pub fn kick_drift(clumps: &mut Clumps, dt: f64) -> bool {
-    let half = 0.5 * dt;
-    (
-        clumps.position.par_iter_mut(),
-        clumps.velocity.par_iter_mut(),
-        clumps.orientation.par_iter_mut(),
-        clumps.angular_momentum.par_iter_mut(),
-        clumps.angular_velocity.par_iter_mut(),
-        clumps.inertia.par_iter(),
-        clumps.mass.par_iter(),
-        (clumps.force.par_iter(), clumps.torque.par_iter()),
-    )
-        .into_par_iter()
-        .with_min_len(CLUMP_GRAIN)
-        .map(|(x, v, q, pi, w, inertia, m, (f, t))| {
-            *v += (half / *m) * *f;
-            rigid::half_kick(*q, pi, *t, dt);
-            *x += dt * *v;
-            let rate = inertia.recip();
-            rigid::free_rotation_with_rates(q, pi, rate, dt);
-            *w = *q * (*pi * rate);
-            is_finite(*x) && is_finite(*v) && is_finite(*w)
-        })
-        .reduce(|| true, |a, b| a && b)
+/// The state of one clump that its integration changes or reads (units as in
+/// [`crate::body::clumps::Clumps`]).
+pub(crate) struct ClumpMotion<'a> {
+    /// Centre of mass, m.
+    pub position: &'a mut DVec3,
+    /// Velocity of the centre of mass, m/s.
+    pub velocity: &'a mut DVec3,
+    /// Orientation (body -> world).
+    pub orientation: &'a mut DQuat,
+    /// Angular momentum in the body frame, kg m^2/s.
+    pub angular_momentum: &'a mut DVec3,
+    /// Angular velocity in the world frame, rad/s.
+    pub angular_velocity: &'a mut DVec3,
+    /// Principal moments of inertia, kg m^2.
+    pub inertia: DVec3,
+    /// Mass, kg.
+    pub mass: f64,
 }
 
-/// Second half-kick over `dt` (s) with the new forces and torques. Returns false when some
-/// velocity is no longer finite.
-pub fn kick(clumps: &mut Clumps, dt: f64) -> bool {
+/// First half-kick with the force `force` (N) and torque `torque` (N m) of the last
+/// evaluation, drift of the centre of mass and free rotation over `dt` (s). Returns false when
+/// the position, velocity or angular velocity is no longer finite.
+#[inline(always)]
+pub(crate) fn kick_drift(c: ClumpMotion<'_>, force: DVec3, torque: DVec3, dt: f64) -> bool {
     let half = 0.5 * dt;
-    (
-        clumps.velocity.par_iter_mut(),
-        clumps.orientation.par_iter(),
-        clumps.angular_momentum.par_iter_mut(),
-        clumps.angular_velocity.par_iter_mut(),
-        clumps.inertia.par_iter(),
-        clumps.mass.par_iter(),
-        clumps.force.par_iter(),
-        clumps.torque.par_iter(),
-    )
-        .into_par_iter()
-        .with_min_len(CLUMP_GRAIN)
-        .map(|(v, q, pi, w, inertia, m, f, t)| {
-            *v += (half / *m) * *f;
-            rigid::half_kick(*q, pi, *t, dt);
-            *w = rigid_body::angular_velocity_world(*q, *pi, *inertia);
-            is_finite(*v) && is_finite(*w)
-        })
-        .reduce(|| true, |a, b| a && b)
+    *c.velocity += (half / c.mass) * force;
+    rigid::half_kick(*c.orientation, c.angular_momentum, torque, dt);
+    *c.position += dt * *c.velocity;
+    let rate = c.inertia.recip();
+    rigid::free_rotation_with_rates(c.orientation, c.angular_momentum, rate, dt);
+    *c.angular_velocity = *c.orientation * (*c.angular_momentum * rate);
+    is_finite(*c.position) && is_finite(*c.velocity) && is_finite(*c.angular_velocity)
+}
+
+/// Second half-kick over `dt` (s) with the new force `force` (N) and torque `torque` (N m).
+/// Returns false when the velocity or angular velocity is no longer finite.
+#[inline(always)]
+pub(crate) fn kick(c: ClumpMotion<'_>, force: DVec3, torque: DVec3, dt: f64) -> bool {
+    let half = 0.5 * dt;
+    *c.velocity += (half / c.mass) * force;
+    rigid::half_kick(*c.orientation, c.angular_momentum, torque, dt);
+    *c.angular_velocity =
+        rigid_body::angular_velocity_world(*c.orientation, *c.angular_momentum, c.inertia);
+    is_finite(*c.velocity) && is_finite(*c.angular_velocity)
 }

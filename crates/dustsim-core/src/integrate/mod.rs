@@ -7,137 +7,447 @@
 pub mod clumps;
 pub mod rigid;
 
-use crate::body::clumps::Clumps;
+use crate::body::clumps::{Clumps, MemberLoads, load_from_members};
 use crate::body::{NO_CLUMP, Particles};
-use crate::math::DVec3;
-use rayon::prelude::*;
+use crate::math::{DQuat, DVec3};
+use clumps::ClumpMotion;
 
-/// Particles per parallel work item of the integration: the chunks of the contact stages, so
-/// that rayon's halving gives each thread the same particles in every stage (their data stays
-/// in that core's cache), and two threads share the passes of a system of a thousand spheres.
+/// Particles per piece of the integration's passes (about; a piece ends where a clump does):
+/// the chunks of the contact stages, so that two threads share the passes of a system of a
+/// thousand spheres.
 pub(crate) const PARTICLE_GRAIN: usize = crate::pipeline::step::PARTICLE_CHUNK;
 
-/// The clumps' state that places their member spheres: centre of mass, orientation, velocity,
-/// angular velocity.
-struct ClumpFrames<'a> {
-    position: &'a [DVec3],
-    orientation: &'a [crate::math::DQuat],
-    velocity: &'a [DVec3],
-    angular_velocity: &'a [DVec3],
+/// Where a piece of the integration's passes starts: its first particle and the first clump
+/// whose members it holds (a piece runs to the next piece's start).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) struct BodyPiece {
+    /// Index of the piece's first particle.
+    pub particle: u32,
+    /// Index of the first clump with members in the piece.
+    pub clump: u32,
 }
 
-impl<'a> ClumpFrames<'a> {
-    fn of(clumps: &'a Clumps) -> Self {
-        Self {
-            position: &clumps.position,
-            orientation: &clumps.orientation,
-            velocity: &clumps.velocity,
-            angular_velocity: &clumps.angular_velocity,
+/// Cuts the particles into pieces of about [`PARTICLE_GRAIN`] particles that keep each clump's
+/// members whole, for clumps in member order ([`Clumps::in_member_order`]): `pieces` gets each
+/// piece's start and, last, the end (the particle and clump counts). A piece is the same work
+/// whatever the number of threads, and holds its clumps with their members, so that one pass
+/// moves a clump and then places its members while they are in the core's cache.
+pub(crate) fn body_pieces(p: &Particles, clumps: &Clumps, pieces: &mut Vec<BodyPiece>) {
+    debug_assert!(clumps.in_member_order());
+    pieces.clear();
+    let mut clumps_before = 0u32;
+    let mut next = 0;
+    for (k, &c) in p.clump.iter().enumerate() {
+        let first_member =
+            c != NO_CLUMP && clumps.members[clumps.member_start[c as usize] as usize] as usize == k;
+        if (c == NO_CLUMP || first_member) && k >= next {
+            pieces.push(BodyPiece {
+                particle: k as u32,
+                clump: clumps_before,
+            });
+            next = k + PARTICLE_GRAIN;
+        }
+        if first_member {
+            clumps_before += 1;
+        }
+    }
+    pieces.push(BodyPiece {
+        particle: p.len() as u32,
+        clump: clumps.len() as u32,
+    });
+}
+
+/// The particle arrays an integration pass writes, for a run of pieces (from the run's first
+/// particle): the positions only in the first half-kick and drift.
+struct ParticleMotion<'a> {
+    position: Option<&'a mut [DVec3]>,
+    velocity: &'a mut [DVec3],
+    angular_velocity: &'a mut [DVec3],
+}
+
+/// The clump arrays an integration pass writes, for a run of pieces (from the run's first
+/// clump).
+struct ClumpArraysMut<'a> {
+    position: &'a mut [DVec3],
+    velocity: &'a mut [DVec3],
+    orientation: &'a mut [DQuat],
+    angular_momentum: &'a mut [DVec3],
+    angular_velocity: &'a mut [DVec3],
+    force: &'a mut [DVec3],
+    torque: &'a mut [DVec3],
+}
+
+impl<'a> ParticleMotion<'a> {
+    fn split_at(self, at: usize) -> (Self, Self) {
+        let (x0, x1) = match self.position {
+            Some(x) => {
+                let (x0, x1) = x.split_at_mut(at);
+                (Some(x0), Some(x1))
+            }
+            None => (None, None),
+        };
+        let (v0, v1) = self.velocity.split_at_mut(at);
+        let (w0, w1) = self.angular_velocity.split_at_mut(at);
+        (
+            Self {
+                position: x0,
+                velocity: v0,
+                angular_velocity: w0,
+            },
+            Self {
+                position: x1,
+                velocity: v1,
+                angular_velocity: w1,
+            },
+        )
+    }
+}
+
+impl<'a> ClumpArraysMut<'a> {
+    fn split_at(self, at: usize) -> (Self, Self) {
+        let (x0, x1) = self.position.split_at_mut(at);
+        let (v0, v1) = self.velocity.split_at_mut(at);
+        let (q0, q1) = self.orientation.split_at_mut(at);
+        let (l0, l1) = self.angular_momentum.split_at_mut(at);
+        let (w0, w1) = self.angular_velocity.split_at_mut(at);
+        let (f0, f1) = self.force.split_at_mut(at);
+        let (t0, t1) = self.torque.split_at_mut(at);
+        (
+            Self {
+                position: x0,
+                velocity: v0,
+                orientation: q0,
+                angular_momentum: l0,
+                angular_velocity: w0,
+                force: f0,
+                torque: t0,
+            },
+            Self {
+                position: x1,
+                velocity: v1,
+                orientation: q1,
+                angular_momentum: l1,
+                angular_velocity: w1,
+                force: f1,
+                torque: t1,
+            },
+        )
+    }
+
+    /// Clump `c` (of this run) as the integration of one clump sees it.
+    #[inline(always)]
+    fn motion(&mut self, c: usize, inertia: DVec3, mass: f64) -> ClumpMotion<'_> {
+        ClumpMotion {
+            position: &mut self.position[c],
+            velocity: &mut self.velocity[c],
+            orientation: &mut self.orientation[c],
+            angular_momentum: &mut self.angular_momentum[c],
+            angular_velocity: &mut self.angular_velocity[c],
+            inertia,
+            mass,
         }
     }
 }
 
+/// What the passes read of the particles and clumps (whole arrays, by absolute index).
+#[derive(Clone, Copy)]
+struct Fixed<'a> {
+    /// The particles' centres, in the second half-kick (the first writes them).
+    position: &'a [DVec3],
+    force: &'a [DVec3],
+    torque: &'a [DVec3],
+    inverse_mass: &'a [f64],
+    inverse_inertia: &'a [f64],
+    clump: &'a [u32],
+    clump_offset: &'a [DVec3],
+    inertia: &'a [DVec3],
+    mass: &'a [f64],
+    member_start: &'a [u32],
+    members: &'a [u32],
+}
+
+/// Runs `leaf` on each piece of `pieces` (starts, then the end) with its particles' and
+/// clumps' arrays, splitting the run in halves with `rayon::join` down to one piece; returns
+/// whether every piece reported a finite state.
+fn for_each_piece<F>(
+    pieces: &[BodyPiece],
+    particles: ParticleMotion<'_>,
+    clumps: ClumpArraysMut<'_>,
+    leaf: &F,
+) -> bool
+where
+    F: Fn(BodyPiece, BodyPiece, ParticleMotion<'_>, ClumpArraysMut<'_>) -> bool + Sync,
+{
+    if pieces.len() > 2 {
+        let mid = pieces.len() / 2;
+        let (first, middle) = (pieces[0], pieces[mid]);
+        let (p0, p1) = particles.split_at((middle.particle - first.particle) as usize);
+        let (c0, c1) = clumps.split_at((middle.clump - first.clump) as usize);
+        let (a, b) = rayon::join(
+            || for_each_piece(&pieces[..=mid], p0, c0, leaf),
+            || for_each_piece(&pieces[mid..], p1, c1, leaf),
+        );
+        return a && b;
+    }
+    match pieces {
+        [start, end] => leaf(*start, *end, particles, clumps),
+        _ => true,
+    }
+}
+
+/// The arrays of `p` and `clumps` for a pass: what it writes (the particles' positions too
+/// when `drift`), and what it reads.
+fn split_for_pass<'a>(
+    p: &'a mut Particles,
+    clumps: &'a mut Clumps,
+    drift: bool,
+) -> (ParticleMotion<'a>, ClumpArraysMut<'a>, Fixed<'a>) {
+    let Particles {
+        position,
+        velocity,
+        angular_velocity,
+        force,
+        torque,
+        inverse_mass,
+        inverse_inertia,
+        clump,
+        clump_offset,
+        ..
+    } = p;
+    let Clumps {
+        position: c_position,
+        velocity: c_velocity,
+        orientation,
+        angular_momentum,
+        angular_velocity: c_angular_velocity,
+        inertia,
+        mass,
+        force: c_force,
+        torque: c_torque,
+        member_start,
+        members,
+        ..
+    } = clumps;
+    let (position, moved): (&[DVec3], _) = if drift {
+        (&[], Some(&mut position[..]))
+    } else {
+        (&position[..], None)
+    };
+    let fixed = Fixed {
+        position,
+        force,
+        torque,
+        inverse_mass,
+        inverse_inertia,
+        clump,
+        clump_offset,
+        inertia,
+        mass,
+        member_start,
+        members,
+    };
+    let particles = ParticleMotion {
+        position: moved,
+        velocity,
+        angular_velocity,
+    };
+    let clump_arrays = ClumpArraysMut {
+        position: c_position,
+        velocity: c_velocity,
+        orientation,
+        angular_momentum,
+        angular_velocity: c_angular_velocity,
+        force: c_force,
+        torque: c_torque,
+    };
+    (particles, clump_arrays, fixed)
+}
+
 /// First half-kick of velocities and angular velocities, then drift of positions over `dt`
-/// (s), for the free spheres; the member spheres of `clumps` (already moved by
-/// [`clumps::kick_drift`]) are placed on their clump with its velocities. One pass, in
-/// parallel over pieces of [`PARTICLE_GRAIN`] particles. Returns false when some position,
-/// velocity or angular velocity is no longer finite.
-pub fn kick_drift(p: &mut Particles, clumps: &Clumps, dt: f64) -> bool {
+/// (s): for each clump ([`clumps::kick_drift`]: centre of mass, orientation, angular momentum)
+/// followed at once by its member spheres, placed on it with its velocities; for each free
+/// sphere v += dt/2 F/m, w += dt/2 T/I, x += dt v. One pass over `pieces`
+/// ([`body_pieces`]), in parallel. Returns false when some position, velocity or angular
+/// velocity is no longer finite.
+pub(crate) fn kick_drift(
+    p: &mut Particles,
+    clumps: &mut Clumps,
+    pieces: &[BodyPiece],
+    dt: f64,
+) -> bool {
     let half = 0.5 * dt;
-    let frames = ClumpFrames::of(clumps);
-    let free_only = clumps.is_empty();
-    let (force, torque, inv_m, inv_i) = (&p.force, &p.torque, &p.inverse_mass, &p.inverse_inertia);
-    let (clump, offset) = (&p.clump, &p.clump_offset);
-    p.position
-        .par_chunks_mut(PARTICLE_GRAIN)
-        .zip(p.velocity.par_chunks_mut(PARTICLE_GRAIN))
-        .zip(p.angular_velocity.par_chunks_mut(PARTICLE_GRAIN))
-        .enumerate()
-        .map(|(piece, ((x, v), w))| {
-            let base = piece * PARTICLE_GRAIN;
+    let (particles, clump_arrays, fixed) = split_for_pass(p, clumps, true);
+    let leaf =
+        |start: BodyPiece, end: BodyPiece, s: ParticleMotion<'_>, mut c: ClumpArraysMut<'_>| {
+            let Some(x) = s.position else {
+                unreachable!("the drift's pass holds the positions")
+            };
+            let (v, w) = (s.velocity, s.angular_velocity);
+            let (base, clump_base) = (start.particle as usize, start.clump as usize);
             // The sum of every component is not finite when one is not (a NaN or an infinity
             // carries through the sum, and the finite values of a DEM state, positions of
             // metres, speeds of metres per second, do not add up to an overflow): one test
             // per piece instead of nine per particle.
             let mut check = DVec3::ZERO;
-            let range = base..base + x.len();
-            let (f, t) = (&force[range.clone()], &torque[range.clone()]);
-            let (im, ii) = (&inv_m[range.clone()], &inv_i[range.clone()]);
-            if free_only {
-                for k in 0..x.len() {
-                    v[k] += half * im[k] * f[k];
-                    w[k] += half * ii[k] * t[k];
+            let mut finite = true;
+            let mut k = 0;
+            let n = (end.particle - start.particle) as usize;
+            while k < n {
+                let at = base + k;
+                let cl = fixed.clump[at];
+                if cl == NO_CLUMP {
+                    let (im, ii) = (fixed.inverse_mass[at], fixed.inverse_inertia[at]);
+                    v[k] += half * im * fixed.force[at];
+                    w[k] += half * ii * fixed.torque[at];
                     x[k] += dt * v[k];
                     check += x[k] + v[k] + w[k];
+                    k += 1;
+                    continue;
                 }
-                return check.is_finite();
-            }
-            let (cl, off) = (&clump[range.clone()], &offset[range]);
-            for k in 0..x.len() {
-                if cl[k] == NO_CLUMP {
-                    v[k] += half * im[k] * f[k];
-                    w[k] += half * ii[k] * t[k];
-                    x[k] += dt * v[k];
-                } else {
-                    let c = cl[k] as usize;
-                    let arm = frames.orientation[c] * off[k];
-                    let omega = frames.angular_velocity[c];
-                    x[k] = frames.position[c] + arm;
-                    v[k] = frames.velocity[c] + omega.cross(arm);
-                    w[k] = omega;
+                let g = cl as usize;
+                let local = g - clump_base;
+                let (force, torque) = (c.force[local], c.torque[local]);
+                let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
+                finite &= clumps::kick_drift(motion, force, torque, dt);
+                let (centre, q) = (c.position[local], c.orientation[local]);
+                let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
+                let members = (fixed.member_start[g + 1] - fixed.member_start[g]) as usize;
+                for m in k..k + members {
+                    let arm = q * fixed.clump_offset[base + m];
+                    x[m] = centre + arm;
+                    v[m] = velocity + omega.cross(arm);
+                    w[m] = omega;
+                    check += x[m] + v[m] + w[m];
                 }
-                check += x[k] + v[k] + w[k];
+                k += members;
             }
-            check.is_finite()
-        })
-        .reduce(|| true, |a, b| a && b)
+            finite && check.is_finite()
+        };
+    for_each_piece(pieces, particles, clump_arrays, &leaf)
 }
 
-/// Second half-kick over `dt` (s) with the new forces and torques, for the free spheres; the
-/// member spheres of `clumps` (already kicked by [`clumps::kick`]) take their clump's
-/// velocities at their place. One pass, in parallel as [`kick_drift`]. Returns false when
-/// some velocity or angular velocity is no longer finite.
-pub fn kick(p: &mut Particles, clumps: &Clumps, dt: f64) -> bool {
+/// Second half-kick over `dt` (s) with the new forces and torques: each clump first takes its
+/// members' forces and torques and its weight under `gravity` (m/s^2) ([`load_from_members`],
+/// into the clump's force and torque) and is kicked ([`clumps::kick`]), then its member spheres
+/// take its velocities at their places; a free sphere v += dt/2 F/m, w += dt/2 T/I. One pass
+/// over `pieces`, in parallel, as [`kick_drift`]. Returns false when some velocity or angular
+/// velocity is no longer finite.
+pub(crate) fn kick(
+    p: &mut Particles,
+    clumps: &mut Clumps,
+    pieces: &[BodyPiece],
+    gravity: DVec3,
+    dt: f64,
+) -> bool {
     let half = 0.5 * dt;
-    let frames = ClumpFrames::of(clumps);
-    let free_only = clumps.is_empty();
-    let (force, torque, inv_m, inv_i) = (&p.force, &p.torque, &p.inverse_mass, &p.inverse_inertia);
-    let (clump, position) = (&p.clump, &p.position);
-    p.velocity
-        .par_chunks_mut(PARTICLE_GRAIN)
-        .zip(p.angular_velocity.par_chunks_mut(PARTICLE_GRAIN))
-        .enumerate()
-        .map(|(piece, (v, w))| {
-            let base = piece * PARTICLE_GRAIN;
+    let (particles, clump_arrays, fixed) = split_for_pass(p, clumps, false);
+    let loads = MemberLoads {
+        position: fixed.position,
+        force: fixed.force,
+        torque: fixed.torque,
+    };
+    let leaf =
+        |start: BodyPiece, end: BodyPiece, s: ParticleMotion<'_>, mut c: ClumpArraysMut<'_>| {
+            let (v, w) = (s.velocity, s.angular_velocity);
+            let (base, clump_base) = (start.particle as usize, start.clump as usize);
             let mut check = DVec3::ZERO;
-            let range = base..base + v.len();
-            let (f, t) = (&force[range.clone()], &torque[range.clone()]);
-            let (im, ii) = (&inv_m[range.clone()], &inv_i[range.clone()]);
-            if free_only {
-                for k in 0..v.len() {
-                    v[k] += half * im[k] * f[k];
-                    w[k] += half * ii[k] * t[k];
+            let mut finite = true;
+            let mut k = 0;
+            let n = (end.particle - start.particle) as usize;
+            while k < n {
+                let at = base + k;
+                let cl = fixed.clump[at];
+                if cl == NO_CLUMP {
+                    let (im, ii) = (fixed.inverse_mass[at], fixed.inverse_inertia[at]);
+                    v[k] += half * im * fixed.force[at];
+                    w[k] += half * ii * fixed.torque[at];
                     check += v[k] + w[k];
+                    k += 1;
+                    continue;
                 }
-                return check.is_finite();
-            }
-            let (cl, x) = (&clump[range.clone()], &position[range]);
-            for k in 0..v.len() {
-                if cl[k] == NO_CLUMP {
-                    v[k] += half * im[k] * f[k];
-                    w[k] += half * ii[k] * t[k];
-                } else {
+                let g = cl as usize;
+                let local = g - clump_base;
+                let of_g = &fixed.members
+                    [fixed.member_start[g] as usize..fixed.member_start[g + 1] as usize];
+                let centre = c.position[local];
+                let (force, torque) =
+                    load_from_members(fixed.mass[g], centre, of_g, loads, gravity);
+                (c.force[local], c.torque[local]) = (force, torque);
+                let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
+                finite &= clumps::kick(motion, force, torque, dt);
+                let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
+                for m in k..k + of_g.len() {
                     // The member is already at its place after the drift: its arm is the
                     // difference (no rotation needed).
-                    let c = cl[k] as usize;
-                    let arm = x[k] - frames.position[c];
-                    let omega = frames.angular_velocity[c];
-                    v[k] = frames.velocity[c] + omega.cross(arm);
-                    w[k] = omega;
+                    let arm = fixed.position[base + m] - centre;
+                    v[m] = velocity + omega.cross(arm);
+                    w[m] = omega;
+                    check += v[m] + w[m];
                 }
-                check += v[k] + w[k];
+                k += of_g.len();
             }
-            check.is_finite()
-        })
-        .reduce(|| true, |a, b| a && b)
+            finite && check.is_finite()
+        };
+    for_each_piece(pieces, particles, clump_arrays, &leaf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::SphereSpec;
+    use crate::material::MaterialId;
+
+    /// Pieces keep each clump's members whole, start at about every `PARTICLE_GRAIN`
+    /// particles, and count the clumps before them.
+    #[test]
+    fn pieces_cut_between_bodies_and_count_the_clumps_before_them() {
+        let mut p = Particles::default();
+        let mut clumps = Clumps::default();
+        let state = crate::body::clumps::ClumpState {
+            position: DVec3::ZERO,
+            velocity: DVec3::ZERO,
+            orientation: DQuat::IDENTITY,
+            angular_velocity: DVec3::ZERO,
+            mass: 1e-6,
+            inertia: DVec3::splat(1e-12),
+            density: 950.0,
+        };
+        // 100 free spheres (as a piece sees them), then clumps of 3 members up to particle 700,
+        // then 50 free spheres.
+        let sphere = SphereSpec::at_rest(1e-3, MaterialId(0), DVec3::ZERO);
+        for _ in 0..100 {
+            p.add_member(sphere, NO_CLUMP, 1e-6, DVec3::ZERO);
+        }
+        while p.len() < 700 {
+            let first = p.len() as u32;
+            let c = clumps.len() as u32;
+            for _ in 0..3 {
+                p.add_member(sphere, c, 1e-6, DVec3::ZERO);
+            }
+            clumps.push(state, &[first, first + 1, first + 2]);
+        }
+        for _ in 0..50 {
+            p.add_member(sphere, NO_CLUMP, 1e-6, DVec3::ZERO);
+        }
+        let mut pieces = Vec::new();
+        body_pieces(&p, &clumps, &mut pieces);
+        let last = *pieces.last().unwrap();
+        assert_eq!(last.particle as usize, p.len());
+        assert_eq!(last.clump as usize, clumps.len());
+        assert_eq!(pieces[0], BodyPiece::default());
+        for w in pieces.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let len = (b.particle - a.particle) as usize;
+            assert!(len >= PARTICLE_GRAIN || b == last, "{a:?} {b:?}");
+            assert!(len < PARTICLE_GRAIN + 3, "{a:?} {b:?}");
+            // A piece starts at a free sphere or at a clump's first member.
+            let k = a.particle as usize;
+            let c = p.clump[k];
+            assert!(c == NO_CLUMP || clumps.members_of(c as usize)[0] as usize == k);
+            let before = (0..clumps.len())
+                .filter(|&c| (clumps.members_of(c)[0] as usize) < k)
+                .count();
+            assert_eq!(a.clump as usize, before);
+        }
+    }
 }

@@ -186,6 +186,16 @@ impl<L: ForceLaw> World<L> {
         }
         self.particles = state.particles;
         self.clumps = state.clumps;
+        // A state saved before clumps were kept in the order of their members is renumbered so
+        // (nothing else in the world refers to a clump by its index).
+        self.clumps.order_by_members(&mut self.particles.clump);
+        if !self.clumps.in_member_order() {
+            return Err(DemError::InvalidParameter {
+                name: "checkpoint.clump members".into(),
+                value: self.clumps.members.len() as f64,
+                allowed: "each clump's members consecutive particles".into(),
+            });
+        }
         self.time = state.time;
         self.step_count = state.step_count;
         self.settings.gravity = state.gravity;

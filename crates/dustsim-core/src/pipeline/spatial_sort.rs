@@ -12,8 +12,9 @@ impl<L: ForceLaw> World<L> {
     /// Reorders the particles along a Morton (Z-order) curve through cells one largest diameter
     /// wide, so that particles close in space are close in memory (neighbour search, contact
     /// loops and wall lookups then hit the cache). Particles placed at random positions are in no
-    /// spatial order otherwise. Allowed only before the first step, while no contact has history;
-    /// ids stay with their particles.
+    /// spatial order otherwise. The clumps are renumbered in the new order of their members.
+    /// Allowed only before the first step, while no contact has history; ids stay with their
+    /// particles.
     pub fn sort_particles_spatially(&mut self) -> Result<(), DemError> {
         if self.step_count > 0 {
             return Err(invalid(
@@ -48,6 +49,7 @@ impl<L: ForceLaw> World<L> {
         order.sort_by_key(|&k| (key(centre(k)), p.clump[k], k));
         self.particles.permute(&order);
         self.clumps.rebuild_members(&self.particles.clump);
+        self.clumps.order_by_members(&mut self.particles.clump);
         self.ready = false;
         Ok(())
     }

@@ -8,16 +8,17 @@ use crate::pipeline::World;
 use crate::pipeline::step::{self, BodyView, LawTable, WallContext};
 
 impl<L: ForceLaw> World<L> {
-    /// First half-kick and drift of the clumps, then of the free spheres with the clumps'
-    /// members placed (one pass); the clock moves on one step. An error when some state is no
-    /// longer finite.
+    /// First half-kick and drift of the bodies: each clump moved and its members placed on it,
+    /// each free sphere moved (one pass); the clock moves on one step. An error when some state
+    /// is no longer finite.
     pub(crate) fn kick_drift(&mut self) -> Result<(), DemError> {
         let dt = self.time_step;
-        let mut finite = true;
-        if !self.clumps.is_empty() {
-            finite &= crate::integrate::clumps::kick_drift(&mut self.clumps, dt);
-        }
-        finite &= crate::integrate::kick_drift(&mut self.particles, &self.clumps, dt);
+        let finite = crate::integrate::kick_drift(
+            &mut self.particles,
+            &mut self.clumps,
+            &self.body_pieces,
+            dt,
+        );
         self.time += dt;
         self.step_count += 1;
         if finite {
@@ -132,23 +133,26 @@ impl<L: ForceLaw> World<L> {
     }
 
     /// Each clump's force and torque from its members' (about its centre of mass, in member
-    /// order), and its weight.
-    pub(crate) fn reduce_to_bodies(&mut self) {
+    /// order), and its weight: for the evaluation that prepares a world (in a step, [`Self::kick`]
+    /// does it).
+    fn reduce_to_bodies(&mut self) {
         if !self.clumps.is_empty() {
             self.clumps
                 .gather_forces(&self.particles, self.settings.gravity);
         }
     }
 
-    /// Second half-kick of the clumps, then of the free spheres with the clumps' members taking
-    /// their clump's velocities (one pass). An error when some velocity is no longer finite.
+    /// Second half-kick of the bodies: each clump takes its members' forces and its weight, is
+    /// kicked, and its members take its velocities; each free sphere is kicked (one pass). An
+    /// error when some velocity is no longer finite.
     pub(crate) fn kick(&mut self) -> Result<(), DemError> {
-        let dt = self.time_step;
-        let mut finite = true;
-        if !self.clumps.is_empty() {
-            finite &= crate::integrate::clumps::kick(&mut self.clumps, dt);
-        }
-        finite &= crate::integrate::kick(&mut self.particles, &self.clumps, dt);
+        let finite = crate::integrate::kick(
+            &mut self.particles,
+            &mut self.clumps,
+            &self.body_pieces,
+            self.settings.gravity,
+            self.time_step,
+        );
         if finite {
             Ok(())
         } else {

@@ -15,21 +15,18 @@ pub enum Stage {
     PairContacts,
     /// Per particle: j's shares, weight, analytic wall contacts, mesh contacts.
     SurfaceContacts,
-    /// Member forces to their clumps.
-    ReduceToBodies,
-    /// Second half-kick.
+    /// Member forces to their clumps, and the second half-kick.
     Kick,
 }
 
 impl Stage {
     /// Every stage, in step order.
-    pub const ALL: [Stage; 7] = [
+    pub const ALL: [Stage; 6] = [
         Stage::KickDrift,
         Stage::MoveWalls,
         Stage::RefreshNeighbours,
         Stage::PairContacts,
         Stage::SurfaceContacts,
-        Stage::ReduceToBodies,
         Stage::Kick,
     ];
 
@@ -41,7 +38,6 @@ impl Stage {
             Stage::RefreshNeighbours => "refresh_neighbours",
             Stage::PairContacts => "pair_contacts",
             Stage::SurfaceContacts => "surface_contacts",
-            Stage::ReduceToBodies => "reduce_to_bodies",
             Stage::Kick => "kick",
         }
     }

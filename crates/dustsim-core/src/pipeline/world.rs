@@ -90,6 +90,9 @@ pub struct World<L: ForceLaw> {
     pub(crate) impacts: ImpactStatistics,
     pub(crate) timings: StageTimings,
     pub(crate) ready: bool,
+    /// The pieces of the integration's passes (`integrate::body_pieces`), made with the other
+    /// per-particle arrays.
+    pub(crate) body_pieces: Vec<crate::integrate::BodyPiece>,
 }
 
 impl<L: ForceLaw> World<L> {
@@ -146,6 +149,7 @@ impl<L: ForceLaw> World<L> {
             impacts: ImpactStatistics::default(),
             timings: StageTimings::default(),
             ready: false,
+            body_pieces: Vec::new(),
         })
     }
 
@@ -300,7 +304,6 @@ impl<L: ForceLaw> World<L> {
         self.timed(Stage::RefreshNeighbours, |w| w.refresh_neighbours(false));
         self.timed(Stage::PairContacts, Self::pair_contacts);
         self.timed(Stage::SurfaceContacts, |w| w.surface_contacts(true));
-        self.timed(Stage::ReduceToBodies, Self::reduce_to_bodies);
         self.timed(Stage::Kick, Self::kick)
     }
 
@@ -369,6 +372,7 @@ impl<L: ForceLaw> World<L> {
         };
         self.mesh_slots.resize(n * mesh_stride, MeshSlot::default());
         self.mesh_checked_at.clear();
+        crate::integrate::body_pieces(&self.particles, &self.clumps, &mut self.body_pieces);
         let loads = self.walls.len() + self.meshes.len();
         self.wall_loads.resize(loads, WallLoad::default());
         self.chunk_loads.resize(
