@@ -263,6 +263,53 @@ fn split_for_pass<'a>(
     (particles, clump_arrays, fixed)
 }
 
+/// A body met by [`walk_bodies`]: a free sphere, or a clump with its members, by their place
+/// in the piece (`k`, from the piece's first particle) and in the whole (`at`, `clump`).
+enum PieceBody {
+    Free {
+        k: usize,
+        at: usize,
+    },
+    Clump {
+        k: usize,
+        clump: usize,
+        local: usize,
+        members: usize,
+    },
+}
+
+/// Calls `visit` for each body of the piece from `start` to `end`, in particle order: each free
+/// sphere, and each clump at its first member (its members follow it; clumps in member order).
+#[inline(always)]
+fn walk_bodies(
+    start: BodyPiece,
+    end: BodyPiece,
+    fixed: &Fixed<'_>,
+    mut visit: impl FnMut(PieceBody),
+) {
+    let (base, clump_base) = (start.particle as usize, start.clump as usize);
+    let n = (end.particle - start.particle) as usize;
+    let mut k = 0;
+    while k < n {
+        let at = base + k;
+        let cl = fixed.clump[at];
+        if cl == NO_CLUMP {
+            visit(PieceBody::Free { k, at });
+            k += 1;
+            continue;
+        }
+        let g = cl as usize;
+        let members = (fixed.member_start[g + 1] - fixed.member_start[g]) as usize;
+        visit(PieceBody::Clump {
+            k,
+            clump: g,
+            local: g - clump_base,
+            members,
+        });
+        k += members;
+    }
+}
+
 /// First half-kick of velocities and angular velocities, then drift of positions over `dt`
 /// (s): for each clump ([`clumps::kick_drift`]: centre of mass, orientation, angular momentum)
 /// followed at once by its member spheres, placed on it with its velocities; for each free
@@ -283,44 +330,41 @@ pub(crate) fn kick_drift(
                 unreachable!("the drift's pass holds the positions")
             };
             let (v, w) = (s.velocity, s.angular_velocity);
-            let (base, clump_base) = (start.particle as usize, start.clump as usize);
+            let base = start.particle as usize;
             // The sum of every component is not finite when one is not (a NaN or an infinity
             // carries through the sum, and the finite values of a DEM state, positions of
             // metres, speeds of metres per second, do not add up to an overflow): one test
             // per piece instead of nine per particle.
             let mut check = DVec3::ZERO;
             let mut finite = true;
-            let mut k = 0;
-            let n = (end.particle - start.particle) as usize;
-            while k < n {
-                let at = base + k;
-                let cl = fixed.clump[at];
-                if cl == NO_CLUMP {
+            walk_bodies(start, end, &fixed, |body| match body {
+                PieceBody::Free { k, at } => {
                     let (im, ii) = (fixed.inverse_mass[at], fixed.inverse_inertia[at]);
                     v[k] += half * im * fixed.force[at];
                     w[k] += half * ii * fixed.torque[at];
                     x[k] += dt * v[k];
                     check += x[k] + v[k] + w[k];
-                    k += 1;
-                    continue;
                 }
-                let g = cl as usize;
-                let local = g - clump_base;
-                let (force, torque) = (c.force[local], c.torque[local]);
-                let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
-                finite &= clumps::kick_drift(motion, force, torque, dt);
-                let (centre, q) = (c.position[local], c.orientation[local]);
-                let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
-                let members = (fixed.member_start[g + 1] - fixed.member_start[g]) as usize;
-                for m in k..k + members {
-                    let arm = q * fixed.clump_offset[base + m];
-                    x[m] = centre + arm;
-                    v[m] = velocity + omega.cross(arm);
-                    w[m] = omega;
-                    check += x[m] + v[m] + w[m];
+                PieceBody::Clump {
+                    k,
+                    clump: g,
+                    local,
+                    members,
+                } => {
+                    let (force, torque) = (c.force[local], c.torque[local]);
+                    let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
+                    finite &= clumps::kick_drift(motion, force, torque, dt);
+                    let (centre, q) = (c.position[local], c.orientation[local]);
+                    let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
+                    for m in k..k + members {
+                        let arm = q * fixed.clump_offset[base + m];
+                        x[m] = centre + arm;
+                        v[m] = velocity + omega.cross(arm);
+                        w[m] = omega;
+                        check += x[m] + v[m] + w[m];
+                    }
                 }
-                k += members;
-            }
+            });
             finite && check.is_finite()
         };
     for_each_piece(pieces, particles, clump_arrays, &leaf)
@@ -349,43 +393,41 @@ pub(crate) fn kick(
     let leaf =
         |start: BodyPiece, end: BodyPiece, s: ParticleMotion<'_>, mut c: ClumpArraysMut<'_>| {
             let (v, w) = (s.velocity, s.angular_velocity);
-            let (base, clump_base) = (start.particle as usize, start.clump as usize);
+            let base = start.particle as usize;
             let mut check = DVec3::ZERO;
             let mut finite = true;
-            let mut k = 0;
-            let n = (end.particle - start.particle) as usize;
-            while k < n {
-                let at = base + k;
-                let cl = fixed.clump[at];
-                if cl == NO_CLUMP {
+            walk_bodies(start, end, &fixed, |body| match body {
+                PieceBody::Free { k, at } => {
                     let (im, ii) = (fixed.inverse_mass[at], fixed.inverse_inertia[at]);
                     v[k] += half * im * fixed.force[at];
                     w[k] += half * ii * fixed.torque[at];
                     check += v[k] + w[k];
-                    k += 1;
-                    continue;
                 }
-                let g = cl as usize;
-                let local = g - clump_base;
-                let of_g = &fixed.members
-                    [fixed.member_start[g] as usize..fixed.member_start[g + 1] as usize];
-                let centre = c.position[local];
-                let (force, torque) =
-                    load_from_members(fixed.mass[g], centre, of_g, loads, gravity);
-                (c.force[local], c.torque[local]) = (force, torque);
-                let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
-                finite &= clumps::kick(motion, force, torque, dt);
-                let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
-                for m in k..k + of_g.len() {
-                    // The member is already at its place after the drift: its arm is the
-                    // difference (no rotation needed).
-                    let arm = fixed.position[base + m] - centre;
-                    v[m] = velocity + omega.cross(arm);
-                    w[m] = omega;
-                    check += v[m] + w[m];
+                PieceBody::Clump {
+                    k,
+                    clump: g,
+                    local,
+                    members,
+                } => {
+                    let of_g = &fixed.members
+                        [fixed.member_start[g] as usize..fixed.member_start[g + 1] as usize];
+                    let centre = c.position[local];
+                    let (force, torque) =
+                        load_from_members(fixed.mass[g], centre, of_g, loads, gravity);
+                    (c.force[local], c.torque[local]) = (force, torque);
+                    let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
+                    finite &= clumps::kick(motion, force, torque, dt);
+                    let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
+                    for m in k..k + members {
+                        // The member is already at its place after the drift: its arm is the
+                        // difference (no rotation needed).
+                        let arm = fixed.position[base + m] - centre;
+                        v[m] = velocity + omega.cross(arm);
+                        w[m] = omega;
+                        check += v[m] + w[m];
+                    }
                 }
-                k += of_g.len();
-            }
+            });
             finite && check.is_finite()
         };
     for_each_piece(pieces, particles, clump_arrays, &leaf)
