@@ -176,6 +176,13 @@ fn numerical_path_matches_exact_cases() {
     for (name, spheres) in cases {
         let exact = ClumpTemplate::new(spheres.clone()).unwrap();
         assert!(exact.is_exact());
+        // Turned or not, a chain's two equal moments come out equal, not a few ulps apart
+        // (one sphere: all three).
+        let m = exact.principal_moments_per_density();
+        assert_eq!(m.y, m.z, "{name}: {m}");
+        if spheres.len() == 1 {
+            assert_eq!(m.x, m.y, "{name}: {m}");
+        }
         print!("{name:>26}: grid ");
         for n in [64, 128, 256, 512, 1024] {
             let num = ClumpTemplate::with_integration(spheres.clone(), Integration::Numerical(n))
@@ -308,7 +315,8 @@ fn pellet_templates() {
         assert!(t.volume() <= t.spheres().len() as f64 * ball(r) * (1.0 + 1e-12));
         assert!(moments.is_finite() && moments.x > 0.0);
         assert!(moments.x <= moments.y && moments.y <= moments.z);
-        assert!(rel(moments.y, moments.z) < 1e-12, "axisymmetric");
+        // An exact symmetric top (the integrator turns it by its exact flow).
+        assert_eq!(moments.y, moments.z, "{name}: axisymmetric");
         assert_eq!(t.principal_axes(), DQuat::IDENTITY);
         let fit = ClumpTemplate::fit_cylinder(2.0 * r, length, t.spheres().len()).unwrap();
         assert!(mass_error(&fit, t.volume(), t.principal_moments_per_density()) < 1e-12);

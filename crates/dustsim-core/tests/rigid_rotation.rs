@@ -87,37 +87,93 @@ fn intermediate_axis_flips_major_and_minor_do_not() {
     }
 }
 
+/// The exact torque-free motion of a symmetric top (I_i = I_j = I_s, axis k): the body turns
+/// about L (world) at |L| / I_s and about its own axis e_k at pi_k (1/I_k - 1/I_s):
+/// Q(t) = R_L(|L| t / I_s) Q(0) R_k(pi_k (1/I_k - 1/I_s) t) (Landau and Lifshitz, Mechanics,
+/// sec. 33), and pi(t) = R_k(-pi_k (1/I_k - 1/I_s) t) pi(0).
+fn symmetric_top(q0: DQuat, pi0: DVec3, inertia: DVec3, k: usize, t: f64) -> (DQuat, DVec3) {
+    let s = if k == 0 { inertia.y } else { inertia.x };
+    let l = q0 * pi0;
+    let axis = [DVec3::X, DVec3::Y, DVec3::Z][k];
+    let spin = pi0[k] * (1.0 / inertia[k] - 1.0 / s) * t;
+    let q = DQuat::from_axis_angle(l.normalize(), l.length() / s * t)
+        * q0
+        * DQuat::from_axis_angle(axis, spin);
+    (q, DQuat::from_axis_angle(axis, -spin) * pi0)
+}
+
 #[test]
-fn symmetric_top_precesses_at_the_exact_rate() {
-    // I1 = I2: in the body frame (w1, w2) turns at Omega = (I3 - I1) / I1 w3, exactly.
-    let inertia = DVec3::new(2.0, 2.0, 3.0);
-    let w0 = DVec3::new(0.5, 0.0, 1.0);
-    let omega = (inertia.z - inertia.x) / inertia.x * w0.z;
-    let t_end = 10.0 * 2.0 * PI / w0.length(); // 10 rotations
-    let (s, c) = (omega * t_end).sin_cos();
-    let expected = inertia * DVec3::new(w0.x * c, w0.x * s, w0.z);
-    let mut errors = Vec::new();
-    for steps in [10_000, 20_000] {
+fn symmetric_tops_turn_by_their_exact_flow() {
+    // Two equal moments, whichever the odd axis (a prolate top like the pellets, an oblate
+    // one), and a sphere: after 10 rotations the orientation and the body-frame momentum are
+    // the exact solution's to round-off, at a coarse step and a fine one alike (no splitting
+    // error, which would fall with the step; round-off grows with the number of steps: about
+    // 4e-13 after 1 000 steps, 3e-11 after 20 000).
+    let q0 = DQuat::from_axis_angle(DVec3::new(1.0, 1.0, 0.3).normalize(), 0.7);
+    let cases = [
+        (DVec3::new(1.0, 3.0, 3.0), 0),
+        (DVec3::new(2.0, 2.0, 3.0), 2),
+        (DVec3::new(2.0, 3.0, 2.0), 1),
+        (DVec3::splat(2.0), 0),
+    ];
+    for (inertia, k) in cases {
+        let w0 = DVec3::new(0.5, -0.2, 1.0);
+        let t_end = 10.0 * 2.0 * PI / w0.length();
+        let (q_exact, pi_exact) = symmetric_top(q0, inertia * w0, inertia, k, t_end);
+        for steps in [1_000, 20_000] {
+            let (mut q, mut pi) = (q0, inertia * w0);
+            let dt = t_end / steps as f64;
+            for _ in 0..steps {
+                rotate_step(&mut q, &mut pi, inertia, DVec3::ZERO, dt);
+            }
+            // q and -q are the same rotation.
+            let q_err = (q - q_exact).length().min((q + q_exact).length());
+            let pi_err = (pi - pi_exact).length() / pi_exact.length();
+            println!(
+                "moments {inertia}, 10 rotations, dt = T/{}: orientation error {q_err:.1e}, \
+                 body momentum error {pi_err:.1e}",
+                steps / 10
+            );
+            assert!(
+                q_err < 1e-10 && pi_err < 1e-10,
+                "{inertia}: {q_err}, {pi_err}"
+            );
+            let l = angular_momentum_world(q, pi);
+            assert!((l - q0 * (inertia * w0)).length() < 1e-10 * l.length());
+            let w = angular_velocity_world(q, pi, inertia);
+            assert!((w - q * angular_velocity_body(pi, inertia)).length() < 1e-15);
+        }
+    }
+}
+
+#[test]
+fn asymmetric_body_is_second_order() {
+    // Three different moments take the symmetric splitting: its error against a run at a
+    // sixteenth of the step falls four times when the step halves.
+    let inertia = DVec3::new(1.0, 2.0, 3.0);
+    let w0 = DVec3::new(0.4, 1.0, -0.3);
+    let t_end = 5.0 * 2.0 * PI / w0.length();
+    let run = |steps: usize| {
         let (mut q, mut pi) = (DQuat::IDENTITY, inertia * w0);
         let dt = t_end / steps as f64;
         for _ in 0..steps {
             rotate_step(&mut q, &mut pi, inertia, DVec3::ZERO, dt);
         }
-        let err = (pi - expected).length() / expected.length();
-        println!(
-            "symmetric top, 10 rotations, dt = T/{}: body momentum error {err:.2e}",
-            steps / 10
-        );
-        errors.push(err);
-        // The world angular velocity is Q pi / I, and L = Q pi is still I w0.
-        let l = angular_momentum_world(q, pi);
-        assert!((l - inertia * w0).length() < 1e-12 * l.length());
-        let w = angular_velocity_world(q, pi, inertia);
-        assert!((w - q * angular_velocity_body(pi, inertia)).length() < 1e-15);
-    }
-    assert!(errors[0] < 1e-4);
+        (q, pi)
+    };
+    let (q_ref, _) = run(32_000);
+    let errors: Vec<f64> = [2_000, 4_000]
+        .map(|steps| {
+            let (q, _) = run(steps);
+            (q - q_ref).length().min((q + q_ref).length())
+        })
+        .to_vec();
     let order = (errors[0] / errors[1]).log2();
-    println!("observed order {order:.3}");
+    println!(
+        "asymmetric body: orientation errors {:.2e} and {:.2e}, observed order {order:.3}",
+        errors[0], errors[1]
+    );
+    assert!(errors[0] < 1e-3);
     assert!((order - 2.0).abs() < 0.1, "second order: {order}");
 }
 

@@ -166,6 +166,7 @@ impl ClumpTemplate {
             }
         }
         let (moments, axes) = jacobi_eigen(inertia);
+        let moments = equal_to_round_off(moments);
         let principal_axes = DQuat::from_mat3(&glam::DMat3::from_cols(axes[0], axes[1], axes[2]));
         let to_principal = principal_axes.inverse();
         let members = local
@@ -632,6 +633,25 @@ fn grid_moments(spheres: &[ClumpSphere], n: usize) -> Moments {
         volume: v,
         first: v * o + f,
         second,
+    }
+}
+
+/// Relative difference below which two principal moments are taken as equal.
+const EQUAL_MOMENTS: f64 = 1e-12;
+
+/// The ascending principal `moments` with those that agree to [`EQUAL_MOMENTS`] (relative to
+/// the largest) set to their mean: a body symmetric about an axis whatever its input frame (a
+/// collinear chain given along a tilted line, whose two equal moments the Jacobi rotations
+/// leave a few ulps apart) is then an exact symmetric top, which the integrator turns by its
+/// exact flow ([`crate::integrate::rigid::free_rotation_with_rates`]).
+fn equal_to_round_off(moments: DVec3) -> DVec3 {
+    let close = |a: f64, b: f64| (b - a) <= EQUAL_MOMENTS * moments.z;
+    let [a, b, c] = moments.to_array();
+    match (close(a, b), close(b, c)) {
+        (true, true) => DVec3::splat(b),
+        (true, false) => DVec3::new(0.5 * (a + b), 0.5 * (a + b), c),
+        (false, true) => DVec3::new(a, 0.5 * (b + c), 0.5 * (b + c)),
+        (false, false) => moments,
     }
 }
 

@@ -1,5 +1,5 @@
 //! Velocity Verlet of one rigid clump: translation of the centre of mass as for a sphere,
-//! rotation by the symmetric splitting of [`super::rigid`] (half-kick of the body-frame angular
+//! rotation as [`super::rigid`] does it (half-kick of the body-frame angular
 //! momentum, free rotation, half-kick). [`super::kick_drift`] and [`super::kick`] call these for
 //! each clump, in the pass that then places or moves its members; each clump's update is its
 //! own, so results do not depend on the thread count.

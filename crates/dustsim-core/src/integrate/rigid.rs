@@ -1,4 +1,5 @@
-//! Rotation of a rigid body with diagonal body-frame inertia, by symmetric splitting.
+//! Rotation of a rigid body with diagonal body-frame inertia, by symmetric splitting (by the
+//! exact flow when two or three principal moments are equal: [`free_rotation_with_rates`]).
 //!
 //! State: the orientation q, a unit quaternion taking body-frame vectors to the world frame
 //! (v_w = q v_b q^-1, rotation matrix Q), and the angular momentum in the body frame
@@ -52,7 +53,7 @@ pub fn half_kick(
 }
 
 /// Torque-free rotation over `dt` (s) by the symmetric splitting
-/// R_1(dt/2) R_2(dt/2) R_3(dt) R_2(dt/2) R_1(dt/2): updates the unit `orientation` (body ->
+/// R_1(dt/2) R_2(dt/2) R_3(dt) R_2(dt/2) R_1(dt/2) (a symmetric top by its exact flow): updates the unit `orientation` (body ->
 /// world, renormalised) and the body angular momentum (kg m^2/s) for the principal moments
 /// `inertia` (kg m^2, all > 0).
 #[inline]
@@ -67,6 +68,14 @@ pub fn free_rotation(
 
 /// [`free_rotation`] given the reciprocal principal moments `rate` = 1 / I (1/(kg m^2)), for a
 /// caller that needs them again (the angular velocity w_b = pi * rate).
+///
+/// A body with two equal moments (a symmetric top: a collinear clump, such as the source
+/// paper's pellets, or a disc) or three (a sphere) turns by its exact torque-free flow instead
+/// of the splitting: with I_i = I_j = I_s and the third axis k, H = |pi|^2 / (2 I_s) +
+/// pi_k^2 (1/I_k - 1/I_s) / 2, and the two terms commute (|pi|^2 is unchanged by any rotation
+/// of pi), so their exact flows compose to the exact flow of H: a turn of the body by
+/// h |pi| / I_s about pi (which leaves pi as it is), then by h pi_k (1/I_k - 1/I_s) about e_k
+/// (pi turning back by the same angle). Two rotations instead of five, and no splitting error.
 #[inline]
 pub fn free_rotation_with_rates(
     orientation: &mut DQuat,
@@ -77,14 +86,41 @@ pub fn free_rotation_with_rates(
     let half = 0.5 * dt;
     let mut q = *orientation;
     let pi = angular_momentum_body;
-    // NOTE: unrolled with the axis as a constant, so that each sub-rotation touches only the
-    // components it changes (a loop over a run-time axis costs twice as much).
-    rotate_about_body_axis::<0>(&mut q, pi, half * pi.x * rate.x);
-    rotate_about_body_axis::<1>(&mut q, pi, half * pi.y * rate.y);
-    rotate_about_body_axis::<2>(&mut q, pi, dt * pi.z * rate.z);
-    rotate_about_body_axis::<1>(&mut q, pi, half * pi.y * rate.y);
-    rotate_about_body_axis::<0>(&mut q, pi, half * pi.x * rate.x);
+    if rate.y == rate.z {
+        // I_2 = I_3 (a sphere too): e_1 is the axis of symmetry.
+        rotate_about_momentum(&mut q, *pi, dt * rate.y);
+        rotate_about_body_axis::<0>(&mut q, pi, dt * pi.x * (rate.x - rate.y));
+    } else if rate.x == rate.y {
+        rotate_about_momentum(&mut q, *pi, dt * rate.x);
+        rotate_about_body_axis::<2>(&mut q, pi, dt * pi.z * (rate.z - rate.x));
+    } else if rate.x == rate.z {
+        rotate_about_momentum(&mut q, *pi, dt * rate.x);
+        rotate_about_body_axis::<1>(&mut q, pi, dt * pi.y * (rate.y - rate.x));
+    } else {
+        // NOTE: unrolled with the axis as a constant, so that each sub-rotation touches only the
+        // components it changes (a loop over a run-time axis costs twice as much).
+        rotate_about_body_axis::<0>(&mut q, pi, half * pi.x * rate.x);
+        rotate_about_body_axis::<1>(&mut q, pi, half * pi.y * rate.y);
+        rotate_about_body_axis::<2>(&mut q, pi, dt * pi.z * rate.z);
+        rotate_about_body_axis::<1>(&mut q, pi, half * pi.y * rate.y);
+        rotate_about_body_axis::<0>(&mut q, pi, half * pi.x * rate.x);
+    }
     *orientation = q.normalize();
+}
+
+/// The exact flow of |pi|^2 / (2 I_s) over a step: turn the body by `scale` |pi| (rad, with
+/// `scale` = dt / I_s) about the body-frame direction of `pi`, which that turn leaves as it is.
+/// Nothing turns when pi is zero.
+#[inline(always)]
+fn rotate_about_momentum(q: &mut DQuat, pi: DVec3, scale: f64) {
+    let length = pi.length();
+    if length == 0.0 {
+        return;
+    }
+    let (sh, ch) = sin_cos(0.5 * scale * length);
+    // q <- q (cos(angle/2), sin(angle/2) pi / |pi|).
+    let axis = pi * (sh / length);
+    *q *= DQuat::from_xyzw(axis.x, axis.y, axis.z, ch);
 }
 
 /// The exact flow of H_k = pi_k^2 / (2 I_k): turn the body by `angle` (rad) about its own axis
