@@ -2,7 +2,7 @@
 //! (the history rotation into the tangent plane is `lanes::rotate_into_tangent_plane`, written
 //! once for one contact and four).
 
-pub use glam::{DQuat, DVec3};
+pub use glam::{DMat3, DQuat, DVec3};
 
 /// True when every component is finite.
 #[inline(always)]

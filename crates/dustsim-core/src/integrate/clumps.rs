@@ -6,7 +6,7 @@
 
 use super::rigid;
 use crate::body::rigid_body;
-use crate::math::{DQuat, DVec3, is_finite};
+use crate::math::{DMat3, DQuat, DVec3, is_finite};
 
 /// The state of one clump that its integration changes or reads (units as in
 /// [`crate::body::clumps::Clumps`]).
@@ -28,18 +28,27 @@ pub(crate) struct ClumpMotion<'a> {
 }
 
 /// First half-kick with the force `force` (N) and torque `torque` (N m) of the last
-/// evaluation, drift of the centre of mass and free rotation over `dt` (s). Returns false when
-/// the position, velocity or angular velocity is no longer finite.
+/// evaluation, drift of the centre of mass and free rotation over `dt` (s). Returns the new
+/// orientation as a rotation matrix (for placing the members: a matrix-vector product costs
+/// half a quaternion rotation) and false when the position, velocity or angular velocity is no
+/// longer finite.
 #[inline(always)]
-pub(crate) fn kick_drift(c: ClumpMotion<'_>, force: DVec3, torque: DVec3, dt: f64) -> bool {
+pub(crate) fn kick_drift(
+    c: ClumpMotion<'_>,
+    force: DVec3,
+    torque: DVec3,
+    dt: f64,
+) -> (DMat3, bool) {
     let half = 0.5 * dt;
     *c.velocity += (half / c.mass) * force;
     rigid::half_kick(*c.orientation, c.angular_momentum, torque, dt);
     *c.position += dt * *c.velocity;
     let rate = c.inertia.recip();
     rigid::free_rotation_with_rates(c.orientation, c.angular_momentum, rate, dt);
-    *c.angular_velocity = *c.orientation * (*c.angular_momentum * rate);
-    is_finite(*c.position) && is_finite(*c.velocity) && is_finite(*c.angular_velocity)
+    let rotation = DMat3::from_quat(*c.orientation);
+    *c.angular_velocity = rotation * (*c.angular_momentum * rate);
+    let finite = is_finite(*c.position) && is_finite(*c.velocity) && is_finite(*c.angular_velocity);
+    (rotation, finite)
 }
 
 /// Second half-kick over `dt` (s) with the new force `force` (N) and torque `torque` (N m).

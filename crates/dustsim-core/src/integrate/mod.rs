@@ -353,11 +353,12 @@ pub(crate) fn kick_drift(
                 } => {
                     let (force, torque) = (c.force[local], c.torque[local]);
                     let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
-                    finite &= clumps::kick_drift(motion, force, torque, dt);
-                    let (centre, q) = (c.position[local], c.orientation[local]);
+                    let (rotation, ok) = clumps::kick_drift(motion, force, torque, dt);
+                    finite &= ok;
+                    let centre = c.position[local];
                     let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
                     for m in k..k + members {
-                        let arm = q * fixed.clump_offset[base + m];
+                        let arm = rotation * fixed.clump_offset[base + m];
                         x[m] = centre + arm;
                         v[m] = velocity + omega.cross(arm);
                         w[m] = omega;

@@ -87,9 +87,11 @@ pub fn free_rotation_with_rates(
     let mut q = *orientation;
     let pi = angular_momentum_body;
     if rate.y == rate.z {
-        // I_2 = I_3 (a sphere too): e_1 is the axis of symmetry.
+        // I_2 = I_3: e_1 is the axis of symmetry; a sphere (I_1 = I_2 too) has no second turn.
         rotate_about_momentum(&mut q, *pi, dt * rate.y);
-        rotate_about_body_axis::<0>(&mut q, pi, dt * pi.x * (rate.x - rate.y));
+        if rate.x != rate.y {
+            rotate_about_body_axis::<0>(&mut q, pi, dt * pi.x * (rate.x - rate.y));
+        }
     } else if rate.x == rate.y {
         rotate_about_momentum(&mut q, *pi, dt * rate.x);
         rotate_about_body_axis::<2>(&mut q, pi, dt * pi.z * (rate.z - rate.x));

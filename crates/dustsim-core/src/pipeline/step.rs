@@ -515,14 +515,14 @@ pub fn surface_contacts<L: ForceLaw>(
                         DVec3::ZERO
                     };
                     let mut sums = (*f_out + f_j + weight, *t_out + t_j);
-                    let history = &mut h_chunk[k * stride..(k + 1) * stride];
-                    let touched = &mut touching[k * stride..(k + 1) * stride];
-                    let memory = WallMemory {
-                        history,
-                        touching: touched,
-                    };
-                    let wall_out = ChunkOut { loads, impacts };
-                    wall_contacts(laws, bodies, p, &analytic, memory, wall_out, &mut sums);
+                    if !analytic.slots.is_empty() {
+                        let memory = WallMemory {
+                            history: &mut h_chunk[k * stride..(k + 1) * stride],
+                            touching: &mut touching[k * stride..(k + 1) * stride],
+                        };
+                        let wall_out = ChunkOut { loads, impacts };
+                        wall_contacts(laws, bodies, p, &analytic, memory, wall_out, &mut sums);
+                    }
                     let memory = &mut m_chunk[k * mesh_stride..(k + 1) * mesh_stride];
                     // NOTE: a particle near no triangle (and so remembering no mesh contact) skips
                     // the meshes without touching its contact memory.
@@ -715,7 +715,7 @@ fn mesh_contacts<L: ForceLaw>(
             }
             // The contact point is the sphere's centre less the distance along the normal: one
             // rotation (of the normal) brings both to the world frame.
-            let normal = wall.pose.direction(contact.normal);
+            let normal = wall.to_world_direction(contact.normal);
             let point = body.position - contact.distance * normal;
             let Some((kin, arm)) = sphere_surface(
                 &body,

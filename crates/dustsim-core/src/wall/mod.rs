@@ -12,7 +12,7 @@ pub use analytic::WallShape;
 pub use motion::{Motion, Pose};
 
 use crate::material::MaterialId;
-use crate::math::DVec3;
+use crate::math::{DMat3, DVec3};
 
 /// An analytic wall: its shape in the reference pose, its material and its motion.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,12 +88,38 @@ pub struct MeshWall {
     pub material: MaterialId,
     /// Prescribed motion.
     pub motion: Motion,
-    /// Pose at the current time.
+    /// Pose at the current time (set by [`MeshWall::move_to`], which also makes the frame the
+    /// contact search uses from it).
     pub pose: Pose,
     /// Triangle grid; built by the world for its particle sizes.
     pub grid: Option<mesh::TriangleGrid>,
     /// Largest distance of a vertex from the motion's pivot (reference frame), m.
     pivot_reach: f64,
+    /// `pose` as the contact search uses it, made whenever the pose changes.
+    frame: MeshFrame,
+}
+
+/// A mesh pose as a rotation matrix and the pivot now: two matrix-vector products per contact
+/// (the particle into the mesh frame, the normal back) cost half the quaternion rotations they
+/// replace.
+#[derive(Debug, Clone, Copy)]
+struct MeshFrame {
+    /// The rotation from the reference pose, as a matrix (its columns the turned axes).
+    rotation: DMat3,
+    /// The centre of rotation in the reference pose, m.
+    pivot: DVec3,
+    /// The centre of rotation now (pivot plus translation), m.
+    pivot_now: DVec3,
+}
+
+impl MeshFrame {
+    fn of(pose: &Pose) -> Self {
+        Self {
+            rotation: DMat3::from_quat(pose.rotation),
+            pivot: pose.pivot,
+            pivot_now: pose.current_pivot(),
+        }
+    }
 }
 
 impl MeshWall {
@@ -113,6 +139,7 @@ impl MeshWall {
             mesh,
             material,
             motion,
+            frame: MeshFrame::of(&pose),
             pose,
             grid: None,
             pivot_reach,
@@ -122,6 +149,7 @@ impl MeshWall {
     /// Moves the mesh to its pose at time `t`, s.
     pub fn move_to(&mut self, t: f64) {
         self.pose = self.motion.pose_at(t);
+        self.frame = MeshFrame::of(&self.pose);
     }
 
     /// The farthest any point of the mesh can be from where it was at pose `then`, m: the
@@ -135,10 +163,28 @@ impl MeshWall {
             + self.pose.translation.distance(then.translation)
     }
 
-    /// A point of the world expressed in the mesh's reference frame.
+    /// A point of the world expressed in the mesh's reference frame (at the pose of the last
+    /// [`MeshWall::move_to`]), m.
     #[inline]
     pub fn to_mesh_frame(&self, x: DVec3) -> DVec3 {
-        self.pose.pivot
-            + self.pose.rotation.inverse() * (x - self.pose.pivot - self.pose.translation)
+        let MeshFrame {
+            rotation,
+            pivot,
+            pivot_now,
+        } = &self.frame;
+        let d = x - *pivot_now;
+        // The transposed rotation: the turned axes' components of d.
+        *pivot
+            + DVec3::new(
+                rotation.x_axis.dot(d),
+                rotation.y_axis.dot(d),
+                rotation.z_axis.dot(d),
+            )
+    }
+
+    /// A direction of the mesh's reference frame (a contact normal), in the world now.
+    #[inline]
+    pub fn to_world_direction(&self, d: DVec3) -> DVec3 {
+        self.frame.rotation * d
     }
 }
