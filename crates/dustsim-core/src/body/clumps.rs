@@ -18,7 +18,8 @@
 //! ```
 //!
 //! They are integrated by [`crate::integrate::clumps`] (translation by velocity Verlet, rotation
-//! by the exact flow of a symmetric top or the symmetric splitting of [`crate::integrate::rigid`]). Contacts between members of one clump are never formed (the
+//! by the exact flow of a symmetric top or the symmetric splitting of
+//! [`crate::integrate::rigid`]). Contacts between members of one clump are never formed (the
 //! neighbour list leaves them out). Every sum runs over a clump's members in a fixed order, in
 //! parallel over clumps, so results do not depend on the thread count.
 

@@ -53,9 +53,9 @@ pub fn half_kick(
 }
 
 /// Torque-free rotation over `dt` (s) by the symmetric splitting
-/// R_1(dt/2) R_2(dt/2) R_3(dt) R_2(dt/2) R_1(dt/2) (a symmetric top by its exact flow): updates the unit `orientation` (body ->
-/// world, renormalised) and the body angular momentum (kg m^2/s) for the principal moments
-/// `inertia` (kg m^2, all > 0).
+/// R_1(dt/2) R_2(dt/2) R_3(dt) R_2(dt/2) R_1(dt/2) (a symmetric top by its exact flow):
+/// updates the unit `orientation` (body -> world, renormalised) and the body angular momentum
+/// (kg m^2/s) for the principal moments `inertia` (kg m^2, all > 0).
 #[inline]
 pub fn free_rotation(
     orientation: &mut DQuat,
