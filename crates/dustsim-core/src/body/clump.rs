@@ -640,7 +640,7 @@ fn grid_moments(spheres: &[ClumpSphere], n: usize) -> Moments {
 const EQUAL_MOMENTS: f64 = 1e-12;
 
 /// The ascending principal `moments` with those that agree to [`EQUAL_MOMENTS`] (relative to
-/// the largest) set to their mean: a body symmetric about an axis whatever its input frame (a
+/// the largest) made equal (two: their mean; all three: the middle one): a body symmetric about an axis whatever its input frame (a
 /// collinear chain given along a tilted line, whose two equal moments the Jacobi rotations
 /// leave a few ulps apart) is then an exact symmetric top, which the integrator turns by its
 /// exact flow ([`crate::integrate::rigid::free_rotation_with_rates`]).

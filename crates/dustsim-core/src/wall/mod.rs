@@ -88,38 +88,17 @@ pub struct MeshWall {
     pub material: MaterialId,
     /// Prescribed motion.
     pub motion: Motion,
-    /// Pose at the current time (set by [`MeshWall::move_to`], which also makes the frame the
-    /// contact search uses from it).
+    /// Pose at the current time (set by [`MeshWall::move_to`], which also makes its rotation
+    /// matrix).
     pub pose: Pose,
     /// Triangle grid; built by the world for its particle sizes.
     pub grid: Option<mesh::TriangleGrid>,
     /// Largest distance of a vertex from the motion's pivot (reference frame), m.
     pivot_reach: f64,
-    /// `pose` as the contact search uses it, made whenever the pose changes.
-    frame: MeshFrame,
-}
-
-/// A mesh pose as a rotation matrix and the pivot now: two matrix-vector products per contact
-/// (the particle into the mesh frame, the normal back) cost half the quaternion rotations they
-/// replace.
-#[derive(Debug, Clone, Copy)]
-struct MeshFrame {
-    /// The rotation from the reference pose, as a matrix (its columns the turned axes).
+    /// `pose.rotation` as a matrix (its columns the turned axes), made whenever the pose
+    /// changes: the contact search's two matrix-vector products per contact (the particle into
+    /// the mesh frame, the normal back) cost half the quaternion rotations they replace.
     rotation: DMat3,
-    /// The centre of rotation in the reference pose, m.
-    pivot: DVec3,
-    /// The centre of rotation now (pivot plus translation), m.
-    pivot_now: DVec3,
-}
-
-impl MeshFrame {
-    fn of(pose: &Pose) -> Self {
-        Self {
-            rotation: DMat3::from_quat(pose.rotation),
-            pivot: pose.pivot,
-            pivot_now: pose.current_pivot(),
-        }
-    }
 }
 
 impl MeshWall {
@@ -139,7 +118,7 @@ impl MeshWall {
             mesh,
             material,
             motion,
-            frame: MeshFrame::of(&pose),
+            rotation: DMat3::from_quat(pose.rotation),
             pose,
             grid: None,
             pivot_reach,
@@ -149,7 +128,7 @@ impl MeshWall {
     /// Moves the mesh to its pose at time `t`, s.
     pub fn move_to(&mut self, t: f64) {
         self.pose = self.motion.pose_at(t);
-        self.frame = MeshFrame::of(&self.pose);
+        self.rotation = DMat3::from_quat(self.pose.rotation);
     }
 
     /// The farthest any point of the mesh can be from where it was at pose `then`, m: the
@@ -167,24 +146,14 @@ impl MeshWall {
     /// [`MeshWall::move_to`]), m.
     #[inline]
     pub fn to_mesh_frame(&self, x: DVec3) -> DVec3 {
-        let MeshFrame {
-            rotation,
-            pivot,
-            pivot_now,
-        } = &self.frame;
-        let d = x - *pivot_now;
+        let (r, d) = (&self.rotation, x - self.pose.current_pivot());
         // The transposed rotation: the turned axes' components of d.
-        *pivot
-            + DVec3::new(
-                rotation.x_axis.dot(d),
-                rotation.y_axis.dot(d),
-                rotation.z_axis.dot(d),
-            )
+        self.pose.pivot + DVec3::new(r.x_axis.dot(d), r.y_axis.dot(d), r.z_axis.dot(d))
     }
 
     /// A direction of the mesh's reference frame (a contact normal), in the world now.
     #[inline]
     pub fn to_world_direction(&self, d: DVec3) -> DVec3 {
-        self.frame.rotation * d
+        self.rotation * d
     }
 }
