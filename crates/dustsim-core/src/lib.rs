@@ -19,6 +19,7 @@ pub mod model;
 pub mod neighbour;
 pub mod pipeline;
 pub mod random;
+pub mod team;
 pub mod timestep;
 pub mod wall;
 

@@ -148,7 +148,11 @@ pub fn energy_bin_range(bin: usize) -> (f64, f64) {
 
 /// The new contacts of one kind: their number and the distributions of their impact speeds and
 /// energies.
+///
+/// Aligned to a cache line (64 bytes), as [`crate::wall::WallLoad`]: the chunks of a contact
+/// stage count their impacts side by side.
 #[derive(Debug, Clone, PartialEq)]
+#[repr(align(64))]
 pub struct KindImpacts {
     /// New contacts (first touches), count.
     pub new_contacts: u64,

@@ -10,7 +10,9 @@ pub mod rigid;
 use crate::body::clumps::{Clumps, MemberLoads, load_from_members};
 use crate::body::{NO_CLUMP, Particles};
 use crate::math::{DQuat, DVec3};
+use crate::team::{Parts, Team};
 use clumps::ClumpMotion;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Particles per piece of the integration's passes (about; a piece ends where a clump does):
 /// the chunks of the contact stages, so that two threads share the passes of a system of a
@@ -77,63 +79,7 @@ struct ClumpArraysMut<'a> {
     torque: &'a mut [DVec3],
 }
 
-impl<'a> ParticleMotion<'a> {
-    fn split_at(self, at: usize) -> (Self, Self) {
-        let (x0, x1) = match self.position {
-            Some(x) => {
-                let (x0, x1) = x.split_at_mut(at);
-                (Some(x0), Some(x1))
-            }
-            None => (None, None),
-        };
-        let (v0, v1) = self.velocity.split_at_mut(at);
-        let (w0, w1) = self.angular_velocity.split_at_mut(at);
-        (
-            Self {
-                position: x0,
-                velocity: v0,
-                angular_velocity: w0,
-            },
-            Self {
-                position: x1,
-                velocity: v1,
-                angular_velocity: w1,
-            },
-        )
-    }
-}
-
 impl<'a> ClumpArraysMut<'a> {
-    fn split_at(self, at: usize) -> (Self, Self) {
-        let (x0, x1) = self.position.split_at_mut(at);
-        let (v0, v1) = self.velocity.split_at_mut(at);
-        let (q0, q1) = self.orientation.split_at_mut(at);
-        let (l0, l1) = self.angular_momentum.split_at_mut(at);
-        let (w0, w1) = self.angular_velocity.split_at_mut(at);
-        let (f0, f1) = self.force.split_at_mut(at);
-        let (t0, t1) = self.torque.split_at_mut(at);
-        (
-            Self {
-                position: x0,
-                velocity: v0,
-                orientation: q0,
-                angular_momentum: l0,
-                angular_velocity: w0,
-                force: f0,
-                torque: t0,
-            },
-            Self {
-                position: x1,
-                velocity: v1,
-                orientation: q1,
-                angular_momentum: l1,
-                angular_velocity: w1,
-                force: f1,
-                torque: t1,
-            },
-        )
-    }
-
     /// Clump `c` (of this run) as the integration of one clump sees it.
     #[inline(always)]
     fn motion(&mut self, c: usize, inertia: DVec3, mass: f64) -> ClumpMotion<'_> {
@@ -167,8 +113,9 @@ struct Fixed<'a> {
 }
 
 /// Runs `leaf` on each piece of `pieces` (starts, then the end) with its particles' and
-/// clumps' arrays, splitting the run in halves with `rayon::join` down to one piece; returns
-/// whether every piece reported a finite state.
+/// clumps' arrays, the pieces as tasks of the step's [`Team`]; returns whether every piece
+/// reported a finite state.
+#[allow(unsafe_code)] // each task takes its own piece's parts of the arrays (see `Parts`)
 fn for_each_piece<F>(
     pieces: &[BodyPiece],
     particles: ParticleMotion<'_>,
@@ -178,21 +125,47 @@ fn for_each_piece<F>(
 where
     F: Fn(BodyPiece, BodyPiece, ParticleMotion<'_>, ClumpArraysMut<'_>) -> bool + Sync,
 {
-    if pieces.len() > 2 {
-        let mid = pieces.len() / 2;
-        let (first, middle) = (pieces[0], pieces[mid]);
-        let (p0, p1) = particles.split_at((middle.particle - first.particle) as usize);
-        let (c0, c1) = clumps.split_at((middle.clump - first.clump) as usize);
-        let (a, b) = rayon::join(
-            || for_each_piece(&pieces[..=mid], p0, c0, leaf),
-            || for_each_piece(&pieces[mid..], p1, c1, leaf),
-        );
-        return a && b;
-    }
-    match pieces {
-        [start, end] => leaf(*start, *end, particles, clumps),
-        _ => true,
-    }
+    let position = particles.position.map(Parts::new);
+    let (velocity, angular_velocity) = (
+        Parts::new(particles.velocity),
+        Parts::new(particles.angular_velocity),
+    );
+    let c_position = Parts::new(clumps.position);
+    let c_velocity = Parts::new(clumps.velocity);
+    let orientation = Parts::new(clumps.orientation);
+    let angular_momentum = Parts::new(clumps.angular_momentum);
+    let c_angular_velocity = Parts::new(clumps.angular_velocity);
+    let (force, torque) = (Parts::new(clumps.force), Parts::new(clumps.torque));
+    let finite = AtomicBool::new(true);
+    Team::current().run(pieces.len().saturating_sub(1), &|k| {
+        let (start, end) = (pieces[k], pieces[k + 1]);
+        let own = start.particle as usize..end.particle as usize;
+        let held = start.clump as usize..end.clump as usize;
+        // SAFETY: task k takes the parts of piece k (its particles, its clumps), no other
+        // task's.
+        let (s, c) = unsafe {
+            (
+                ParticleMotion {
+                    position: position.as_ref().map(|x| x.part(own.clone())),
+                    velocity: velocity.part(own.clone()),
+                    angular_velocity: angular_velocity.part(own),
+                },
+                ClumpArraysMut {
+                    position: c_position.part(held.clone()),
+                    velocity: c_velocity.part(held.clone()),
+                    orientation: orientation.part(held.clone()),
+                    angular_momentum: angular_momentum.part(held.clone()),
+                    angular_velocity: c_angular_velocity.part(held.clone()),
+                    force: force.part(held.clone()),
+                    torque: torque.part(held),
+                },
+            )
+        };
+        if !leaf(start, end, s, c) {
+            finite.store(false, Ordering::Relaxed);
+        }
+    });
+    finite.into_inner()
 }
 
 /// The arrays of `p` and `clumps` for a pass: what it writes (the particles' positions too

@@ -5,7 +5,6 @@
 //! particles spread out (one escaped far away), the cells grow instead, so memory stays O(N).
 
 use crate::math::DVec3;
-use rayon::prelude::*;
 
 /// The cell grid. Particles of a cell are listed in ascending index order.
 #[derive(Debug, Clone, Default)]
@@ -23,24 +22,22 @@ impl CellGrid {
     /// Rebuilds the grid for `positions` with cells at least `min_cell_size` (m) wide.
     pub fn build(&mut self, positions: &[DVec3], min_cell_size: f64) {
         let n = positions.len();
-        let (lo, hi) = positions
-            .par_iter()
-            .fold(
-                || (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-                |(lo, hi), &x| {
-                    // Non-finite positions (a blown-up state, reported by the step) are kept out
-                    // of the bounds; they land in a corner cell.
-                    if crate::math::is_finite(x) {
-                        (lo.min(x), hi.max(x))
-                    } else {
-                        (lo, hi)
-                    }
-                },
-            )
-            .reduce(
-                || (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-                |(a, b), (c, d)| (a.min(c), b.max(d)),
-            );
+        // NOTE: the bounds and the cell of each particle take a few nanoseconds per particle,
+        // one thread's work even at a million particles (the pair search that follows is a
+        // hundred times more); in parallel they cost a wake-up of the other threads at every
+        // rebuild of a small system.
+        let (lo, hi) = positions.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &x| {
+                // Non-finite positions (a blown-up state, reported by the step) are kept out of
+                // the bounds; they land in a corner cell.
+                if crate::math::is_finite(x) {
+                    (lo.min(x), hi.max(x))
+                } else {
+                    (lo, hi)
+                }
+            },
+        );
         let (lo, hi) = if n == 0 {
             (DVec3::ZERO, DVec3::ZERO)
         } else {
@@ -68,10 +65,9 @@ impl CellGrid {
 
         self.particle_cell.resize(n, 0);
         let inv = 1.0 / cell;
-        self.particle_cell
-            .par_iter_mut()
-            .zip(positions.par_iter())
-            .for_each(|(c, &x)| *c = linear_index(cell_coords(x, lo, inv, dims), dims) as u32);
+        for (c, &x) in self.particle_cell.iter_mut().zip(positions) {
+            *c = linear_index(cell_coords(x, lo, inv, dims), dims) as u32;
+        }
 
         self.cell_start.clear();
         self.cell_start.resize(n_cells + 1, 0);

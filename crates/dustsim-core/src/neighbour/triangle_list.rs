@@ -8,8 +8,8 @@
 //! actually near a sphere for one that is (a cell of a finely tessellated mesh lists dozens).
 
 use crate::math::DVec3;
+use crate::team::{Parts, Team};
 use crate::wall::MeshWall;
-use rayon::prelude::*;
 
 /// Particles per block of the list; the blocks are built in parallel and kept between builds,
 /// so that a rebuild reuses their memory.
@@ -27,6 +27,7 @@ pub struct TriangleList {
     blocks: Vec<Block>,
     particles: usize,
     mesh_moved: f64,
+    builds: u64,
 }
 
 /// The entries of `BLOCK` consecutive particles.
@@ -51,42 +52,43 @@ impl TriangleList {
     /// Rebuilds the list for spheres at `positions` (m) with `radii` (m) and the `meshes` at
     /// their current poses: every triangle whose closest point is nearer than radius + `reach`
     /// (m) to a sphere's centre. A mesh without a grid contributes nothing.
+    #[allow(unsafe_code)] // each task takes its own block (see `Parts`)
     pub fn rebuild(&mut self, meshes: &[MeshWall], positions: &[DVec3], radii: &[f64], reach: f64) {
         let n = positions.len();
         self.particles = n;
         self.mesh_moved = 0.0;
+        self.builds += 1;
         self.blocks.resize_with(n.div_ceil(BLOCK), Block::default);
-        self.blocks
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(b, block)| {
-                block.start.clear();
-                block.mesh.clear();
-                block.triangle.clear();
-                block.at.clear();
-                block.gap.clear();
-                block.start.push(0);
-                for p in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                    let limit = radii[p] + reach;
-                    let mut nearest_sq = f64::INFINITY;
-                    for (m, wall) in meshes.iter().enumerate() {
-                        let Some(grid) = &wall.grid else { continue };
-                        let y = wall.to_mesh_frame(positions[p]);
-                        for &t in grid.near(y) {
-                            if let Some((_, _, d_sq)) =
-                                wall.mesh.closest_within(t as usize, y, limit)
-                            {
-                                block.mesh.push(m as u32);
-                                block.triangle.push(t);
-                                nearest_sq = nearest_sq.min(d_sq);
-                            }
+        let blocks = Parts::new(&mut self.blocks);
+        // The blocks are tasks of the step's team (as the Verlet list's chunks).
+        Team::current().run(blocks.len(), &|b| {
+            // SAFETY: task b takes block b only.
+            let block = unsafe { blocks.one(b) };
+            block.start.clear();
+            block.mesh.clear();
+            block.triangle.clear();
+            block.at.clear();
+            block.gap.clear();
+            block.start.push(0);
+            for p in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                let limit = radii[p] + reach;
+                let mut nearest_sq = f64::INFINITY;
+                for (m, wall) in meshes.iter().enumerate() {
+                    let Some(grid) = &wall.grid else { continue };
+                    let y = wall.to_mesh_frame(positions[p]);
+                    for &t in grid.near(y) {
+                        if let Some((_, _, d_sq)) = wall.mesh.closest_within(t as usize, y, limit) {
+                            block.mesh.push(m as u32);
+                            block.triangle.push(t);
+                            nearest_sq = nearest_sq.min(d_sq);
                         }
                     }
-                    block.start.push(block.triangle.len() as u32);
-                    block.at.push(positions[p]);
-                    block.gap.push(nearest_sq.sqrt() - radii[p] - GAP_MARGIN);
                 }
-            });
+                block.start.push(block.triangle.len() as u32);
+                block.at.push(positions[p]);
+                block.gap.push(nearest_sq.sqrt() - radii[p] - GAP_MARGIN);
+            }
+        });
     }
 
     /// The entries of particle `p`: the meshes and the triangles (parallel slices, sorted by
@@ -120,6 +122,11 @@ impl TriangleList {
         let k = p % BLOCK;
         let room = block.gap[k] - self.mesh_moved;
         room > 0.0 && x.distance_squared(block.at[k]) < room * room
+    }
+
+    /// Builds of the list so far.
+    pub fn builds(&self) -> u64 {
+        self.builds
     }
 
     /// The number of (particle, triangle) entries over all particles.

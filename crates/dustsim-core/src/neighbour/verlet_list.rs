@@ -8,7 +8,8 @@
 use super::cell_grid::CellGrid;
 use crate::body::NO_CLUMP;
 use crate::math::DVec3;
-use rayon::prelude::*;
+use crate::team::{Parts, Team};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Particles per work chunk of the pair search.
 const CHUNK: usize = 512;
@@ -41,16 +42,27 @@ impl VerletList {
             return true;
         }
         let limit_sq = 0.25 * self.skin * self.skin;
-        positions
-            .par_iter()
-            .zip(self.reference_positions.par_iter())
-            .with_min_len(1024)
-            .any(|(x, x0)| x.distance_squared(*x0) > limit_sq)
+        let moved = AtomicBool::new(false);
+        let n = positions.len();
+        // In pieces of CHUNK particles, as tasks of the step's team (no stage of a step uses
+        // rayon, whose workers would have to be woken for it).
+        Team::current().run(n.div_ceil(CHUNK), &|c| {
+            let range = c * CHUNK..((c + 1) * CHUNK).min(n);
+            let far = positions[range.clone()]
+                .iter()
+                .zip(&self.reference_positions[range])
+                .any(|(x, x0)| x.distance_squared(*x0) > limit_sq);
+            if far {
+                moved.store(true, Ordering::Relaxed);
+            }
+        });
+        moved.into_inner()
     }
 
     /// Rebuilds the pair list into `pairs` (cleared first), sorted by (i, j). Two particles
     /// with the same `group` entry other than [`NO_CLUMP`] (members of one rigid clump) are
     /// never paired; `group` is empty (no groups) or holds one entry per particle.
+    #[allow(unsafe_code)] // each task takes its own chunk's buffer (see `Parts`)
     pub fn rebuild(
         &mut self,
         positions: &[DVec3],
@@ -67,27 +79,29 @@ impl VerletList {
         let n_chunks = n.div_ceil(CHUNK);
         self.chunk_pairs.resize_with(n_chunks, Vec::new);
         let grid = &self.grid;
-        self.chunk_pairs
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(c, buf)| {
-                buf.clear();
-                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                    let start = buf.len();
-                    let (xi, ri) = (positions[i], radii[i]);
-                    let gi = group.get(i).copied().unwrap_or(NO_CLUMP);
-                    grid.for_each_near(xi, |j| {
-                        let j = j as usize;
-                        if j > i && (gi == NO_CLUMP || group[j] != gi) {
-                            let reach = ri + radii[j] + skin;
-                            if xi.distance_squared(positions[j]) < reach * reach {
-                                buf.push([i as u32, j as u32]);
-                            }
+        let buffers = Parts::new(&mut self.chunk_pairs);
+        // The chunks are tasks of the step's team (rayon's workers would have to be woken for a
+        // rebuild, which comes every few tens of steps in a turning drum).
+        Team::current().run(n_chunks, &|c| {
+            // SAFETY: task c takes chunk c's buffer only.
+            let buf = unsafe { buffers.one(c) };
+            buf.clear();
+            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                let start = buf.len();
+                let (xi, ri) = (positions[i], radii[i]);
+                let gi = group.get(i).copied().unwrap_or(NO_CLUMP);
+                grid.for_each_near(xi, |j| {
+                    let j = j as usize;
+                    if j > i && (gi == NO_CLUMP || group[j] != gi) {
+                        let reach = ri + radii[j] + skin;
+                        if xi.distance_squared(positions[j]) < reach * reach {
+                            buf.push([i as u32, j as u32]);
                         }
-                    });
-                    buf[start..].sort_unstable();
-                }
-            });
+                    }
+                });
+                buf[start..].sort_unstable();
+            }
+        });
         pairs.clear();
         for buf in &self.chunk_pairs {
             pairs.extend_from_slice(buf);

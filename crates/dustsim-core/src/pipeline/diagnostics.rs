@@ -56,6 +56,11 @@ impl<L: ForceLaw> World<L> {
         self.neighbours.rebuilds
     }
 
+    /// Number of mesh proximity checks (builds of the triangle lists) so far.
+    pub fn mesh_proximity_checks(&self) -> u64 {
+        self.mesh_list.builds()
+    }
+
     /// Total kinetic energy (translational plus rotational, free spheres and clumps), J.
     pub fn kinetic_energy(&self) -> f64 {
         self.translational_kinetic_energy() + self.rotational_kinetic_energy()

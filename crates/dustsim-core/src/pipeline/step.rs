@@ -1,6 +1,7 @@
 //! The stages of one time step. Each stage borrows only the data it needs, so the signatures
 //! show the data flow; [`super::World::step`] calls them in order.
 
+use crate::team::{Parts, Team};
 use rayon::prelude::*;
 
 use crate::body::{NO_CLUMP, Particles};
@@ -150,18 +151,23 @@ pub fn refresh_neighbours<H: Copy + Default + PartialEq>(
     true
 }
 
-/// Particles per leaf of the pair stage's recursive split: the particle chunks of the
-/// per-particle stage (fixed, so the work division does not depend on the thread count; the
-/// forces would not change anyway, since each particle sums its own pairs sequentially, but the
-/// impact sums are kept per leaf).
+/// Particles per task of the pair stage: the particle chunks of the per-particle stage (fixed,
+/// so the work division does not depend on the thread count; the forces would not change
+/// anyway, since each particle sums its own pairs sequentially, but the impact sums are kept
+/// per task).
 const PAIR_GRAIN: usize = PARTICLE_CHUNK;
+
+/// Particles per task of the mesh proximity check's memory compaction.
+const PROXIMITY_GRAIN: usize = 1024;
 
 /// `pair_contacts`: contact geometry and force of every candidate pair, in parallel over
 /// particles i. Particle i owns its pairs (contiguous in the sorted list): it sums its share of
 /// force and torque into `force[i]` and `torque[i]`, and stores j's share per pair for j to
 /// gather. A pair that does not touch forgets its history. A pair that touches and did not in
 /// the last evaluation (its touching flag) is an impact, counted into `impacts` (one tally per
-/// chunk of [`PARTICLE_CHUNK`] particles i, at least one, in pair order within it).
+/// chunk of [`PARTICLE_CHUNK`] particles i, at least one, in pair order within it). The chunks
+/// are tasks of the step's [`Team`].
+#[allow(unsafe_code)] // each task takes its own chunk's parts of the arrays (see `Parts`)
 pub fn pair_contacts<L: ForceLaw>(
     laws: &LawTable<'_, L>,
     bodies: BodyView<'_>,
@@ -190,18 +196,32 @@ pub fn pair_contacts<L: ForceLaw>(
         pairs,
         i_start,
     };
-    let out = PairSlices {
-        history,
-        touching,
-        output,
-        force,
-        torque,
-        impacts,
-    };
-    pair_range(&ctx, 0, n, out);
+    let (history, touching, output) = (
+        Parts::new(history),
+        Parts::new(touching),
+        Parts::new(output),
+    );
+    let (force, torque, impacts) = (Parts::new(force), Parts::new(torque), Parts::new(impacts));
+    Team::current().run(n.div_ceil(PAIR_GRAIN).max(1), &|c| {
+        let (lo, hi) = (c * PAIR_GRAIN, ((c + 1) * PAIR_GRAIN).min(n));
+        let pairs = ctx.i_start[lo] as usize..ctx.i_start[hi] as usize;
+        // SAFETY: task c takes the parts of chunk c (its particles i, their pairs, its impact
+        // tally), no other task's.
+        let out = unsafe {
+            PairSlices {
+                history: history.part(pairs.clone()),
+                touching: touching.part(pairs.clone()),
+                output: output.part(pairs),
+                force: force.part(lo..hi),
+                torque: torque.part(lo..hi),
+                impacts: impacts.part(c..c + 1),
+            }
+        };
+        pair_chunk(&ctx, lo, out);
+    });
 }
 
-/// The pair stage's output for a range of particles and their pairs, split with the range.
+/// The pair stage's output for one chunk of particles and their pairs.
 struct PairSlices<'a, H> {
     history: &'a mut [H],
     touching: &'a mut [bool],
@@ -229,49 +249,11 @@ impl<'a, L: ForceLaw> PairContext<'a, L> {
     }
 }
 
-/// Evaluates the pairs of particles `lo..hi` (`lo` a multiple of `PAIR_GRAIN`), whose pairs
-/// are `out`'s history, touching flags and outputs (starting at pair `i_start[lo]`), whose sums
-/// go to its `force` and `torque` (starting at `lo`) and whose impacts to its tallies (starting
-/// at chunk `lo / PAIR_GRAIN`); splits at a chunk boundary near the middle with `rayon::join`
-/// down to one chunk of `PAIR_GRAIN` particles.
-fn pair_range<L: ForceLaw>(
-    ctx: &PairContext<'_, L>,
-    lo: usize,
-    hi: usize,
-    out: PairSlices<'_, L::History>,
-) {
-    let chunks = (hi - lo).div_ceil(PAIR_GRAIN);
-    if chunks > 1 {
-        let mid = lo + chunks / 2 * PAIR_GRAIN;
-        let split = (ctx.i_start[mid] - ctx.i_start[lo]) as usize;
-        let (h_lo, h_hi) = out.history.split_at_mut(split);
-        let (c_lo, c_hi) = out.touching.split_at_mut(split);
-        let (o_lo, o_hi) = out.output.split_at_mut(split);
-        let (f_lo, f_hi) = out.force.split_at_mut(mid - lo);
-        let (t_lo, t_hi) = out.torque.split_at_mut(mid - lo);
-        let (i_lo, i_hi) = out.impacts.split_at_mut(chunks / 2);
-        let low = PairSlices {
-            history: h_lo,
-            touching: c_lo,
-            output: o_lo,
-            force: f_lo,
-            torque: t_lo,
-            impacts: i_lo,
-        };
-        let high = PairSlices {
-            history: h_hi,
-            touching: c_hi,
-            output: o_hi,
-            force: f_hi,
-            torque: t_hi,
-            impacts: i_hi,
-        };
-        rayon::join(
-            || pair_range(ctx, lo, mid, low),
-            || pair_range(ctx, mid, hi, high),
-        );
-        return;
-    }
+/// Evaluates the pairs of the chunk of particles from `lo` (a multiple of `PAIR_GRAIN`, up
+/// to `PAIR_GRAIN` particles: `out`'s force and torque), whose pairs are `out`'s history,
+/// touching flags and outputs (starting at pair `i_start[lo]`) and whose impacts go to its one
+/// tally.
+fn pair_chunk<L: ForceLaw>(ctx: &PairContext<'_, L>, lo: usize, out: PairSlices<'_, L::History>) {
     let b = &ctx.bodies;
     let first = ctx.i_start[lo] as usize;
     let PairSlices {
@@ -282,6 +264,7 @@ fn pair_range<L: ForceLaw>(
         torque,
         impacts,
     } = out;
+    let hi = lo + force.len();
     force.fill(DVec3::ZERO);
     torque.fill(DVec3::ZERO);
     // Touching pairs are evaluated four at a time, across particles (most particles have fewer
@@ -460,7 +443,9 @@ pub struct WallContext<'a, L: ForceLaw> {
 /// as the j of its pairs, its weight (free spheres only: a clump's weight is added to the
 /// clump), its [`wall_contacts`] and its [`mesh_contacts`], in this order. One pass keeps each
 /// particle's sums in registers and their order fixed; the loads on the walls, and the impacts
-/// (first touches) on them, are accumulated per chunk.
+/// (first touches) on them, are accumulated per chunk. The chunks are tasks of the step's
+/// [`Team`].
+#[allow(unsafe_code)] // each task takes its own chunk's parts of the arrays (see `Parts`)
 pub fn surface_contacts<L: ForceLaw>(
     laws: &LawTable<'_, L>,
     bodies: BodyView<'_>,
@@ -483,77 +468,82 @@ pub fn surface_contacts<L: ForceLaw>(
     };
     let (meshes, mesh_list) = (walls.meshes, walls.mesh_list);
     let n_walls = analytic.walls.len();
-    force
-        .par_chunks_mut(PARTICLE_CHUNK)
-        .zip(torque.par_chunks_mut(PARTICLE_CHUNK))
-        .zip(walls.history.par_chunks_mut(PARTICLE_CHUNK * stride))
-        .zip(walls.touching.par_chunks_mut(PARTICLE_CHUNK * stride))
-        .zip(
-            walls
-                .mesh_slots
-                .par_chunks_mut(PARTICLE_CHUNK * mesh_stride),
-        )
-        .zip(walls.chunk_loads.par_chunks_mut(wall_stride))
-        .zip(walls.chunk_dropped.par_iter_mut())
-        .zip(walls.chunk_impacts.par_chunks_mut(wall_stride))
-        .enumerate()
-        .for_each(
-            |(
-                c,
-                (((((((f_chunk, t_chunk), h_chunk), touching), m_chunk), loads), dropped), impacts),
-            )| {
-                loads.fill(WallLoad::default());
-                // Working storage of the mesh contacts, made once per chunk (not per particle).
-                let mut scratch = MeshScratch::default();
-                for (k, (f_out, t_out)) in f_chunk.iter_mut().zip(t_chunk.iter_mut()).enumerate() {
-                    let p = c * PARTICLE_CHUNK + k;
-                    let (f_j, t_j) = contacts.gather_j(p);
-                    // Gravity acts on a clump as a whole (its members carry the clump's mass).
-                    let weight = if bodies.clump[p] == NO_CLUMP {
-                        bodies.mass[p] * gravity
-                    } else {
-                        DVec3::ZERO
-                    };
-                    let mut sums = (*f_out + f_j + weight, *t_out + t_j);
-                    if !analytic.slots.is_empty() {
-                        let memory = WallMemory {
-                            history: &mut h_chunk[k * stride..(k + 1) * stride],
-                            touching: &mut touching[k * stride..(k + 1) * stride],
-                        };
-                        let wall_out = ChunkOut { loads, impacts };
-                        wall_contacts(laws, bodies, p, &analytic, memory, wall_out, &mut sums);
-                    }
-                    let memory = &mut m_chunk[k * mesh_stride..(k + 1) * mesh_stride];
-                    // NOTE: a particle near no triangle (and so remembering no mesh contact) skips
-                    // the meshes without touching its contact memory.
-                    let near = mesh_list.of(p);
-                    if near.1.is_empty() {
-                        // (It remembers no mesh contact either: see above.)
-                    } else if mesh_list.out_of_reach(p, bodies.position[p]) {
-                        // Near triangles, but still too far to touch any: what the search
-                        // would find is nothing, so its remembered contacts end.
-                        if memory[0].mesh != u32::MAX {
-                            memory.fill(MeshSlot::default());
-                        }
-                    } else {
-                        let view = MeshesNear { meshes, near };
-                        let mesh_out = ChunkOut {
-                            loads: &mut loads[n_walls..],
-                            impacts: &mut impacts[n_walls..],
-                        };
-                        let (f_m, t_m) =
-                            mesh_contacts(laws, bodies, p, &view, memory, &mut scratch, mesh_out);
-                        sums.0 += f_m;
-                        sums.1 += t_m;
-                    }
-                    (*f_out, *t_out) = sums;
-                }
-                *dropped = DroppedContacts {
-                    contacts_per_particle: scratch.beyond_slots,
-                    ..scratch.search.take_dropped()
+    let n = force.len();
+    let (force, torque) = (Parts::new(force), Parts::new(torque));
+    let (history, touching) = (Parts::new(walls.history), Parts::new(walls.touching));
+    let mesh_slots = Parts::new(walls.mesh_slots);
+    let (chunk_loads, chunk_impacts) = (
+        Parts::new(walls.chunk_loads),
+        Parts::new(walls.chunk_impacts),
+    );
+    let chunk_dropped = Parts::new(walls.chunk_dropped);
+    Team::current().run(n.div_ceil(PARTICLE_CHUNK), &|c| {
+        let (lo, hi) = (c * PARTICLE_CHUNK, ((c + 1) * PARTICLE_CHUNK).min(n));
+        // SAFETY: task c takes the parts of chunk c (its particles, their wall and mesh
+        // memory, its own load, impact and dropped-contact tallies), no other task's.
+        let (f_chunk, t_chunk, h_chunk, touching, m_chunk, loads, impacts, dropped) = unsafe {
+            (
+                force.part(lo..hi),
+                torque.part(lo..hi),
+                history.part(lo * stride..hi * stride),
+                touching.part(lo * stride..hi * stride),
+                mesh_slots.part(lo * mesh_stride..hi * mesh_stride),
+                chunk_loads.part(c * wall_stride..(c + 1) * wall_stride),
+                chunk_impacts.part(c * wall_stride..(c + 1) * wall_stride),
+                chunk_dropped.one(c),
+            )
+        };
+        loads.fill(WallLoad::default());
+        // Working storage of the mesh contacts, made once per chunk (not per particle).
+        let mut scratch = MeshScratch::default();
+        for (k, (f_out, t_out)) in f_chunk.iter_mut().zip(t_chunk.iter_mut()).enumerate() {
+            let p = c * PARTICLE_CHUNK + k;
+            let (f_j, t_j) = contacts.gather_j(p);
+            // Gravity acts on a clump as a whole (its members carry the clump's mass).
+            let weight = if bodies.clump[p] == NO_CLUMP {
+                bodies.mass[p] * gravity
+            } else {
+                DVec3::ZERO
+            };
+            let mut sums = (*f_out + f_j + weight, *t_out + t_j);
+            if !analytic.slots.is_empty() {
+                let memory = WallMemory {
+                    history: &mut h_chunk[k * stride..(k + 1) * stride],
+                    touching: &mut touching[k * stride..(k + 1) * stride],
                 };
-            },
-        );
+                let wall_out = ChunkOut { loads, impacts };
+                wall_contacts(laws, bodies, p, &analytic, memory, wall_out, &mut sums);
+            }
+            let memory = &mut m_chunk[k * mesh_stride..(k + 1) * mesh_stride];
+            // NOTE: a particle near no triangle (and so remembering no mesh contact) skips
+            // the meshes without touching its contact memory.
+            let near = mesh_list.of(p);
+            if near.1.is_empty() {
+                // (It remembers no mesh contact either: see above.)
+            } else if mesh_list.out_of_reach(p, bodies.position[p]) {
+                // Near triangles, but still too far to touch any: what the search
+                // would find is nothing, so its remembered contacts end.
+                if memory[0].mesh != u32::MAX {
+                    memory.fill(MeshSlot::default());
+                }
+            } else {
+                let view = MeshesNear { meshes, near };
+                let mesh_out = ChunkOut {
+                    loads: &mut loads[n_walls..],
+                    impacts: &mut impacts[n_walls..],
+                };
+                let (f_m, t_m) =
+                    mesh_contacts(laws, bodies, p, &view, memory, &mut scratch, mesh_out);
+                sums.0 += f_m;
+                sums.1 += t_m;
+            }
+            (*f_out, *t_out) = sums;
+        }
+        *dropped = DroppedContacts {
+            contacts_per_particle: scratch.beyond_slots,
+            ..scratch.search.take_dropped()
+        };
+    });
 }
 
 /// The analytic walls and the surfaces of them a sphere can touch.
@@ -758,6 +748,7 @@ fn mesh_contacts<L: ForceLaw>(
 /// near are forgotten (and the rest moved to the front of its `MESH_SLOTS` slots in `memory`).
 /// While no particle and no mesh point moves more than half of `reach`, a sphere touches only
 /// triangles in its list.
+#[allow(unsafe_code)] // each task takes its own particles' memory (see `Parts`)
 pub fn mesh_proximity<H: Copy + Default + Send>(
     meshes: &[MeshWall],
     particles: &Particles,
@@ -767,11 +758,13 @@ pub fn mesh_proximity<H: Copy + Default + Send>(
 ) {
     list.rebuild(meshes, &particles.position, &particles.radius, reach);
     let list = &*list;
-    memory
-        .par_chunks_mut(MESH_SLOTS)
-        .with_min_len(1024)
-        .enumerate()
-        .for_each(|(p, slots)| {
+    let n = memory.len() / MESH_SLOTS;
+    let memory = Parts::new(memory);
+    Team::current().run(n.div_ceil(PROXIMITY_GRAIN), &|c| {
+        let (lo, hi) = (c * PROXIMITY_GRAIN, ((c + 1) * PROXIMITY_GRAIN).min(n));
+        // SAFETY: task c takes the memory of its own particles only.
+        let chunk = unsafe { memory.part(lo * MESH_SLOTS..hi * MESH_SLOTS) };
+        for (p, slots) in (lo..hi).zip(chunk.chunks_exact_mut(MESH_SLOTS)) {
             let kept = |s: &MeshSlot<H>| s.mesh != u32::MAX && list.near_mesh(p, s.mesh);
             let mut used = 0;
             for k in 0..slots.len() {
@@ -781,7 +774,8 @@ pub fn mesh_proximity<H: Copy + Default + Send>(
                 }
             }
             slots[used..].fill(MeshSlot::default());
-        });
+        }
+    });
 }
 
 /// Adds what the mesh contact limits dropped in each chunk, in chunk order, to `total`.

@@ -58,7 +58,12 @@ impl Wall {
 }
 
 /// Force and torque the particles exert on one wall during the last force evaluation.
+///
+/// Aligned to a cache line (64 bytes): the chunks of the per-particle stage sum their loads in
+/// one array, side by side, and two threads adding to loads in one line would pass the line
+/// back and forth at every wall contact.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(align(64))]
 pub struct WallLoad {
     /// Total force on the wall, N.
     pub force: DVec3,

@@ -178,6 +178,10 @@ impl LawVisitor for Timer {
             copies[0].time_step()
         );
         let per_round = bench.steps.div_ceil(ROUNDS);
+        let counts_before = (
+            copies[0].neighbour_rebuilds(),
+            copies[0].mesh_proximity_checks(),
+        );
         let mut elapsed = vec![0.0; copies.len()];
         for _ in 0..ROUNDS {
             for ((copy, pool), time) in copies.iter_mut().zip(&pools).zip(&mut elapsed) {
@@ -200,6 +204,11 @@ impl LawVisitor for Timer {
             );
             say!("#   stages: {}", super::stage_shares(copy));
         }
+        say!(
+            "#   {} neighbour rebuilds and {} mesh proximity checks in the {steps} timed steps",
+            copies[0].neighbour_rebuilds() - counts_before.0,
+            copies[0].mesh_proximity_checks() - counts_before.1
+        );
         if let Some(base) = bench.threads.iter().position(|&t| t == 1) {
             for (&threads, rate) in bench.threads.iter().zip(&rates) {
                 if threads != 1 {
