@@ -7,7 +7,7 @@
 //!
 //! Why not rayon's fork-join, which the rest of the engine uses: a step of the 60 s EN 15051
 //! pellet test (1 668 spheres) takes about 300 us and has five parallel stages of 20-150 us,
-//! and every 15-20 steps a neighbour rebuild, separated by short serial work. A rayon worker
+//! and every 15-45 steps a neighbour rebuild, separated by short serial work. A rayon worker
 //! that finds no work for a few tens of microseconds goes to sleep, and waking it (a futex
 //! call and, on a virtual machine, the host scheduling the virtual CPU again) costs as much as
 //! a stage: with rayon the rebuild ran no faster on two threads than on one, and a stage
@@ -67,8 +67,11 @@ pub struct Team {
     busy: Mutex<()>,
 }
 
+/// Bits of a block word for its next task and for its end, each.
+const TASK_BITS: u32 = 20;
+
 /// The most tasks of one job (more are run as several jobs).
-const MAX_TASKS: usize = (1 << 20) - 1;
+const MAX_TASKS: usize = (1 << TASK_BITS) - 1;
 
 /// What the team's threads share: the current job and its progress.
 ///
@@ -79,7 +82,7 @@ const MAX_TASKS: usize = (1 << 20) - 1;
 struct Shared {
     /// The number of the job last published (0: none yet).
     job: AtomicU32,
-    /// Per block: the job's number (its low [`JOB_BITS`] bits), the block's next unclaimed
+    /// Per block: the job's number (its bits in [`JOB_MASK`]), the block's next unclaimed
     /// task and its end, packed as [`Block`]: a task is claimed by advancing the word, which
     /// fails once a newer job has replaced the job.
     blocks: Box<[AtomicU64]>,
@@ -97,9 +100,9 @@ struct Shared {
     wake: Condvar,
 }
 
-/// Bits of a block word that hold the job number (the rest hold the next task and the end,
-/// 20 bits each).
-const JOB_BITS: u32 = 24;
+/// The low bits of a job number that a block word holds (the rest of the word holds the next
+/// task and the end).
+const JOB_MASK: u64 = (1 << (64 - 2 * TASK_BITS)) - 1;
 
 /// A block's word, unpacked.
 #[derive(Clone, Copy)]
@@ -111,22 +114,22 @@ struct Block {
 
 impl Block {
     fn pack(self) -> u64 {
-        (u64::from(self.job & ((1 << JOB_BITS) - 1)) << 40)
-            | ((self.next as u64) << 20)
+        ((u64::from(self.job) & JOB_MASK) << (2 * TASK_BITS))
+            | ((self.next as u64) << TASK_BITS)
             | self.end as u64
     }
 
     fn unpack(word: u64) -> Self {
         Self {
-            job: (word >> 40) as u32,
-            next: ((word >> 20) & MAX_TASKS as u64) as usize,
+            job: (word >> (2 * TASK_BITS)) as u32,
+            next: ((word >> TASK_BITS) & MAX_TASKS as u64) as usize,
             end: (word & MAX_TASKS as u64) as usize,
         }
     }
 
     /// True when the word belongs to job number `job`.
     fn of(self, job: u32) -> bool {
-        self.job == job & ((1 << JOB_BITS) - 1)
+        u64::from(self.job) == u64::from(job) & JOB_MASK
     }
 }
 

@@ -1,7 +1,6 @@
 //! The stages of one time step. Each stage borrows only the data it needs, so the signatures
 //! show the data flow; [`super::World::step`] calls them in order.
 
-use crate::team::{Parts, Team};
 use rayon::prelude::*;
 
 use crate::body::{NO_CLUMP, Particles};
@@ -19,6 +18,7 @@ use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
 use crate::neighbour::VerletList;
 use crate::neighbour::triangle_list::{TriangleList, mesh_runs};
+use crate::team::{Parts, Team};
 use crate::wall::{DroppedContacts, MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad};
 
 /// Particles per chunk of the per-particle stage. Fixed, so that wall loads are summed in the
