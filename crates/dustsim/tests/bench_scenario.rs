@@ -68,6 +68,13 @@ fn a_checkpoint_is_timed_on_each_thread_count_with_equal_results() {
         "{stdout}"
     );
     assert!(err.contains("stages: kick_drift"), "{err}");
+    // The header says which build is timed (this test binary is built as the program is).
+    let build = if cfg!(target_feature = "avx2") {
+        "threads (built for AVX2)"
+    } else {
+        "threads (baseline build)"
+    };
+    assert!(err.contains(build), "{err}");
     // Timing reads the run; it writes nothing into it.
     assert_eq!(
         std::fs::read(out.join("checkpoint.dsc")).unwrap(),

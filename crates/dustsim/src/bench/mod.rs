@@ -436,6 +436,17 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, crate::run::Failure> {
     run_cases(args, all).map_err(|message| crate::run::Failure { code: 1, message })
 }
 
+/// What the binary was built for, for the reports: the baseline instruction set of its target,
+/// or AVX2 when it was built with it (`-C target-cpu=x86-64-v3`: the same results, faster, on
+/// CPUs that have it; `docs/performance.md`).
+pub(crate) fn build_kind() -> &'static str {
+    if cfg!(target_feature = "avx2") {
+        "built for AVX2"
+    } else {
+        "baseline build"
+    }
+}
+
 /// 1 thread and every core (1 alone on one core).
 fn default_threads(all: usize) -> Vec<usize> {
     if all > 1 { vec![1, all] } else { vec![1] }
@@ -458,6 +469,7 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
     } else {
         args.cases.clone()
     };
+    say!("# {}", build_kind());
     for case in cases {
         if let Some(text) = case.tester_scenario() {
             let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);

@@ -149,10 +149,11 @@ impl LawVisitor for Timer {
         let resident_built = resident_bytes();
         let spheres = world.particles().len();
         say!(
-            "# {}: timing {} steps on {:?} threads",
+            "# {}: timing {} steps on {:?} threads ({})",
             bench.source.label(),
             bench.steps,
-            bench.threads
+            bench.threads,
+            super::build_kind()
         );
         let pools = bench
             .threads
