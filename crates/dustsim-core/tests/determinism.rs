@@ -4,7 +4,8 @@
 //! 1 000 spheres and 500 two-sphere clumps into a rotating drum, so the neighbour list is rebuilt many times and contact history is
 //! carried across rebuilds. Run with the elastic-plastic spring (history, equal and opposite
 //! torques) and with the own-spin constant torque (the default: each sphere of a pair gets its
-//! own rolling torque, its own term in the fixed-order sums).
+//! own rolling torque, its own term in the fixed-order sums). Steps taken in blocks by
+//! `run_steps` (the half-kicks between them fused) are bitwise single steps.
 
 use dustsim_core::body::SphereSpec;
 use dustsim_core::body::clump::DensityConvention;
@@ -101,6 +102,40 @@ fn own_spin_rolling_torque_is_bitwise_identical_for_1_2_and_4_threads() {
     same_on_1_2_and_4_threads::<OwnSpinLaw>(6000);
 }
 
+/// `run_steps` makes the second half-kick of a step and the first of the next in one pass:
+/// the same state, bit for bit, as single steps, with the drum turning, clumps and spheres,
+/// rebuilds and impacts (checked at several block lengths, the state compared after each).
+#[test]
+fn steps_in_blocks_are_bitwise_single_steps() {
+    let mut single = drum_world::<OwnSpinLaw>();
+    let mut blocks = drum_world::<OwnSpinLaw>();
+    for (k, block) in [1u64, 2, 7, 256, 1000, 734, 4000].into_iter().enumerate() {
+        for _ in 0..block {
+            single.step().unwrap();
+        }
+        blocks.run_steps(block).unwrap();
+        assert_eq!(single.step_count(), blocks.step_count());
+        assert_eq!(single.time().to_bits(), blocks.time().to_bits());
+        assert_same(
+            &single,
+            &blocks,
+            &format!("after block {k} of {block} steps"),
+        );
+    }
+    assert!(
+        single.neighbour_rebuilds() > 5
+            && single.neighbour_rebuilds() == blocks.neighbour_rebuilds(),
+        "the same rebuilds, and many: {} and {}",
+        single.neighbour_rebuilds(),
+        blocks.neighbour_rebuilds()
+    );
+    let impacts = single.impacts();
+    assert!(
+        impacts.total_new_contacts(0) > 1000 && impacts.total_new_contacts(1) > 100,
+        "many impacts, of pairs and on the drum"
+    );
+}
+
 fn same_on_1_2_and_4_threads<L: ForceLaw + Default>(steps: u64) {
     let reference = run_on::<L>(1, steps);
     assert!(
@@ -120,54 +155,56 @@ fn same_on_1_2_and_4_threads<L: ForceLaw + Default>(steps: u64) {
     );
     for threads in [2, 4] {
         let other = run_on::<L>(threads, steps);
-        let (a, b) = (reference.particles(), other.particles());
-        let bits = |v: &[DVec3]| {
-            v.iter()
-                .flat_map(|x| x.to_array().map(f64::to_bits))
-                .collect::<Vec<_>>()
-        };
-        assert_eq!(
-            bits(a.positions()),
-            bits(b.positions()),
-            "positions differ on {threads} threads"
-        );
-        assert_eq!(
-            bits(a.velocities()),
-            bits(b.velocities()),
-            "velocities differ on {threads} threads"
-        );
-        assert_eq!(
-            bits(a.angular_velocities()),
-            bits(b.angular_velocities()),
-            "spins differ on {threads} threads"
-        );
-        assert_eq!(
-            reference.wall_loads(),
-            other.wall_loads(),
-            "wall loads differ on {threads} threads"
-        );
-        assert_eq!(reference.pair_contact_count(), other.pair_contact_count());
-        assert_eq!(
-            reference.clumps(),
-            other.clumps(),
-            "clumps differ on {threads} threads"
-        );
-        assert_eq!(
-            reference.impacts(),
-            other.impacts(),
-            "impact statistics differ on {threads} threads"
-        );
-        let sums = |w: &World<L>| {
-            w.impacts()
-                .per_kind()
-                .iter()
-                .map(|k| [k.speed_sum.to_bits(), k.energy_sum.to_bits()])
-                .collect::<Vec<_>>()
-        };
-        assert_eq!(
-            sums(&reference),
-            sums(&other),
-            "impact sums differ in their bits on {threads} threads"
-        );
+        assert_same(&reference, &other, &format!("on {threads} threads"));
     }
+}
+
+/// Asserts that `other` is bitwise `reference`: particle and clump state, wall loads, contact
+/// count, impact statistics and their sums (`case` names the difference in the message).
+fn assert_same<L: ForceLaw>(reference: &World<L>, other: &World<L>, case: &str) {
+    let (a, b) = (reference.particles(), other.particles());
+    let bits = |v: &[DVec3]| {
+        v.iter()
+            .flat_map(|x| x.to_array().map(f64::to_bits))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        bits(a.positions()),
+        bits(b.positions()),
+        "positions differ {case}"
+    );
+    assert_eq!(
+        bits(a.velocities()),
+        bits(b.velocities()),
+        "velocities differ {case}"
+    );
+    assert_eq!(
+        bits(a.angular_velocities()),
+        bits(b.angular_velocities()),
+        "spins differ {case}"
+    );
+    assert_eq!(
+        reference.wall_loads(),
+        other.wall_loads(),
+        "wall loads differ {case}"
+    );
+    assert_eq!(reference.pair_contact_count(), other.pair_contact_count());
+    assert_eq!(reference.clumps(), other.clumps(), "clumps differ {case}");
+    assert_eq!(
+        reference.impacts(),
+        other.impacts(),
+        "impact statistics differ {case}"
+    );
+    let sums = |w: &World<L>| {
+        w.impacts()
+            .per_kind()
+            .iter()
+            .map(|k| [k.speed_sum.to_bits(), k.energy_sum.to_bits()])
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        sums(reference),
+        sums(other),
+        "impact sums differ in their bits {case}"
+    );
 }

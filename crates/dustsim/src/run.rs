@@ -222,10 +222,16 @@ pub fn auto_threads(spheres: usize) -> usize {
     (spheres / SPHERES_PER_THREAD).clamp(1, cores)
 }
 
-/// Advances `world` by `steps` steps, as the run loop does (one `World::step` each).
+/// Advances `world` by `steps` steps, as the run loop does between its outputs: in blocks of
+/// at most [`MAX_BLOCK`] steps, each one `World::run_steps`.
 pub fn stepping<L: ForceLaw>(world: &mut World<L>, steps: u64) -> Result<(), Failure> {
-    for _ in 0..steps {
-        world.step().map_err(|e| Failure::run(e.to_string()))?;
+    let mut left = steps;
+    while left > 0 {
+        let block = left.min(MAX_BLOCK);
+        world
+            .run_steps(block)
+            .map_err(|e| Failure::run(e.to_string()))?;
+        left -= block;
     }
     Ok(())
 }
@@ -707,6 +713,19 @@ struct Runner {
     abort_after: Option<u64>,
 }
 
+/// Most steps the run loop takes at once between its looks at the interrupt flag and the
+/// progress line (about 40 ms of the EN 15051 pellet test).
+const MAX_BLOCK: u64 = 256;
+
+/// The first of `events` (step numbers) after `step`, `step + 1` when none is.
+fn next_event_after(step: u64, events: impl IntoIterator<Item = u64>) -> u64 {
+    events
+        .into_iter()
+        .filter(|&s| s > step)
+        .min()
+        .unwrap_or(step + 1)
+}
+
 /// When the outputs of one kind are due, on the step grid: the m-th output falls on the step
 /// nearest to m times the interval. Counting in steps (not in accumulated time) makes a resumed
 /// run continue exactly the sequence of an uninterrupted one.
@@ -748,6 +767,11 @@ impl Schedule {
         };
         let k = (step as f64 / e).floor() as u64;
         (k.saturating_sub(1)..=k + 1).any(|i| self.step_of(i) == step)
+    }
+
+    /// The step of the next output (`u64::MAX`: never).
+    fn next_step(&self) -> u64 {
+        self.step_of(self.next)
     }
 
     /// Whether an output is due at `step`; advances the schedule when it is.
@@ -1232,7 +1256,33 @@ fn run_loop<L: ForceLaw>(
             }
             return Ok(ExitCode::SUCCESS);
         }
-        if let Err(e) = world.step() {
+        // On to the next step at which something is due (an output, a removal, the drum's
+        // start, the end), in one `run_steps` (bitwise single steps; whole steps only at the
+        // block's end, where the outputs above read the state), at most `MAX_BLOCK` steps so
+        // that an interrupt and the progress line are seen promptly.
+        let block = next_event_after(
+            step,
+            [
+                csv_due.next_step(),
+                vtk_due.next_step(),
+                checkpoint_due.next_step(),
+                total_steps,
+                step.saturating_add(MAX_BLOCK),
+            ]
+            .into_iter()
+            .chain(removals.last().map(|&(s, _)| s))
+            .chain(drum_start_impacts.as_ref().map(|&(_, s)| s))
+            .chain(frames.as_ref().map(|_| frames_due.next_step()))
+            .chain(
+                scenario
+                    .calibration
+                    .as_ref()
+                    .map(|_| complete_due.next_step()),
+            )
+            .chain(abort_after.map(|n| first_step + n))
+            .chain(stop_after.map(|n| first_step + n)),
+        ) - step;
+        if let Err(e) = world.run_steps(block) {
             progress.finish();
             csv.flush().map_err(|e| io_failure(&out, e))?;
             let message = format!("{e}\nthe last checkpoint in {} is kept", out.display());

@@ -604,11 +604,12 @@ impl Clumps {
     }
 }
 
-/// What [`load_from_members`] reads of the particles: every particle's centre (m), force (N)
-/// and torque about its centre (N m).
+/// What [`load_from_members`] reads of the particles: their centres (m; `position[0]` is
+/// particle `first`'s), and every particle's force (N) and torque about its centre (N m).
 #[derive(Clone, Copy)]
 pub(crate) struct MemberLoads<'a> {
     pub position: &'a [DVec3],
+    pub first: usize,
     pub force: &'a [DVec3],
     pub torque: &'a [DVec3],
 }
@@ -618,6 +619,7 @@ impl<'a> MemberLoads<'a> {
     pub(crate) fn of(p: &'a Particles) -> Self {
         Self {
             position: &p.position,
+            first: 0,
             force: &p.force,
             torque: &p.torque,
         }
@@ -641,7 +643,7 @@ pub(crate) fn load_from_members(
     for &k in members {
         let k = k as usize;
         force += p.force[k];
-        torque += (p.position[k] - centre).cross(p.force[k]) + p.torque[k];
+        torque += (p.position[k - p.first] - centre).cross(p.force[k]) + p.torque[k];
     }
     (force, torque)
 }

@@ -54,11 +54,19 @@ pub(crate) fn kick_drift(
 /// Second half-kick over `dt` (s) with the new force `force` (N) and torque `torque` (N m).
 /// Returns false when the velocity or angular velocity is no longer finite.
 #[inline(always)]
-pub(crate) fn kick(c: ClumpMotion<'_>, force: DVec3, torque: DVec3, dt: f64) -> bool {
-    let half = 0.5 * dt;
-    *c.velocity += (half / c.mass) * force;
-    rigid::half_kick(*c.orientation, c.angular_momentum, torque, dt);
+pub(crate) fn kick(mut c: ClumpMotion<'_>, force: DVec3, torque: DVec3, dt: f64) -> bool {
+    kick_momenta(&mut c, force, torque, dt);
     *c.angular_velocity =
         rigid_body::angular_velocity_world(*c.orientation, *c.angular_momentum, c.inertia);
     is_finite(*c.velocity) && is_finite(*c.angular_velocity)
+}
+
+/// The half-kick of [`kick`] without the angular velocity: the velocity and the body-frame
+/// angular momentum only (for a pass that drifts the clump next, which makes the angular
+/// velocity from them again).
+#[inline(always)]
+pub(crate) fn kick_momenta(c: &mut ClumpMotion<'_>, force: DVec3, torque: DVec3, dt: f64) {
+    let half = 0.5 * dt;
+    *c.velocity += (half / c.mass) * force;
+    rigid::half_kick(*c.orientation, c.angular_momentum, torque, dt);
 }

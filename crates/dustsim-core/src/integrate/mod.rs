@@ -114,16 +114,16 @@ struct Fixed<'a> {
 
 /// Runs `leaf` on each piece of `pieces` (starts, then the end) with its particles' and
 /// clumps' arrays, the pieces as tasks of the step's [`Team`]; returns whether every piece
-/// reported a finite state.
+/// reported a finite state, and whether any reported a particle moved too far.
 #[allow(unsafe_code)] // each task takes its own piece's parts of the arrays (see `Parts`)
 fn for_each_piece<F>(
     pieces: &[BodyPiece],
     particles: ParticleMotion<'_>,
     clumps: ClumpArraysMut<'_>,
     leaf: &F,
-) -> bool
+) -> Drifted
 where
-    F: Fn(BodyPiece, BodyPiece, ParticleMotion<'_>, ClumpArraysMut<'_>) -> bool + Sync,
+    F: Fn(BodyPiece, BodyPiece, ParticleMotion<'_>, ClumpArraysMut<'_>) -> Drifted + Sync,
 {
     let position = particles.position.map(Parts::new);
     let (velocity, angular_velocity) = (
@@ -136,7 +136,7 @@ where
     let angular_momentum = Parts::new(clumps.angular_momentum);
     let c_angular_velocity = Parts::new(clumps.angular_velocity);
     let (force, torque) = (Parts::new(clumps.force), Parts::new(clumps.torque));
-    let finite = AtomicBool::new(true);
+    let (finite, moved) = (AtomicBool::new(true), AtomicBool::new(false));
     Team::current().run(pieces.len().saturating_sub(1), &|k| {
         let (start, end) = (pieces[k], pieces[k + 1]);
         let own = start.particle as usize..end.particle as usize;
@@ -161,11 +161,18 @@ where
                 },
             )
         };
-        if !leaf(start, end, s, c) {
+        let found = leaf(start, end, s, c);
+        if !found.finite {
             finite.store(false, Ordering::Relaxed);
         }
+        if found.moved {
+            moved.store(true, Ordering::Relaxed);
+        }
     });
-    finite.into_inner()
+    Drifted {
+        finite: finite.into_inner(),
+        moved: moved.into_inner(),
+    }
 }
 
 /// The arrays of `p` and `clumps` for a pass: what it writes (the particles' positions too
@@ -283,19 +290,77 @@ fn walk_bodies(
     }
 }
 
+/// The neighbour list's half-skin test, made by the drift as it moves each particle: whether
+/// some particle is now more than `sqrt(limit_sq)` (m) from `reference` (its centre at the
+/// last build, one per particle; `None`: no test).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct HalfSkinTest<'a> {
+    /// Each particle's centre at the last build, m.
+    pub reference: Option<&'a [DVec3]>,
+    /// The squared distance (m^2) beyond which a particle has moved too far.
+    pub limit_sq: f64,
+}
+
+/// What a drift pass found: whether every state stayed finite, and whether some particle moved
+/// beyond the [`HalfSkinTest`]'s limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Drifted {
+    /// Every position, velocity and angular velocity is finite.
+    pub finite: bool,
+    /// Some particle moved beyond the half-skin test's limit.
+    pub moved: bool,
+}
+
 /// First half-kick of velocities and angular velocities, then drift of positions over `dt`
 /// (s): for each clump ([`clumps::kick_drift`]: centre of mass, orientation, angular momentum)
 /// followed at once by its member spheres, placed on it with its velocities; for each free
 /// sphere v += dt/2 F/m, w += dt/2 T/I, x += dt v. One pass over `pieces`
-/// ([`body_pieces`]), in parallel. Returns false when some position, velocity or angular
-/// velocity is no longer finite.
+/// ([`body_pieces`]), in parallel; each particle's new centre is compared with `test`'s
+/// reference as it is written.
 pub(crate) fn kick_drift(
     p: &mut Particles,
     clumps: &mut Clumps,
     pieces: &[BodyPiece],
+    test: HalfSkinTest<'_>,
     dt: f64,
-) -> bool {
+) -> Drifted {
+    drift_pass::<false>(p, clumps, pieces, test, DVec3::ZERO, dt)
+}
+
+/// The second half-kick of one step ([`kick`], with `gravity`, m/s^2) and the first half-kick
+/// and drift of the next ([`kick_drift`]) in one pass: bitwise the two passes one after the
+/// other (the same operations on each body in the same order), without what the second
+/// overwrites (the clumps' angular velocities and their members' velocities after the kick).
+pub(crate) fn kick_kick_drift(
+    p: &mut Particles,
+    clumps: &mut Clumps,
+    pieces: &[BodyPiece],
+    test: HalfSkinTest<'_>,
+    gravity: DVec3,
+    dt: f64,
+) -> Drifted {
+    drift_pass::<true>(p, clumps, pieces, test, gravity, dt)
+}
+
+/// [`kick_drift`], preceded for each body by the second half-kick of the step before when
+/// `KICK_FIRST` ([`kick_kick_drift`]).
+fn drift_pass<const KICK_FIRST: bool>(
+    p: &mut Particles,
+    clumps: &mut Clumps,
+    pieces: &[BodyPiece],
+    test: HalfSkinTest<'_>,
+    gravity: DVec3,
+    dt: f64,
+) -> Drifted {
     let half = 0.5 * dt;
+    let HalfSkinTest {
+        reference,
+        limit_sq,
+    } = test;
+    debug_assert!(
+        reference.is_none_or(|r| r.len() == p.len()),
+        "one reference centre per particle"
+    );
     let (particles, clump_arrays, fixed) = split_for_pass(p, clumps, true);
     let leaf =
         |start: BodyPiece, end: BodyPiece, s: ParticleMotion<'_>, mut c: ClumpArraysMut<'_>| {
@@ -304,19 +369,28 @@ pub(crate) fn kick_drift(
             };
             let (v, w) = (s.velocity, s.angular_velocity);
             let base = start.particle as usize;
+            let reference = reference.map(|r| &r[base..end.particle as usize]);
+            let moved_from =
+                |k: usize, x: DVec3| reference.is_some_and(|r| x.distance_squared(r[k]) > limit_sq);
             // The sum of every component is not finite when one is not (a NaN or an infinity
             // carries through the sum, and the finite values of a DEM state, positions of
             // metres, speeds of metres per second, do not add up to an overflow): one test
             // per piece instead of nine per particle.
             let mut check = DVec3::ZERO;
             let mut finite = true;
+            let mut moved = false;
             walk_bodies(start, end, &fixed, |body| match body {
                 PieceBody::Free { k, at } => {
                     let (im, ii) = (fixed.inverse_mass[at], fixed.inverse_inertia[at]);
+                    if KICK_FIRST {
+                        v[k] += half * im * fixed.force[at];
+                        w[k] += half * ii * fixed.torque[at];
+                    }
                     v[k] += half * im * fixed.force[at];
                     w[k] += half * ii * fixed.torque[at];
                     x[k] += dt * v[k];
                     check += x[k] + v[k] + w[k];
+                    moved |= moved_from(k, x[k]);
                 }
                 PieceBody::Clump {
                     k,
@@ -324,7 +398,25 @@ pub(crate) fn kick_drift(
                     local,
                     members,
                 } => {
-                    let (force, torque) = (c.force[local], c.torque[local]);
+                    let (mut force, mut torque) = (c.force[local], c.torque[local]);
+                    if KICK_FIRST {
+                        // The second half-kick of the step before, as `kick` makes it (from
+                        // the members at their places before this drift moves them).
+                        let of_g = &fixed.members
+                            [fixed.member_start[g] as usize..fixed.member_start[g + 1] as usize];
+                        let loads = MemberLoads {
+                            position: &x[..],
+                            first: base,
+                            force: fixed.force,
+                            torque: fixed.torque,
+                        };
+                        let centre = c.position[local];
+                        (force, torque) =
+                            load_from_members(fixed.mass[g], centre, of_g, loads, gravity);
+                        (c.force[local], c.torque[local]) = (force, torque);
+                        let mut motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
+                        clumps::kick_momenta(&mut motion, force, torque, dt);
+                    }
                     let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
                     let (rotation, ok) = clumps::kick_drift(motion, force, torque, dt);
                     finite &= ok;
@@ -336,10 +428,14 @@ pub(crate) fn kick_drift(
                         v[m] = velocity + omega.cross(arm);
                         w[m] = omega;
                         check += x[m] + v[m] + w[m];
+                        moved |= moved_from(m, x[m]);
                     }
                 }
             });
-            finite && check.is_finite()
+            Drifted {
+                finite: finite && check.is_finite(),
+                moved,
+            }
         };
     for_each_piece(pieces, particles, clump_arrays, &leaf)
 }
@@ -361,6 +457,7 @@ pub(crate) fn kick(
     let (particles, clump_arrays, fixed) = split_for_pass(p, clumps, false);
     let loads = MemberLoads {
         position: fixed.position,
+        first: 0,
         force: fixed.force,
         torque: fixed.torque,
     };
@@ -402,9 +499,12 @@ pub(crate) fn kick(
                     }
                 }
             });
-            finite && check.is_finite()
+            Drifted {
+                finite: finite && check.is_finite(),
+                moved: false,
+            }
         };
-    for_each_piece(pieces, particles, clump_arrays, &leaf)
+    for_each_piece(pieces, particles, clump_arrays, &leaf).finite
 }
 
 #[cfg(test)]

@@ -35,13 +35,25 @@ impl VerletList {
         }
     }
 
+    /// Each particle's centre at the last build, m.
+    pub fn reference_positions(&self) -> &[DVec3] {
+        &self.reference_positions
+    }
+
+    /// The square of half the skin, m^2: a particle farther than that from its centre at the
+    /// last build may have missed a pair.
+    pub fn half_skin_sq(&self) -> f64 {
+        0.25 * self.skin * self.skin
+    }
+
     /// True when some particle has moved more than half the skin since the last build, or the
-    /// particle count changed.
+    /// particle count changed. (A step makes this test in its drift pass, as it moves the
+    /// particles.)
     pub fn needs_rebuild(&self, positions: &[DVec3]) -> bool {
         if positions.len() != self.reference_positions.len() {
             return true;
         }
-        let limit_sq = 0.25 * self.skin * self.skin;
+        let limit_sq = self.half_skin_sq();
         let moved = AtomicBool::new(false);
         let n = positions.len();
         // In pieces of CHUNK particles, as tasks of the step's team (no stage of a step uses

@@ -3,26 +3,45 @@
 //! the data flow shows in one place. Their order and their names are ARCHITECTURE.md's.
 
 use crate::error::DemError;
+use crate::integrate::{self, HalfSkinTest};
 use crate::model::law::ForceLaw;
 use crate::pipeline::World;
 use crate::pipeline::step::{self, BodyView, LawTable, WallContext};
 
 impl<L: ForceLaw> World<L> {
     /// First half-kick and drift of the bodies: each clump moved and its members placed on it,
-    /// each free sphere moved (one pass); the clock moves on one step. An error when some state
-    /// is no longer finite.
-    pub(crate) fn kick_drift(&mut self) -> Result<(), DemError> {
+    /// each free sphere moved (one pass); the clock moves on one step. Returns whether the
+    /// neighbour list must be rebuilt (some particle moved half a skin since the last build, or
+    /// the particle count changed); an error when some state is no longer finite.
+    pub(crate) fn kick_drift(&mut self) -> Result<bool, DemError> {
+        self.drift(false)
+    }
+
+    /// The second half-kick of the step before ([`Self::kick`]) and this step's
+    /// [`Self::kick_drift`], in one pass (bitwise the two one after the other).
+    pub(crate) fn kick_kick_drift(&mut self) -> Result<bool, DemError> {
+        self.drift(true)
+    }
+
+    /// [`Self::kick_drift`], after the second half-kick of the step before when `kick_first`.
+    fn drift(&mut self, kick_first: bool) -> Result<bool, DemError> {
         let dt = self.time_step;
-        let finite = crate::integrate::kick_drift(
-            &mut self.particles,
-            &mut self.clumps,
-            &self.body_pieces,
-            dt,
-        );
+        let reference = self.neighbours.reference_positions();
+        let tested = reference.len() == self.particles.len();
+        let test = HalfSkinTest {
+            reference: tested.then_some(reference),
+            limit_sq: self.neighbours.half_skin_sq(),
+        };
+        let (p, clumps, pieces) = (&mut self.particles, &mut self.clumps, &self.body_pieces);
+        let drifted = if kick_first {
+            integrate::kick_kick_drift(p, clumps, pieces, test, self.settings.gravity, dt)
+        } else {
+            integrate::kick_drift(p, clumps, pieces, test, dt)
+        };
         self.time += dt;
         self.step_count += 1;
-        if finite {
-            Ok(())
+        if drifted.finite {
+            Ok(drifted.moved || !tested)
         } else {
             Err(self.non_finite_error())
         }
@@ -33,14 +52,15 @@ impl<L: ForceLaw> World<L> {
         step::move_walls(&mut self.walls, &mut self.meshes, self.time);
     }
 
-    /// The Verlet list, rebuilt when some particle moved half a skin since the last build (or
-    /// when `force`), with the contact history carried over; then the mesh proximity check.
-    pub(crate) fn refresh_neighbours(&mut self, force: bool) {
+    /// The Verlet list, rebuilt when `rebuild` (some particle moved half a skin since the last
+    /// build, as the drift found, or a rebuild is forced), with the contact history carried
+    /// over; then the mesh proximity check.
+    pub(crate) fn refresh_neighbours(&mut self, rebuild: bool) {
         let rebuilt = step::refresh_neighbours(
             &mut self.neighbours,
             &mut self.contacts,
             &self.particles,
-            force,
+            rebuild,
         );
         self.refresh_mesh_proximity(rebuilt);
     }
@@ -146,7 +166,7 @@ impl<L: ForceLaw> World<L> {
     /// kicked, and its members take its velocities; each free sphere is kicked (one pass). An
     /// error when some velocity is no longer finite.
     pub(crate) fn kick(&mut self) -> Result<(), DemError> {
-        let finite = crate::integrate::kick(
+        let finite = integrate::kick(
             &mut self.particles,
             &mut self.clumps,
             &self.body_pieces,

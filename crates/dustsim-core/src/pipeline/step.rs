@@ -129,15 +129,16 @@ pub fn move_walls(walls: &mut [Wall], meshes: &mut [MeshWall], t: f64) {
     }
 }
 
-/// `refresh_neighbours`: rebuilds the Verlet list when some particle moved more than half the skin (or
-/// `force` is set), carrying contact history over. Returns whether it rebuilt.
+/// `refresh_neighbours`: rebuilds the Verlet list when `rebuild` (some particle moved more than
+/// half the skin, as the drift found, or a rebuild is forced), carrying contact history over.
+/// Returns whether it rebuilt.
 pub fn refresh_neighbours<H: Copy + Default + PartialEq>(
     neighbours: &mut VerletList,
     contacts: &mut PairContacts<H>,
     particles: &Particles,
-    force: bool,
+    rebuild: bool,
 ) -> bool {
-    if !force && !neighbours.needs_rebuild(&particles.position) {
+    if !rebuild {
         return false;
     }
     let buffer = contacts.begin_rebuild();

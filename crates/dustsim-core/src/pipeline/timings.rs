@@ -17,17 +17,21 @@ pub enum Stage {
     SurfaceContacts,
     /// Member forces to their clumps, and the second half-kick.
     Kick,
+    /// The second half-kick of one step and the first half-kick and drift of the next in one
+    /// pass (between the steps of [`super::World::run_steps`]).
+    KickKickDrift,
 }
 
 impl Stage {
-    /// Every stage, in step order.
-    pub const ALL: [Stage; 6] = [
+    /// Every stage, in step order (the pass between steps last).
+    pub const ALL: [Stage; 7] = [
         Stage::KickDrift,
         Stage::MoveWalls,
         Stage::RefreshNeighbours,
         Stage::PairContacts,
         Stage::SurfaceContacts,
         Stage::Kick,
+        Stage::KickKickDrift,
     ];
 
     /// The stage's name, as `World::step` calls it.
@@ -39,6 +43,7 @@ impl Stage {
             Stage::PairContacts => "pair_contacts",
             Stage::SurfaceContacts => "surface_contacts",
             Stage::Kick => "kick",
+            Stage::KickKickDrift => "kick_kick_drift",
         }
     }
 }

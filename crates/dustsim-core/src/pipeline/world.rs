@@ -299,12 +299,18 @@ impl<L: ForceLaw> World<L> {
         if !self.ready {
             self.prepare()?;
         }
-        self.timed(Stage::KickDrift, Self::kick_drift)?;
+        let rebuild = self.timed(Stage::KickDrift, Self::kick_drift)?;
+        self.forces_of_step(rebuild);
+        self.timed(Stage::Kick, Self::kick)
+    }
+
+    /// The stages of a step between the drift and the second half-kick: the walls moved, the
+    /// neighbour list refreshed (rebuilt when `rebuild`), the pair and per-particle contacts.
+    fn forces_of_step(&mut self, rebuild: bool) {
         self.timed(Stage::MoveWalls, Self::move_walls);
-        self.timed(Stage::RefreshNeighbours, |w| w.refresh_neighbours(false));
+        self.timed(Stage::RefreshNeighbours, |w| w.refresh_neighbours(rebuild));
         self.timed(Stage::PairContacts, Self::pair_contacts);
         self.timed(Stage::SurfaceContacts, |w| w.surface_contacts(true));
-        self.timed(Stage::Kick, Self::kick)
     }
 
     /// Runs `stage` and adds its wall-clock time to the stage timings.
@@ -326,12 +332,25 @@ impl<L: ForceLaw> World<L> {
         self.timings = StageTimings::default();
     }
 
-    /// Advances the world by `steps` time steps.
+    /// Advances the world by `steps` time steps: bitwise `steps` calls of [`Self::step`], with
+    /// the second half-kick of each step but the last and the first half-kick and drift of the
+    /// next made in one pass over the bodies ([`Stage::KickKickDrift`]). Between the steps the
+    /// state is not one of a whole step (velocities at the half step), so outputs come after
+    /// this returns.
     pub fn run_steps(&mut self, steps: u64) -> Result<(), DemError> {
-        for _ in 0..steps {
-            self.step()?;
+        if steps == 0 {
+            return Ok(());
         }
-        Ok(())
+        if !self.ready {
+            self.prepare()?;
+        }
+        let mut rebuild = self.timed(Stage::KickDrift, Self::kick_drift)?;
+        for _ in 1..steps {
+            self.forces_of_step(rebuild);
+            rebuild = self.timed(Stage::KickKickDrift, Self::kick_kick_drift)?;
+        }
+        self.forces_of_step(rebuild);
+        self.timed(Stage::Kick, Self::kick)
     }
 
     /// Advances the world by at least `duration` s (a whole number of steps).
