@@ -1,10 +1,17 @@
 //! A uniform grid of cubic cells over the particles' bounding box, filled by counting sort.
 //!
 //! Cells are at least `cell_size` wide, so that every pair closer than `cell_size` lies in the
-//! same or adjacent cells. The grid never has more than a few cells per particle: when the
-//! particles spread out (one escaped far away), the cells grow instead, so memory stays O(N).
+//! same or adjacent cells. The grid never has more than [`CELLS_PER_PARTICLE`] cells per
+//! particle: when the particles spread out further (one escaped far away), the cells grow
+//! instead, so memory stays O(N) (4 bytes per cell).
 
 use crate::math::DVec3;
+
+/// Most cells per particle. A turning drum's charge is spread thinly over the drum (cascading
+/// pellets above the bed): at the end of the EN 15051 pellet test the particles' bounding box
+/// holds 36 cells of the least size per particle, and a cap of 4 made the cells 2.4 times
+/// wider, with 74 particles visited per particle instead of 24.
+pub const CELLS_PER_PARTICLE: usize = 64;
 
 /// The cell grid. Particles of a cell are listed in ascending index order.
 #[derive(Debug, Clone, Default)]
@@ -15,7 +22,6 @@ pub struct CellGrid {
     cell_start: Vec<u32>,
     cell_particles: Vec<u32>,
     particle_cell: Vec<u32>,
-    cursor: Vec<u32>,
 }
 
 impl CellGrid {
@@ -44,7 +50,7 @@ impl CellGrid {
             (lo, hi)
         };
         let extent = hi - lo;
-        let max_cells = (4 * n).max(64) as f64;
+        let max_cells = (CELLS_PER_PARTICLE * n).max(64) as f64;
         let mut cell = min_cell_size.max(1e-12);
         let dims_for = |cell: f64| {
             [
@@ -69,22 +75,28 @@ impl CellGrid {
             *c = linear_index(cell_coords(x, lo, inv, dims), dims) as u32;
         }
 
+        // Counting sort: each cell's count, summed so that `cell_start[c]` is the end of cell
+        // c; then the particles in descending order, each taking the last free place of its
+        // cell, which leaves `cell_start[c]` at the cell's start (and each cell's particles in
+        // ascending order) with no second array.
         self.cell_start.clear();
         self.cell_start.resize(n_cells + 1, 0);
         for &c in &self.particle_cell {
-            self.cell_start[c as usize + 1] += 1;
+            self.cell_start[c as usize] += 1;
         }
-        for k in 0..n_cells {
-            self.cell_start[k + 1] += self.cell_start[k];
+        // (The running sum stays in a register: reading back the entry just written would
+        // wait on the store, several cycles per cell, and a drum's grid has ~40 cells per
+        // particle.)
+        let mut end = 0;
+        for entry in &mut self.cell_start {
+            end += *entry;
+            *entry = end;
         }
         self.cell_particles.resize(n, 0);
-        // Fill in ascending particle order, so that each cell lists its particles sorted.
-        self.cursor.clear();
-        self.cursor.extend_from_slice(&self.cell_start[..n_cells]);
-        for (p, &c) in self.particle_cell.iter().enumerate() {
-            let slot = &mut self.cursor[c as usize];
-            self.cell_particles[*slot as usize] = p as u32;
-            *slot += 1;
+        for (p, &c) in self.particle_cell.iter().enumerate().rev() {
+            let end = &mut self.cell_start[c as usize];
+            *end -= 1;
+            self.cell_particles[*end as usize] = p as u32;
         }
     }
 
@@ -93,17 +105,18 @@ impl CellGrid {
     pub fn for_each_near(&self, x: DVec3, mut visit: impl FnMut(u32)) {
         let c = cell_coords(x, self.origin, 1.0 / self.cell_size, self.dims);
         let range = |k: usize, d: usize| k.saturating_sub(1)..=(k + 1).min(d - 1);
+        // The three cells of a row along x are consecutive in the cell order, and so are their
+        // particles: one run of `cell_particles` per row.
+        let (first, last) = (c[0].saturating_sub(1), (c[0] + 1).min(self.dims[0] - 1));
         for cz in range(c[2], self.dims[2]) {
             for cy in range(c[1], self.dims[1]) {
-                for cx in range(c[0], self.dims[0]) {
-                    let cell = linear_index([cx, cy, cz], self.dims);
-                    let (a, b) = (
-                        self.cell_start[cell] as usize,
-                        self.cell_start[cell + 1] as usize,
-                    );
-                    for &j in &self.cell_particles[a..b] {
-                        visit(j);
-                    }
+                let row = linear_index([0, cy, cz], self.dims);
+                let (a, b) = (
+                    self.cell_start[row + first] as usize,
+                    self.cell_start[row + last + 1] as usize,
+                );
+                for &j in &self.cell_particles[a..b] {
+                    visit(j);
                 }
             }
         }
