@@ -13,6 +13,41 @@ use crate::math::DVec3;
 /// wider, with 74 particles visited per particle instead of 24.
 pub const CELLS_PER_PARTICLE: usize = 64;
 
+/// The particles near a point as at most nine runs of [`CellGrid::cell_particles`]: the
+/// first `count` entries of `runs`, each a range [start, end).
+#[derive(Debug, Clone, Copy)]
+pub struct RunsNear {
+    /// Start and end of each run.
+    pub runs: [[u32; 2]; 9],
+    /// Number of runs.
+    pub count: usize,
+}
+
+impl RunsNear {
+    /// The runs, as ranges.
+    #[inline]
+    pub fn ranges(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        self.runs[..self.count]
+            .iter()
+            .map(|&[a, b]| a as usize..b as usize)
+    }
+
+    /// The number of particles in all runs.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.runs[..self.count]
+            .iter()
+            .map(|&[a, b]| (b - a) as usize)
+            .sum()
+    }
+
+    /// Whether the runs hold no particle.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
 /// The cell grid. Particles of a cell are listed in ascending index order.
 #[derive(Debug, Clone, Default)]
 pub struct CellGrid {
@@ -103,23 +138,45 @@ impl CellGrid {
     /// Calls `visit(j)` for every particle j in the cell of `x` and the 26 cells around it.
     #[inline]
     pub fn for_each_near(&self, x: DVec3, mut visit: impl FnMut(u32)) {
+        let near = self.runs_near(x);
+        for &[a, b] in &near.runs[..near.count] {
+            for &j in &self.cell_particles[a as usize..b as usize] {
+                visit(j);
+            }
+        }
+    }
+
+    /// The runs of particles that [`Self::for_each_near`] visits one by one (the particles of
+    /// the three cells of one row along x, for each of the nine rows of the 27 cells), in the
+    /// same order: `count` ranges of [`Self::cell_particles`] in `runs`.
+    #[inline]
+    pub fn runs_near(&self, x: DVec3) -> RunsNear {
         let c = cell_coords(x, self.origin, 1.0 / self.cell_size, self.dims);
         let range = |k: usize, d: usize| k.saturating_sub(1)..=(k + 1).min(d - 1);
         // The three cells of a row along x are consecutive in the cell order, and so are their
         // particles: one run of `cell_particles` per row.
         let (first, last) = (c[0].saturating_sub(1), (c[0] + 1).min(self.dims[0] - 1));
+        let mut near = RunsNear {
+            runs: [[0; 2]; 9],
+            count: 0,
+        };
         for cz in range(c[2], self.dims[2]) {
             for cy in range(c[1], self.dims[1]) {
                 let row = linear_index([0, cy, cz], self.dims);
-                let (a, b) = (
-                    self.cell_start[row + first] as usize,
-                    self.cell_start[row + last + 1] as usize,
-                );
-                for &j in &self.cell_particles[a..b] {
-                    visit(j);
-                }
+                near.runs[near.count] = [
+                    self.cell_start[row + first],
+                    self.cell_start[row + last + 1],
+                ];
+                near.count += 1;
             }
         }
+        near
+    }
+
+    /// Every particle, cell by cell (each cell's in ascending order); [`Self::runs_near`]
+    /// gives ranges of it.
+    pub fn cell_particles(&self) -> &[u32] {
+        &self.cell_particles
     }
 
     /// Cell edge length actually used, m.

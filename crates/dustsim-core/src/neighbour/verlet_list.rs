@@ -21,9 +21,16 @@ pub struct VerletList {
     pub skin: f64,
     grid: CellGrid,
     reference_positions: Vec<DVec3>,
-    chunk_pairs: Vec<Vec<[u32; 2]>>,
+    chunk_pairs: Vec<ChunkPairs>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
+}
+
+/// One chunk's part of a rebuild: its pairs, and room for every particle a search visits.
+#[derive(Debug, Clone, Default)]
+struct ChunkPairs {
+    pairs: Vec<[u32; 2]>,
+    visited: Vec<[u32; 2]>,
 }
 
 impl VerletList {
@@ -89,34 +96,53 @@ impl VerletList {
         self.reference_positions.clear();
         self.reference_positions.extend_from_slice(positions);
         let n_chunks = n.div_ceil(CHUNK);
-        self.chunk_pairs.resize_with(n_chunks, Vec::new);
+        self.chunk_pairs.resize_with(n_chunks, ChunkPairs::default);
         let grid = &self.grid;
+        let grouped = !group.is_empty();
         let buffers = Parts::new(&mut self.chunk_pairs);
         // The chunks are tasks of the step's team (rayon's workers would have to be woken for a
         // rebuild, which comes every few tens of steps in a turning drum).
         Team::current().run(n_chunks, &|c| {
-            // SAFETY: task c takes chunk c's buffer only.
-            let buf = unsafe { buffers.one(c) };
+            // SAFETY: task c takes chunk c's buffers only.
+            let ChunkPairs {
+                pairs: buf,
+                visited: scratch,
+            } = unsafe { buffers.one(c) };
             buf.clear();
+            let group_of = |j: usize| if grouped { group[j] } else { NO_CLUMP };
+            let particles = grid.cell_particles();
             for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                let start = buf.len();
                 let (xi, ri) = (positions[i], radii[i]);
-                let gi = group.get(i).copied().unwrap_or(NO_CLUMP);
-                grid.for_each_near(xi, |j| {
-                    let j = j as usize;
-                    if j > i && (gi == NO_CLUMP || group[j] != gi) {
-                        let reach = ri + radii[j] + skin;
-                        if xi.distance_squared(positions[j]) < reach * reach {
-                            buf.push([i as u32, j as u32]);
-                        }
+                let gi = group_of(i);
+                let near = grid.runs_near(xi);
+                // NOTE: whether a visited particle is kept is as good as random, so it is kept
+                // without a branch: each is written after the last kept one, which moves on
+                // only for a kept one (a branch per test mispredicted about half the time, and
+                // the search was a tenth of a turning drum's step).
+                let visits = near.len();
+                if scratch.len() < visits {
+                    scratch.resize(visits, [0, 0]);
+                }
+                let mut kept = 0;
+                for run in near.ranges() {
+                    for &j in &particles[run] {
+                        let ju = j as usize;
+                        let reach = ri + radii[ju] + skin;
+                        let keep = (ju > i)
+                            & ((gi == NO_CLUMP) | (group_of(ju) != gi))
+                            & (xi.distance_squared(positions[ju]) < reach * reach);
+                        scratch[kept] = [i as u32, j];
+                        kept += usize::from(keep);
                     }
-                });
+                }
+                let start = buf.len();
+                buf.extend_from_slice(&scratch[..kept]);
                 buf[start..].sort_unstable();
             }
         });
         pairs.clear();
-        for buf in &self.chunk_pairs {
-            pairs.extend_from_slice(buf);
+        for chunk in &self.chunk_pairs {
+            pairs.extend_from_slice(&chunk.pairs);
         }
         self.rebuilds += 1;
     }
