@@ -107,7 +107,15 @@ pub fn free_rotation_with_rates(
         rotate_about_body_axis::<1>(&mut q, pi, half * pi.y * rate.y);
         rotate_about_body_axis::<0>(&mut q, pi, half * pi.x * rate.x);
     }
-    *orientation = q.normalize();
+    // Renormalised by one Newton step for 1/|q| about 1 (|q|^2 = 1 + e: the norm's error
+    // becomes 3 e^2 / 8, below round-off for the e ~ 1e-16 of a step), without the square root
+    // and division of `normalize` in the chain of every clump's step; exactly when further off.
+    let norm_sq = q.length_squared();
+    *orientation = if (norm_sq - 1.0).abs() < 1e-10 {
+        q * (1.5 - 0.5 * norm_sq)
+    } else {
+        q.normalize()
+    };
 }
 
 /// The exact flow of |pi|^2 / (2 I_s) over a step: turn the body by `scale` |pi| (rad, with
@@ -115,13 +123,27 @@ pub fn free_rotation_with_rates(
 /// Nothing turns when pi is zero.
 #[inline(always)]
 fn rotate_about_momentum(q: &mut DQuat, pi: DVec3, scale: f64) {
-    let length = pi.length();
-    if length == 0.0 {
+    let length_sq = pi.length_squared();
+    if length_sq == 0.0 {
         return;
     }
-    let (sh, ch) = sin_cos(0.5 * scale * length);
+    // The half angle x = scale |pi| / 2. Below 2e-3 rad (every step of a DEM clump, see
+    // `sin_cos`) sin(x) / |pi| = (scale / 2) sin(x) / x and cos x are series in x^2, which
+    // needs neither |pi| nor a division (a square root and a division less in the chain of
+    // each clump's step); the same series as `sin_cos`'s, so the same accuracy.
+    let x2 = 0.25 * scale * scale * length_sq;
+    let (sh_per_length, ch) = if x2 < 4e-6 {
+        (
+            0.5 * scale * (1.0 - x2 * (1.0 / 6.0) * (1.0 - x2 * (1.0 / 20.0))),
+            1.0 - x2 * 0.5 * (1.0 - x2 * (1.0 / 12.0)),
+        )
+    } else {
+        let length = length_sq.sqrt();
+        let (sh, ch) = sin_cos(0.5 * scale * length);
+        (sh / length, ch)
+    };
     // q <- q (cos(angle/2), sin(angle/2) pi / |pi|).
-    let axis = pi * (sh / length);
+    let axis = pi * sh_per_length;
     *q *= DQuat::from_xyzw(axis.x, axis.y, axis.z, ch);
 }
 
@@ -225,7 +247,30 @@ pub fn rotate_step(
 
 #[cfg(test)]
 mod tests {
-    use super::sin_cos;
+    use super::{free_rotation, sin_cos};
+    use crate::math::{DQuat, DVec3};
+
+    #[test]
+    fn the_orientation_stays_unit_over_many_steps() {
+        // A prolate top (the pellets' kind) and an asymmetric body, 200 000 steps of a few
+        // milliradians each: the Newton renormalisation keeps |q| at 1 to round-off, and |pi|
+        // changes only by round-off (about 1e-16 per step: the sub-rotations' cosine and sine
+        // are correctly rounded, not exactly on the unit circle).
+        for inertia in [
+            DVec3::new(1e-12, 4e-12, 4e-12),
+            DVec3::new(1e-12, 2e-12, 3e-12),
+        ] {
+            let mut q = DQuat::from_xyzw(0.1, -0.3, 0.2, 0.9).normalize();
+            let mut pi = DVec3::new(2e-9, -1e-9, 3e-9);
+            let length = pi.length();
+            for _ in 0..200_000 {
+                free_rotation(&mut q, &mut pi, inertia, 1e-6);
+            }
+            assert!((q.length() - 1.0).abs() < 1e-14, "|q| = {}", q.length());
+            let drift = (pi.length() - length).abs() / length;
+            assert!(drift < 5e-11, "|pi| drifted by {drift:e}");
+        }
+    }
 
     #[test]
     fn small_angle_series_matches_the_library() {
