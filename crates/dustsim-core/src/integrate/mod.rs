@@ -427,7 +427,9 @@ fn drift_pass<const KICK_FIRST: bool>(
                         x[m] = centre + arm;
                         v[m] = velocity + omega.cross(arm);
                         w[m] = omega;
-                        check += x[m] + v[m] + w[m];
+                        // (The members need no finiteness test of their own: they are the
+                        // clump's centre, velocity and spin, which `clumps::kick_drift` tests,
+                        // combined with the rotation those came from.)
                         moved |= moved_from(m, x[m]);
                     }
                 }
