@@ -164,11 +164,15 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
         let mut force = DVec3::ZERO;
         let mut torque = DVec3::ZERO;
         // A pair that does not touch has a zero output (zeroed when it separates, new pairs
-        // start at zero), so every pair is added without a test.
+        // start at zero), and a sum that starts at +0 is never -0 (x + (-x) is +0), so adding
+        // +0 never changes it: only the touching pairs are read (their flags are a byte each,
+        // and a turning drum has about ten candidates per touching pair), with the same sums.
         for &c in &self.j_pairs[self.j_start[p] as usize..self.j_start[p + 1] as usize] {
-            let out = &self.output[c as usize];
-            force += out.force_j;
-            torque += out.torque_j;
+            if self.touching[c as usize] {
+                let out = &self.output[c as usize];
+                force += out.force_j;
+                torque += out.torque_j;
+            }
         }
         (force, torque)
     }
