@@ -201,7 +201,7 @@ impl Team {
             return;
         }
         if self.helpers == 0 || tasks == 1 || IN_TEAM.get() {
-            (0..tasks).for_each(f);
+            run_here(tasks, f);
             return;
         }
         // (A poisoned lock only says that a job's task panicked, which `run` has reported.)
@@ -209,7 +209,8 @@ impl Team {
             Ok(guard) => guard,
             Err(TryLockError::Poisoned(guard)) => guard.into_inner(),
             Err(TryLockError::WouldBlock) => {
-                (0..tasks).for_each(f);
+                // Another caller has the team: this job runs on the calling thread alone.
+                run_here(tasks, f);
                 return;
             }
         };
@@ -419,6 +420,20 @@ impl<'a, T> Parts<'a, T> {
     }
 }
 
+/// [`Team::run`] on the calling thread alone: every task in order, and a panic in one raised
+/// again after the others have run (as a job of the team does).
+fn run_here<F: Fn(usize)>(tasks: usize, f: &F) {
+    let mut first_panic = None;
+    for k in 0..tasks {
+        if let Err(payload) = panic::catch_unwind(AssertUnwindSafe(|| f(k))) {
+            first_panic.get_or_insert(payload);
+        }
+    }
+    if let Some(payload) = first_panic {
+        panic::resume_unwind(payload);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -495,24 +510,28 @@ mod tests {
 
     #[test]
     fn a_panicking_task_panics_the_caller_after_the_others_finish() {
-        let team = Team::for_threads(2);
-        let done = AtomicUsize::new(0);
-        let outcome = panic::catch_unwind(AssertUnwindSafe(|| {
-            team.run(50, &|k| {
-                if k == 7 {
-                    panic!("task seven");
-                }
-                done.fetch_add(1, Ordering::Relaxed);
-            })
-        }));
-        let payload = outcome.expect_err("the panic reaches the caller");
-        assert_eq!(payload.downcast_ref::<&str>(), Some(&"task seven"));
-        assert_eq!(done.load(Ordering::Relaxed), 49);
-        // The team still works.
-        let sum = AtomicUsize::new(0);
-        team.run(4, &|k| {
-            sum.fetch_add(k, Ordering::Relaxed);
-        });
-        assert_eq!(sum.load(Ordering::Relaxed), 6);
+        // On a team with helpers, and on the calling thread alone (a one-thread team, the
+        // path a job takes when another caller has the team): the same contract.
+        for threads in [2, 1] {
+            let team = Team::for_threads(threads);
+            let done = AtomicUsize::new(0);
+            let outcome = panic::catch_unwind(AssertUnwindSafe(|| {
+                team.run(50, &|k| {
+                    if k == 7 {
+                        panic!("task seven");
+                    }
+                    done.fetch_add(1, Ordering::Relaxed);
+                })
+            }));
+            let payload = outcome.expect_err("the panic reaches the caller");
+            assert_eq!(payload.downcast_ref::<&str>(), Some(&"task seven"));
+            assert_eq!(done.load(Ordering::Relaxed), 49, "on {threads} thread(s)");
+            // The team still works.
+            let sum = AtomicUsize::new(0);
+            team.run(4, &|k| {
+                sum.fetch_add(k, Ordering::Relaxed);
+            });
+            assert_eq!(sum.load(Ordering::Relaxed), 6);
+        }
     }
 }

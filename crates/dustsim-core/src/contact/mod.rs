@@ -210,11 +210,16 @@ mod tests {
         assert_eq!(c.pairs_of(2).collect::<Vec<_>>(), vec![3, 0, 1]);
         assert_eq!(c.pairs_of(3).collect::<Vec<_>>(), vec![2, 3]);
         assert_eq!(c.i_range(2), 3..4);
+        // Touching pairs have outputs (the pair stage writes them and sets the flags).
+        c.touching = vec![true, true, true, false];
         c.output[0].force_j = DVec3::X;
         c.output[1].force_j = DVec3::Y;
         c.output[2].force_j = DVec3::Z;
         // Pairs 0 and 1 hold particle 2 as their j; pair 2 (particles 1 and 3) is not its.
         let (f2, _) = c.gather_j(2);
         assert_eq!(f2, DVec3::X + DVec3::Y);
+        // A pair that does not touch is not read (its output is zero in the engine).
+        c.touching[1] = false;
+        assert_eq!(c.gather_j(2).0, DVec3::X);
     }
 }
