@@ -481,6 +481,9 @@ struct Trial {
     contacts: usize,
 }
 
+/// Steps per `World::run_steps` call of [`trial`].
+const TRIAL_BLOCK: u64 = 64;
+
 /// Steps `world` long enough to include neighbour rebuilds and mesh proximity checks (a few
 /// steps without them underestimate by a factor of two or more), at most `max_steps`.
 fn trial<L: ForceLaw>(world: &mut World<L>, max_steps: u64) -> Result<Trial, Failure> {
@@ -488,8 +491,12 @@ fn trial<L: ForceLaw>(world: &mut World<L>, max_steps: u64) -> Result<Trial, Fai
     let start = Instant::now();
     let mut steps = 0;
     while steps < max_steps {
-        world.step().map_err(|e| Failure::run(e.to_string()))?;
-        steps += 1;
+        // In blocks, as the run loop steps (whole steps only at a block's end).
+        let block = TRIAL_BLOCK.min(max_steps - steps);
+        world
+            .run_steps(block)
+            .map_err(|e| Failure::run(e.to_string()))?;
+        steps += block;
         let rebuilt = world.neighbour_rebuilds() - rebuilds_before >= TRIAL_MIN_REBUILDS;
         if (steps >= TRIAL_MIN_STEPS && rebuilt)
             || start.elapsed().as_secs_f64() > TRIAL_MAX_SECONDS
