@@ -491,8 +491,13 @@ fn trial<L: ForceLaw>(world: &mut World<L>, max_steps: u64) -> Result<Trial, Fai
     let start = Instant::now();
     let mut steps = 0;
     while steps < max_steps {
-        // In blocks, as the run loop steps (whole steps only at a block's end).
-        let block = TRIAL_BLOCK.min(max_steps - steps);
+        // In blocks, as the run loop steps (whole steps only at a block's end), one of them
+        // ending at the least length.
+        let to_least = TRIAL_MIN_STEPS.saturating_sub(steps);
+        let block =
+            TRIAL_BLOCK
+                .min(max_steps - steps)
+                .min(if to_least > 0 { to_least } else { u64::MAX });
         world
             .run_steps(block)
             .map_err(|e| Failure::run(e.to_string()))?;
