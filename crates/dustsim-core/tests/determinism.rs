@@ -17,6 +17,7 @@ use dustsim_core::model::rolling::{ElasticPlasticSpringDashpot, OwnSpinConstantT
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::random::{SplitMix64, random_orientation};
+use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::{Motion, Wall, WallShape};
 use dustsim_testers::pellets::pellet_template;
 use dustsim_testers::scene::{PE, STEEL, lattice, pellet_materials};
@@ -134,6 +135,48 @@ fn steps_in_blocks_are_bitwise_single_steps() {
         impacts.total_new_contacts(0) > 1000 && impacts.total_new_contacts(1) > 100,
         "many impacts, of pairs and on the drum"
     );
+}
+
+/// The drift makes the neighbour list's half-skin test: a lone sphere at 1 m/s with a skin of
+/// 0.25 mm and steps of 10 us moves 0.13 mm (more than half the skin) in 13 steps, so the list
+/// is rebuilt every 13 steps, by single steps and in blocks alike.
+#[test]
+fn the_list_is_rebuilt_when_a_particle_has_moved_half_a_skin() {
+    for blocks in [false, true] {
+        let settings = WorldSettings {
+            gravity: DVec3::ZERO,
+            time_step: TimeStepChoice::Fixed(1e-5),
+            skin: Some(0.25e-3),
+            ..WorldSettings::default()
+        };
+        let mut world = World::new(pellet_materials(), OwnSpinLaw::default(), settings).unwrap();
+        let mut s = SphereSpec::at_rest(1e-3, PE, DVec3::ZERO);
+        s.velocity = DVec3::new(1.0, 0.0, 0.0);
+        world.add_sphere(s).unwrap();
+        world.prepare().unwrap();
+        let built = world.neighbour_rebuilds();
+        let steps = |world: &mut World<OwnSpinLaw>, n: u64| {
+            if blocks {
+                world.run_steps(n).unwrap();
+            } else {
+                (0..n).for_each(|_| world.step().unwrap());
+            }
+        };
+        steps(&mut world, 12);
+        assert_eq!(
+            world.neighbour_rebuilds(),
+            built,
+            "0.12 mm moved ({blocks})"
+        );
+        steps(&mut world, 1);
+        assert_eq!(
+            world.neighbour_rebuilds(),
+            built + 1,
+            "0.13 mm moved ({blocks})"
+        );
+        steps(&mut world, 13 * 9);
+        assert_eq!(world.neighbour_rebuilds(), built + 10, "({blocks})");
+    }
 }
 
 fn same_on_1_2_and_4_threads<L: ForceLaw + Default>(steps: u64) {
