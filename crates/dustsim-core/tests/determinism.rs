@@ -137,45 +137,75 @@ fn steps_in_blocks_are_bitwise_single_steps() {
     );
 }
 
-/// The drift makes the neighbour list's half-skin test: a lone sphere at 1 m/s with a skin of
-/// 0.25 mm and steps of 10 us moves 0.13 mm (more than half the skin) in 13 steps, so the list
-/// is rebuilt every 13 steps, by single steps and in blocks alike.
+/// The drift measures the displacements the neighbour list's test needs: the list is rebuilt
+/// once the two largest displacements of different bodies since the last build add up to more
+/// than the skin, by single steps and in blocks alike.
 #[test]
-fn the_list_is_rebuilt_when_a_particle_has_moved_half_a_skin() {
+fn the_list_is_rebuilt_when_two_bodies_together_have_moved_a_skin() {
+    // Bodies at 0.9 m/s, 9 um per step of 10 us, with a 0.25 mm skin: alone a body may move the
+    // whole skin (rebuilt after 28 steps, 0.252 mm), two bodies together half of it each
+    // (after 14 steps). A pellet's four members are one body. By single steps and in blocks.
+    let pellet = pellet_template("pellet-4s").unwrap();
     for blocks in [false, true] {
-        let settings = WorldSettings {
-            gravity: DVec3::ZERO,
-            time_step: TimeStepChoice::Fixed(1e-5),
-            skin: Some(0.25e-3),
-            ..WorldSettings::default()
-        };
-        let mut world = World::new(pellet_materials(), OwnSpinLaw::default(), settings).unwrap();
-        let mut s = SphereSpec::at_rest(1e-3, PE, DVec3::ZERO);
-        s.velocity = DVec3::new(1.0, 0.0, 0.0);
-        world.add_sphere(s).unwrap();
-        world.prepare().unwrap();
-        let built = world.neighbour_rebuilds();
-        let steps = |world: &mut World<OwnSpinLaw>, n: u64| {
-            if blocks {
-                world.run_steps(n).unwrap();
+        for (bodies, every) in [("one sphere", 28), ("two spheres", 14), ("one pellet", 28)] {
+            let settings = WorldSettings {
+                gravity: DVec3::ZERO,
+                time_step: TimeStepChoice::Fixed(1e-5),
+                skin: Some(0.25e-3),
+                ..WorldSettings::default()
+            };
+            let mut world =
+                World::new(pellet_materials(), OwnSpinLaw::default(), settings).unwrap();
+            let speed = DVec3::new(0.9, 0.0, 0.0);
+            if bodies == "one pellet" {
+                let mut c = ClumpSpec::at_rest(
+                    PE,
+                    DensityConvention::Material,
+                    DVec3::ZERO,
+                    random_orientation(&mut SplitMix64::new(3)),
+                );
+                c.velocity = speed;
+                world.add_clump(&pellet, c).unwrap();
             } else {
-                (0..n).for_each(|_| world.step().unwrap());
+                let mut s = SphereSpec::at_rest(1e-3, PE, DVec3::ZERO);
+                s.velocity = speed;
+                world.add_sphere(s).unwrap();
+                if bodies == "two spheres" {
+                    // Far apart, moving apart: the test counts displacements, not gaps.
+                    let mut t = SphereSpec::at_rest(1e-3, PE, DVec3::new(0.0, 0.05, 0.0));
+                    t.velocity = -speed;
+                    world.add_sphere(t).unwrap();
+                }
             }
-        };
-        steps(&mut world, 12);
-        assert_eq!(
-            world.neighbour_rebuilds(),
-            built,
-            "0.12 mm moved ({blocks})"
-        );
-        steps(&mut world, 1);
-        assert_eq!(
-            world.neighbour_rebuilds(),
-            built + 1,
-            "0.13 mm moved ({blocks})"
-        );
-        steps(&mut world, 13 * 9);
-        assert_eq!(world.neighbour_rebuilds(), built + 10, "({blocks})");
+            world.prepare().unwrap();
+            let built = world.neighbour_rebuilds();
+            let steps = |world: &mut World<OwnSpinLaw>, n: u64| {
+                if blocks {
+                    world.run_steps(n).unwrap();
+                } else {
+                    (0..n).for_each(|_| world.step().unwrap());
+                }
+            };
+            steps(&mut world, every - 1);
+            assert_eq!(
+                world.neighbour_rebuilds(),
+                built,
+                "{bodies}, {} steps ({blocks})",
+                every - 1
+            );
+            steps(&mut world, 1);
+            assert_eq!(
+                world.neighbour_rebuilds(),
+                built + 1,
+                "{bodies}, {every} steps ({blocks})"
+            );
+            steps(&mut world, every * 9);
+            assert_eq!(
+                world.neighbour_rebuilds(),
+                built + 10,
+                "{bodies} ({blocks})"
+            );
+        }
     }
 }
 

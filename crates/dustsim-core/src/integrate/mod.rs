@@ -10,8 +10,10 @@ pub mod rigid;
 use crate::body::clumps::{Clumps, MemberLoads, load_from_members};
 use crate::body::{NO_CLUMP, Particles};
 use crate::math::{DQuat, DVec3};
+use crate::neighbour::verlet_list::LargestMoves;
 use crate::team::{Parts, Team};
 use clumps::ClumpMotion;
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Particles per piece of the integration's passes (about; a piece ends where a clump does):
@@ -114,7 +116,7 @@ struct Fixed<'a> {
 
 /// Runs `leaf` on each piece of `pieces` (starts, then the end) with its particles' and
 /// clumps' arrays, the pieces as tasks of the step's [`Team`]; returns whether every piece
-/// reported a finite state, and whether any reported a particle moved too far.
+/// reported a finite state, and the two largest displacements of all pieces' bodies.
 #[allow(unsafe_code)] // each task takes its own piece's parts of the arrays (see `Parts`)
 fn for_each_piece<F>(
     pieces: &[BodyPiece],
@@ -136,7 +138,7 @@ where
     let angular_momentum = Parts::new(clumps.angular_momentum);
     let c_angular_velocity = Parts::new(clumps.angular_velocity);
     let (force, torque) = (Parts::new(clumps.force), Parts::new(clumps.torque));
-    let (finite, moved) = (AtomicBool::new(true), AtomicBool::new(false));
+    let (finite, moves) = (AtomicBool::new(true), Mutex::new(LargestMoves::default()));
     Team::current().run(pieces.len().saturating_sub(1), &|k| {
         let (start, end) = (pieces[k], pieces[k + 1]);
         let own = start.particle as usize..end.particle as usize;
@@ -165,13 +167,19 @@ where
         if !found.finite {
             finite.store(false, Ordering::Relaxed);
         }
-        if found.moved {
-            moved.store(true, Ordering::Relaxed);
+        if found.moves != LargestMoves::default() {
+            // (The two largest of a set do not depend on the order the pieces come in.)
+            let mut all = moves
+                .lock()
+                .unwrap_or_else(|poisoned| poisoned.into_inner());
+            *all = all.merge(found.moves);
         }
     });
     Drifted {
         finite: finite.into_inner(),
-        moved: moved.into_inner(),
+        moves: moves
+            .into_inner()
+            .unwrap_or_else(|poisoned| poisoned.into_inner()),
     }
 }
 
@@ -290,41 +298,39 @@ fn walk_bodies(
     }
 }
 
-/// The neighbour list's half-skin test, made by the drift as it moves each particle: whether
-/// some particle is now more than `sqrt(limit_sq)` (m) from `reference` (its centre at the
-/// last build, one per particle; `None`: no test).
+/// What the drift measures for the neighbour list as it moves each particle: each body's
+/// displacement from `reference` (every particle's centre at the last build; `None`: nothing
+/// measured).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct HalfSkinTest<'a> {
+pub(crate) struct MovesSince<'a> {
     /// Each particle's centre at the last build, m.
     pub reference: Option<&'a [DVec3]>,
-    /// The squared distance (m^2) beyond which a particle has moved too far.
-    pub limit_sq: f64,
 }
 
-/// What a drift pass found: whether every state stayed finite, and whether some particle moved
-/// beyond the [`HalfSkinTest`]'s limit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What a drift pass found: whether every state stayed finite, and the two largest
+/// displacements of different bodies from the [`MovesSince`] reference (zero when none).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Drifted {
     /// Every position, velocity and angular velocity is finite.
     pub finite: bool,
-    /// Some particle moved beyond the half-skin test's limit.
-    pub moved: bool,
+    /// The two largest squared displacements of different bodies since the last build.
+    pub moves: LargestMoves,
 }
 
 /// First half-kick of velocities and angular velocities, then drift of positions over `dt`
 /// (s): for each clump ([`clumps::kick_drift`]: centre of mass, orientation, angular momentum)
 /// followed at once by its member spheres, placed on it with its velocities; for each free
 /// sphere v += dt/2 F/m, w += dt/2 T/I, x += dt v. One pass over `pieces`
-/// ([`body_pieces`]), in parallel; each particle's new centre is compared with `test`'s
+/// ([`body_pieces`]), in parallel; each particle's new centre is compared with `since`'s
 /// reference as it is written.
 pub(crate) fn kick_drift(
     p: &mut Particles,
     clumps: &mut Clumps,
     pieces: &[BodyPiece],
-    test: HalfSkinTest<'_>,
+    since: MovesSince<'_>,
     dt: f64,
 ) -> Drifted {
-    drift_pass::<false>(p, clumps, pieces, test, DVec3::ZERO, dt)
+    drift_pass::<false>(p, clumps, pieces, since, DVec3::ZERO, dt)
 }
 
 /// The second half-kick of one step ([`kick`], with `gravity`, m/s^2) and the first half-kick
@@ -335,11 +341,11 @@ pub(crate) fn kick_kick_drift(
     p: &mut Particles,
     clumps: &mut Clumps,
     pieces: &[BodyPiece],
-    test: HalfSkinTest<'_>,
+    since: MovesSince<'_>,
     gravity: DVec3,
     dt: f64,
 ) -> Drifted {
-    drift_pass::<true>(p, clumps, pieces, test, gravity, dt)
+    drift_pass::<true>(p, clumps, pieces, since, gravity, dt)
 }
 
 /// [`kick_drift`], preceded for each body by the second half-kick of the step before when
@@ -348,15 +354,12 @@ fn drift_pass<const KICK_FIRST: bool>(
     p: &mut Particles,
     clumps: &mut Clumps,
     pieces: &[BodyPiece],
-    test: HalfSkinTest<'_>,
+    since: MovesSince<'_>,
     gravity: DVec3,
     dt: f64,
 ) -> Drifted {
     let half = 0.5 * dt;
-    let HalfSkinTest {
-        reference,
-        limit_sq,
-    } = test;
+    let MovesSince { reference } = since;
     debug_assert!(
         reference.is_none_or(|r| r.len() == p.len()),
         "one reference centre per particle"
@@ -370,15 +373,15 @@ fn drift_pass<const KICK_FIRST: bool>(
             let (v, w) = (s.velocity, s.angular_velocity);
             let base = start.particle as usize;
             let reference = reference.map(|r| &r[base..end.particle as usize]);
-            let moved_from =
-                |k: usize, x: DVec3| reference.is_some_and(|r| x.distance_squared(r[k]) > limit_sq);
+            // (With no reference every displacement reads as zero.)
+            let moved_sq = |k: usize, x: DVec3| reference.map_or(0.0, |r| x.distance_squared(r[k]));
             // The sum of every component is not finite when one is not (a NaN or an infinity
             // carries through the sum, and the finite values of a DEM state, positions of
             // metres, speeds of metres per second, do not add up to an overflow): one test
             // per piece instead of nine per particle.
             let mut check = DVec3::ZERO;
             let mut finite = true;
-            let mut moved = false;
+            let mut moves = LargestMoves::default();
             walk_bodies(start, end, &fixed, |body| match body {
                 PieceBody::Free { k, at } => {
                     let (im, ii) = (fixed.inverse_mass[at], fixed.inverse_inertia[at]);
@@ -390,7 +393,7 @@ fn drift_pass<const KICK_FIRST: bool>(
                     w[k] += half * ii * fixed.torque[at];
                     x[k] += dt * v[k];
                     check += x[k] + v[k] + w[k];
-                    moved |= moved_from(k, x[k]);
+                    moves.add(moved_sq(k, x[k]));
                 }
                 PieceBody::Clump {
                     k,
@@ -422,6 +425,8 @@ fn drift_pass<const KICK_FIRST: bool>(
                     finite &= ok;
                     let centre = c.position[local];
                     let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
+                    // The clump is one body for the neighbour list: its members' largest move.
+                    let mut clump_sq = 0.0f64;
                     for m in k..k + members {
                         let arm = rotation * fixed.clump_offset[base + m];
                         x[m] = centre + arm;
@@ -430,13 +435,14 @@ fn drift_pass<const KICK_FIRST: bool>(
                         // (The members need no finiteness test of their own: they are the
                         // clump's centre, velocity and spin, which `clumps::kick_drift` tests,
                         // combined with the rotation those came from.)
-                        moved |= moved_from(m, x[m]);
+                        clump_sq = clump_sq.max(moved_sq(m, x[m]));
                     }
+                    moves.add(clump_sq);
                 }
             });
             Drifted {
                 finite: finite && check.is_finite(),
-                moved,
+                moves,
             }
         };
     for_each_piece(pieces, particles, clump_arrays, &leaf)
@@ -503,7 +509,7 @@ pub(crate) fn kick(
             });
             Drifted {
                 finite: finite && check.is_finite(),
-                moved: false,
+                moves: LargestMoves::default(),
             }
         };
     for_each_piece(pieces, particles, clump_arrays, &leaf).finite

@@ -1,15 +1,19 @@
 //! Verlet pair list with a skin (Verlet 1967), built from the cell grid.
 //!
-//! The list holds every pair whose surfaces are closer than the skin at build time. It stays
-//! valid while no particle has moved more than half the skin since the build (two particles
-//! approaching each other close the gap by at most the sum of their displacements), so it is
-//! rebuilt only then. The rebuild is O(N): cells at least (2 r_max + skin) wide.
+//! The list holds every pair whose surfaces are closer than the skin at build time. Two bodies
+//! approaching each other close their gap by at most the sum of their displacements since the
+//! build, so the list stays valid while the two largest displacements of different bodies add
+//! up to no more than the skin ([`LargestMoves`]); it is rebuilt only then. (The usual test,
+//! every particle within half the skin, is the special case of two equal displacements: where
+//! a few particles move fast and the rest slowly, as in a drum's cascade, this test lets the
+//! list last up to twice as long.) The members of one rigid clump are never paired and move
+//! together, so a clump's displacement counts once, as its members' largest. The rebuild is
+//! O(N): cells at least (2 r_max + skin) wide.
 
 use super::cell_grid::CellGrid;
 use crate::body::NO_CLUMP;
 use crate::math::DVec3;
 use crate::team::{Parts, Team};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Particles per work chunk of the pair search.
 const CHUNK: usize = 512;
@@ -24,6 +28,39 @@ pub struct VerletList {
     chunk_pairs: Vec<ChunkPairs>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
+}
+
+/// The two largest squared displacements (m^2) of different bodies since the last build, from
+/// which [`VerletList::holds_after`] tells whether the list is still complete.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LargestMoves {
+    /// The largest squared displacement, m^2.
+    pub first_sq: f64,
+    /// The second largest (of another body), m^2.
+    pub second_sq: f64,
+}
+
+impl LargestMoves {
+    /// Takes one more body's squared displacement (m^2; a clump's: its members' largest).
+    #[inline(always)]
+    pub fn add(&mut self, body_sq: f64) {
+        if body_sq > self.second_sq {
+            if body_sq > self.first_sq {
+                self.second_sq = self.first_sq;
+                self.first_sq = body_sq;
+            } else {
+                self.second_sq = body_sq;
+            }
+        }
+    }
+
+    /// The two largest of both sets of bodies (which must not share a body).
+    #[inline]
+    pub fn merge(mut self, other: LargestMoves) -> LargestMoves {
+        self.add(other.first_sq);
+        self.add(other.second_sq);
+        self
+    }
 }
 
 /// One chunk's part of a rebuild: its pairs, and room for every particle a search visits.
@@ -47,35 +84,39 @@ impl VerletList {
         &self.reference_positions
     }
 
-    /// The square of half the skin, m^2: a particle farther than that from its centre at the
-    /// last build may have missed a pair.
-    pub fn half_skin_sq(&self) -> f64 {
-        0.25 * self.skin * self.skin
+    /// Whether the list is still complete after bodies moved by `moves` since the last build:
+    /// the two largest displacements of different bodies add up to no more than the skin.
+    #[inline]
+    pub fn holds_after(&self, moves: LargestMoves) -> bool {
+        moves.first_sq.sqrt() + moves.second_sq.sqrt() <= self.skin
     }
 
-    /// True when some particle has moved more than half the skin since the last build, or the
-    /// particle count changed. (A step makes this test in its drift pass, as it moves the
-    /// particles.)
-    pub fn needs_rebuild(&self, positions: &[DVec3]) -> bool {
+    /// True when the list may have missed a pair at `positions` (m): the two largest
+    /// displacements since the last build of particles of different bodies add up to more than
+    /// the skin (members of one clump share their `group` entry other than [`NO_CLUMP`], as in
+    /// [`Self::rebuild`]; `group` empty: every particle its own body), or the particle count
+    /// changed. (A step makes this test in its drift pass, as it moves the particles; this is
+    /// the test on its own, one particle after the other.)
+    pub fn needs_rebuild(&self, positions: &[DVec3], group: &[u32]) -> bool {
         if positions.len() != self.reference_positions.len() {
             return true;
         }
-        let limit_sq = self.half_skin_sq();
-        let moved = AtomicBool::new(false);
-        let n = positions.len();
-        // In pieces of CHUNK particles, as tasks of the step's team (no stage of a step uses
-        // rayon, whose workers would have to be woken for it).
-        Team::current().run(n.div_ceil(CHUNK), &|c| {
-            let range = c * CHUNK..((c + 1) * CHUNK).min(n);
-            let far = positions[range.clone()]
-                .iter()
-                .zip(&self.reference_positions[range])
-                .any(|(x, x0)| x.distance_squared(*x0) > limit_sq);
-            if far {
-                moved.store(true, Ordering::Relaxed);
+        let mut moves = LargestMoves::default();
+        let mut k = 0;
+        while k < positions.len() {
+            // A body: one free particle, or the run of members of one clump.
+            let g = group.get(k).copied().unwrap_or(NO_CLUMP);
+            let mut end = k + 1;
+            while g != NO_CLUMP && end < positions.len() && group[end] == g {
+                end += 1;
             }
-        });
-        moved.into_inner()
+            let body_sq = (k..end)
+                .map(|m| positions[m].distance_squared(self.reference_positions[m]))
+                .fold(0.0, f64::max);
+            moves.add(body_sq);
+            k = end;
+        }
+        !self.holds_after(moves)
     }
 
     /// Rebuilds the pair list into `pairs` (cleared first), sorted by (i, j). Two particles
@@ -198,16 +239,60 @@ mod tests {
     }
 
     #[test]
-    fn rebuild_needed_after_half_skin() {
-        let mut positions = vec![DVec3::ZERO, DVec3::X];
-        let radii = vec![0.1, 0.1];
+    fn rebuild_needed_when_two_bodies_together_moved_a_skin() {
+        let mut positions = vec![DVec3::ZERO, DVec3::X, 2.0 * DVec3::X];
+        let radii = vec![0.1; 3];
         let mut list = VerletList::new(0.1);
         let mut pairs = Vec::new();
         list.rebuild(&positions, &radii, &[], &mut pairs);
-        assert!(!list.needs_rebuild(&positions));
-        positions[1].x += 0.049;
-        assert!(!list.needs_rebuild(&positions));
-        positions[1].x += 0.002;
-        assert!(list.needs_rebuild(&positions));
+        assert!(!list.needs_rebuild(&positions, &[]));
+        // One particle alone may move almost the whole skin (no other has moved to meet it).
+        positions[1].x += 0.09;
+        assert!(!list.needs_rebuild(&positions, &[]));
+        // Two together: 0.09 + 0.009 is within the skin, 0.09 + 0.011 not.
+        positions[2].x += 0.009;
+        assert!(!list.needs_rebuild(&positions, &[]));
+        positions[2].x += 0.002;
+        assert!(list.needs_rebuild(&positions, &[]));
+        // Alone beyond the skin.
+        let mut alone = vec![DVec3::ZERO, DVec3::X, 2.0 * DVec3::X];
+        list.rebuild(&alone, &radii, &[], &mut pairs);
+        alone[0].y += 0.101;
+        assert!(list.needs_rebuild(&alone, &[]));
+    }
+
+    #[test]
+    fn the_members_of_one_clump_count_as_one_body() {
+        let radii = vec![0.1; 3];
+        let mut positions = vec![DVec3::ZERO, DVec3::new(0.15, 0.0, 0.0), DVec3::X];
+        let mut list = VerletList::new(0.1);
+        let mut pairs = Vec::new();
+        let group = [0, 0, NO_CLUMP];
+        list.rebuild(&positions, &radii, &group, &mut pairs);
+        // The clump (particles 0 and 1) moves 0.06: as two free particles that would be 0.12,
+        // beyond the skin; as one body it is within.
+        positions[0].z += 0.06;
+        positions[1].z += 0.06;
+        assert!(!list.needs_rebuild(&positions, &group));
+        assert!(list.needs_rebuild(&positions, &[]));
+        positions[2].z -= 0.05;
+        assert!(list.needs_rebuild(&positions, &group));
+    }
+
+    #[test]
+    fn largest_moves_keep_the_two_largest_in_any_order() {
+        let values = [3.0, 1.0, 4.0, 1.0, 5.0, 9.0, 2.0, 6.0];
+        let mut forward = LargestMoves::default();
+        values.iter().for_each(|&v| forward.add(v));
+        let mut halves = (LargestMoves::default(), LargestMoves::default());
+        values[..3].iter().for_each(|&v| halves.0.add(v));
+        values[3..].iter().rev().for_each(|&v| halves.1.add(v));
+        let expected = LargestMoves {
+            first_sq: 9.0,
+            second_sq: 6.0,
+        };
+        assert_eq!(forward, expected);
+        assert_eq!(halves.0.merge(halves.1), expected);
+        assert_eq!(halves.1.merge(halves.0), expected);
     }
 }

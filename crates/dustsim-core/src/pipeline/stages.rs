@@ -3,7 +3,7 @@
 //! the data flow shows in one place. Their order and their names are ARCHITECTURE.md's.
 
 use crate::error::DemError;
-use crate::integrate::{self, HalfSkinTest};
+use crate::integrate::{self, MovesSince};
 use crate::model::law::ForceLaw;
 use crate::pipeline::World;
 use crate::pipeline::step::{self, BodyView, LawTable, WallContext};
@@ -11,8 +11,9 @@ use crate::pipeline::step::{self, BodyView, LawTable, WallContext};
 impl<L: ForceLaw> World<L> {
     /// First half-kick and drift of the bodies: each clump moved and its members placed on it,
     /// each free sphere moved (one pass); the clock moves on one step. Returns whether the
-    /// neighbour list must be rebuilt (some particle moved half a skin since the last build, or
-    /// the particle count changed); an error when some state is no longer finite.
+    /// neighbour list must be rebuilt (two bodies may have closed a gap of a skin since the
+    /// last build, or the particle count changed); an error when some state is no longer
+    /// finite.
     pub(crate) fn kick_drift(&mut self) -> Result<bool, DemError> {
         self.drift(false)
     }
@@ -28,20 +29,19 @@ impl<L: ForceLaw> World<L> {
         let dt = self.time_step;
         let reference = self.neighbours.reference_positions();
         let tested = reference.len() == self.particles.len();
-        let test = HalfSkinTest {
+        let since = MovesSince {
             reference: tested.then_some(reference),
-            limit_sq: self.neighbours.half_skin_sq(),
         };
         let (p, clumps, pieces) = (&mut self.particles, &mut self.clumps, &self.body_pieces);
         let drifted = if kick_first {
-            integrate::kick_kick_drift(p, clumps, pieces, test, self.settings.gravity, dt)
+            integrate::kick_kick_drift(p, clumps, pieces, since, self.settings.gravity, dt)
         } else {
-            integrate::kick_drift(p, clumps, pieces, test, dt)
+            integrate::kick_drift(p, clumps, pieces, since, dt)
         };
         self.time += dt;
         self.step_count += 1;
         if drifted.finite {
-            Ok(drifted.moved || !tested)
+            Ok(!tested || !self.neighbours.holds_after(drifted.moves))
         } else {
             Err(self.non_finite_error())
         }
@@ -52,8 +52,8 @@ impl<L: ForceLaw> World<L> {
         step::move_walls(&mut self.walls, &mut self.meshes, self.time);
     }
 
-    /// The Verlet list, rebuilt when `rebuild` (some particle moved half a skin since the last
-    /// build, as the drift found, or a rebuild is forced), with the contact history carried
+    /// The Verlet list, rebuilt when `rebuild` (two bodies may have closed a gap of a skin
+    /// since the last build, as the drift found, or a rebuild is forced), with the contact history carried
     /// over; then the mesh proximity check.
     pub(crate) fn refresh_neighbours(&mut self, rebuild: bool) {
         let rebuilt = step::refresh_neighbours(
@@ -67,9 +67,10 @@ impl<L: ForceLaw> World<L> {
 
     /// Relists the triangles each particle may touch, after a neighbour rebuild (`rebuilt`) or
     /// once some mesh point may have moved half a skin since the last check. The check looks
-    /// two skins beyond each sphere: since it, a particle moves at most one skin (half a skin
-    /// since the last rebuild, which the check follows or comes after) and the mesh half a
-    /// skin, so a sphere touches only triangles in its list.
+    /// two skins beyond each sphere: since it, a particle moves at most one skin (since the
+    /// last rebuild, which the check follows or comes after: two bodies' displacements add up
+    /// to no more than a skin until the next) and the mesh half a skin, so a sphere touches
+    /// only triangles in its list.
     fn refresh_mesh_proximity(&mut self, rebuilt: bool) {
         if self.meshes.is_empty() {
             return;

@@ -129,8 +129,8 @@ pub fn move_walls(walls: &mut [Wall], meshes: &mut [MeshWall], t: f64) {
     }
 }
 
-/// `refresh_neighbours`: rebuilds the Verlet list when `rebuild` (some particle moved more than
-/// half the skin, as the drift found, or a rebuild is forced), carrying contact history over.
+/// `refresh_neighbours`: rebuilds the Verlet list when `rebuild` (two bodies may have closed a
+/// gap of a skin, as the drift found, or a rebuild is forced), carrying contact history over.
 /// Returns whether it rebuilt.
 pub fn refresh_neighbours<H: Copy + Default + PartialEq>(
     neighbours: &mut VerletList,
