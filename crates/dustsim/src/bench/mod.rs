@@ -72,6 +72,10 @@ enum Case {
     /// at 4 rpm: the standard test with one-sphere pellets.
     #[value(name = "en15051-spheres")]
     En15051Spheres,
+    /// As en15051-spheres with 1 600 spheres (about the spheres of the pellet sample, as free
+    /// spheres: a dense bed).
+    #[value(name = "en15051-spheres-1600")]
+    En15051Spheres1600,
     /// The EN 15051 drum with the 35 cm^3 sample as 417 rigid pellet-4s clumps (1 668
     /// spheres), settled and turning: the standard test as the source paper runs it.
     #[value(name = "en15051-pellets")]
@@ -94,6 +98,7 @@ impl Case {
             Case::Drum50k => "drum-50k",
             Case::Pellets20k => "pellets-20k",
             Case::En15051Spheres => "en15051-spheres",
+            Case::En15051Spheres1600 => "en15051-spheres-1600",
             Case::En15051Pellets => "en15051-pellets",
             Case::Slump3500 => "slump-3500",
             Case::Bed1m => "bed-1m",
@@ -108,6 +113,7 @@ impl Case {
             Case::Drum50k => 50_000,
             Case::Pellets20k => 20_000,
             Case::En15051Spheres => 400,
+            Case::En15051Spheres1600 => 1_600,
             Case::En15051Pellets => 417,
             Case::Slump3500 => 3_500,
             Case::Bed1m => 1_000_000,
@@ -123,6 +129,7 @@ impl Case {
             Case::Drum50k => 200,
             Case::Pellets20k => 250,
             Case::En15051Spheres => 20_000,
+            Case::En15051Spheres1600 => 5_000,
             Case::En15051Pellets => 5_000,
             Case::Slump3500 => 3_000,
             Case::Bed1m => 20,
@@ -141,7 +148,8 @@ impl Case {
     /// The scenario of a case of the real tests, timed through [`scenario::ScenarioBench`].
     fn tester_scenario(self) -> Option<String> {
         match self {
-            Case::En15051Spheres => Some(tester_cases::en15051_spheres()),
+            Case::En15051Spheres => Some(tester_cases::en15051_spheres(400)),
+            Case::En15051Spheres1600 => Some(tester_cases::en15051_spheres(1_600)),
             Case::En15051Pellets => Some(tester_cases::en15051_pellets()),
             Case::Slump3500 => Some(tester_cases::slump_column()),
             _ => None,
@@ -463,6 +471,7 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
             Case::Drum50k,
             Case::Pellets20k,
             Case::En15051Spheres,
+            Case::En15051Spheres1600,
             Case::En15051Pellets,
             Case::Slump3500,
         ]

@@ -72,9 +72,9 @@ fn en15051(shape: &str, count: usize) -> String {
     drum(&paper_materials(), shape, "preset = \"en15051\"", count)
 }
 
-/// The EN 15051 drum with 400 spheres of 3.7 mm, turning at 4 rpm.
-pub fn en15051_spheres() -> String {
-    en15051("diameter = \"3.7 mm\"", 400)
+/// The EN 15051 drum with `count` spheres of 3.7 mm, turning at 4 rpm.
+pub fn en15051_spheres(count: usize) -> String {
+    en15051("diameter = \"3.7 mm\"", count)
 }
 
 /// The EN 15051 drum with 417 rigid pellet-4s clumps of 47 mg (the 35 cm^3 sample).
