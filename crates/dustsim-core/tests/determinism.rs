@@ -18,9 +18,11 @@ use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::random::{SplitMix64, random_orientation};
 use dustsim_core::timestep::TimeStepChoice;
-use dustsim_core::wall::{Motion, Wall, WallShape};
+use dustsim_core::wall::{MeshWall, Motion, Wall, WallShape};
+use dustsim_testers::geometry::plate;
 use dustsim_testers::pellets::pellet_template;
 use dustsim_testers::scene::{PE, STEEL, lattice, pellet_materials};
+use std::sync::Arc;
 
 type Law = ContactLaw<Hertz, Mindlin, ElasticPlasticSpringDashpot>;
 type OwnSpinLaw = ContactLaw<Hertz, Mindlin, OwnSpinConstantTorque>;
@@ -206,6 +208,63 @@ fn the_list_is_rebuilt_when_two_bodies_together_have_moved_a_skin() {
                 "{bodies} ({blocks})"
             );
         }
+    }
+}
+
+/// A proximity check of the mesh triangles between rebuilds (the mesh moved half a skin) is
+/// made with a rebuild of the pair list once some particle is more than half a skin from its
+/// centre at the last build (else a particle could move one and a half skins from that check,
+/// which with the mesh's half a skin would reach past the two skins the check looks): a sphere
+/// at 0.9 m/s alone would keep its list 28 steps of 10 us (0.25 mm skin), but a plate moving at
+/// 2 m/s is checked every 7 steps, and at every second check the sphere is 0.126 mm from its
+/// centre at the build: rebuilt every 14 steps.
+#[test]
+fn a_mesh_check_after_half_a_skin_moved_comes_with_a_rebuild() {
+    for blocks in [false, true] {
+        let settings = WorldSettings {
+            gravity: DVec3::ZERO,
+            time_step: TimeStepChoice::Fixed(1e-5),
+            skin: Some(0.25e-3),
+            ..WorldSettings::default()
+        };
+        let mut world = World::new(pellet_materials(), OwnSpinLaw::default(), settings).unwrap();
+        let mut s = SphereSpec::at_rest(1e-3, PE, DVec3::ZERO);
+        s.velocity = DVec3::new(0.9, 0.0, 0.0);
+        world.add_sphere(s).unwrap();
+        let plate = plate(
+            DVec3::new(-0.05, -0.05, -0.1),
+            DVec3::new(0.1, 0.0, 0.0),
+            DVec3::new(0.0, 0.1, 0.0),
+            2,
+            2,
+        )
+        .unwrap();
+        let motion = Motion::Translate {
+            velocity: DVec3::new(0.0, 2.0, 0.0),
+            start: 0.0,
+            stop: f64::INFINITY,
+        };
+        world
+            .add_mesh(MeshWall::new(Arc::new(plate), STEEL, motion))
+            .unwrap();
+        world.prepare().unwrap();
+        let (built, checked) = (world.neighbour_rebuilds(), world.mesh_proximity_checks());
+        let steps = |world: &mut World<OwnSpinLaw>, n: u64| {
+            if blocks {
+                world.run_steps(n).unwrap();
+            } else {
+                (0..n).for_each(|_| world.step().unwrap());
+            }
+        };
+        steps(&mut world, 13);
+        assert_eq!(world.neighbour_rebuilds(), built, "13 steps ({blocks})");
+        assert_eq!(world.mesh_proximity_checks(), checked + 1, "({blocks})");
+        steps(&mut world, 1);
+        assert_eq!(world.neighbour_rebuilds(), built + 1, "14 steps ({blocks})");
+        assert_eq!(world.mesh_proximity_checks(), checked + 2, "({blocks})");
+        steps(&mut world, 14 * 9);
+        assert_eq!(world.neighbour_rebuilds(), built + 10, "({blocks})");
+        assert_eq!(world.mesh_proximity_checks(), checked + 20, "({blocks})");
     }
 }
 

@@ -40,6 +40,7 @@ impl<L: ForceLaw> World<L> {
         };
         self.time += dt;
         self.step_count += 1;
+        self.moves_since_build = drifted.moves;
         if drifted.finite {
             Ok(!tested || !self.neighbours.holds_after(drifted.moves))
         } else {
@@ -56,27 +57,26 @@ impl<L: ForceLaw> World<L> {
     /// since the last build, as the drift found, or a rebuild is forced), with the contact history carried
     /// over; then the mesh proximity check.
     pub(crate) fn refresh_neighbours(&mut self, rebuild: bool) {
+        let skin = self.neighbours.skin;
+        let mesh_moved = self.mesh_moved_since_check();
+        // A proximity check between rebuilds (the meshes moved half a skin) is made only while
+        // every particle is within half a skin of its centre at the rebuild; otherwise the
+        // pair list is rebuilt with it (see `refresh_mesh_proximity`).
+        let far = self.moves_since_build.first_sq > 0.25 * skin * skin;
+        let rebuild = rebuild || (mesh_moved > 0.5 * skin && far);
         let rebuilt = step::refresh_neighbours(
             &mut self.neighbours,
             &mut self.contacts,
             &self.particles,
             rebuild,
         );
-        self.refresh_mesh_proximity(rebuilt);
+        self.refresh_mesh_proximity(rebuilt, mesh_moved);
     }
 
-    /// Relists the triangles each particle may touch, after a neighbour rebuild (`rebuilt`) or
-    /// once some mesh point may have moved half a skin since the last check. The check looks
-    /// two skins beyond each sphere: since it, a particle moves at most one skin (since the
-    /// last rebuild, which the check follows or comes after: two bodies' displacements add up
-    /// to no more than a skin until the next) and the mesh half a skin, so a sphere touches
-    /// only triangles in its list.
-    fn refresh_mesh_proximity(&mut self, rebuilt: bool) {
-        if self.meshes.is_empty() {
-            return;
-        }
-        let skin = self.neighbours.skin;
-        let moved_by = if self.mesh_checked_at.len() != self.meshes.len() {
+    /// The most any point of any mesh may have moved since the last proximity check, m
+    /// (infinite before the first; zero without meshes).
+    fn mesh_moved_since_check(&self) -> f64 {
+        if self.mesh_checked_at.len() != self.meshes.len() {
             f64::INFINITY
         } else {
             self.meshes
@@ -84,7 +84,21 @@ impl<L: ForceLaw> World<L> {
                 .zip(&self.mesh_checked_at)
                 .map(|(m, then)| m.displacement_bound(then))
                 .fold(0.0, f64::max)
-        };
+        }
+    }
+
+    /// Relists the triangles each particle may touch, after a neighbour rebuild (`rebuilt`) or
+    /// once some mesh point may have moved half a skin since the last check (`moved_by`, m).
+    /// The check looks two skins beyond each sphere. From the last rebuild a particle moves at
+    /// most one skin before the next (two bodies' displacements add up to no more than a
+    /// skin); a check between rebuilds is made only while every particle is within half a skin
+    /// of its centre at the rebuild. So from any check a particle moves at most one and a half
+    /// skins and the mesh half a skin, and a sphere touches only triangles in its list.
+    fn refresh_mesh_proximity(&mut self, rebuilt: bool, moved_by: f64) {
+        if self.meshes.is_empty() {
+            return;
+        }
+        let skin = self.neighbours.skin;
         if !(rebuilt || moved_by > 0.5 * skin) {
             self.mesh_list.set_mesh_moved(moved_by);
             return;

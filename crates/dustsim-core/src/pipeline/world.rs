@@ -69,6 +69,9 @@ pub struct World<L: ForceLaw> {
     pub(crate) step_count: u64,
     pub(crate) contacts: PairContacts<L::History>,
     pub(crate) neighbours: VerletList,
+    /// The two largest displacements of different bodies since the neighbour list's last
+    /// build, as the last drift measured them.
+    pub(crate) moves_since_build: crate::neighbour::verlet_list::LargestMoves,
     pub(crate) wall_slots: Vec<WallSlot>,
     pub(crate) wall_history: Vec<L::History>,
     /// Per particle and wall surface (as `wall_history`), whether they touched in the last
@@ -137,6 +140,7 @@ impl<L: ForceLaw> World<L> {
             step_count: 0,
             contacts: PairContacts::default(),
             neighbours: VerletList::new(0.0),
+            moves_since_build: Default::default(),
             wall_slots: Vec::new(),
             wall_history: Vec::new(),
             wall_touching: Vec::new(),
