@@ -54,8 +54,9 @@ impl<L: ForceLaw> World<L> {
     }
 
     /// The Verlet list, rebuilt when `rebuild` (two bodies may have closed a gap of a skin
-    /// since the last build, as the drift found, or a rebuild is forced), with the contact history carried
-    /// over; then the mesh proximity check.
+    /// since the last build, as the drift found, or a rebuild is forced) or when a proximity
+    /// check between rebuilds needs it, with the contact history carried over; then the mesh
+    /// proximity check.
     pub(crate) fn refresh_neighbours(&mut self, rebuild: bool) {
         let skin = self.neighbours.skin;
         let mesh_moved = self.mesh_moved_since_check();
