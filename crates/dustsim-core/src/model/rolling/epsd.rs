@@ -5,8 +5,11 @@
 //! the relative angular velocity (its component along the normal, the twist, removed) and
 //! k_r = 2.25 k_n mu_r^2 R*^2 with k_n the normal secant stiffness; |M| is limited to
 //! mu_r R* F_n (F_n elastic) and the stored torque is rotated into the current tangent plane
-//! each step. Body i gets M, body j gets -M. A static heap comes to rest without the rocking the
-//! constant torque models show.
+//! each step. Body i gets M, body j gets -M. A static heap comes to rest without the chatter of
+//! the constant torque models; but without the viscous part nothing damps a rolling oscillation
+//! inside the spring's elastic range (rolling without slip leaves the normal and tangential
+//! dashpots idle): a pellet left rocking by the settling of a heap keeps rocking (about 5 Hz and
+//! 1e-3 rad for a leaning pellet-4s, docs/performance.md, "The resting heap's rocking").
 //!
 //! Twisting: not resisted. Ai et al. define the model for the relative rolling rotation only
 //! (their rolling resistance acts in the tangent plane; twisting is outside it), and LIGGGHTS'
