@@ -8,7 +8,7 @@
 //! each step. Body i gets M, body j gets -M. A static heap comes to rest without the chatter of
 //! the constant torque models; but without the viscous part nothing damps a rolling oscillation
 //! inside the spring's elastic range (rolling without slip leaves the normal and tangential
-//! dashpots idle): a pellet left rocking by the settling of a heap keeps rocking (about 5 Hz and
+//! dashpots idle): a pellet left rocking by the settling of a heap keeps rocking (about 45 Hz and
 //! 1e-3 rad for a leaning pellet-4s, docs/performance.md, "The resting heap's rocking").
 //!
 //! Twisting: not resisted. Ai et al. define the model for the relative rolling rotation only
