@@ -298,17 +298,8 @@ fn walk_bodies(
     }
 }
 
-/// What the drift measures for the neighbour list as it moves each particle: each body's
-/// displacement from `reference` (every particle's centre at the last build; `None`: nothing
-/// measured).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct MovesSince<'a> {
-    /// Each particle's centre at the last build, m.
-    pub reference: Option<&'a [DVec3]>,
-}
-
 /// What a drift pass found: whether every state stayed finite, and the two largest
-/// displacements of different bodies from the [`MovesSince`] reference (zero when none).
+/// displacements of different bodies from the reference centres (zero when there are none).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Drifted {
     /// Every position, velocity and angular velocity is finite.
@@ -321,16 +312,17 @@ pub(crate) struct Drifted {
 /// (s): for each clump ([`clumps::kick_drift`]: centre of mass, orientation, angular momentum)
 /// followed at once by its member spheres, placed on it with its velocities; for each free
 /// sphere v += dt/2 F/m, w += dt/2 T/I, x += dt v. One pass over `pieces`
-/// ([`body_pieces`]), in parallel; each particle's new centre is compared with `since`'s
-/// reference as it is written.
+/// ([`body_pieces`]), in parallel; each particle's new centre is compared with its centre at
+/// the neighbour list's last build in `reference` (m; `None`: nothing measured) as it is
+/// written.
 pub(crate) fn kick_drift(
     p: &mut Particles,
     clumps: &mut Clumps,
     pieces: &[BodyPiece],
-    since: MovesSince<'_>,
+    reference: Option<&[DVec3]>,
     dt: f64,
 ) -> Drifted {
-    drift_pass::<false>(p, clumps, pieces, since, DVec3::ZERO, dt)
+    drift_pass::<false>(p, clumps, pieces, reference, DVec3::ZERO, dt)
 }
 
 /// The second half-kick of one step ([`kick`], with `gravity`, m/s^2) and the first half-kick
@@ -341,11 +333,11 @@ pub(crate) fn kick_kick_drift(
     p: &mut Particles,
     clumps: &mut Clumps,
     pieces: &[BodyPiece],
-    since: MovesSince<'_>,
+    reference: Option<&[DVec3]>,
     gravity: DVec3,
     dt: f64,
 ) -> Drifted {
-    drift_pass::<true>(p, clumps, pieces, since, gravity, dt)
+    drift_pass::<true>(p, clumps, pieces, reference, gravity, dt)
 }
 
 /// [`kick_drift`], preceded for each body by the second half-kick of the step before when
@@ -354,12 +346,11 @@ fn drift_pass<const KICK_FIRST: bool>(
     p: &mut Particles,
     clumps: &mut Clumps,
     pieces: &[BodyPiece],
-    since: MovesSince<'_>,
+    reference: Option<&[DVec3]>,
     gravity: DVec3,
     dt: f64,
 ) -> Drifted {
     let half = 0.5 * dt;
-    let MovesSince { reference } = since;
     debug_assert!(
         reference.is_none_or(|r| r.len() == p.len()),
         "one reference centre per particle"

@@ -3,7 +3,7 @@
 //! the data flow shows in one place. Their order and their names are ARCHITECTURE.md's.
 
 use crate::error::DemError;
-use crate::integrate::{self, MovesSince};
+use crate::integrate;
 use crate::model::law::ForceLaw;
 use crate::pipeline::World;
 use crate::pipeline::step::{self, BodyView, LawTable, WallContext};
@@ -29,14 +29,12 @@ impl<L: ForceLaw> World<L> {
         let dt = self.time_step;
         let reference = self.neighbours.reference_positions();
         let tested = reference.len() == self.particles.len();
-        let since = MovesSince {
-            reference: tested.then_some(reference),
-        };
+        let reference = tested.then_some(reference);
         let (p, clumps, pieces) = (&mut self.particles, &mut self.clumps, &self.body_pieces);
         let drifted = if kick_first {
-            integrate::kick_kick_drift(p, clumps, pieces, since, self.settings.gravity, dt)
+            integrate::kick_kick_drift(p, clumps, pieces, reference, self.settings.gravity, dt)
         } else {
-            integrate::kick_drift(p, clumps, pieces, since, dt)
+            integrate::kick_drift(p, clumps, pieces, reference, dt)
         };
         self.time += dt;
         self.step_count += 1;
