@@ -12,6 +12,7 @@ pub mod contact;
 pub mod error;
 pub mod geometry;
 pub mod integrate;
+pub mod isa;
 pub mod lanes;
 pub mod material;
 pub mod math;

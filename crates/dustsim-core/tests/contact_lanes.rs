@@ -5,10 +5,11 @@
 //! relative), the elastic-plastic spring and no rolling resistance), over random touching pairs
 //! with random velocities, spins and histories, sticking and sliding, new contacts and old. The
 //! torques on i and on j are compared apart (the own-spin form gives j a torque of its own).
+//! Both four-lane types are checked: `F4` (the portable build's SSE2 halves) and, on a CPU
+//! with AVX2, `Y4` (one AVX register, the lanes of the copy compiled for AVX2 and AVX-512).
 
-use dustsim_core::geometry::sphere_sphere::{
-    BodyAtContact, BodyAtContact4, sphere_sphere, sphere_sphere4,
-};
+use dustsim_core::geometry::sphere_sphere::{BodyAtContact, sphere_sphere, sphere_sphere4};
+use dustsim_core::lanes::{F4, Quad};
 use dustsim_core::material::{InteractionProperties, PairCoefficients};
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
@@ -77,10 +78,21 @@ fn coefficients(friction: f64, rolling_friction: f64) -> PairCoefficients {
     PairCoefficients::new(&POLYETHYLENE, &POLYETHYLENE, &interaction)
 }
 
-/// Checks `law` over `rounds` batches of four random contacts, each lane with its own material
-/// pair (low friction, so that many contacts slide, or high) and its own history (a third new,
-/// the others carried over from earlier steps of the same contact).
+/// Checks `law` over `rounds` batches of four random contacts with [`F4`] lanes and, where
+/// this CPU has AVX2, with `Y4` lanes.
 fn lanes_match_scalar<L: ForceLaw>(law: L, rounds: usize) {
+    lanes_of_match_scalar::<L, F4>(law, rounds);
+    #[cfg(target_arch = "x86_64")]
+    if dustsim_core::isa::InstructionSet::Avx2.is_available() {
+        lanes_of_match_scalar::<L, dustsim_core::lanes::avx::Y4>(law, rounds);
+    }
+}
+
+/// Checks `law` over `rounds` batches of four random contacts in lanes of `Q`, each lane with
+/// its own material pair (low friction, so that many contacts slide, or high) and its own
+/// history (a third new, the others carried over from earlier steps of the same contact).
+fn lanes_of_match_scalar<L: ForceLaw, Q: Quad>(law: L, rounds: usize) {
+    let lanes_of = |v: Q::Vec3| Q::each_array(Q::scatter_vec(v));
     let mut rng = SplitMix64::new(11);
     let params = [
         law.params(&coefficients(0.05, 0.1)),
@@ -101,14 +113,14 @@ fn lanes_match_scalar<L: ForceLaw>(law: L, rounds: usize) {
             }
         }
         let mut lane_history = scalar_history;
-        let bodies_i = BodyAtContact4::gather(&std::array::from_fn(|l| pairs[l].0));
-        let bodies_j = BodyAtContact4::gather(&std::array::from_fn(|l| pairs[l].1));
+        let bodies_i = BodyAtContact::<Q>::gather(&std::array::from_fn(|l| pairs[l].0));
+        let bodies_j = BodyAtContact::<Q>::gather(&std::array::from_fn(|l| pairs[l].1));
         let (k4, arm_i4, arm_j4) = sphere_sphere4(&bodies_i, &bodies_j);
         let lane_params: [&L::Params; 4] = std::array::from_fn(|l| &params[choice[l]]);
         let lanes = law.evaluate4(lane_params, &k4, &mut lane_history, DT);
-        let (force, torque) = (lanes.force.lanes(), lanes.rolling_torque.lanes());
-        let torque_j = lanes.rolling_torque_j.lanes();
-        let (arm_i, arm_j) = (arm_i4.lanes(), arm_j4.lanes());
+        let (force, torque) = (lanes_of(lanes.force), lanes_of(lanes.rolling_torque));
+        let torque_j = lanes_of(lanes.rolling_torque_j);
+        let (arm_i, arm_j) = (lanes_of(arm_i4), lanes_of(arm_j4));
         for l in 0..4 {
             let (k, a_i, a_j) = sphere_sphere(&pairs[l].0, &pairs[l].1).unwrap();
             assert_eq!(k4.lane(l), k, "kinematics, round {round}, lane {l}");

@@ -5,11 +5,14 @@
 //! carried across rebuilds. Run with the elastic-plastic spring (history, equal and opposite
 //! torques) and with the own-spin constant torque (the default: each sphere of a pair gets its
 //! own rolling torque, its own term in the fixed-order sums). Steps taken in blocks by
-//! `run_steps` (the half-kicks between them fused) are bitwise single steps.
+//! `run_steps` (the half-kicks between them fused) are bitwise single steps. The contact loops'
+//! copies compiled for each instruction set this CPU has (AVX2, AVX-512) give bitwise the
+//! portable copy's state, in that drum and in a mesh drum with lifters.
 
 use dustsim_core::body::SphereSpec;
 use dustsim_core::body::clump::DensityConvention;
 use dustsim_core::body::clumps::ClumpSpec;
+use dustsim_core::isa::InstructionSet;
 use dustsim_core::math::DVec3;
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::Hertz;
@@ -19,7 +22,7 @@ use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::random::{SplitMix64, random_orientation};
 use dustsim_core::timestep::TimeStepChoice;
 use dustsim_core::wall::{MeshWall, Motion, Wall, WallShape};
-use dustsim_testers::geometry::plate;
+use dustsim_testers::geometry::{Drum, DrumEnds, plate};
 use dustsim_testers::pellets::pellet_template;
 use dustsim_testers::scene::{PE, STEEL, lattice, pellet_materials};
 use std::sync::Arc;
@@ -29,6 +32,41 @@ type OwnSpinLaw = ContactLaw<Hertz, Mindlin, OwnSpinConstantTorque>;
 
 fn drum_world<L: ForceLaw + Default>() -> World<L> {
     let mut world = World::new(pellet_materials(), L::default(), WorldSettings::default()).unwrap();
+    add_drum_wall(&mut world);
+    fill_drum(&mut world);
+    world
+}
+
+/// [`drum_world`]'s particles in a turning mesh drum with four lifters (120 mm across, 60 mm
+/// long: the lifters' inner edges clear the fill's lattice).
+fn mesh_drum_world<L: ForceLaw + Default>() -> World<L> {
+    let mut world = World::new(pellet_materials(), L::default(), WorldSettings::default()).unwrap();
+    let drum = Drum {
+        inner_diameter: 0.12,
+        length: 0.06,
+        lifters: 4,
+        lifter_height: 0.007,
+        lifter_thickness: 0.002,
+        lifter_length: 0.06,
+        ends: DrumEnds::Flat,
+        segments: 48,
+    };
+    let motion = Motion::Rotate {
+        pivot: DVec3::ZERO,
+        axis: DVec3::X,
+        angular_speed: 3.0,
+        start: 0.0,
+        ramp: 0.01,
+    };
+    world
+        .add_mesh(MeshWall::new(Arc::new(drum.mesh().unwrap()), STEEL, motion))
+        .unwrap();
+    fill_drum(&mut world);
+    world
+}
+
+/// The analytic drum of [`drum_world`]: a capped cylinder of 50 mm radius turning at 3 rad/s.
+fn add_drum_wall<L: ForceLaw>(world: &mut World<L>) {
     world
         .add_wall(Wall::new(
             WallShape::Cylinder {
@@ -48,6 +86,10 @@ fn drum_world<L: ForceLaw + Default>() -> World<L> {
             },
         ))
         .unwrap();
+}
+
+/// 1 000 spheres and 500 two-sphere clumps on a lattice in the drum, moving at random, sorted.
+fn fill_drum<L: ForceLaw>(world: &mut World<L>) {
     let mut rng = SplitMix64::new(3);
     let r = 1.9e-3;
     let points = lattice(
@@ -80,7 +122,6 @@ fn drum_world<L: ForceLaw + Default>() -> World<L> {
         }
     }
     world.sort_particles_spatially().unwrap();
-    world
 }
 
 fn run_on<L: ForceLaw + Default>(threads: usize, steps: u64) -> World<L> {
@@ -103,6 +144,83 @@ fn state_is_bitwise_identical_for_1_2_and_4_threads() {
 #[test]
 fn own_spin_rolling_torque_is_bitwise_identical_for_1_2_and_4_threads() {
     same_on_1_2_and_4_threads::<OwnSpinLaw>(6000);
+}
+
+/// Each instruction set's copy of the contact loops and the integration gives bitwise the
+/// portable copy's state after many steps (rebuilds, impacts, sliding and rolling contacts):
+/// the analytic drum with the elastic-plastic spring and with the own-spin torque, and the mesh
+/// drum (lifters, edges and corners) with the own-spin torque; on two threads.
+#[test]
+fn every_instruction_set_gives_bitwise_the_same_state() {
+    let available: Vec<InstructionSet> = InstructionSet::ALL
+        .into_iter()
+        .filter(|isa| isa.is_available())
+        .collect();
+    if available.len() == 1 {
+        eprintln!("this CPU has only the portable instruction set: nothing to compare");
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    fn check<L: ForceLaw + Default>(
+        pool: &rayon::ThreadPool,
+        available: &[InstructionSet],
+        make: fn() -> World<L>,
+        steps: u64,
+        scene: &str,
+    ) {
+        let run = |isa: InstructionSet| {
+            pool.install(|| {
+                let mut world = make();
+                world.use_instruction_set(isa).unwrap();
+                world.run_steps(steps).unwrap();
+                assert_eq!(world.instruction_set(), isa);
+                world
+            })
+        };
+        let reference = run(InstructionSet::Baseline);
+        assert!(
+            reference.neighbour_rebuilds() > 5 && reference.pair_contact_count() > 300,
+            "{scene}: many rebuilds and contacts ({} and {})",
+            reference.neighbour_rebuilds(),
+            reference.pair_contact_count()
+        );
+        for &isa in &available[1..] {
+            assert_same(&reference, &run(isa), &format!("with {isa}, {scene}"));
+        }
+    }
+    check(
+        &pool,
+        &available,
+        drum_world::<Law>,
+        8000,
+        "analytic drum, EPSD",
+    );
+    check(
+        &pool,
+        &available,
+        drum_world::<OwnSpinLaw>,
+        8000,
+        "analytic drum, own spin",
+    );
+    let mesh = |w: &World<OwnSpinLaw>| w.impacts().total_new_contacts(1);
+    let reference = {
+        let mut w = mesh_drum_world::<OwnSpinLaw>();
+        w.run_steps(8000).unwrap();
+        w
+    };
+    assert!(
+        mesh(&reference) > 100,
+        "the mesh drum's fill touches the mesh"
+    );
+    check(
+        &pool,
+        &available,
+        mesh_drum_world::<OwnSpinLaw>,
+        8000,
+        "mesh drum, own spin",
+    );
 }
 
 /// `run_steps` makes the second half-kick of a step and the first of the next in one pass:

@@ -68,13 +68,18 @@ fn a_checkpoint_is_timed_on_each_thread_count_with_equal_results() {
         "{stdout}"
     );
     assert!(err.contains("stages: kick_drift"), "{err}");
-    // The header says which build is timed (this test binary is built as the program is).
+    // The header says what is timed: the contact loops' instruction set (the widest this CPU
+    // has, chosen at run time) and the build (this test binary is built as the program is).
     let build = if cfg!(target_feature = "avx2") {
-        "threads (built for AVX2)"
+        "built for AVX2"
     } else {
-        "threads (baseline build)"
+        "baseline build"
     };
-    assert!(err.contains(build), "{err}");
+    let isa = dustsim_core::isa::InstructionSet::detected();
+    assert!(
+        err.contains(&format!("threads (contact loops for {isa}, {build})")),
+        "{err}"
+    );
     // Timing reads the run; it writes nothing into it.
     assert_eq!(
         std::fs::read(out.join("checkpoint.dsc")).unwrap(),
@@ -114,6 +119,36 @@ fn a_scenario_file_is_run_on_before_timing_and_bad_options_are_named() {
     let o = dustsim(&["bench", "--scenario", s(&file), "--threads", "0"], &dir);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--threads 0"), "{}", stderr(&o));
+
+    // `--isa` picks the contact loops' instruction set, said in the header; a name that is
+    // none is refused with the names.
+    let o = dustsim(
+        &[
+            "bench",
+            "--scenario",
+            s(&file),
+            "--threads",
+            "1",
+            "--steps",
+            "20",
+            "--isa",
+            "baseline",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("(contact loops for baseline, "),
+        "{}",
+        stderr(&o)
+    );
+    let o = dustsim(&["bench", "--scenario", s(&file), "--isa", "sse9"], &dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`sse9` is none of baseline, avx2, avx512"),
+        "{}",
+        stderr(&o)
+    );
 
     let missing = dir.join("no-such-run");
     let o = dustsim(&["bench", "--from-checkpoint", s(&missing)], &dir);

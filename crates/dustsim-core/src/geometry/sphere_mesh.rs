@@ -133,6 +133,7 @@ impl MeshSearch {
 /// [`TriangleGrid`](crate::wall::mesh::TriangleGrid) whose margin is at least the radius, or a
 /// particle's [`TriangleList`](crate::neighbour::TriangleList) entries) with the working storage
 /// `search`, which also counts what the limits dropped.
+#[inline(always)]
 pub fn sphere_mesh_contacts<'s>(
     mesh: &TriangleMesh,
     triangles: &[u32],

@@ -7,7 +7,7 @@
 //! with lever arms a_i = -(r_i - delta/2) n and a_j = (r_j - delta/2) n; its normal part
 //! `v_n = v_ij . n` is negative while the bodies approach.
 
-use crate::lanes::{F4, Lane, V4, Vec3Lane};
+use crate::lanes::{F4, Lane, Quad, Vec3Lane};
 use crate::math::DVec3;
 
 /// Everything a contact model needs to know about one contact (`S = f64`, the default) or
@@ -113,23 +113,23 @@ pub fn touching_spheres<S: Lane>(
 /// The kinematics of four contacts, lane l being contact l (fields as in [`ContactKinematics`]).
 pub type ContactKinematics4 = ContactKinematics<F4>;
 
-impl ContactKinematics4 {
+impl<Q: Quad> ContactKinematics<Q> {
     /// Contact `l` (0 to 3).
     #[inline(always)]
     pub fn lane(&self, l: usize) -> ContactKinematics {
-        let at = |v: V4| v.lanes()[l];
+        let at = |v: Q::Vec3| Q::each_array(Q::scatter_vec(v))[l];
         ContactKinematics {
             normal: at(self.normal),
-            overlap: self.overlap.to_array()[l],
-            normal_velocity: self.normal_velocity.to_array()[l],
+            overlap: self.overlap.array()[l],
+            normal_velocity: self.normal_velocity.array()[l],
             tangential_velocity: at(self.tangential_velocity),
             relative_angular_velocity: at(self.relative_angular_velocity),
             angular_velocity_i: at(self.angular_velocity_i),
             angular_velocity_j: at(self.angular_velocity_j),
-            arm_length_i: self.arm_length_i.to_array()[l],
-            arm_length_j: self.arm_length_j.to_array()[l],
-            effective_radius: self.effective_radius.to_array()[l],
-            effective_mass: self.effective_mass.to_array()[l],
+            arm_length_i: self.arm_length_i.array()[l],
+            arm_length_j: self.arm_length_j.array()[l],
+            effective_radius: self.effective_radius.array()[l],
+            effective_mass: self.effective_mass.array()[l],
         }
     }
 }
@@ -137,25 +137,30 @@ impl ContactKinematics4 {
 /// Four bodies at their contacts, lane l being body l (fields as in [`BodyAtContact`]).
 pub type BodyAtContact4 = BodyAtContact<F4>;
 
-impl BodyAtContact4 {
+impl<Q: Quad> BodyAtContact<Q> {
     /// `bodies[l]` in lane l.
     #[inline(always)]
     pub fn gather(bodies: &[BodyAtContact; 4]) -> Self {
+        let each = Q::each_from(*bodies);
         Self {
-            position: V4::gather(|l| bodies[l].position),
-            velocity: V4::gather(|l| bodies[l].velocity),
-            angular_velocity: V4::gather(|l| bodies[l].angular_velocity),
-            radius: crate::lanes::gather(|l| bodies[l].radius),
-            mass: crate::lanes::gather(|l| bodies[l].mass),
+            position: Q::gather_vec(each, |b| b.position),
+            velocity: Q::gather_vec(each, |b| b.velocity),
+            angular_velocity: Q::gather_vec(each, |b| b.angular_velocity),
+            radius: Q::gather(each, |b| b.radius),
+            mass: Q::gather(each, |b| b.mass),
         }
     }
 }
 
-/// [`sphere_sphere`] for four pairs at once, every one of which must overlap (distance below
-/// the sum of the radii and above zero); lane l is bitwise the scalar result for pair l (both
-/// are [`touching_spheres`]). Returns the kinematics and the lever arms a_i and a_j.
+/// [`sphere_sphere`] for four pairs at once (lanes of `Q`: [`F4`], or on x86-64 with AVX2
+/// `lanes::avx::Y4`), every one of which must overlap (distance below the sum of the radii
+/// and above zero); lane l is bitwise the scalar result for pair l (both are
+/// [`touching_spheres`]). Returns the kinematics and the lever arms a_i and a_j.
 #[inline(always)]
-pub fn sphere_sphere4(i: &BodyAtContact4, j: &BodyAtContact4) -> (ContactKinematics4, V4, V4) {
+pub fn sphere_sphere4<Q: Quad>(
+    i: &BodyAtContact<Q>,
+    j: &BodyAtContact<Q>,
+) -> (ContactKinematics<Q>, Q::Vec3, Q::Vec3) {
     touching_spheres(i, j)
 }
 

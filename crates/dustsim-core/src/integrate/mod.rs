@@ -9,6 +9,7 @@ pub mod rigid;
 
 use crate::body::clumps::{Clumps, MemberLoads, load_from_members};
 use crate::body::{NO_CLUMP, Particles};
+use crate::isa::Available;
 use crate::math::{DQuat, DVec3};
 use crate::neighbour::verlet_list::LargestMoves;
 use crate::team::{Parts, Team};
@@ -114,6 +115,12 @@ struct Fixed<'a> {
     members: &'a [u32],
 }
 
+/// `f` itself: lets `#[inline(always)]` be written on a closure that is stored (the leaf of a
+/// pass, so that it is compiled into [`Available::run`]'s copies).
+fn inlined<F>(f: F) -> F {
+    f
+}
+
 /// Runs `leaf` on each piece of `pieces` (starts, then the end) with its particles' and
 /// clumps' arrays, the pieces as tasks of the step's [`Team`]; returns whether every piece
 /// reported a finite state, and the two largest displacements of all pieces' bodies.
@@ -123,6 +130,7 @@ fn for_each_piece<F>(
     particles: ParticleMotion<'_>,
     clumps: ClumpArraysMut<'_>,
     leaf: &F,
+    isa: Available,
 ) -> Drifted
 where
     F: Fn(BodyPiece, BodyPiece, ParticleMotion<'_>, ClumpArraysMut<'_>) -> Drifted + Sync,
@@ -163,7 +171,11 @@ where
                 },
             )
         };
-        let found = leaf(start, end, s, c);
+        // (Compiled for the world's instruction set: see `isa`.)
+        let found = isa.run(
+            #[inline(always)]
+            || leaf(start, end, s, c),
+        );
         if !found.finite {
             finite.store(false, Ordering::Relaxed);
         }
@@ -321,8 +333,9 @@ pub(crate) fn kick_drift(
     pieces: &[BodyPiece],
     reference: Option<&[DVec3]>,
     dt: f64,
+    isa: Available,
 ) -> Drifted {
-    drift_pass::<false>(p, clumps, pieces, reference, DVec3::ZERO, dt)
+    drift_pass::<false>(p, clumps, pieces, reference, DVec3::ZERO, dt, isa)
 }
 
 /// The second half-kick of one step ([`kick`], with `gravity`, m/s^2) and the first half-kick
@@ -336,8 +349,9 @@ pub(crate) fn kick_kick_drift(
     reference: Option<&[DVec3]>,
     gravity: DVec3,
     dt: f64,
+    isa: Available,
 ) -> Drifted {
-    drift_pass::<true>(p, clumps, pieces, reference, gravity, dt)
+    drift_pass::<true>(p, clumps, pieces, reference, gravity, dt, isa)
 }
 
 /// [`kick_drift`], preceded for each body by the second half-kick of the step before when
@@ -349,6 +363,7 @@ fn drift_pass<const KICK_FIRST: bool>(
     reference: Option<&[DVec3]>,
     gravity: DVec3,
     dt: f64,
+    isa: Available,
 ) -> Drifted {
     let half = 0.5 * dt;
     debug_assert!(
@@ -356,7 +371,8 @@ fn drift_pass<const KICK_FIRST: bool>(
         "one reference centre per particle"
     );
     let (particles, clump_arrays, fixed) = split_for_pass(p, clumps, true);
-    let leaf =
+    let leaf = inlined(
+        #[inline(always)]
         |start: BodyPiece, end: BodyPiece, s: ParticleMotion<'_>, mut c: ClumpArraysMut<'_>| {
             let Some(x) = s.position else {
                 unreachable!("the drift's pass holds the positions")
@@ -373,70 +389,77 @@ fn drift_pass<const KICK_FIRST: bool>(
             let mut check = DVec3::ZERO;
             let mut finite = true;
             let mut moves = LargestMoves::default();
-            walk_bodies(start, end, &fixed, |body| match body {
-                PieceBody::Free { k, at } => {
-                    let (im, ii) = (fixed.inverse_mass[at], fixed.inverse_inertia[at]);
-                    if KICK_FIRST {
+            walk_bodies(
+                start,
+                end,
+                &fixed,
+                #[inline(always)]
+                |body| match body {
+                    PieceBody::Free { k, at } => {
+                        let (im, ii) = (fixed.inverse_mass[at], fixed.inverse_inertia[at]);
+                        if KICK_FIRST {
+                            v[k] += half * im * fixed.force[at];
+                            w[k] += half * ii * fixed.torque[at];
+                        }
                         v[k] += half * im * fixed.force[at];
                         w[k] += half * ii * fixed.torque[at];
+                        x[k] += dt * v[k];
+                        check += x[k] + v[k] + w[k];
+                        moves.add(moved_sq(k, x[k]));
                     }
-                    v[k] += half * im * fixed.force[at];
-                    w[k] += half * ii * fixed.torque[at];
-                    x[k] += dt * v[k];
-                    check += x[k] + v[k] + w[k];
-                    moves.add(moved_sq(k, x[k]));
-                }
-                PieceBody::Clump {
-                    k,
-                    clump: g,
-                    local,
-                    members,
-                } => {
-                    let (mut force, mut torque) = (c.force[local], c.torque[local]);
-                    if KICK_FIRST {
-                        // The second half-kick of the step before, as `kick` makes it (from
-                        // the members at their places before this drift moves them).
-                        let of_g = &fixed.members
-                            [fixed.member_start[g] as usize..fixed.member_start[g + 1] as usize];
-                        let loads = MemberLoads {
-                            position: &x[..],
-                            first: base,
-                            force: fixed.force,
-                            torque: fixed.torque,
-                        };
+                    PieceBody::Clump {
+                        k,
+                        clump: g,
+                        local,
+                        members,
+                    } => {
+                        let (mut force, mut torque) = (c.force[local], c.torque[local]);
+                        if KICK_FIRST {
+                            // The second half-kick of the step before, as `kick` makes it (from
+                            // the members at their places before this drift moves them).
+                            let of_g = &fixed.members[fixed.member_start[g] as usize
+                                ..fixed.member_start[g + 1] as usize];
+                            let loads = MemberLoads {
+                                position: &x[..],
+                                first: base,
+                                force: fixed.force,
+                                torque: fixed.torque,
+                            };
+                            let centre = c.position[local];
+                            (force, torque) =
+                                load_from_members(fixed.mass[g], centre, of_g, loads, gravity);
+                            (c.force[local], c.torque[local]) = (force, torque);
+                            let mut motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
+                            clumps::kick_momenta(&mut motion, force, torque, dt);
+                        }
+                        let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
+                        let (rotation, ok) = clumps::kick_drift(motion, force, torque, dt);
+                        finite &= ok;
                         let centre = c.position[local];
-                        (force, torque) =
-                            load_from_members(fixed.mass[g], centre, of_g, loads, gravity);
-                        (c.force[local], c.torque[local]) = (force, torque);
-                        let mut motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
-                        clumps::kick_momenta(&mut motion, force, torque, dt);
+                        let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
+                        // The clump is one body for the neighbour list: its members' largest move.
+                        let mut clump_sq = 0.0f64;
+                        for m in k..k + members {
+                            let arm = rotation * fixed.clump_offset[base + m];
+                            x[m] = centre + arm;
+                            v[m] = velocity + omega.cross(arm);
+                            w[m] = omega;
+                            // (The members need no finiteness test of their own: they are the
+                            // clump's centre, velocity and spin, which `clumps::kick_drift` tests,
+                            // combined with the rotation those came from.)
+                            clump_sq = clump_sq.max(moved_sq(m, x[m]));
+                        }
+                        moves.add(clump_sq);
                     }
-                    let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
-                    let (rotation, ok) = clumps::kick_drift(motion, force, torque, dt);
-                    finite &= ok;
-                    let centre = c.position[local];
-                    let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
-                    // The clump is one body for the neighbour list: its members' largest move.
-                    let mut clump_sq = 0.0f64;
-                    for m in k..k + members {
-                        let arm = rotation * fixed.clump_offset[base + m];
-                        x[m] = centre + arm;
-                        v[m] = velocity + omega.cross(arm);
-                        w[m] = omega;
-                        // (The members need no finiteness test of their own: they are the
-                        // clump's centre, velocity and spin, which `clumps::kick_drift` tests,
-                        // combined with the rotation those came from.)
-                        clump_sq = clump_sq.max(moved_sq(m, x[m]));
-                    }
-                    moves.add(clump_sq);
-                }
-            });
+                },
+            );
             Drifted {
                 finite: finite && check.is_finite(),
                 moves,
             }
-        };
-    for_each_piece(pieces, particles, clump_arrays, &leaf)
+        },
+    );
+    for_each_piece(pieces, particles, clump_arrays, &leaf, isa)
 }
 
 /// Second half-kick over `dt` (s) with the new forces and torques: each clump first takes its
@@ -451,6 +474,7 @@ pub(crate) fn kick(
     pieces: &[BodyPiece],
     gravity: DVec3,
     dt: f64,
+    isa: Available,
 ) -> bool {
     let half = 0.5 * dt;
     let (particles, clump_arrays, fixed) = split_for_pass(p, clumps, false);
@@ -460,50 +484,58 @@ pub(crate) fn kick(
         force: fixed.force,
         torque: fixed.torque,
     };
-    let leaf =
+    let leaf = inlined(
+        #[inline(always)]
         |start: BodyPiece, end: BodyPiece, s: ParticleMotion<'_>, mut c: ClumpArraysMut<'_>| {
             let (v, w) = (s.velocity, s.angular_velocity);
             let base = start.particle as usize;
             let mut check = DVec3::ZERO;
             let mut finite = true;
-            walk_bodies(start, end, &fixed, |body| match body {
-                PieceBody::Free { k, at } => {
-                    let (im, ii) = (fixed.inverse_mass[at], fixed.inverse_inertia[at]);
-                    v[k] += half * im * fixed.force[at];
-                    w[k] += half * ii * fixed.torque[at];
-                    check += v[k] + w[k];
-                }
-                PieceBody::Clump {
-                    k,
-                    clump: g,
-                    local,
-                    members,
-                } => {
-                    let of_g = &fixed.members
-                        [fixed.member_start[g] as usize..fixed.member_start[g + 1] as usize];
-                    let centre = c.position[local];
-                    let (force, torque) =
-                        load_from_members(fixed.mass[g], centre, of_g, loads, gravity);
-                    (c.force[local], c.torque[local]) = (force, torque);
-                    let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
-                    finite &= clumps::kick(motion, force, torque, dt);
-                    let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
-                    for m in k..k + members {
-                        // The member is already at its place after the drift: its arm is the
-                        // difference (no rotation needed).
-                        let arm = fixed.position[base + m] - centre;
-                        v[m] = velocity + omega.cross(arm);
-                        w[m] = omega;
-                        check += v[m] + w[m];
+            walk_bodies(
+                start,
+                end,
+                &fixed,
+                #[inline(always)]
+                |body| match body {
+                    PieceBody::Free { k, at } => {
+                        let (im, ii) = (fixed.inverse_mass[at], fixed.inverse_inertia[at]);
+                        v[k] += half * im * fixed.force[at];
+                        w[k] += half * ii * fixed.torque[at];
+                        check += v[k] + w[k];
                     }
-                }
-            });
+                    PieceBody::Clump {
+                        k,
+                        clump: g,
+                        local,
+                        members,
+                    } => {
+                        let of_g = &fixed.members
+                            [fixed.member_start[g] as usize..fixed.member_start[g + 1] as usize];
+                        let centre = c.position[local];
+                        let (force, torque) =
+                            load_from_members(fixed.mass[g], centre, of_g, loads, gravity);
+                        (c.force[local], c.torque[local]) = (force, torque);
+                        let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
+                        finite &= clumps::kick(motion, force, torque, dt);
+                        let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
+                        for m in k..k + members {
+                            // The member is already at its place after the drift: its arm is the
+                            // difference (no rotation needed).
+                            let arm = fixed.position[base + m] - centre;
+                            v[m] = velocity + omega.cross(arm);
+                            w[m] = omega;
+                            check += v[m] + w[m];
+                        }
+                    }
+                },
+            );
             Drifted {
                 finite: finite && check.is_finite(),
                 moves: LargestMoves::default(),
             }
-        };
-    for_each_piece(pieces, particles, clump_arrays, &leaf).finite
+        },
+    );
+    for_each_piece(pieces, particles, clump_arrays, &leaf, isa).finite
 }
 
 #[cfg(test)]

@@ -1,8 +1,8 @@
 //! A contact law: a normal, a tangential and a rolling model composed.
 
 use crate::contact::history::HistoryWords;
-use crate::geometry::{ContactKinematics, ContactKinematics4};
-use crate::lanes::{F4, Lane, Vec3Lane};
+use crate::geometry::ContactKinematics;
+use crate::lanes::{F4, Lane, Quad, Vec3Lane};
 use crate::material::PairCoefficients;
 use crate::model::{NormalModel, RollingModel, TangentialModel};
 
@@ -51,17 +51,20 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
     ) -> ContactForce {
         self.evaluate_lanes::<f64>(params, kinematics, history, dt)
     }
-    /// [`ForceLaw::evaluate`] of four contacts (lane l is contact l), bitwise equal to it lane
-    /// by lane.
+    /// [`ForceLaw::evaluate`] of four contacts (lane l is contact l; lanes of `Q`: [`F4`], or
+    /// on x86-64 with AVX2 `lanes::avx::Y4`), bitwise equal to it lane by lane.
     #[inline(always)]
-    fn evaluate4(
+    fn evaluate4<Q: Quad>(
         &self,
         params: [&Self::Params; 4],
-        kinematics: &ContactKinematics4,
+        kinematics: &ContactKinematics<Q>,
         history: &mut [Self::History; 4],
         dt: f64,
-    ) -> ContactForce4 {
-        self.evaluate_lanes::<F4>(params, kinematics, history, dt)
+    ) -> ContactForce<Q> {
+        let mut lanes = Q::each_from(*history);
+        let force = self.evaluate_lanes::<Q>(Q::each_from(params), kinematics, &mut lanes, dt);
+        *history = Q::each_array(lanes);
+        force
     }
 }
 

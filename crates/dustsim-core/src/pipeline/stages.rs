@@ -32,9 +32,17 @@ impl<L: ForceLaw> World<L> {
         let reference = tested.then_some(reference);
         let (p, clumps, pieces) = (&mut self.particles, &mut self.clumps, &self.body_pieces);
         let drifted = if kick_first {
-            integrate::kick_kick_drift(p, clumps, pieces, reference, self.settings.gravity, dt)
+            integrate::kick_kick_drift(
+                p,
+                clumps,
+                pieces,
+                reference,
+                self.settings.gravity,
+                dt,
+                self.instruction_set,
+            )
         } else {
-            integrate::kick_drift(p, clumps, pieces, reference, dt)
+            integrate::kick_drift(p, clumps, pieces, reference, dt, self.instruction_set)
         };
         self.time += dt;
         self.step_count += 1;
@@ -115,7 +123,12 @@ impl<L: ForceLaw> World<L> {
     /// Every touching pair: geometry, force and torque; i's share summed into its force and
     /// torque, j's stored with the pair; first touches tallied per chunk.
     pub(crate) fn pair_contacts(&mut self) {
-        let laws = LawTable::new(&self.law, &self.pair_params, self.time_step);
+        let laws = LawTable::new(
+            &self.law,
+            &self.pair_params,
+            self.time_step,
+            self.instruction_set,
+        );
         let (bodies, force, torque) = BodyView::with_sums(&mut self.particles);
         step::pair_contacts(
             &laws,
@@ -133,7 +146,12 @@ impl<L: ForceLaw> World<L> {
     /// evaluation (the pairs' and the walls'), chunk by chunk in order, into the world's
     /// statistics when `count_impacts` (not for the evaluation that prepares a world).
     pub(crate) fn surface_contacts(&mut self, count_impacts: bool) {
-        let laws = LawTable::new(&self.law, &self.pair_params, self.time_step);
+        let laws = LawTable::new(
+            &self.law,
+            &self.pair_params,
+            self.time_step,
+            self.instruction_set,
+        );
         let (bodies, force, torque) = BodyView::with_sums(&mut self.particles);
         let walls = WallContext::<L> {
             walls: &self.walls,
@@ -186,6 +204,7 @@ impl<L: ForceLaw> World<L> {
             &self.body_pieces,
             self.settings.gravity,
             self.time_step,
+            self.instruction_set,
         );
         if finite {
             Ok(())

@@ -8,11 +8,10 @@ use crate::contact::impacts::{ImpactStatistics, KindImpacts, PAIR_KIND};
 use crate::contact::{PairContacts, PairOutput, PairUpdate};
 use crate::error::DemError;
 use crate::geometry::sphere_mesh::{MeshSearch, continued_contact, sphere_mesh_contacts};
-use crate::geometry::sphere_sphere::{
-    BodyAtContact, BodyAtContact4, sphere_sphere, sphere_sphere4,
-};
+use crate::geometry::sphere_sphere::{BodyAtContact, sphere_sphere, sphere_sphere4};
 use crate::geometry::sphere_wall::sphere_surface;
-use crate::lanes::each;
+use crate::isa::{Available, InstructionSet};
+use crate::lanes::{F4, Quad, Vec3Lane, each};
 use crate::material::MaterialId;
 use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
@@ -35,7 +34,7 @@ pub struct WallSlot {
 }
 
 /// The contact law with its parameters per material pair and the time step: what every contact
-/// stage evaluates forces with.
+/// stage evaluates forces with; and the instruction set its loops run with.
 pub struct LawTable<'a, L: ForceLaw> {
     /// The law.
     pub law: &'a L,
@@ -45,12 +44,14 @@ pub struct LawTable<'a, L: ForceLaw> {
     pub n_materials: usize,
     /// Time step, s.
     pub dt: f64,
+    /// The instruction set of the contact loops ([`crate::isa`]).
+    pub isa: Available,
 }
 
 impl<'a, L: ForceLaw> LawTable<'a, L> {
     /// The table of `law` with `params` (a square number of entries: one per ordered pair of
-    /// materials) and time step `dt` (s).
-    pub fn new(law: &'a L, params: &'a [L::Params], dt: f64) -> Self {
+    /// materials), time step `dt` (s) and the loops' instruction set `isa`.
+    pub fn new(law: &'a L, params: &'a [L::Params], dt: f64, isa: Available) -> Self {
         let n_materials = params.len().isqrt();
         debug_assert_eq!(n_materials * n_materials, params.len());
         Self {
@@ -58,6 +59,7 @@ impl<'a, L: ForceLaw> LawTable<'a, L> {
             params,
             n_materials,
             dt,
+            isa,
         }
     }
 
@@ -167,7 +169,7 @@ const PROXIMITY_GRAIN: usize = 1024;
 /// gather. A pair that does not touch forgets its history. A pair that touches and did not in
 /// the last evaluation (its touching flag) is an impact, counted into `impacts` (one tally per
 /// chunk of [`PARTICLE_CHUNK`] particles i, at least one, in pair order within it). The chunks
-/// are tasks of the step's [`Team`].
+/// are tasks of the step's [`Team`], run with the code compiled for the table's instruction set.
 #[allow(unsafe_code)] // each task takes its own chunk's parts of the arrays (see `Parts`)
 pub fn pair_contacts<L: ForceLaw>(
     laws: &LawTable<'_, L>,
@@ -218,8 +220,37 @@ pub fn pair_contacts<L: ForceLaw>(
                 impacts: impacts.part(c..c + 1),
             }
         };
-        pair_chunk(&ctx, lo, out);
+        match laws.isa.get() {
+            // SAFETY (for both): this CPU has the instruction set (`Available`).
+            #[cfg(target_arch = "x86_64")]
+            InstructionSet::Avx2 => unsafe { pair_chunk_avx2(&ctx, lo, out) },
+            #[cfg(target_arch = "x86_64")]
+            InstructionSet::Avx512 => unsafe { pair_chunk_avx512(&ctx, lo, out) },
+            _ => pair_chunk::<L, F4>(&ctx, lo, out),
+        }
     });
+}
+
+/// [`pair_chunk`] compiled for AVX2, its four contacts in one register.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn pair_chunk_avx2<L: ForceLaw>(
+    ctx: &PairContext<'_, L>,
+    lo: usize,
+    out: PairSlices<'_, L::History>,
+) {
+    pair_chunk::<L, crate::lanes::avx::Y4>(ctx, lo, out)
+}
+
+/// [`pair_chunk`] compiled for AVX-512 (the AVX2 lanes with 32 vector registers).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx512f,avx512vl,avx512dq,avx512bw,avx512cd")]
+fn pair_chunk_avx512<L: ForceLaw>(
+    ctx: &PairContext<'_, L>,
+    lo: usize,
+    out: PairSlices<'_, L::History>,
+) {
+    pair_chunk::<L, crate::lanes::avx::Y4>(ctx, lo, out)
 }
 
 /// The pair stage's output for one chunk of particles and their pairs.
@@ -254,7 +285,13 @@ impl<'a, L: ForceLaw> PairContext<'a, L> {
 /// to `PAIR_GRAIN` particles: `out`'s force and torque), whose pairs are `out`'s history,
 /// touching flags and outputs (starting at pair `i_start[lo]`) and whose impacts go to its one
 /// tally.
-fn pair_chunk<L: ForceLaw>(ctx: &PairContext<'_, L>, lo: usize, out: PairSlices<'_, L::History>) {
+/// The lanes are `Q`'s: [`F4`], or `lanes::avx::Y4` in the copies compiled for AVX.
+#[inline(always)]
+fn pair_chunk<L: ForceLaw, Q: Quad>(
+    ctx: &PairContext<'_, L>,
+    lo: usize,
+    out: PairSlices<'_, L::History>,
+) {
     let b = &ctx.bodies;
     let first = ctx.i_start[lo] as usize;
     let PairSlices {
@@ -308,7 +345,7 @@ fn pair_chunk<L: ForceLaw>(ctx: &PairContext<'_, L>, lo: usize, out: PairSlices<
             batch[filled] = (c, i);
             filled += 1;
             if filled == 4 {
-                pair_batch(ctx, batch, &mut out);
+                pair_batch::<L, Q>(ctx, batch, &mut out);
                 filled = 0;
             }
         }
@@ -360,7 +397,7 @@ struct PairSums<'a, H> {
 /// order): updates their histories and j shares and adds each i's force and torque in batch
 /// order.
 #[inline(always)]
-fn pair_batch<L: ForceLaw>(
+fn pair_batch<L: ForceLaw, Q: Quad>(
     ctx: &PairContext<'_, L>,
     batch: [(usize, usize); 4],
     out: &mut PairSums<'_, L::History>,
@@ -370,8 +407,8 @@ fn pair_batch<L: ForceLaw>(
     let i = each(|l| batch[l].1);
     let c = each(|l| batch[l].0);
     let j = each(|l| ctx.pairs[c[l]][1] as usize);
-    let body_i = BodyAtContact4::gather(&each(|l| b.body(i[l])));
-    let body_j = BodyAtContact4::gather(&each(|l| b.body(j[l])));
+    let body_i = BodyAtContact::<Q>::gather(&each(|l| b.body(i[l])));
+    let body_j = BodyAtContact::<Q>::gather(&each(|l| b.body(j[l])));
     let (k, arm_i, arm_j) = sphere_sphere4(&body_i, &body_j);
     let params = each(|l| ctx.params_of(i[l], j[l]));
     let mut h = each(|l| out.history[c[l] - first]);
@@ -379,12 +416,13 @@ fn pair_batch<L: ForceLaw>(
     let torque_i = arm_i.cross(cf.force) + cf.rolling_torque;
     let force_j = -cf.force;
     let torque_j = arm_j.cross(force_j) + cf.rolling_torque_j;
-    let (force_i, torque_i) = (cf.force.lanes(), torque_i.lanes());
-    let (force_j, torque_j) = (force_j.lanes(), torque_j.lanes());
+    let lanes = |v| Q::each_array(Q::scatter_vec(v));
+    let (force_i, torque_i) = (lanes(cf.force), lanes(torque_i));
+    let (force_j, torque_j) = (lanes(force_j), lanes(torque_j));
     // First touches, in pair order (the lanes'). The kinematics go to arrays only when one
     // lane's pair is new.
     if c.iter().any(|&c| !out.touching[c - first]) {
-        let (v_n, m) = (k.normal_velocity.to_array(), k.effective_mass.to_array());
+        let (v_n, m) = (k.normal_velocity.array(), k.effective_mass.array());
         for l in 0..4 {
             let touched = &mut out.touching[c[l] - first];
             if !*touched {
@@ -456,6 +494,7 @@ pub fn surface_contacts<L: ForceLaw>(
     force: &mut [DVec3],
     torque: &mut [DVec3],
 ) {
+    let isa = laws.isa;
     let stride = walls.slots.len().max(1);
     let wall_stride = (walls.walls.len() + walls.meshes.len()).max(1);
     let mesh_stride = if walls.meshes.is_empty() {
@@ -479,6 +518,8 @@ pub fn surface_contacts<L: ForceLaw>(
     );
     let chunk_dropped = Parts::new(walls.chunk_dropped);
     Team::current().run(n.div_ceil(PARTICLE_CHUNK), &|c| {
+        // (Compiled for the world's instruction set: see `isa`.)
+        isa.run(#[inline(always)] || {
         let (lo, hi) = (c * PARTICLE_CHUNK, ((c + 1) * PARTICLE_CHUNK).min(n));
         // SAFETY: task c takes the parts of chunk c (its particles, their wall and mesh
         // memory, its own load, impact and dropped-contact tallies), no other task's.
@@ -544,6 +585,7 @@ pub fn surface_contacts<L: ForceLaw>(
             contacts_per_particle: scratch.beyond_slots,
             ..scratch.search.take_dropped()
         };
+    })
     });
 }
 
@@ -571,7 +613,7 @@ struct ChunkOut<'a> {
 /// history and touching flag per surface in `memory`), added to `sums` (force, torque) in
 /// surface order; each wall's load takes the reaction, and a first touch counts as an impact on
 /// the wall.
-#[inline]
+#[inline(always)]
 fn wall_contacts<L: ForceLaw>(
     laws: &LawTable<'_, L>,
     bodies: BodyView<'_>,
@@ -660,7 +702,7 @@ impl<H: Copy + Default> Default for MeshScratch<H> {
 /// history over from the remembered contact with the same mesh and the nearest normal (within
 /// 60 degrees), so that history survives the contact moving onto the next triangle. A contact
 /// that continues no remembered one is an impact on its mesh. `out` covers the meshes.
-#[inline]
+#[inline(always)]
 fn mesh_contacts<L: ForceLaw>(
     laws: &LawTable<'_, L>,
     bodies: BodyView<'_>,

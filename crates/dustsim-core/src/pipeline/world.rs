@@ -96,6 +96,8 @@ pub struct World<L: ForceLaw> {
     /// The pieces of the integration's passes (`integrate::body_pieces`), made with the other
     /// per-particle arrays.
     pub(crate) body_pieces: Vec<crate::integrate::BodyPiece>,
+    /// The instruction set of the contact loops (the widest this CPU has, unless chosen).
+    pub(crate) instruction_set: crate::isa::Available,
 }
 
 impl<L: ForceLaw> World<L> {
@@ -154,6 +156,7 @@ impl<L: ForceLaw> World<L> {
             timings: StageTimings::default(),
             ready: false,
             body_pieces: Vec::new(),
+            instruction_set: crate::isa::Available::for_new_world(),
         })
     }
 
@@ -433,6 +436,31 @@ impl<L: ForceLaw> World<L> {
             TimeStepChoice::Fixed(dt) => Ok(dt),
             TimeStepChoice::RayleighFraction(f) => Ok(f * self.rayleigh_time()?),
         }
+    }
+
+    /// The instruction set the contact loops run with ([`crate::isa`]): the widest this CPU
+    /// has, unless [`crate::isa::use_for_new_worlds`] or [`World::use_instruction_set`] chose
+    /// another.
+    pub fn instruction_set(&self) -> crate::isa::InstructionSet {
+        self.instruction_set.get()
+    }
+
+    /// Runs the contact loops with the code compiled for `isa` from now on (the results are
+    /// bitwise the same with each; for measuring one against another). An error when this
+    /// CPU does not have it.
+    pub fn use_instruction_set(&mut self, isa: crate::isa::InstructionSet) -> Result<(), DemError> {
+        let Some(available) = crate::isa::Available::new(isa) else {
+            return Err(invalid(
+                "instruction_set",
+                f64::NAN,
+                &format!(
+                    "one this CPU has ({isa} is not; the widest it has is {})",
+                    crate::isa::InstructionSet::detected()
+                ),
+            ));
+        };
+        self.instruction_set = available;
+        Ok(())
     }
 
     /// The time step, s (resolved at the first step; 0 before).

@@ -256,7 +256,7 @@ impl TriangleMesh {
     ///
     /// Most triangles near a sphere are rejected, or found to have the closest point on the
     /// face, by four plane distances; only the rest need the full closest-point routine.
-    #[inline]
+    #[inline(always)]
     pub fn closest_within(&self, t: usize, x: DVec3, reach: f64) -> Option<(DVec3, Feature, f64)> {
         let planes = &self.planes[t];
         let height = x.dot(planes.normal) - planes.offset;

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
+use dustsim_core::isa::InstructionSet;
 use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::RelativeConstantTorque;
@@ -46,6 +47,19 @@ pub struct BenchArgs {
     /// With --scenario or --from-checkpoint: steps timed on each thread count.
     #[arg(long, default_value_t = 2000)]
     steps: u64,
+    /// The instruction set of the contact loops: `baseline` (SSE2), `avx2` or `avx512`
+    /// (default: the widest this CPU has). The results are bitwise the same with each; this
+    /// measures one against another.
+    #[arg(long, value_name = "SET", value_parser = parse_isa)]
+    isa: Option<InstructionSet>,
+}
+
+/// An instruction set by its name.
+fn parse_isa(name: &str) -> Result<InstructionSet, String> {
+    InstructionSet::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = InstructionSet::ALL.iter().map(|i| i.name()).collect();
+        format!("`{name}` is none of {}", names.join(", "))
+    })
 }
 
 /// A benchmark case.
@@ -413,6 +427,10 @@ fn stage_shares<L: ForceLaw>(world: &World<L>) -> String {
 
 /// Runs the benchmark and prints one line per case and thread count.
 pub fn run(args: &BenchArgs) -> Result<ExitCode, crate::run::Failure> {
+    if let Some(isa) = args.isa {
+        dustsim_core::isa::use_for_new_worlds(isa)
+            .map_err(|message| crate::run::Failure { code: 2, message })?;
+    }
     let all = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1);
@@ -444,15 +462,19 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, crate::run::Failure> {
     run_cases(args, all).map_err(|message| crate::run::Failure { code: 1, message })
 }
 
-/// What the binary was built for, for the reports: the baseline instruction set of its target,
-/// or AVX2 when it was built with it (`-C target-cpu=x86-64-v3`: the same results, faster, on
-/// CPUs that have it; `docs/performance.md`).
-pub(crate) fn build_kind() -> &'static str {
-    if cfg!(target_feature = "avx2") {
+/// What the timed code runs with, for the reports: the instruction set of the contact loops
+/// (chosen at run time: `dustsim_core::isa`) and what the binary was built for (the baseline
+/// instruction set of its target, or AVX2 when built with `-C target-cpu=x86-64-v3`).
+pub(crate) fn build_kind() -> String {
+    let build = if cfg!(target_feature = "avx2") {
         "built for AVX2"
     } else {
         "baseline build"
-    }
+    };
+    format!(
+        "contact loops for {}, {build}",
+        dustsim_core::isa::Available::for_new_world().get()
+    )
 }
 
 /// 1 thread and every core (1 alone on one core).

@@ -56,7 +56,13 @@ impl NormalModel for Hertz {
         let gamma_n = S::splat(2.0 * SQRT_5_6) * damping_ratio * (s_n * k.effective_mass).sqrt();
         let mut total = elastic - gamma_n * k.normal_velocity;
         if self.clip_attractive {
-            total = S::branch(total.less(S::ZERO), || S::ZERO, || total);
+            total = S::branch(
+                total.less(S::ZERO),
+                #[inline(always)]
+                || S::ZERO,
+                #[inline(always)]
+                || total,
+            );
         }
         NormalForce {
             total,

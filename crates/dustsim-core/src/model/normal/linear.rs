@@ -49,7 +49,13 @@ impl NormalModel for LinearSpringDashpot {
         let c_n = S::splat(2.0) * damping_ratio * (k.effective_mass * normal_stiffness).sqrt();
         let mut total = elastic - c_n * k.normal_velocity;
         if self.clip_attractive {
-            total = S::branch(total.less(S::ZERO), || S::ZERO, || total);
+            total = S::branch(
+                total.less(S::ZERO),
+                #[inline(always)]
+                || S::ZERO,
+                #[inline(always)]
+                || total,
+            );
         }
         NormalForce {
             total,

@@ -54,7 +54,9 @@ impl RollingModel for ElasticPlasticSpringDashpot {
         let m_sq = m.length_squared();
         let m = S::branch(
             m_sq.greater(limit * limit),
+            #[inline(always)]
             || m.scale(limit / m_sq.sqrt()),
+            #[inline(always)]
             || m,
         );
         *history = S::scatter_vec(m);

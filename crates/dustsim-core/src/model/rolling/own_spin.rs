@@ -30,7 +30,9 @@ fn against<S: Lane>(w: S::Vec3, mu_r_f_n: S, arm_length: S) -> S::Vec3 {
     let w_len = w.length_squared().sqrt();
     S::branch(
         w_len.equal(S::ZERO),
+        #[inline(always)]
         || S::ZERO_VEC,
+        #[inline(always)]
         || w.scale(-mu_r_f_n * arm_length / w_len),
     )
 }

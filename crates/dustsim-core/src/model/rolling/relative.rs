@@ -53,7 +53,9 @@ pub(super) fn against_relative_rotation<S: Lane>(
     let mu_r = S::gather(rolling_friction, |mu_r| *mu_r);
     S::branch(
         w_len.equal(S::ZERO),
+        #[inline(always)]
         || S::ZERO_VEC,
+        #[inline(always)]
         || w.scale(-mu_r * k.effective_radius * normal.elastic / w_len),
     )
 }

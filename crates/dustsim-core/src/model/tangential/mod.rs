@@ -32,10 +32,12 @@ pub fn coulomb_limited_spring<S: Lane>(
     let trial_sq = trial.length_squared();
     let (force, spring) = S::branch(
         trial_sq.greater(limit * limit),
+        #[inline(always)]
         || {
             let force = trial.scale(limit / trial_sq.sqrt());
             (force, (-force).over(stiffness))
         },
+        #[inline(always)]
         || (trial, xi),
     );
     *displacement = spring;

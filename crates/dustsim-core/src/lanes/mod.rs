@@ -1,5 +1,7 @@
-//! Four contacts at once: lanes of four f64 (`wide::f64x4`) and three-vectors of them, and the
-//! [`Lane`] trait that lets a contact model be written once for one contact and for four.
+//! Four contacts at once: lanes of four f64 ([`F4`], `wide::f64x4`; and [`avx::Y4`], one AVX
+//! register, for the copies of the contact loops compiled for AVX2 and AVX-512: [`crate::isa`])
+//! and three-vectors of them ([`V4`]), and the [`Lane`] trait that lets a contact model be
+//! written once for one contact and for four.
 //!
 //! The pair stage evaluates touching contacts four at a time, lane l holding contact l. Each
 //! lane operation here performs the same IEEE operations, in the same order, as the scalar
@@ -8,18 +10,23 @@
 //! lanes buy is latency hiding: four square-root and division chains run side by side.
 //!
 //! A model kernel is a generic function over `S: Lane`: `S = f64` (with [`DVec3`]) is one
-//! contact, `S = F4` (with [`V4`]) four. Its parameters and history come as [`Lane::Each`] (the
+//! contact, `S = F4` or `S = Y4` (with [`V4`]) four ([`Quad`]: the lane types of four). Its parameters and history come as [`Lane::Each`] (the
 //! value itself, or an array of four), gathered into lanes with [`Lane::gather`] and
 //! [`Lane::gather_vec`]. A choice is written as [`Lane::branch`]: one contact takes only the
 //! branch it needs (as an `if`), four compute both and pick lane by lane (the discarded one may
 //! be infinite or NaN). Write `-x` for a negation (a sign flip, as the scalar `-x`; `0 - x`
-//! differs at zero) and no fused multiply-adds: the scalar code has none.
+//! differs at zero) and no fused multiply-adds: the scalar code has none. Mark each closure
+//! given to [`Lane::branch`] `#[inline(always)]`: one left out of line in the AVX copies would
+//! be compiled without AVX and call each lane operation as a function.
 
 use std::fmt::Debug;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use crate::math::DVec3;
 pub use wide::f64x4 as F4;
+
+#[cfg(target_arch = "x86_64")]
+pub mod avx;
 
 /// A value chosen lane by lane under a mask `M` (`bool` for one contact, an [`F4`] of all-ones or
 /// all-zeros lanes for four).
@@ -39,20 +46,6 @@ impl Blend<bool> for DVec3 {
     #[inline(always)]
     fn blend(mask: bool, a: DVec3, b: DVec3) -> DVec3 {
         if mask { a } else { b }
-    }
-}
-
-impl Blend<F4> for F4 {
-    #[inline(always)]
-    fn blend(mask: F4, a: F4, b: F4) -> F4 {
-        mask.select(a, b)
-    }
-}
-
-impl Blend<F4> for V4 {
-    #[inline(always)]
-    fn blend(mask: F4, a: V4, b: V4) -> V4 {
-        V4::select(mask, a, b)
     }
 }
 
@@ -233,99 +226,274 @@ impl Vec3Lane<f64> for DVec3 {
     }
 }
 
-impl Lane for F4 {
-    type Mask = F4;
-    type Vec3 = V4;
-    type Each<T: Copy> = [T; 4];
-    const ZERO: F4 = F4::ZERO;
-    const ZERO_VEC: V4 = V4::ZERO;
-    #[inline(always)]
-    fn splat(x: f64) -> F4 {
-        F4::splat(x)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> F4 {
-        F4::sqrt(self)
-    }
-    #[inline(always)]
-    fn max(self, other: F4) -> F4 {
-        F4::max(self, other)
-    }
-    #[inline(always)]
-    fn greater(self, other: F4) -> F4 {
-        greater(self, other)
-    }
-    #[inline(always)]
-    fn less(self, other: F4) -> F4 {
-        less(self, other)
-    }
-    #[inline(always)]
-    fn equal(self, other: F4) -> F4 {
-        equal(self, other)
-    }
-    #[inline(always)]
-    fn branch<T: Blend<F4>>(mask: F4, a: impl FnOnce() -> T, b: impl FnOnce() -> T) -> T {
-        T::blend(mask, a(), b())
-    }
-    #[inline(always)]
-    fn gather<T: Copy>(each: [T; 4], f: impl Fn(T) -> f64) -> F4 {
-        gather(|l| f(each[l]))
-    }
-    #[inline(always)]
-    fn gather_vec<T: Copy>(each: [T; 4], f: impl Fn(T) -> DVec3) -> V4 {
-        V4::gather(|l| f(each[l]))
-    }
-    #[inline(always)]
-    fn scatter_vec(v: V4) -> [DVec3; 4] {
-        v.lanes()
-    }
-    #[inline(always)]
-    fn map_each<T: Copy, U: Copy>(each: [T; 4], mut f: impl FnMut(T) -> U) -> [U; 4] {
-        [f(each[0]), f(each[1]), f(each[2]), f(each[3])]
-    }
-    #[inline(always)]
-    fn zip_each<T: Copy, U: Copy, V: Copy>(
-        a: [T; 4],
-        b: [U; 4],
-        mut f: impl FnMut(T, U) -> V,
-    ) -> [V; 4] {
-        [f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])]
-    }
+/// The lane, vector and choice traits of a four-lane type `$q` that has `wide::f64x4`'s
+/// methods (`splat`, `sqrt`, `max`, `simd_gt`, `simd_lt`, `simd_eq`, `select`, `from`,
+/// `to_array`, `ZERO`) and operators: [`F4`], and on x86-64 [`avx::Y4`].
+macro_rules! four_lanes {
+    ($q:ty) => {
+        impl Blend<$q> for $q {
+            #[inline(always)]
+            fn blend(mask: $q, a: $q, b: $q) -> $q {
+                mask.select(a, b)
+            }
+        }
+
+        impl Blend<$q> for V4<$q> {
+            #[inline(always)]
+            fn blend(mask: $q, a: V4<$q>, b: V4<$q>) -> V4<$q> {
+                <V4<$q>>::select(mask, a, b)
+            }
+        }
+
+        impl Quad for $q {
+            #[inline(always)]
+            fn each_from<T: Copy>(a: [T; 4]) -> [T; 4] {
+                a
+            }
+            #[inline(always)]
+            fn each_array<T: Copy>(e: [T; 4]) -> [T; 4] {
+                e
+            }
+            #[inline(always)]
+            fn array(self) -> [f64; 4] {
+                self.to_array()
+            }
+        }
+
+        impl Lane for $q {
+            type Mask = $q;
+            type Vec3 = V4<$q>;
+            type Each<T: Copy> = [T; 4];
+            const ZERO: $q = <$q>::ZERO;
+            const ZERO_VEC: V4<$q> = <V4<$q>>::ZERO;
+            #[inline(always)]
+            fn splat(x: f64) -> $q {
+                <$q>::splat(x)
+            }
+            #[inline(always)]
+            fn sqrt(self) -> $q {
+                <$q>::sqrt(self)
+            }
+            #[inline(always)]
+            fn max(self, other: $q) -> $q {
+                <$q>::max(self, other)
+            }
+            #[inline(always)]
+            fn greater(self, other: $q) -> $q {
+                self.simd_gt(other)
+            }
+            #[inline(always)]
+            fn less(self, other: $q) -> $q {
+                self.simd_lt(other)
+            }
+            #[inline(always)]
+            fn equal(self, other: $q) -> $q {
+                self.simd_eq(other)
+            }
+            #[inline(always)]
+            fn branch<T: Blend<$q>>(mask: $q, a: impl FnOnce() -> T, b: impl FnOnce() -> T) -> T {
+                T::blend(mask, a(), b())
+            }
+            #[inline(always)]
+            fn gather<T: Copy>(each: [T; 4], f: impl Fn(T) -> f64) -> $q {
+                <$q>::from([f(each[0]), f(each[1]), f(each[2]), f(each[3])])
+            }
+            #[inline(always)]
+            fn gather_vec<T: Copy>(each: [T; 4], f: impl Fn(T) -> DVec3) -> V4<$q> {
+                <V4<$q>>::gather(|l| f(each[l]))
+            }
+            #[inline(always)]
+            fn scatter_vec(v: V4<$q>) -> [DVec3; 4] {
+                v.lanes()
+            }
+            #[inline(always)]
+            fn map_each<T: Copy, U: Copy>(each: [T; 4], mut f: impl FnMut(T) -> U) -> [U; 4] {
+                [f(each[0]), f(each[1]), f(each[2]), f(each[3])]
+            }
+            #[inline(always)]
+            fn zip_each<T: Copy, U: Copy, V: Copy>(
+                a: [T; 4],
+                b: [U; 4],
+                mut f: impl FnMut(T, U) -> V,
+            ) -> [V; 4] {
+                [f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])]
+            }
+        }
+
+        impl Vec3Lane<$q> for V4<$q> {
+            const ZERO: V4<$q> = <V4<$q>>::ZERO;
+            #[inline(always)]
+            fn dot(self, other: V4<$q>) -> $q {
+                <V4<$q>>::dot(self, other)
+            }
+            #[inline(always)]
+            fn cross(self, other: V4<$q>) -> V4<$q> {
+                <V4<$q>>::cross(self, other)
+            }
+            #[inline(always)]
+            fn length_squared(self) -> $q {
+                <V4<$q>>::length_squared(self)
+            }
+            #[inline(always)]
+            fn scale(self, s: $q) -> V4<$q> {
+                <V4<$q>>::scale(self, s)
+            }
+            #[inline(always)]
+            fn over(self, s: $q) -> V4<$q> {
+                <V4<$q>>::over(self, s)
+            }
+        }
+
+        impl V4<$q> {
+            /// All lanes zero.
+            pub const ZERO: V4<$q> = V4 {
+                x: <$q>::ZERO,
+                y: <$q>::ZERO,
+                z: <$q>::ZERO,
+            };
+
+            /// Lane l is `f(l)`.
+            #[inline(always)]
+            pub fn gather(f: impl Fn(usize) -> DVec3) -> V4<$q> {
+                let v = [f(0), f(1), f(2), f(3)];
+                V4 {
+                    x: <$q>::from([v[0].x, v[1].x, v[2].x, v[3].x]),
+                    y: <$q>::from([v[0].y, v[1].y, v[2].y, v[3].y]),
+                    z: <$q>::from([v[0].z, v[1].z, v[2].z, v[3].z]),
+                }
+            }
+
+            /// The four vectors.
+            #[inline(always)]
+            pub fn lanes(self) -> [DVec3; 4] {
+                // (Written out: an array `map` here compiles to a loop.)
+                let (x, y, z) = (self.x.to_array(), self.y.to_array(), self.z.to_array());
+                [
+                    DVec3::new(x[0], y[0], z[0]),
+                    DVec3::new(x[1], y[1], z[1]),
+                    DVec3::new(x[2], y[2], z[2]),
+                    DVec3::new(x[3], y[3], z[3]),
+                ]
+            }
+
+            /// Dot product, as `DVec3::dot`.
+            #[inline(always)]
+            pub fn dot(self, o: V4<$q>) -> $q {
+                (self.x * o.x) + (self.y * o.y) + (self.z * o.z)
+            }
+
+            /// Squared length, as `DVec3::length_squared`.
+            #[inline(always)]
+            pub fn length_squared(self) -> $q {
+                self.dot(self)
+            }
+
+            /// Cross product, as `DVec3::cross`.
+            #[inline(always)]
+            pub fn cross(self, o: V4<$q>) -> V4<$q> {
+                V4 {
+                    x: self.y * o.z - o.y * self.z,
+                    y: self.z * o.x - o.z * self.x,
+                    z: self.x * o.y - o.x * self.y,
+                }
+            }
+
+            /// Each lane's vector times that lane's scalar, as `DVec3 * f64`.
+            #[inline(always)]
+            pub fn scale(self, s: $q) -> V4<$q> {
+                V4 {
+                    x: self.x * s,
+                    y: self.y * s,
+                    z: self.z * s,
+                }
+            }
+
+            /// Each lane's vector over that lane's scalar, as `DVec3 / f64`.
+            #[inline(always)]
+            pub fn over(self, s: $q) -> V4<$q> {
+                V4 {
+                    x: self.x / s,
+                    y: self.y / s,
+                    z: self.z / s,
+                }
+            }
+
+            /// Lane-wise `if mask { a } else { b }`.
+            #[inline(always)]
+            pub fn select(mask: $q, a: V4<$q>, b: V4<$q>) -> V4<$q> {
+                V4 {
+                    x: mask.select(a.x, b.x),
+                    y: mask.select(a.y, b.y),
+                    z: mask.select(a.z, b.z),
+                }
+            }
+        }
+
+        impl std::ops::Add for V4<$q> {
+            type Output = V4<$q>;
+            /// Lane-wise sum, as `DVec3 + DVec3`.
+            #[inline(always)]
+            fn add(self, o: V4<$q>) -> V4<$q> {
+                V4 {
+                    x: self.x + o.x,
+                    y: self.y + o.y,
+                    z: self.z + o.z,
+                }
+            }
+        }
+
+        impl std::ops::Sub for V4<$q> {
+            type Output = V4<$q>;
+            /// Lane-wise difference, as `DVec3 - DVec3`.
+            #[inline(always)]
+            fn sub(self, o: V4<$q>) -> V4<$q> {
+                V4 {
+                    x: self.x - o.x,
+                    y: self.y - o.y,
+                    z: self.z - o.z,
+                }
+            }
+        }
+
+        impl std::ops::Neg for V4<$q> {
+            type Output = V4<$q>;
+            /// Lane-wise negation, as `-DVec3`.
+            #[inline(always)]
+            fn neg(self) -> V4<$q> {
+                V4 {
+                    x: -self.x,
+                    y: -self.y,
+                    z: -self.z,
+                }
+            }
+        }
+    };
 }
 
-impl Vec3Lane<F4> for V4 {
-    const ZERO: V4 = V4::ZERO;
-    #[inline(always)]
-    fn dot(self, other: V4) -> F4 {
-        V4::dot(self, other)
-    }
-    #[inline(always)]
-    fn cross(self, other: V4) -> V4 {
-        V4::cross(self, other)
-    }
-    #[inline(always)]
-    fn length_squared(self) -> F4 {
-        V4::length_squared(self)
-    }
-    #[inline(always)]
-    fn scale(self, s: F4) -> V4 {
-        V4::scale(self, s)
-    }
-    #[inline(always)]
-    fn over(self, s: F4) -> V4 {
-        V4::over(self, s)
-    }
-}
+pub(crate) use four_lanes;
 
-/// Four three-vectors, one per lane.
+four_lanes!(F4);
+
+/// Four three-vectors, one per lane (lanes of `Q`: [`F4`], or [`avx::Y4`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct V4 {
+pub struct V4<Q = F4> {
     /// x components.
-    pub x: F4,
+    pub x: Q,
     /// y components.
-    pub y: F4,
+    pub y: Q,
     /// z components.
-    pub z: F4,
+    pub z: Q,
+}
+
+/// A lane scalar of four contacts ([`F4`], or [`avx::Y4`]): what code that batches contacts in
+/// fours needs beyond [`Lane`].
+pub trait Quad: Lane {
+    /// The four values as the lane type's [`Lane::Each`].
+    fn each_from<T: Copy>(a: [T; 4]) -> Self::Each<T>;
+    /// The four values of a [`Lane::Each`].
+    fn each_array<T: Copy>(e: Self::Each<T>) -> [T; 4];
+    /// The four lanes.
+    fn array(self) -> [f64; 4];
 }
 
 /// Four lanes of `f` (each a scalar).
@@ -364,130 +532,6 @@ pub fn select(mask: F4, a: F4, b: F4) -> F4 {
     mask.select(a, b)
 }
 
-impl V4 {
-    /// All lanes zero.
-    pub const ZERO: V4 = V4 {
-        x: F4::ZERO,
-        y: F4::ZERO,
-        z: F4::ZERO,
-    };
-
-    /// Lane l is `f(l)`.
-    #[inline(always)]
-    pub fn gather(f: impl Fn(usize) -> DVec3) -> V4 {
-        let v = [f(0), f(1), f(2), f(3)];
-        V4 {
-            x: F4::from([v[0].x, v[1].x, v[2].x, v[3].x]),
-            y: F4::from([v[0].y, v[1].y, v[2].y, v[3].y]),
-            z: F4::from([v[0].z, v[1].z, v[2].z, v[3].z]),
-        }
-    }
-
-    /// The four vectors.
-    #[inline(always)]
-    pub fn lanes(self) -> [DVec3; 4] {
-        // (Written out: an array `map` here compiles to a loop.)
-        let (x, y, z) = (self.x.to_array(), self.y.to_array(), self.z.to_array());
-        [
-            DVec3::new(x[0], y[0], z[0]),
-            DVec3::new(x[1], y[1], z[1]),
-            DVec3::new(x[2], y[2], z[2]),
-            DVec3::new(x[3], y[3], z[3]),
-        ]
-    }
-
-    /// Dot product, as `DVec3::dot`.
-    #[inline(always)]
-    pub fn dot(self, o: V4) -> F4 {
-        (self.x * o.x) + (self.y * o.y) + (self.z * o.z)
-    }
-
-    /// Squared length, as `DVec3::length_squared`.
-    #[inline(always)]
-    pub fn length_squared(self) -> F4 {
-        self.dot(self)
-    }
-
-    /// Cross product, as `DVec3::cross`.
-    #[inline(always)]
-    pub fn cross(self, o: V4) -> V4 {
-        V4 {
-            x: self.y * o.z - o.y * self.z,
-            y: self.z * o.x - o.z * self.x,
-            z: self.x * o.y - o.x * self.y,
-        }
-    }
-
-    /// Each lane's vector times that lane's scalar, as `DVec3 * f64`.
-    #[inline(always)]
-    pub fn scale(self, s: F4) -> V4 {
-        V4 {
-            x: self.x * s,
-            y: self.y * s,
-            z: self.z * s,
-        }
-    }
-
-    /// Each lane's vector over that lane's scalar, as `DVec3 / f64`.
-    #[inline(always)]
-    pub fn over(self, s: F4) -> V4 {
-        V4 {
-            x: self.x / s,
-            y: self.y / s,
-            z: self.z / s,
-        }
-    }
-
-    /// Lane-wise `if mask { a } else { b }`.
-    #[inline(always)]
-    pub fn select(mask: F4, a: V4, b: V4) -> V4 {
-        V4 {
-            x: mask.select(a.x, b.x),
-            y: mask.select(a.y, b.y),
-            z: mask.select(a.z, b.z),
-        }
-    }
-}
-
-impl std::ops::Add for V4 {
-    type Output = V4;
-    /// Lane-wise sum, as `DVec3 + DVec3`.
-    #[inline(always)]
-    fn add(self, o: V4) -> V4 {
-        V4 {
-            x: self.x + o.x,
-            y: self.y + o.y,
-            z: self.z + o.z,
-        }
-    }
-}
-
-impl std::ops::Sub for V4 {
-    type Output = V4;
-    /// Lane-wise difference, as `DVec3 - DVec3`.
-    #[inline(always)]
-    fn sub(self, o: V4) -> V4 {
-        V4 {
-            x: self.x - o.x,
-            y: self.y - o.y,
-            z: self.z - o.z,
-        }
-    }
-}
-
-impl std::ops::Neg for V4 {
-    type Output = V4;
-    /// Lane-wise negation, as `-DVec3`.
-    #[inline(always)]
-    fn neg(self) -> V4 {
-        V4 {
-            x: -self.x,
-            y: -self.y,
-            z: -self.z,
-        }
-    }
-}
-
 /// Rotates a history vector (a tangential displacement or a rolling torque) into the plane
 /// perpendicular to the unit `normal`, keeping its length: the component along the normal is
 /// removed and the remainder rescaled; a zero history stays as it is, and one along the normal
@@ -498,13 +542,17 @@ pub fn rotate_into_tangent_plane<S: Lane>(history: S::Vec3, normal: S::Vec3) -> 
     let length_sq = history.length_squared();
     S::branch(
         length_sq.equal(S::ZERO),
+        #[inline(always)]
         || history,
+        #[inline(always)]
         || {
             let projected = history - normal.scale(history.dot(normal));
             let projected_sq = projected.length_squared();
             S::branch(
                 projected_sq.equal(S::ZERO),
+                #[inline(always)]
                 || S::ZERO_VEC,
+                #[inline(always)]
                 || projected.scale((length_sq / projected_sq).sqrt()),
             )
         },
@@ -548,7 +596,7 @@ mod tests {
             let a = [v(), v(), v(), v()];
             let b = [v(), v(), v(), v()];
             let s = F4::from([a[0].x, a[1].y, a[2].z, b[3].x]);
-            let (va, vb) = (V4::gather(|l| a[l]), V4::gather(|l| b[l]));
+            let (va, vb) = (V4::<F4>::gather(|l| a[l]), V4::<F4>::gather(|l| b[l]));
             let dot = va.dot(vb).to_array();
             let cross = va.cross(vb).lanes();
             let scaled = va.scale(s).lanes();
@@ -596,8 +644,8 @@ mod tests {
                 _ => v(),
             });
             let lanes = rotate_into_tangent_plane::<F4>(
-                V4::gather(|l| history[l]),
-                V4::gather(|l| normal[l]),
+                V4::<F4>::gather(|l| history[l]),
+                V4::<F4>::gather(|l| normal[l]),
             )
             .lanes();
             for l in 0..4 {
@@ -621,7 +669,11 @@ mod tests {
         );
         assert_eq!(one, 2.0);
         let mask = F4::from([1.0, -1.0, 0.0, 3.0]).greater(F4::ZERO);
-        let four = <F4 as Lane>::branch(mask, || (F4::ONE, V4::ZERO), || (F4::ZERO, V4::ZERO));
+        let four = <F4 as Lane>::branch(
+            mask,
+            || (F4::ONE, V4::<F4>::ZERO),
+            || (F4::ZERO, V4::<F4>::ZERO),
+        );
         assert_eq!(four.0.to_array(), [1.0, 0.0, 0.0, 1.0]);
     }
 }
