@@ -1,10 +1,11 @@
 //! The instruction set the step's contact loops run with, chosen when the program runs.
 //!
 //! The portable build runs on every x86-64 CPU (SSE2). On a CPU with AVX2 (Intel from 2013,
-//! AMD from 2015) the pair stage runs a second copy of its code compiled for AVX2, its four
+//! AMD from 2015) the pair stage, the per-particle stage (walls and meshes) and the
+//! integration's passes run a second copy of their code compiled for AVX2, the pair stage's four
 //! contacts in one 256-bit register ([`crate::lanes::avx::Y4`]) instead of two SSE2 halves;
-//! with AVX-512 (F, VL, DQ, BW, CD: x86-64-v4) the same copy compiled with the 32 vector
-//! registers of AVX-512VL. Every copy performs the same IEEE operations in the same order
+//! with AVX-512 (F, VL, DQ, BW, CD: x86-64-v4) a third copy, the same code compiled with the 32
+//! vector registers of AVX-512VL. Every copy performs the same IEEE operations in the same order
 //! (Rust never fuses a multiply and an add, and no floating-point sum is reassociated), so the
 //! results are bitwise the same whichever runs (`tests/determinism.rs` checks it).
 
