@@ -470,6 +470,7 @@ macro_rules! four_lanes {
     };
 }
 
+#[cfg(target_arch = "x86_64")]
 pub(crate) use four_lanes;
 
 four_lanes!(F4);

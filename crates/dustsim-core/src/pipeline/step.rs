@@ -10,7 +10,7 @@ use crate::error::DemError;
 use crate::geometry::sphere_mesh::{MeshSearch, continued_contact, sphere_mesh_contacts};
 use crate::geometry::sphere_sphere::{BodyAtContact, sphere_sphere, sphere_sphere4};
 use crate::geometry::sphere_wall::sphere_surface;
-use crate::isa::{Available, InstructionSet};
+use crate::isa::Available;
 use crate::lanes::{F4, Quad, Vec3Lane, each};
 use crate::material::MaterialId;
 use crate::math::{DVec3, is_finite};
@@ -223,9 +223,9 @@ pub fn pair_contacts<L: ForceLaw>(
         match laws.isa.get() {
             // SAFETY (for both): this CPU has the instruction set (`Available`).
             #[cfg(target_arch = "x86_64")]
-            InstructionSet::Avx2 => unsafe { pair_chunk_avx2(&ctx, lo, out) },
+            crate::isa::InstructionSet::Avx2 => unsafe { pair_chunk_avx2(&ctx, lo, out) },
             #[cfg(target_arch = "x86_64")]
-            InstructionSet::Avx512 => unsafe { pair_chunk_avx512(&ctx, lo, out) },
+            crate::isa::InstructionSet::Avx512 => unsafe { pair_chunk_avx512(&ctx, lo, out) },
             _ => pair_chunk::<L, F4>(&ctx, lo, out),
         }
     });
