@@ -945,7 +945,7 @@ fn run_loop<L: ForceLaw>(
     }
     let mut log = RunLog::open(&mut folder)?;
     log.append(&format!(
-        "== dustsim {} {} at {}: step {} (t = {} s), {}\n{summary}\nscenario: {}\n",
+        "== dustsim {} {} at {}: step {} (t = {} s), {}, contact loops for {}\n{summary}\nscenario: {}\n",
         env!("CARGO_PKG_VERSION"),
         if resumed_from.is_some() {
             "resumed"
@@ -956,6 +956,7 @@ fn run_loop<L: ForceLaw>(
         world.step_count(),
         world.time(),
         count(threads, "thread"),
+        world.instruction_set(),
         out.join(SCENARIO_COPY).display(),
     ))?;
 

@@ -90,6 +90,14 @@ fn a_run_writes_its_outputs_and_refuses_to_overwrite_them() {
         log.contains("particle-steps per second") && log.contains("status: finished"),
         "{log}"
     );
+    // The log says what the run's speed depends on: the threads and the contact loops'
+    // instruction set (the widest this CPU has).
+    let isa = dustsim_core::isa::InstructionSet::detected();
+    assert!(
+        log.contains(&format!("thread, contact loops for {isa}"))
+            || log.contains(&format!("threads, contact loops for {isa}")),
+        "{log}"
+    );
     let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     assert!(csv.lines().next().unwrap().contains("plate_force_z_N"));
     assert!(csv.lines().count() > 10);
