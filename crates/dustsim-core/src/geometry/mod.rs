@@ -9,4 +9,4 @@ pub mod sphere_sphere;
 pub mod sphere_triangle;
 pub mod sphere_wall;
 
-pub use sphere_sphere::{ContactKinematics, ContactKinematics4};
+pub use sphere_sphere::ContactKinematics;

@@ -7,11 +7,11 @@
 //! with lever arms a_i = -(r_i - delta/2) n and a_j = (r_j - delta/2) n; its normal part
 //! `v_n = v_ij . n` is negative while the bodies approach.
 
-use crate::lanes::{F4, Lane, Quad, Vec3Lane};
+use crate::lanes::{Lane, Quad, Vec3Lane};
 use crate::math::DVec3;
 
 /// Everything a contact model needs to know about one contact (`S = f64`, the default) or
-/// about four (`S = F4`, lane l being contact l: [`ContactKinematics4`]).
+/// about four (`S = F4` or `Y4`, lane l being contact l).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactKinematics<S: Lane = f64> {
     /// Unit normal from j to i.
@@ -38,8 +38,8 @@ pub struct ContactKinematics<S: Lane = f64> {
     pub effective_mass: S,
 }
 
-/// State of one body at a contact (`S = f64`, the default) or of four (`S = F4`, lane l being
-/// body l: [`BodyAtContact4`]): centre, velocity, angular velocity, radius, mass.
+/// State of one body at a contact (`S = f64`, the default) or of four (`S = F4` or `Y4`,
+/// lane l being body l): centre, velocity, angular velocity, radius, mass.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BodyAtContact<S: Lane = f64> {
     /// Centre, m.
@@ -110,9 +110,6 @@ pub fn touching_spheres<S: Lane>(
     )
 }
 
-/// The kinematics of four contacts, lane l being contact l (fields as in [`ContactKinematics`]).
-pub type ContactKinematics4 = ContactKinematics<F4>;
-
 impl<Q: Quad> ContactKinematics<Q> {
     /// Contact `l` (0 to 3).
     #[inline(always)]
@@ -134,9 +131,6 @@ impl<Q: Quad> ContactKinematics<Q> {
     }
 }
 
-/// Four bodies at their contacts, lane l being body l (fields as in [`BodyAtContact`]).
-pub type BodyAtContact4 = BodyAtContact<F4>;
-
 impl<Q: Quad> BodyAtContact<Q> {
     /// `bodies[l]` in lane l.
     #[inline(always)]
@@ -152,7 +146,7 @@ impl<Q: Quad> BodyAtContact<Q> {
     }
 }
 
-/// [`sphere_sphere`] for four pairs at once (lanes of `Q`: [`F4`], or on x86-64 with AVX2
+/// [`sphere_sphere`] for four pairs at once (lanes of `Q`: [`F4`](crate::lanes::F4), or on x86-64 with AVX2
 /// `lanes::avx::Y4`), every one of which must overlap (distance below the sum of the radii
 /// and above zero); lane l is bitwise the scalar result for pair l (both are
 /// [`touching_spheres`]). Returns the kinematics and the lever arms a_i and a_j.

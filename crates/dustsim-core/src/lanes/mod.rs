@@ -497,12 +497,6 @@ pub trait Quad: Lane {
     fn array(self) -> [f64; 4];
 }
 
-/// Four lanes of `f` (each a scalar).
-#[inline(always)]
-pub fn gather(f: impl Fn(usize) -> f64) -> F4 {
-    F4::from([f(0), f(1), f(2), f(3)])
-}
-
 /// `[f(0), f(1), f(2), f(3)]`, written out (an array `map` compiles to a loop).
 #[inline(always)]
 pub fn each<T>(f: impl Fn(usize) -> T) -> [T; 4] {

@@ -2,12 +2,12 @@
 
 use crate::contact::history::HistoryWords;
 use crate::geometry::ContactKinematics;
-use crate::lanes::{F4, Lane, Quad, Vec3Lane};
+use crate::lanes::{Lane, Quad, Vec3Lane};
 use crate::material::PairCoefficients;
 use crate::model::{NormalModel, RollingModel, TangentialModel};
 
-/// Force and rolling torques of one contact (`S = f64`, the default) or of four (`S = F4`:
-/// [`ContactForce4`]). The force acts on body i (body j receives the opposite force); the
+/// Force and rolling torques of one contact (`S = f64`, the default) or of four (`S = F4` or
+/// `Y4`, lane l being contact l). The force acts on body i (body j receives the opposite force); the
 /// rolling torques are i's and j's own (opposite for the relative rolling models, each body's
 /// own for the own-spin model; j's is unused against a wall).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -19,9 +19,6 @@ pub struct ContactForce<S: Lane = f64> {
     /// Rolling resistance torque on body j, N m.
     pub rolling_torque_j: S::Vec3,
 }
-
-/// [`ContactForce`] of four contacts, lane l being contact l.
-pub type ContactForce4 = ContactForce<F4>;
 
 /// What the force loop needs from a contact law; implemented by [`ContactLaw`].
 pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
@@ -51,7 +48,7 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug + 'static {
     ) -> ContactForce {
         self.evaluate_lanes::<f64>(params, kinematics, history, dt)
     }
-    /// [`ForceLaw::evaluate`] of four contacts (lane l is contact l; lanes of `Q`: [`F4`], or
+    /// [`ForceLaw::evaluate`] of four contacts (lane l is contact l; lanes of `Q`: [`F4`](crate::lanes::F4), or
     /// on x86-64 with AVX2 `lanes::avx::Y4`), bitwise equal to it lane by lane.
     #[inline(always)]
     fn evaluate4<Q: Quad>(

@@ -23,12 +23,12 @@ use std::fmt::Debug;
 
 use crate::contact::history::HistoryWords;
 use crate::geometry::ContactKinematics;
-use crate::lanes::{F4, Lane};
+use crate::lanes::Lane;
 use crate::material::PairCoefficients;
 use crate::math::DVec3;
 
-/// Output of a normal model for one contact (`S = f64`, the default) or for four (`S = F4`:
-/// [`NormalForce4`]).
+/// Output of a normal model for one contact (`S = f64`, the default) or for four (`S = F4` or
+/// `Y4`, lane l being contact l).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NormalForce<S: Lane = f64> {
     /// Normal force on body i along the normal n, N: positive pushes the bodies apart. Includes
@@ -42,9 +42,6 @@ pub struct NormalForce<S: Lane = f64> {
     /// Radius of the Hertz contact area sqrt(R* delta), m.
     pub contact_radius: S,
 }
-
-/// [`NormalForce`] of four contacts, lane l being contact l.
-pub type NormalForce4 = NormalForce<F4>;
 
 /// A normal contact model.
 pub trait NormalModel: Copy + Send + Sync + Debug + 'static {
@@ -98,8 +95,8 @@ pub trait TangentialModel: Copy + Send + Sync + Debug + 'static {
     }
 }
 
-/// The rolling resistance torques of one contact (`S = f64`, the default) or of four (`S = F4`:
-/// [`RollingTorque4`]): on body i and on body j, N m.
+/// The rolling resistance torques of one contact (`S = f64`, the default) or of four (`S = F4` or
+/// `Y4`): on body i and on body j, N m.
 ///
 /// The relative forms give j the negative of i's torque; the own-spin form (the source paper's
 /// eq. 2) gives each body its own, from its own spin and lever arm. For a wall contact `on_j` is
@@ -127,9 +124,6 @@ impl<S: Lane> RollingTorque<S> {
         Self::opposite(S::ZERO_VEC)
     }
 }
-
-/// [`RollingTorque`] of four contacts, lane l being contact l.
-pub type RollingTorque4 = RollingTorque<F4>;
 
 /// A rolling resistance model.
 pub trait RollingModel: Copy + Send + Sync + Debug + 'static {
