@@ -67,7 +67,14 @@ fn a_checkpoint_is_timed_on_each_thread_count_with_equal_results() {
         stdout.contains("results on every thread count: bitwise equal"),
         "{stdout}"
     );
-    assert!(err.contains("stages: kick_drift"), "{err}");
+    // Every stage's share, each stage named.
+    let stages = err
+        .lines()
+        .find(|l| l.contains("stages: "))
+        .unwrap_or_else(|| panic!("a line of stage shares in {err}"));
+    for stage in dustsim_core::pipeline::Stage::ALL {
+        assert!(stages.contains(&format!("{} ", stage.name())), "{stages}");
+    }
     // The header says what is timed: the contact loops' instruction set (the widest this CPU
     // has, chosen at run time) and the build (this test binary is built as the program is).
     let build = if cfg!(target_feature = "avx2") {

@@ -170,7 +170,7 @@ fn the_angle_rises_with_static_and_rolling_friction() {
 }
 
 /// The heap of a 44 mm tube filled to 60 mm (about 1 700 spheres), lifted at 30 mm/s, with
-/// friction 0.5 and rolling friction 0.2: large enough for its angle to be reproducible.
+/// friction 0.5 and rolling friction 0.2.
 fn medium_slump(dir: &Path, seed: u64) -> PathBuf {
     let path = small_slump(dir, 0.5, 0.2, seed, 0.05);
     let text = std::fs::read_to_string(&path)
@@ -189,7 +189,7 @@ fn medium_slump(dir: &Path, seed: u64) -> PathBuf {
 }
 
 #[test]
-fn another_seed_gives_the_angle_within_two_degrees() {
+fn another_seed_gives_the_angle_within_the_scatter_of_seeds() {
     let dir = scratch("slump-seed");
     let (one, two) = (medium_slump(&dir, 1), medium_slump(&dir, 2));
     // The two runs at once (each on one thread).
@@ -198,9 +198,12 @@ fn another_seed_gives_the_angle_within_two_degrees() {
         let b = angle(&run(&dir, &two));
         (first.join().unwrap(), b)
     });
-    // Measured: 36.1 and 35.2 degrees.
+    // A heap of 1 700 spheres is one realization: seeds 1 to 6 gave 31.2 to 37.0 degrees (twelve
+    // runs, two builds whose round-off differs: mean 34.8, standard deviation 1.9; the fit's
+    // own standard error, 0.4-0.6 degrees, is smaller than this scatter). The difference of two
+    // seeds then has a standard deviation of 2.7 degrees: 8 degrees is three of them.
     assert!(a > 25.0 && b > 25.0, "{a} {b}");
-    assert!((a - b).abs() < 2.0, "{a} {b}");
+    assert!((a - b).abs() < 8.0, "{a} {b}");
 }
 
 #[test]

@@ -11,12 +11,16 @@ pub trait HistoryWords: Copy + Default + PartialEq {
     fn write_words(&self, out: &mut [f64]);
     /// Reads a history back from `words` (`WORDS` long).
     fn read_words(words: &[f64]) -> Self;
+    /// The history of the same contact seen from its other body (i and j swapped): what a
+    /// pair's history becomes when the particles are renumbered and j comes before i.
+    fn swapped(&self) -> Self;
 }
 
 impl HistoryWords for () {
     const WORDS: usize = 0;
     fn write_words(&self, _: &mut [f64]) {}
     fn read_words(_: &[f64]) -> Self {}
+    fn swapped(&self) -> Self {}
 }
 
 impl HistoryWords for DVec3 {
@@ -26,5 +30,10 @@ impl HistoryWords for DVec3 {
     }
     fn read_words(words: &[f64]) -> Self {
         DVec3::new(words[0], words[1], words[2])
+    }
+    /// Every vector history of the laws is i's relative to j (the tangential spring's
+    /// displacement, the rolling spring's torque on i), so it changes sign.
+    fn swapped(&self) -> Self {
+        -*self
     }
 }

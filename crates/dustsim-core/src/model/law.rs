@@ -163,4 +163,10 @@ impl<T: HistoryWords, R: HistoryWords> HistoryWords for LawHistory<T, R> {
             rolling: R::read_words(&words[T::WORDS..]),
         }
     }
+    fn swapped(&self) -> Self {
+        Self {
+            tangential: self.tangential.swapped(),
+            rolling: self.rolling.swapped(),
+        }
+    }
 }

@@ -12,4 +12,4 @@ pub mod world;
 pub use removal::Removed;
 pub use snapshot::WorldState;
 pub use timings::{Stage, StageTimings};
-pub use world::{World, WorldSettings};
+pub use world::{SORT_EVERY, World, WorldSettings};

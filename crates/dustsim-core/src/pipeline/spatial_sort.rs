@@ -1,57 +1,131 @@
-//! The particles reordered along a Morton (Z-order) curve before the first step
-//! ([`World::sort_particles_spatially`]), so that particles close in space are close in memory.
+//! The particles reordered along a Morton (Z-order) curve ([`World::sort_particles_spatially`]),
+//! so that particles close in space are close in memory: before the first step, and again
+//! while a run goes on, since the flow mixes them.
 
 use crate::body::NO_CLUMP;
+use crate::body::Particles;
+use crate::body::clumps::Clumps;
+use crate::contact::history::HistoryWords;
 use crate::error::DemError;
 use crate::math::DVec3;
 use crate::model::law::ForceLaw;
-use crate::pipeline::World;
-use crate::pipeline::world::invalid;
+use crate::pipeline::{World, WorldState};
 
 impl<L: ForceLaw> World<L> {
     /// Reorders the particles along a Morton (Z-order) curve through cells one largest diameter
     /// wide, so that particles close in space are close in memory (neighbour search, contact
-    /// loops and wall lookups then hit the cache). Particles placed at random positions are in no
-    /// spatial order otherwise. The clumps are renumbered in the new order of their members.
-    /// Allowed only before the first step, while no contact has history; ids stay with their
-    /// particles.
+    /// loops and wall lookups then hit the cache, and each thread's share of a stage is one
+    /// region of space). Particles placed at random positions are in no spatial order
+    /// otherwise, and a flow mixes them. The clumps are renumbered in the new order of their
+    /// members; ids stay with their particles. Before the first step the particles are simply
+    /// reordered; later the world's state goes through [`WorldState::renumber`] (every contact
+    /// keeps its history, a pair whose bodies swap places seeing it from the other side), so
+    /// the run goes on with the same contacts: the sums of each particle's contacts are then
+    /// added in another order, which changes the trajectories by round-off only.
     pub fn sort_particles_spatially(&mut self) -> Result<(), DemError> {
-        if self.step_count > 0 {
-            return Err(invalid(
-                "sort_particles_spatially",
-                self.step_count as f64,
-                "before the first step",
-            ));
-        }
-        let p = &self.particles;
-        if p.is_empty() {
+        if self.particles.is_empty() {
             return Ok(());
         }
-        let cell = (2.0 * p.max_radius()).max(f64::MIN_POSITIVE);
-        let lo = p
-            .position
-            .iter()
-            .fold(DVec3::splat(f64::INFINITY), |a, x| a.min(*x));
-        let key = |x: DVec3| {
-            let c = ((x - lo) / cell)
-                .floor()
-                .max(DVec3::ZERO)
-                .min(DVec3::splat(2_097_151.0));
-            morton(c.x as u64) | (morton(c.y as u64) << 1) | (morton(c.z as u64) << 2)
-        };
-        // Members of a clump are sorted by their clump's centre and stay together.
-        let clumps = &self.clumps;
-        let centre = |k: usize| match p.clump[k] {
-            NO_CLUMP => p.position[k],
-            c => clumps.position[c as usize],
-        };
-        let mut order: Vec<usize> = (0..p.len()).collect();
-        order.sort_by_key(|&k| (key(centre(k)), p.clump[k], k));
-        self.particles.permute(&order);
+        if !self.ready && self.step_count == 0 {
+            let order = spatial_order(&self.particles, &self.clumps);
+            self.particles.permute(&order);
+            self.clumps.rebuild_members(&self.particles.clump);
+            self.clumps.order_by_members(&mut self.particles.clump);
+            self.ready = false;
+            return Ok(());
+        }
+        let mut state = self.snapshot()?;
+        let order = spatial_order(&state.particles, &state.clumps);
+        if order.iter().enumerate().all(|(new, &old)| new == old) {
+            return Ok(());
+        }
+        state.renumber(&order, |words| {
+            L::History::read_words(words).swapped().write_words(words)
+        });
+        // (The restore fixes the time step it is given; the world keeps its own choice.)
+        let time_step = self.settings.time_step;
+        self.restore(state)?;
+        self.settings.time_step = time_step;
+        Ok(())
+    }
+}
+
+/// The particles' order along a Morton curve through cells one largest diameter wide (`order[new]
+/// = old`); a clump's members are placed by their clump's centre and stay together, in
+/// member order.
+fn spatial_order(p: &Particles, clumps: &Clumps) -> Vec<usize> {
+    let cell = (2.0 * p.max_radius()).max(f64::MIN_POSITIVE);
+    let lo = p
+        .position
+        .iter()
+        .fold(DVec3::splat(f64::INFINITY), |a, x| a.min(*x));
+    let key = |x: DVec3| {
+        let c = ((x - lo) / cell)
+            .floor()
+            .max(DVec3::ZERO)
+            .min(DVec3::splat(2_097_151.0));
+        morton(c.x as u64) | (morton(c.y as u64) << 1) | (morton(c.z as u64) << 2)
+    };
+    let centre = |k: usize| match p.clump[k] {
+        NO_CLUMP => p.position[k],
+        c => clumps.position[c as usize],
+    };
+    let mut order: Vec<usize> = (0..p.len()).collect();
+    order.sort_by_key(|&k| (key(centre(k)), p.clump[k], k));
+    order
+}
+
+impl WorldState {
+    /// Renumbers the particles: new particle `k` is old particle `order[k]` (a permutation of
+    /// the particles; a clump's members must stay consecutive, in their order), with every
+    /// array that is kept per particle (the state, the wall histories and flags, the mesh
+    /// memory) and the clumps renumbered in the new order of their members. A touching pair
+    /// keeps its history; where the renumbering puts its j before its i, the pair is stored
+    /// the other way round and `swap_history` turns its history's words into those of the
+    /// contact seen from the other body ([`HistoryWords::swapped`]).
+    pub fn renumber(&mut self, order: &[usize], swap_history: impl Fn(&mut [f64])) {
+        let n = self.particles.len();
+        debug_assert_eq!(order.len(), n);
+        let mut new_index = vec![0u32; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old] = new as u32;
+        }
+        self.particles.permute(order);
         self.clumps.rebuild_members(&self.particles.clump);
         self.clumps.order_by_members(&mut self.particles.clump);
-        self.ready = false;
-        Ok(())
+
+        let words = self.history_words;
+        let mut pairs: Vec<([u32; 2], usize)> = Vec::with_capacity(self.pairs.len());
+        for (c, &[i, j]) in self.pairs.iter().enumerate() {
+            let (a, b) = (new_index[i as usize], new_index[j as usize]);
+            if a < b {
+                pairs.push(([a, b], c));
+            } else {
+                swap_history(&mut self.pair_history[c * words..(c + 1) * words]);
+                pairs.push(([b, a], c));
+            }
+        }
+        pairs.sort_unstable_by_key(|&(pair, _)| pair);
+        let mut history = Vec::with_capacity(self.pair_history.len());
+        for &(_, c) in &pairs {
+            history.extend_from_slice(&self.pair_history[c * words..(c + 1) * words]);
+        }
+        self.pairs = pairs.into_iter().map(|(pair, _)| pair).collect();
+        self.pair_history = history;
+
+        fn permute_blocks<T: Copy>(v: &mut Vec<T>, block: usize, order: &[usize]) {
+            if block == 0 {
+                return;
+            }
+            let mut out = Vec::with_capacity(v.len());
+            for &old in order {
+                out.extend_from_slice(&v[old * block..(old + 1) * block]);
+            }
+            *v = out;
+        }
+        permute_blocks(&mut self.wall_history, self.wall_slots * words, order);
+        permute_blocks(&mut self.wall_touching, self.wall_slots, order);
+        permute_blocks(&mut self.mesh_memory, self.mesh_slots * (4 + words), order);
     }
 }
 
@@ -122,7 +196,9 @@ mod tests {
                 "velocity stays with its particle"
             );
         }
+        // Once running, the sort goes through the world's state (tests/spatial_sort.rs).
         world.step().unwrap();
-        assert!(world.sort_particles_spatially().is_err());
+        world.sort_particles_spatially().unwrap();
+        assert_eq!(world.particles.position.len(), xs.len());
     }
 }

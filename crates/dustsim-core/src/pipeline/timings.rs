@@ -5,6 +5,9 @@ use std::time::Duration;
 /// The stages of [`super::World::step`], in step order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
+    /// The particles sorted along a space-filling curve (every
+    /// [`super::SORT_EVERY`] steps, by default).
+    SortParticles,
     /// First half-kick and drift (spheres and clumps), members placed.
     KickDrift,
     /// Wall and mesh poses at the new time.
@@ -24,7 +27,8 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in step order (the pass between steps last).
-    pub const ALL: [Stage; 7] = [
+    pub const ALL: [Stage; 8] = [
+        Stage::SortParticles,
         Stage::KickDrift,
         Stage::MoveWalls,
         Stage::RefreshNeighbours,
@@ -37,6 +41,7 @@ impl Stage {
     /// The stage's name, as `World::step` calls it.
     pub fn name(self) -> &'static str {
         match self {
+            Stage::SortParticles => "sort_particles",
             Stage::KickDrift => "kick_drift",
             Stage::MoveWalls => "move_walls",
             Stage::RefreshNeighbours => "refresh_neighbours",

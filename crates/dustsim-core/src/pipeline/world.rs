@@ -19,6 +19,7 @@ use crate::pipeline::timings::{Stage, StageTimings};
 use crate::timestep::TimeStepChoice;
 use crate::wall::mesh::TriangleGrid;
 use crate::wall::{DroppedContacts, MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad, WallShape};
+use std::num::NonZeroU64;
 use std::time::Instant;
 
 /// Settings of a world that are not particles, walls or materials.
@@ -98,7 +99,14 @@ pub struct World<L: ForceLaw> {
     pub(crate) body_pieces: Vec<crate::integrate::BodyPiece>,
     /// The instruction set of the contact loops (the widest this CPU has, unless chosen).
     pub(crate) instruction_set: crate::isa::Available,
+    /// Steps between the spatial sorts of the particles while the world runs (`None`: never).
+    pub(crate) sort_every: Option<NonZeroU64>,
 }
+
+/// Steps between two spatial sorts of the particles while a world runs, unless set otherwise
+/// ([`World::sort_particles_every`]): 0.1 s of the EN 15051 pellet test, in which the drum's
+/// flow carries a pellet past a few hundred others.
+pub const SORT_EVERY: u64 = 8192;
 
 impl<L: ForceLaw> World<L> {
     /// An empty world with the given materials, contact law and settings.
@@ -157,6 +165,7 @@ impl<L: ForceLaw> World<L> {
             ready: false,
             body_pieces: Vec::new(),
             instruction_set: crate::isa::Available::for_new_world(),
+            sort_every: NonZeroU64::new(SORT_EVERY),
         })
     }
 
@@ -306,9 +315,39 @@ impl<L: ForceLaw> World<L> {
         if !self.ready {
             self.prepare()?;
         }
+        self.sort_if_due()?;
         let rebuild = self.timed(Stage::KickDrift, Self::kick_drift)?;
         self.forces_of_step(rebuild);
         self.timed(Stage::Kick, Self::kick)
+    }
+
+    /// Sorts the particles along the space-filling curve ([`Self::sort_particles_spatially`])
+    /// at the start of every step whose number of steps before it is a multiple of the sort
+    /// interval (not the first): so the sorts fall on the same steps in a run, in its resumes
+    /// and on any number of threads. A world of one chunk of the contact stages
+    /// ([`PARTICLE_CHUNK`] particles or fewer) is not sorted: one task holds all of it, in one
+    /// core's cache.
+    fn sort_if_due(&mut self) -> Result<(), DemError> {
+        match self.sort_every {
+            Some(every)
+                if self.step_count > 0
+                    && self.step_count.is_multiple_of(every.get())
+                    && self.particles.len() > PARTICLE_CHUNK =>
+            {
+                self.timed(Stage::SortParticles, Self::sort_particles_spatially)
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Sets the steps between the spatial sorts of the particles while the world runs
+    /// (`None`: never; by default [`SORT_EVERY`]). A sort changes no particle's state, and a
+    /// run's results by round-off only (each particle's contact sums are added in another
+    /// order); it keeps each thread's share of a stage in one region of space, so that the
+    /// threads share less data. Sorts fall at the start of each step whose step count is a
+    /// multiple of `every`, in worlds of more than [`PARTICLE_CHUNK`] particles.
+    pub fn sort_particles_every(&mut self, every: Option<NonZeroU64>) {
+        self.sort_every = every;
     }
 
     /// The stages of a step between the drift and the second half-kick: the walls moved, the
@@ -341,7 +380,8 @@ impl<L: ForceLaw> World<L> {
 
     /// Advances the world by `steps` time steps: bitwise `steps` calls of [`Self::step`], with
     /// the second half-kick of each step but the last and the first half-kick and drift of the
-    /// next made in one pass over the bodies ([`Stage::KickKickDrift`]). Between the steps the
+    /// next made in one pass over the bodies ([`Stage::KickKickDrift`]), except around the
+    /// spatial sorts that fall due (between whole steps, as in `step`). Between the steps the
     /// state is not one of a whole step (velocities at the half step), so outputs come after
     /// this returns.
     pub fn run_steps(&mut self, steps: u64) -> Result<(), DemError> {
@@ -351,6 +391,22 @@ impl<L: ForceLaw> World<L> {
         if !self.ready {
             self.prepare()?;
         }
+        let mut left = steps;
+        while left > 0 {
+            // The steps up to the next sort (which comes between whole steps) in one block.
+            self.sort_if_due()?;
+            let to_sort = self.sort_every.map_or(u64::MAX, |every| {
+                every.get() - self.step_count % every.get()
+            });
+            let block = left.min(to_sort);
+            self.run_block(block)?;
+            left -= block;
+        }
+        Ok(())
+    }
+
+    /// [`Self::run_steps`] of `steps` (at least one) without a sort between them.
+    fn run_block(&mut self, steps: u64) -> Result<(), DemError> {
         let mut rebuild = self.timed(Stage::KickDrift, Self::kick_drift)?;
         for _ in 1..steps {
             self.forces_of_step(rebuild);
