@@ -115,13 +115,15 @@ fn reversed_bodies<L: ForceLaw>(world: &World<L>) -> Vec<usize> {
 fn renumbered(world: &mut World<Law>, order: &[usize], swap: bool) -> World<Law> {
     let mut copy = world.clone();
     let mut state = copy.snapshot().unwrap();
-    state.renumber(order, |words| {
-        if swap {
-            <Law as ForceLaw>::History::read_words(words)
-                .swapped()
-                .write_words(words)
-        }
-    });
+    state
+        .renumber(order, |words| {
+            if swap {
+                <Law as ForceLaw>::History::read_words(words)
+                    .swapped()
+                    .write_words(words)
+            }
+        })
+        .unwrap();
     copy.restore(state).unwrap();
     copy
 }
@@ -200,6 +202,28 @@ fn a_renumbered_world_goes_on_with_every_contact_and_its_history() {
         };
         assert_eq!(counts(&world), counts(&turned), "no contact counted again");
     }
+}
+
+#[test]
+fn an_order_that_is_not_a_permutation_is_refused() {
+    let mut world = drum_world(false);
+    let mut state = world.snapshot().unwrap();
+    let n = state.particles.len();
+    let mut twice: Vec<usize> = (0..n).collect();
+    twice[1] = 0;
+    let before = state.clone();
+    assert!(state.renumber(&twice, |_| {}).is_err());
+    assert!(
+        state
+            .renumber(&(0..n - 1).collect::<Vec<_>>(), |_| {})
+            .is_err()
+    );
+    assert!(
+        state
+            .renumber(&(1..=n).collect::<Vec<_>>(), |_| {})
+            .is_err()
+    );
+    assert_eq!(state, before, "left as it was");
 }
 
 #[test]

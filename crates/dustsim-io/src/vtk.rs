@@ -57,7 +57,8 @@ fn format_error(path: &Path, reason: impl Into<String>) -> VtkError {
 /// Writes the particles as a `.vtu` file: one VTK_VERTEX cell per sphere (free spheres and the
 /// member spheres of clumps) at its centre, with the point data `velocity` (m/s),
 /// `angular_velocity` (rad/s), `radius` (m), `particle_id`, `material`, `clump_id` (the index
-/// of the sphere's clump, -1 for a free sphere), `orientation` (the clump's orientation as a
+/// of the sphere's clump now, -1 for a free sphere: the world's spatial sort renumbers the
+/// clumps, so across files a clump is named by its members' `particle_id`), `orientation` (the clump's orientation as a
 /// unit quaternion w, x, y, z; the identity for a free sphere), `axis` (the clump's first
 /// principal axis, that of the smallest moment: the long axis of a pellet; zero for a free
 /// sphere) and `speed` (m/s).

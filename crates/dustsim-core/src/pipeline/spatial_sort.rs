@@ -9,6 +9,7 @@ use crate::contact::history::HistoryWords;
 use crate::error::DemError;
 use crate::math::DVec3;
 use crate::model::law::ForceLaw;
+use crate::pipeline::world::invalid;
 use crate::pipeline::{World, WorldState};
 
 impl<L: ForceLaw> World<L> {
@@ -41,7 +42,7 @@ impl<L: ForceLaw> World<L> {
         }
         state.renumber(&order, |words| {
             L::History::read_words(words).swapped().write_words(words)
-        });
+        })?;
         // (The restore fixes the time step it is given; the world keeps its own choice.)
         let time_step = self.settings.time_step;
         self.restore(state)?;
@@ -83,12 +84,27 @@ impl WorldState {
     /// keeps its history; where the renumbering puts its j before its i, the pair is stored
     /// the other way round and `swap_history` turns its history's words into those of the
     /// contact seen from the other body ([`HistoryWords::swapped`]).
-    pub fn renumber(&mut self, order: &[usize], swap_history: impl Fn(&mut [f64])) {
+    /// An `order` that is not a permutation of the particles is refused (and the state left as
+    /// it was); one that splits a clump's members is refused by [`World::restore`].
+    pub fn renumber(
+        &mut self,
+        order: &[usize],
+        swap_history: impl Fn(&mut [f64]),
+    ) -> Result<(), DemError> {
         let n = self.particles.len();
-        debug_assert_eq!(order.len(), n);
-        let mut new_index = vec![0u32; n];
+        let mut new_index = vec![u32::MAX; n];
         for (new, &old) in order.iter().enumerate() {
+            if old >= n || new_index[old] != u32::MAX {
+                return Err(invalid("renumber.order", old as f64, "each particle once"));
+            }
             new_index[old] = new as u32;
+        }
+        if order.len() != n {
+            return Err(invalid(
+                "renumber.order length",
+                order.len() as f64,
+                "the particle count",
+            ));
         }
         self.particles.permute(order);
         self.clumps.rebuild_members(&self.particles.clump);
@@ -126,6 +142,7 @@ impl WorldState {
         permute_blocks(&mut self.wall_history, self.wall_slots * words, order);
         permute_blocks(&mut self.wall_touching, self.wall_slots, order);
         permute_blocks(&mut self.mesh_memory, self.mesh_slots * (4 + words), order);
+        Ok(())
     }
 }
 
