@@ -104,8 +104,8 @@ pub struct World<L: ForceLaw> {
 }
 
 /// Steps between two spatial sorts of the particles while a world runs, unless set otherwise
-/// ([`World::sort_particles_every`]): 0.1 s of the EN 15051 pellet test (dt = 1.3e-5 s), whose
-/// 1 668 spheres a sort renumbers in about a millisecond, a thousandth of those steps' time.
+/// ([`World::sort_particles_every`]): 0.1 s of the EN 15051 pellet test (dt = 1.3e-5 s), where
+/// the sorts take under 0.5 % of the time (docs/performance.md).
 pub const SORT_EVERY: u64 = 8192;
 
 impl<L: ForceLaw> World<L> {
