@@ -17,6 +17,7 @@ use crate::body::NO_CLUMP;
 use crate::error::DemError;
 use crate::math::DVec3;
 use crate::model::law::ForceLaw;
+use crate::pipeline::spatial_sort::permute_blocks;
 use crate::pipeline::{World, WorldState};
 
 /// What a removal took out.
@@ -122,22 +123,10 @@ impl WorldState {
         self.pairs = pairs;
         self.pair_history = history;
 
-        // Per-particle blocks: wall history and flags, mesh memory.
-        fn retain_blocks<T: Copy>(v: &mut Vec<T>, block: usize, keep: &[bool]) {
-            if block == 0 {
-                return;
-            }
-            let mut out = Vec::with_capacity(v.len());
-            for (k, chunk) in v.chunks_exact(block).enumerate() {
-                if keep[k] {
-                    out.extend_from_slice(chunk);
-                }
-            }
-            *v = out;
-        }
-        retain_blocks(&mut self.wall_history, self.wall_slots * words, &keep);
-        retain_blocks(&mut self.wall_touching, self.wall_slots, &keep);
-        retain_blocks(&mut self.mesh_memory, self.mesh_slots * (4 + words), &keep);
+        // Per-particle blocks: wall history and flags, mesh memory (the kept ones, in order).
+        permute_blocks(&mut self.wall_history, self.wall_slots * words, &order);
+        permute_blocks(&mut self.wall_touching, self.wall_slots, &order);
+        permute_blocks(&mut self.mesh_memory, self.mesh_slots * (4 + words), &order);
         removed
     }
 }

@@ -129,21 +129,24 @@ impl WorldState {
         self.pairs = pairs.into_iter().map(|(pair, _)| pair).collect();
         self.pair_history = history;
 
-        fn permute_blocks<T: Copy>(v: &mut Vec<T>, block: usize, order: &[usize]) {
-            if block == 0 {
-                return;
-            }
-            let mut out = Vec::with_capacity(v.len());
-            for &old in order {
-                out.extend_from_slice(&v[old * block..(old + 1) * block]);
-            }
-            *v = out;
-        }
         permute_blocks(&mut self.wall_history, self.wall_slots * words, order);
         permute_blocks(&mut self.wall_touching, self.wall_slots, order);
         permute_blocks(&mut self.mesh_memory, self.mesh_slots * (4 + words), order);
         Ok(())
     }
+}
+
+/// `v` as blocks of `block` entries per particle, taken in `order` (old particle indices: a
+/// permutation, or the kept particles in order for a removal).
+pub(super) fn permute_blocks<T: Copy>(v: &mut Vec<T>, block: usize, order: &[usize]) {
+    if block == 0 {
+        return;
+    }
+    let mut out = Vec::with_capacity(order.len() * block);
+    for &old in order {
+        out.extend_from_slice(&v[old * block..(old + 1) * block]);
+    }
+    *v = out;
 }
 
 /// Spreads the low 21 bits of `v` to every third bit (for a 3D Morton key).
