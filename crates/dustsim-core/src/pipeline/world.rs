@@ -343,8 +343,8 @@ impl<L: ForceLaw> World<L> {
     /// Sets the steps between the spatial sorts of the particles while the world runs
     /// (`None`: never; by default [`SORT_EVERY`]). A sort changes no particle's state, and a
     /// run's results by round-off only (each particle's contact sums are added in another
-    /// order); it keeps each thread's share of a stage in one region of space, so that the
-    /// threads share less data. Sorts fall at the start of each step whose step count is a
+    /// order); it keeps neighbours close in memory (about 4-5 % faster at the pellet test's
+    /// t = 5 s state, on one thread and on two alike: docs/performance.md). Sorts fall at the start of each step whose step count is a
     /// multiple of `every`, in worlds of more than [`PARTICLE_CHUNK`] particles.
     pub fn sort_particles_every(&mut self, every: Option<NonZeroU64>) {
         self.sort_every = every;
