@@ -15,9 +15,42 @@ fn number_after(text: &str, key: &str) -> f64 {
         .split_whitespace()
         .next()
         .unwrap()
-        .trim_matches(|c: char| c == '(' || c == ',')
+        .trim_matches(|c: char| matches!(c, '(' | ')' | ',' | ';'))
         .parse()
         .unwrap_or_else(|e| panic!("a number after {key:?} in {text}: {e}"))
+}
+
+/// The spread over the rounds a bench line reports: "median M, R rounds from A to B".
+struct Spread {
+    median: f64,
+    rounds: f64,
+    min: f64,
+    max: f64,
+}
+
+impl Spread {
+    /// True when min <= median <= max and `value` lies in the range (to `rounding`, relative:
+    /// the figures are printed rounded).
+    fn holds(&self, value: f64, rounding: f64) -> bool {
+        let slack = |x: f64| rounding * x.abs();
+        self.min <= self.median
+            && self.median <= self.max
+            && value >= self.min - slack(self.min)
+            && value <= self.max + slack(self.max)
+    }
+}
+
+fn spread_in(line: &str) -> Spread {
+    let rounds_text = &line[line
+        .find(" rounds from ")
+        .unwrap_or_else(|| panic!("{line}"))..];
+    let before = &line[..line.len() - rounds_text.len()];
+    Spread {
+        median: number_after(line, "median "),
+        rounds: before.rsplit(' ').next().unwrap().parse().unwrap(),
+        min: number_after(line, " rounds from "),
+        max: number_after(rounds_text, " to "),
+    }
 }
 
 #[test]
@@ -38,12 +71,15 @@ fn a_checkpoint_is_timed_on_each_thread_count_with_equal_results() {
             "1,2",
             "--steps",
             "40",
+            "--rounds",
+            "4",
         ],
         &dir,
     );
     let (stdout, err) = (String::from_utf8_lossy(&o.stdout).to_string(), stderr(&o));
     assert!(o.status.success(), "{err}");
-    // The header names the spheres; each rate line's time per step is spheres / rate.
+    // The header names the spheres; each rate line's time per step is spheres / rate, and its
+    // spread over the rounds holds it (the rate over all rounds is a mean of the rounds').
     let spheres = number_after(&err, "bodies, ");
     assert!(spheres >= 1.0, "{err}");
     for threads in ["1-thread:", "2-threads:"] {
@@ -60,9 +96,20 @@ fn a_checkpoint_is_timed_on_each_thread_count_with_equal_results() {
             "{line}: {per_step} us per step, {spheres} spheres at {rate} make {expected}"
         );
         assert!(line.contains("over 40 steps"), "{line}");
+        let spread = spread_in(line);
+        assert!(spread.rounds == 4.0, "{line}");
+        assert!(spread.holds(rate, 1e-3), "{line}");
     }
-    let speed_up = number_after(&stdout, "speed-up: ");
+    // The speed-up, and each round's own ratio (the two counts one after the other in it).
+    let line = stdout
+        .lines()
+        .find(|l| l.contains("/speed-up: "))
+        .unwrap_or_else(|| panic!("a speed-up line in {stdout}"));
+    let speed_up = number_after(line, "speed-up: ");
     assert!(speed_up > 0.0, "{stdout}");
+    let spread = spread_in(line);
+    assert!(spread.rounds == 4.0, "{line}");
+    assert!(spread.holds(speed_up, 0.01), "{line}");
     assert!(
         stdout.contains("results on every thread count: bitwise equal"),
         "{stdout}"
@@ -126,6 +173,14 @@ fn a_scenario_file_is_run_on_before_timing_and_bad_options_are_named() {
     let o = dustsim(&["bench", "--scenario", s(&file), "--threads", "0"], &dir);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--threads 0"), "{}", stderr(&o));
+
+    let o = dustsim(&["bench", "--scenario", s(&file), "--rounds", "0"], &dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("'0' for '--rounds <ROUNDS>': `0` is not a number of rounds"),
+        "{}",
+        stderr(&o)
+    );
 
     // `--isa` picks the contact loops' instruction set, said in the header; a name that is
     // none is refused with the names.

@@ -47,6 +47,12 @@ pub struct BenchArgs {
     /// With --scenario or --from-checkpoint: steps timed on each thread count.
     #[arg(long, default_value_t = 2000)]
     steps: u64,
+    /// Rounds the timed steps are split into (with --scenario, --from-checkpoint and the cases
+    /// of the real tests): each round runs every thread count in turn, and the report gives
+    /// the spread over the rounds of each rate and of the speed-up (more rounds: a steadier
+    /// median on a busy machine).
+    #[arg(long, default_value_t = scenario::ROUNDS, value_parser = parse_rounds)]
+    rounds: u64,
     /// The instruction set of the contact loops: `baseline` (SSE2), `avx2` or `avx512`
     /// (default: the widest this CPU has). The results are bitwise the same with each; this
     /// measures one against another.
@@ -55,6 +61,16 @@ pub struct BenchArgs {
 }
 
 /// An instruction set by its name.
+/// A number of rounds for `--rounds`: a whole number, at least one.
+fn parse_rounds(text: &str) -> Result<u64, String> {
+    match text.parse::<u64>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!(
+            "`{text}` is not a number of rounds: give a whole number of at least 1 (each round times every thread count once)"
+        )),
+    }
+}
+
 fn parse_isa(name: &str) -> Result<InstructionSet, String> {
     InstructionSet::from_name(name).ok_or_else(|| {
         let names: Vec<&str> = InstructionSet::ALL.iter().map(|i| i.name()).collect();
@@ -454,6 +470,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode, crate::run::Failure> {
             source,
             after: args.after.clone(),
             steps: args.steps,
+            rounds: args.rounds,
             threads,
         }
         .run()?;
@@ -515,6 +532,7 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
                 },
                 after: Some(format!("{} s", case.settle_time())),
                 steps,
+                rounds: args.rounds,
                 threads: counts,
             }
             .run()

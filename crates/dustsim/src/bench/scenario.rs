@@ -47,12 +47,16 @@ pub struct ScenarioBench {
     pub after: Option<String>,
     /// Timed steps per thread count.
     pub steps: u64,
+    /// Rounds the timed steps are split into (at least one): each round runs every thread
+    /// count in turn.
+    pub rounds: u64,
     /// Thread counts, timed in turn.
     pub threads: Vec<usize>,
 }
 
-/// Rounds of the alternating measurement: each thread count runs a tenth of the steps per round.
-const ROUNDS: u64 = 10;
+/// Rounds of the alternating measurement by default: each thread count runs a tenth of the
+/// steps per round.
+pub const ROUNDS: u64 = 10;
 
 /// Steps run on each thread count before timing (caches, neighbour lists, thread start).
 const WARM_UP_STEPS: u64 = 20;
@@ -178,30 +182,41 @@ impl LawVisitor for Timer {
             copies[0].time(),
             copies[0].time_step()
         );
-        let per_round = bench.steps.div_ceil(ROUNDS);
+        let rounds = bench.rounds.max(1);
+        let per_round = bench.steps.div_ceil(rounds);
         let counts_before = (
             copies[0].neighbour_rebuilds(),
             copies[0].mesh_proximity_checks(),
         );
-        let mut elapsed = vec![0.0; copies.len()];
-        for _ in 0..ROUNDS {
-            for ((copy, pool), time) in copies.iter_mut().zip(&pools).zip(&mut elapsed) {
+        // Seconds of each round, per thread count.
+        let mut round_times = vec![Vec::with_capacity(rounds as usize); copies.len()];
+        for _ in 0..rounds {
+            for ((copy, pool), times) in copies.iter_mut().zip(&pools).zip(&mut round_times) {
                 let start = Instant::now();
                 pool.install(|| stepping(copy, per_round))?;
-                *time += start.elapsed().as_secs_f64();
+                times.push(start.elapsed().as_secs_f64());
             }
         }
-        let steps = per_round * ROUNDS;
-        let rates: Vec<f64> = elapsed
+        let steps = per_round * rounds;
+        let rate_of = |seconds: f64, steps: u64| spheres as f64 * steps as f64 / seconds;
+        let rates: Vec<f64> = round_times
             .iter()
-            .map(|t| spheres as f64 * steps as f64 / t)
+            .map(|times| rate_of(times.iter().sum(), steps))
             .collect();
         let label = bench.source.label();
-        for ((&threads, rate), copy) in bench.threads.iter().zip(&rates).zip(&copies) {
+        for (((&threads, rate), copy), times) in bench
+            .threads
+            .iter()
+            .zip(&rates)
+            .zip(&copies)
+            .zip(&round_times)
+        {
+            let per_round_rates: Vec<f64> = times.iter().map(|&t| rate_of(t, per_round)).collect();
             tell!(
-                "{label}/{threads}-thread{}: {rate:.3e} sphere-steps/s ({:.1} us per step over {steps} steps)",
+                "{label}/{threads}-thread{}: {rate:.3e} sphere-steps/s ({:.1} us per step over {steps} steps; {})",
                 if threads == 1 { "" } else { "s" },
-                1e6 * spheres as f64 / rate
+                1e6 * spheres as f64 / rate,
+                Spread::of(&per_round_rates).describe(rounds, |x| format!("{x:.3e}"))
             );
             say!("#   stages: {}", super::stage_shares(copy));
         }
@@ -211,11 +226,18 @@ impl LawVisitor for Timer {
             copies[0].mesh_proximity_checks() - counts_before.1
         );
         if let Some(base) = bench.threads.iter().position(|&t| t == 1) {
-            for (&threads, rate) in bench.threads.iter().zip(&rates) {
+            for ((&threads, rate), times) in bench.threads.iter().zip(&rates).zip(&round_times) {
                 if threads != 1 {
+                    // Each round's own ratio: the two counts ran one after the other in it.
+                    let ratios: Vec<f64> = round_times[base]
+                        .iter()
+                        .zip(times)
+                        .map(|(one, many)| one / many)
+                        .collect();
                     tell!(
-                        "{label}/speed-up: {:.2} on {threads} threads (over 1 thread)",
-                        rate / rates[base]
+                        "{label}/speed-up: {:.2} on {threads} threads (over 1 thread; in each round: {})",
+                        rate / rates[base],
+                        Spread::of(&ratios).describe(rounds, |x| format!("{x:.2}"))
                     );
                 }
             }
@@ -242,6 +264,43 @@ impl LawVisitor for Timer {
             );
         }
         Ok(rates)
+    }
+}
+
+/// The median and the range of a set of per-round figures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Spread {
+    median: f64,
+    min: f64,
+    max: f64,
+}
+
+impl Spread {
+    /// The spread of `values` (at least one).
+    fn of(values: &[f64]) -> Self {
+        let mut sorted = values.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let n = sorted.len();
+        let median = if n % 2 == 1 {
+            sorted[n / 2]
+        } else {
+            0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+        };
+        Self {
+            median,
+            min: sorted[0],
+            max: sorted[n - 1],
+        }
+    }
+
+    /// "median M, R rounds from A to B" of `rounds` rounds, each figure written by `show`.
+    fn describe(&self, rounds: u64, show: fn(f64) -> String) -> String {
+        format!(
+            "median {}, {rounds} rounds from {} to {}",
+            show(self.median),
+            show(self.min),
+            show(self.max)
+        )
     }
 }
 
