@@ -13,10 +13,14 @@
 use super::cell_grid::CellGrid;
 use crate::body::NO_CLUMP;
 use crate::math::DVec3;
+use crate::pipeline::step::PARTICLE_CHUNK;
 use crate::team::{Parts, Team};
 
-/// Particles per work chunk of the pair search.
-const CHUNK: usize = 512;
+/// Particles per work chunk of the pair search: the chunks of the contact stages
+/// ([`PARTICLE_CHUNK`]), so that the team gives each thread the particles it holds in the
+/// other stages (and the two threads the same share: chunks of 512 split the 1 668 spheres of
+/// the pellet test 1 024 to 644).
+const CHUNK: usize = PARTICLE_CHUNK;
 
 /// The Verlet list: candidate pairs (i < j) sorted by (i, j).
 #[derive(Debug, Clone, Default)]
