@@ -10,6 +10,8 @@ pub mod history;
 pub mod impacts;
 
 use crate::math::DVec3;
+use crate::pipeline::step::PARTICLE_CHUNK;
+use crate::team::{Parts, Team};
 
 /// What one pair contact contributed to its particle j in the last force evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -77,39 +79,75 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
     }
 
     /// Completes a rebuild for `n_particles`: carries the history and the touching flag of
-    /// every pair present before and after over (both lists are sorted, so one merge walk), and
-    /// rebuilds the gather index.
-    pub fn finish_rebuild(&mut self, n_particles: usize) {
-        self.history.clear();
-        self.history.reserve(self.pairs.len());
-        self.touching.clear();
-        self.touching.reserve(self.pairs.len());
-        let mut k = 0;
-        for pair in &self.pairs {
-            while k < self.old_pairs.len() && self.old_pairs[k] < *pair {
-                k += 1;
-            }
-            let (history, touching) = if k < self.old_pairs.len() && self.old_pairs[k] == *pair {
-                (self.old_history[k], self.old_touching[k])
-            } else {
-                (H::default(), false)
-            };
-            self.history.push(history);
-            self.touching.push(touching);
-        }
-        self.output.clear();
-        self.output.resize(self.pairs.len(), PairOutput::default());
-
-        self.i_start.clear();
+    /// every pair present before and after over (both lists are sorted, so one merge walk per
+    /// chunk of particles i, the chunks tasks of the step's [`Team`]), and rebuilds the pair
+    /// offsets of every particle as i (in the same tasks) and as j.
+    #[allow(unsafe_code)] // each task takes its own chunk's pairs and offsets (see `Parts`)
+    pub fn finish_rebuild(&mut self, n_particles: usize)
+    where
+        H: Send + Sync,
+    {
+        let len = self.pairs.len();
+        // Every entry of these is written by the tasks below: resizing only adds or drops the
+        // tail, so no pass clears them first.
+        self.history.resize(len, H::default());
+        self.touching.resize(len, false);
+        self.output.resize(len, PairOutput::default());
         self.i_start.resize(n_particles + 1, 0);
+        self.i_start[0] = 0;
+        let (pairs, old_pairs) = (&self.pairs, &self.old_pairs);
+        let (old_history, old_touching) = (&self.old_history, &self.old_touching);
+        let history = Parts::new(&mut self.history);
+        let touching = Parts::new(&mut self.touching);
+        let output = Parts::new(&mut self.output);
+        let i_end = Parts::new(&mut self.i_start[1..]);
+        // The chunks of the contact stages, so that a thread merges the pairs it found and the
+        // histories its pair stage wrote.
+        Team::current().run(n_particles.div_ceil(PARTICLE_CHUNK), &|c| {
+            let (lo, hi) = (
+                c * PARTICLE_CHUNK,
+                ((c + 1) * PARTICLE_CHUNK).min(n_particles),
+            );
+            let first = pairs.partition_point(|p| (p[0] as usize) < lo);
+            let last = pairs.partition_point(|p| (p[0] as usize) < hi);
+            // SAFETY: task c takes the pairs of its particles lo..hi (first..last: the pairs
+            // are sorted by i) and their offsets, no other task's.
+            let (history, touching, output, ends) = unsafe {
+                (
+                    history.part(first..last),
+                    touching.part(first..last),
+                    output.part(first..last),
+                    i_end.part(lo..hi),
+                )
+            };
+            output.fill(PairOutput::default());
+            let mut k = old_pairs.partition_point(|p| (p[0] as usize) < lo);
+            for ((pair, h), t) in pairs[first..last].iter().zip(history).zip(touching) {
+                while k < old_pairs.len() && old_pairs[k] < *pair {
+                    k += 1;
+                }
+                (*h, *t) = if k < old_pairs.len() && old_pairs[k] == *pair {
+                    (old_history[k], old_touching[k])
+                } else {
+                    (H::default(), false)
+                };
+            }
+            // Each particle's pairs as i end where the next particle's begin.
+            let mut at = first;
+            for (p, end) in (lo..hi).zip(ends) {
+                while at < last && pairs[at][0] as usize == p {
+                    at += 1;
+                }
+                *end = at as u32;
+            }
+        });
+
         self.j_start.clear();
         self.j_start.resize(n_particles + 1, 0);
-        for &[i, j] in &self.pairs {
-            self.i_start[i as usize + 1] += 1;
+        for &[_, j] in &self.pairs {
             self.j_start[j as usize + 1] += 1;
         }
         for p in 0..n_particles {
-            self.i_start[p + 1] += self.i_start[p];
             self.j_start[p + 1] += self.j_start[p];
         }
         // Fill j_pairs in ascending pair order, so that each particle's list is sorted.
@@ -221,5 +259,59 @@ mod tests {
         // A pair that does not touch is not read (its output is zero in the engine).
         c.touching[1] = false;
         assert_eq!(c.gather_j(2).0, DVec3::X);
+    }
+
+    /// Over many chunks of particles (the merge runs per chunk): every pair present before and
+    /// after keeps its history and flag, a new pair starts at rest, every output starts at
+    /// zero, and each particle's pairs as i are its own.
+    #[test]
+    fn a_rebuild_over_many_chunks_carries_every_history_over() {
+        let n = 3 * PARTICLE_CHUNK + 17;
+        let pairs_with = |step: usize| -> Vec<[u32; 2]> {
+            (0..n)
+                .flat_map(|i| {
+                    (1..4).filter_map(move |d| {
+                        let j = i + d * step;
+                        (j < n).then_some([i as u32, j as u32])
+                    })
+                })
+                .collect()
+        };
+        let mut c: PairContacts<u32> = PairContacts::default();
+        let old = pairs_with(1);
+        c.begin_rebuild().extend(&old);
+        c.finish_rebuild(n);
+        c.history = (0..old.len() as u32).map(|k| k + 1).collect();
+        c.touching = (0..old.len()).map(|k| k % 3 == 0).collect();
+        c.output.fill(PairOutput {
+            force_j: DVec3::X,
+            torque_j: DVec3::Y,
+        });
+        let new = {
+            let mut all = pairs_with(2);
+            all.extend(pairs_with(1).into_iter().step_by(2));
+            all.sort_unstable();
+            all.dedup();
+            all
+        };
+        c.begin_rebuild().extend(&new);
+        c.finish_rebuild(n);
+        assert_eq!(c.pairs, new);
+        for (k, pair) in new.iter().enumerate() {
+            let before = old.binary_search(pair).ok();
+            assert_eq!(c.history[k], before.map_or(0, |b| b as u32 + 1), "{pair:?}");
+            assert_eq!(
+                c.touching[k],
+                before.is_some_and(|b| b % 3 == 0),
+                "{pair:?}"
+            );
+            assert_eq!(c.output[k], PairOutput::default());
+        }
+        for p in 0..n {
+            let range = c.i_range(p);
+            assert!(new[range.clone()].iter().all(|pair| pair[0] as usize == p));
+            let count = new.iter().filter(|pair| pair[0] as usize == p).count();
+            assert_eq!(range.len(), count, "particle {p}");
+        }
     }
 }

@@ -134,7 +134,7 @@ pub fn move_walls(walls: &mut [Wall], meshes: &mut [MeshWall], t: f64) {
 /// `refresh_neighbours`: rebuilds the Verlet list when `rebuild` (two bodies may have closed a
 /// gap of a skin, as the drift found, or a rebuild is forced), carrying contact history over.
 /// Returns whether it rebuilt.
-pub fn refresh_neighbours<H: Copy + Default + PartialEq>(
+pub fn refresh_neighbours<H: Copy + Default + PartialEq + Send + Sync>(
     neighbours: &mut VerletList,
     contacts: &mut PairContacts<H>,
     particles: &Particles,
@@ -810,15 +810,25 @@ pub fn mesh_proximity<H: Copy + Default + Send>(
         // SAFETY: task c takes the memory of its own particles only.
         let chunk = unsafe { memory.part(lo * MESH_SLOTS..hi * MESH_SLOTS) };
         for (p, slots) in (lo..hi).zip(chunk.chunks_exact_mut(MESH_SLOTS)) {
-            let kept = |s: &MeshSlot<H>| s.mesh != u32::MAX && list.near_mesh(p, s.mesh);
+            // Only the slots up to the last remembered contact are looked at, and only those
+            // of moved or forgotten contacts written (the remembered ones lead, as
+            // `mesh_contacts` keeps them: a particle that remembers none costs reads only;
+            // clearing all six slots of every particle wrote 560 kB per check at 1 668
+            // spheres).
+            let extent = slots
+                .iter()
+                .rposition(|slot| slot.mesh != u32::MAX)
+                .map_or(0, |k| k + 1);
             let mut used = 0;
-            for k in 0..slots.len() {
-                if kept(&slots[k]) {
-                    slots[used] = slots[k];
+            for k in 0..extent {
+                if slots[k].mesh != u32::MAX && list.near_mesh(p, slots[k].mesh) {
+                    if used != k {
+                        slots[used] = slots[k];
+                    }
                     used += 1;
                 }
             }
-            slots[used..].fill(MeshSlot::default());
+            slots[used..extent].fill(MeshSlot::default());
         }
     });
 }
@@ -909,5 +919,72 @@ pub fn non_finite_error(
         time,
         step,
         likely_cause,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::SphereSpec;
+    use crate::wall::Motion;
+    use crate::wall::mesh::{TriangleGrid, TriangleMesh};
+    use std::sync::Arc;
+
+    /// A square of two triangles 0.1 m wide in the plane z = 0, centred at (x, 0, 0).
+    fn square_at(x: f64) -> MeshWall {
+        let vertices = [(-0.05, -0.05), (0.05, -0.05), (0.05, 0.05), (-0.05, 0.05)]
+            .map(|(a, b)| DVec3::new(x + a, b, 0.0))
+            .to_vec();
+        let (mesh, _) = TriangleMesh::new(vertices, vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+        let mut wall = MeshWall::new(Arc::new(mesh), Default::default(), Motion::Fixed);
+        wall.grid = Some(TriangleGrid::new(&wall.mesh, 0.01, 0.01));
+        wall
+    }
+
+    fn slot(mesh: u32, history: u8) -> MeshSlot<u8> {
+        MeshSlot {
+            mesh,
+            normal: DVec3::Z,
+            history,
+        }
+    }
+
+    /// A proximity check keeps a particle's contacts with the meshes it is near, in their
+    /// order and moved to the front, and forgets the others; a particle near no mesh forgets
+    /// all (whatever the slots' layout).
+    #[test]
+    fn a_proximity_check_keeps_the_contacts_with_near_meshes_at_the_front() {
+        let meshes = [square_at(0.0), square_at(1.0)];
+        let mut particles = Particles::default();
+        let material = crate::material::MaterialId(0);
+        for x in [
+            DVec3::new(0.0, 0.0, 0.0015),
+            DVec3::new(1.0, 0.0, 0.0015),
+            DVec3::new(0.5, 0.0, 0.0015),
+        ] {
+            let sphere = SphereSpec::at_rest(1e-3, material, x);
+            particles.add_member(sphere, NO_CLUMP, 1e-6, DVec3::ZERO);
+        }
+        let free = MeshSlot::<u8>::default();
+        let mut memory = vec![free; 3 * MESH_SLOTS];
+        // Near mesh 0 only: remembers mesh 1, a gap, then two contacts with mesh 0.
+        memory[1] = slot(1, 1);
+        memory[3] = slot(0, 2);
+        memory[4] = slot(0, 3);
+        // Near mesh 1 only: remembers it, and mesh 0 before it.
+        memory[MESH_SLOTS] = slot(0, 4);
+        memory[MESH_SLOTS + 1] = slot(1, 5);
+        // Near no mesh.
+        memory[2 * MESH_SLOTS] = slot(0, 6);
+        let mut list = TriangleList::default();
+        mesh_proximity(&meshes, &particles, 0.002, &mut list, &mut memory);
+        let expected = |kept: &[MeshSlot<u8>]| {
+            let mut all = vec![free; MESH_SLOTS];
+            all[..kept.len()].copy_from_slice(kept);
+            all
+        };
+        assert_eq!(memory[..MESH_SLOTS], expected(&[slot(0, 2), slot(0, 3)]));
+        assert_eq!(memory[MESH_SLOTS..2 * MESH_SLOTS], expected(&[slot(1, 5)]));
+        assert_eq!(memory[2 * MESH_SLOTS..], expected(&[]));
     }
 }
