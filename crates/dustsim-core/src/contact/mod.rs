@@ -57,6 +57,8 @@ pub struct PairContacts<H> {
     old_pairs: Vec<[u32; 2]>,
     old_history: Vec<H>,
     old_touching: Vec<bool>,
+    /// Where each chunk's pairs start in a rebuild's merge (kept between rebuilds).
+    merge_bounds: Vec<usize>,
 }
 
 impl<H: Copy + Default + PartialEq> PairContacts<H> {
@@ -102,16 +104,25 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
         let output = Parts::new(&mut self.output);
         let i_end = Parts::new(&mut self.i_start[1..]);
         // The chunks of the contact stages, so that a thread merges the pairs it found and the
-        // histories its pair stage wrote.
-        Team::current().run(n_particles.div_ceil(PARTICLE_CHUNK), &|c| {
+        // histories its pair stage wrote. Chunk c's pairs are bounds[c]..bounds[c + 1] (the
+        // pairs are sorted by i; the running maximum keeps the ranges apart whatever the order).
+        let chunks = n_particles.div_ceil(PARTICLE_CHUNK);
+        let bounds = &mut self.merge_bounds;
+        bounds.clear();
+        for c in 0..=chunks {
+            let lo = (c * PARTICLE_CHUNK).min(n_particles);
+            let at = pairs.partition_point(|p| (p[0] as usize) < lo);
+            bounds.push(at.max(bounds.last().copied().unwrap_or(0)));
+        }
+        let bounds = &*bounds;
+        Team::current().run(chunks, &|c| {
             let (lo, hi) = (
                 c * PARTICLE_CHUNK,
                 ((c + 1) * PARTICLE_CHUNK).min(n_particles),
             );
-            let first = pairs.partition_point(|p| (p[0] as usize) < lo);
-            let last = pairs.partition_point(|p| (p[0] as usize) < hi);
-            // SAFETY: task c takes the pairs of its particles lo..hi (first..last: the pairs
-            // are sorted by i) and their offsets, no other task's.
+            let (first, last) = (bounds[c], bounds[c + 1]);
+            // SAFETY: task c takes the pairs first..last and the offsets of its particles
+            // lo..hi, no other task's (the bounds never decrease).
             let (history, touching, output, ends) = unsafe {
                 (
                     history.part(first..last),
