@@ -20,7 +20,7 @@ fn number_after(text: &str, key: &str) -> f64 {
         .unwrap_or_else(|e| panic!("a number after {key:?} in {text}: {e}"))
 }
 
-/// The spread over the rounds a bench line reports: "median M, R rounds from A to B".
+/// The spread over the rounds a bench line reports: "median M, R rounds from A to B" (R > 1).
 struct Spread {
     median: f64,
     rounds: f64,

@@ -296,8 +296,9 @@ impl Spread {
     /// "median M, R rounds from A to B" of `rounds` rounds, each figure written by `show`.
     fn describe(&self, rounds: u64, show: fn(f64) -> String) -> String {
         format!(
-            "median {}, {rounds} rounds from {} to {}",
+            "median {}, {rounds} round{} from {} to {}",
             show(self.median),
+            if rounds == 1 { "" } else { "s" },
             show(self.min),
             show(self.max)
         )
