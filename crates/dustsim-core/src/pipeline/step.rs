@@ -161,8 +161,8 @@ pub fn refresh_neighbours<H: Copy + Default + PartialEq + Send + Sync>(
 const PAIR_GRAIN: usize = PARTICLE_CHUNK;
 
 /// Particles per task of the mesh proximity check's memory compaction: the chunks of the
-/// per-particle stage, which wrote that memory (tasks of 1 024 particles had one thread read
-/// what the other had written, and split the pellet test's 1 668 spheres 1 024 to 644).
+/// per-particle stage, which writes that memory, so that each thread compacts the particles it
+/// holds there (tasks of 1 024 particles split the pellet test's 1 668 spheres 1 024 to 644).
 const PROXIMITY_GRAIN: usize = PARTICLE_CHUNK;
 
 /// `pair_contacts`: contact geometry and force of every candidate pair, in parallel over
