@@ -58,10 +58,10 @@ fn format_error(path: &Path, reason: impl Into<String>) -> VtkError {
 /// member spheres of clumps) at its centre, with the point data `velocity` (m/s),
 /// `angular_velocity` (rad/s), `radius` (m), `particle_id`, `material`, `clump_id` (the index
 /// of the sphere's clump now, -1 for a free sphere: the world's spatial sort renumbers the
-/// clumps, so across files a clump is named by its members' `particle_id`), `orientation` (the clump's orientation as a
-/// unit quaternion w, x, y, z; the identity for a free sphere), `axis` (the clump's first
-/// principal axis, that of the smallest moment: the long axis of a pellet; zero for a free
-/// sphere) and `speed` (m/s).
+/// clumps, so across files a clump is named by its members' `particle_id`), `orientation`
+/// (the clump's orientation as a unit quaternion w, x, y, z; the identity for a free sphere),
+/// `axis` (the clump's first principal axis, that of the smallest moment: the long axis of a
+/// pellet; zero for a free sphere) and `speed` (m/s).
 ///
 /// A clump index or material index too large for VTK's signed integers, or a clump index
 /// that `clumps` does not hold, is a [`VtkError::Format`] and no file is written.

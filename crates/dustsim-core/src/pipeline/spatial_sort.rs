@@ -92,19 +92,19 @@ impl WorldState {
         swap_history: impl Fn(&mut [f64]),
     ) -> Result<(), DemError> {
         let n = self.particles.len();
-        let mut new_index = vec![u32::MAX; n];
-        for (new, &old) in order.iter().enumerate() {
-            if old >= n || new_index[old] != u32::MAX {
-                return Err(invalid("renumber.order", old as f64, "each particle once"));
-            }
-            new_index[old] = new as u32;
-        }
         if order.len() != n {
             return Err(invalid(
                 "renumber.order length",
                 order.len() as f64,
                 "the particle count",
             ));
+        }
+        let mut new_index = vec![u32::MAX; n];
+        for (new, &old) in order.iter().enumerate() {
+            if old >= n || new_index[old] != u32::MAX {
+                return Err(invalid("renumber.order", old as f64, "each particle once"));
+            }
+            new_index[old] = new as u32;
         }
         self.particles.permute(order);
         self.clumps.rebuild_members(&self.particles.clump);

@@ -344,8 +344,9 @@ impl<L: ForceLaw> World<L> {
     /// (`None`: never; by default [`SORT_EVERY`]). A sort changes no particle's state, and a
     /// run's results by round-off only (each particle's contact sums are added in another
     /// order); it keeps neighbours close in memory (about 4-5 % faster at the pellet test's
-    /// t = 5 s state, on one thread and on two alike: docs/performance.md). Sorts fall at the start of each step whose step count is a
-    /// multiple of `every`, in worlds of more than [`PARTICLE_CHUNK`] particles.
+    /// t = 5 s state, on one thread and on two alike: docs/performance.md). Sorts fall at the
+    /// start of each step whose step count is a multiple of `every`, in worlds of more than
+    /// [`PARTICLE_CHUNK`] particles.
     pub fn sort_particles_every(&mut self, every: Option<NonZeroU64>) {
         self.sort_every = every;
     }
