@@ -67,11 +67,33 @@ pub struct Team {
     busy: Mutex<()>,
 }
 
+/// The job last published: its number and what its tasks call.
+struct Published {
+    /// The number of the job last published (0: none yet).
+    number: AtomicU32,
+    /// The job's task function, as [`call::<F>`], and its closure's address.
+    call: AtomicUsize,
+    data: AtomicUsize,
+}
+
 /// Bits of a block word for its next task and for its end, each.
 const TASK_BITS: u32 = 20;
 
 /// The most tasks of one job (more are run as several jobs).
 const MAX_TASKS: usize = (1 << TASK_BITS) - 1;
+
+/// A value on cache lines of its own (128 bytes: two 64-byte lines, as the processors that
+/// fetch lines in pairs do), so that what one thread writes does not take a line that another
+/// thread's value is on away from that thread's core.
+#[repr(align(128))]
+struct Line<T>(T);
+
+impl<T> std::ops::Deref for Line<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        &self.0
+    }
+}
 
 /// What the team's threads share: the current job and its progress.
 ///
@@ -79,18 +101,21 @@ const MAX_TASKS: usize = (1 << TASK_BITS) - 1;
 /// takes the tasks of its own block first, in order, then those left in the others: a task
 /// number goes to the same thread from job to job (as long as none falls behind), so the
 /// particles of a chunk stay in that core's cache from stage to stage.
+///
+/// What moves between the cores in a job is kept to a few cache lines: the job (written once
+/// by its caller, read once by each helper), each block on its own lines (claimed by its own
+/// thread, so its line stays on that core until another thread takes what is left), and the
+/// count of pending tasks, which each thread lowers once, by the tasks it ran, when it finds
+/// none left.
 struct Shared {
-    /// The number of the job last published (0: none yet).
-    job: AtomicU32,
+    /// The job last published.
+    job: Line<Published>,
     /// Per block: the job's number (its bits in [`JOB_MASK`]), the block's next unclaimed
     /// task and its end, packed as [`Block`]: a task is claimed by advancing the word, which
     /// fails once a newer job has replaced the job.
-    blocks: Box<[AtomicU64]>,
-    /// The job's task function, as [`call::<F>`], and its closure's address.
-    call: AtomicUsize,
-    data: AtomicUsize,
+    blocks: Box<[Line<AtomicU64>]>,
     /// Tasks of the job not finished yet.
-    pending: AtomicUsize,
+    pending: Line<AtomicUsize>,
     /// The payload of the first task of the job that panicked.
     panic: Mutex<Option<Box<dyn Any + Send>>>,
     panicked: AtomicBool,
@@ -147,11 +172,13 @@ impl Team {
     fn new(threads: usize) -> Self {
         let threads = threads.clamp(1, MAX_THREADS);
         let shared: &'static Shared = Box::leak(Box::new(Shared {
-            job: AtomicU32::new(0),
-            blocks: (0..threads).map(|_| AtomicU64::new(0)).collect(),
-            call: AtomicUsize::new(0),
-            data: AtomicUsize::new(0),
-            pending: AtomicUsize::new(0),
+            job: Line(Published {
+                number: AtomicU32::new(0),
+                call: AtomicUsize::new(0),
+                data: AtomicUsize::new(0),
+            }),
+            blocks: (0..threads).map(|_| Line(AtomicU64::new(0))).collect(),
+            pending: Line(AtomicUsize::new(0)),
             panic: Mutex::new(None),
             panicked: AtomicBool::new(false),
             sleepers: AtomicUsize::new(0),
@@ -228,10 +255,11 @@ impl Team {
     /// waits for the rest. Called with `busy` held.
     fn job<F: Fn(usize) + Sync>(&self, tasks: usize, f: &F) {
         let s = self.shared;
-        let job = s.job.load(Ordering::Relaxed).wrapping_add(1).max(1);
-        s.call
+        let job = s.job.number.load(Ordering::Relaxed).wrapping_add(1).max(1);
+        s.job
+            .call
             .store(call::<F> as *const () as usize, Ordering::Relaxed);
-        s.data.store(f as *const F as usize, Ordering::Relaxed);
+        s.job.data.store(f as *const F as usize, Ordering::Relaxed);
         s.pending.store(tasks, Ordering::Relaxed);
         let n = s.blocks.len();
         for (b, word) in s.blocks.iter().enumerate() {
@@ -243,7 +271,7 @@ impl Team {
             // (Release: a claim of the block sees the function, closure and count above.)
             word.store(block.pack(), Ordering::Release);
         }
-        s.job.store(job, Ordering::SeqCst);
+        s.job.number.store(job, Ordering::SeqCst);
         if s.sleepers.load(Ordering::SeqCst) > 0 {
             let _guard = s.lock.lock().unwrap_or_else(|e| e.into_inner());
             s.wake.notify_all();
@@ -276,9 +304,13 @@ fn pause(polls: &mut u32) {
 }
 
 /// Thread `me` claims and runs tasks of job `job`, from its own block and then from the
-/// others in turn, until none is left (or a newer job replaced it).
+/// others in turn, until none is left (or a newer job replaced it), and then counts the tasks
+/// it ran as done.
 fn take_tasks(s: &Shared, job: u32, me: usize) {
     let n = s.blocks.len();
+    // The job's function, read at the first task claimed (and the same for all of them).
+    let mut task: Option<(usize, usize)> = None;
+    let mut done = 0;
     for b in (me..n).chain(0..me) {
         let word = &s.blocks[b];
         loop {
@@ -297,19 +329,27 @@ fn take_tasks(s: &Shared, job: u32, me: usize) {
             {
                 continue;
             }
-            // Task `block.next` of `job` is ours. The job cannot end before this task does, so
-            // its caller has not replaced the function and closure, written before the block.
-            run_task(s, block.next);
+            // Task `block.next` of `job` is ours. The job cannot end before this task is
+            // counted done, so its caller has not replaced the function and closure, written
+            // before the block.
+            let (f, data) = *task.get_or_insert_with(|| {
+                (
+                    s.job.call.load(Ordering::Relaxed),
+                    s.job.data.load(Ordering::Relaxed),
+                )
+            });
+            run_task(s, f, data, block.next);
+            done += 1;
         }
+    }
+    if done > 0 {
+        s.pending.fetch_sub(done, Ordering::Release);
     }
 }
 
-/// Runs task `k` of the current job, keeping a panic for the job's caller, and counts it done.
-fn run_task(s: &Shared, k: usize) {
-    let (f, data) = (
-        s.call.load(Ordering::Relaxed),
-        s.data.load(Ordering::Relaxed),
-    );
+/// Runs task `k` of the job whose function is `f` (as [`call::<F>`]) with the closure at
+/// `data`, keeping a panic for the job's caller.
+fn run_task(s: &Shared, f: usize, data: usize, k: usize) {
     // SAFETY: `f` is `call::<F>` for the job's closure type F, stored as an address.
     let f: unsafe fn(usize, usize) = unsafe { std::mem::transmute(f) };
     // SAFETY: the closure at `data` lives until every task of the job has finished.
@@ -321,7 +361,6 @@ fn run_task(s: &Shared, k: usize) {
         }
         s.panicked.store(true, Ordering::Release);
     }
-    s.pending.fetch_sub(1, Ordering::Release);
 }
 
 /// The life of helper `me`: wait for a job newer than the last one seen, take tasks of it,
@@ -341,7 +380,7 @@ fn wait_for_job(s: &Shared, seen: u32) -> u32 {
     let since = Instant::now();
     let mut polls = 0u32;
     loop {
-        let job = s.job.load(Ordering::Acquire);
+        let job = s.job.number.load(Ordering::Acquire);
         if job != seen {
             return job;
         }
@@ -349,12 +388,12 @@ fn wait_for_job(s: &Shared, seen: u32) -> u32 {
         if polls.is_multiple_of(64) && since.elapsed() > STAY_AWAKE {
             s.sleepers.fetch_add(1, Ordering::SeqCst);
             let mut guard = s.lock.lock().unwrap_or_else(|e| e.into_inner());
-            while s.job.load(Ordering::SeqCst) == seen {
+            while s.job.number.load(Ordering::SeqCst) == seen {
                 guard = s.wake.wait(guard).unwrap_or_else(|e| e.into_inner());
             }
             drop(guard);
             s.sleepers.fetch_sub(1, Ordering::SeqCst);
-            return s.job.load(Ordering::Acquire);
+            return s.job.number.load(Ordering::Acquire);
         }
     }
 }
