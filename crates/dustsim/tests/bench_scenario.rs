@@ -114,6 +114,27 @@ fn a_checkpoint_is_timed_on_each_thread_count_with_equal_results() {
         stdout.contains("results on every thread count: bitwise equal"),
         "{stdout}"
     );
+    // Before each round, the cores' distance: a round trip per round, in nanoseconds (on a
+    // machine of more than one core).
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let trip = err
+        .lines()
+        .find(|l| l.contains("round trip between two threads"));
+    if cores > 1 {
+        let trip = trip.unwrap_or_else(|| panic!("a round trip line in {err}"));
+        let spread = spread_in(trip);
+        assert!(spread.rounds == 4.0, "{trip}");
+        assert!(
+            spread.min > 0.0 && spread.holds(spread.median, 0.0),
+            "{trip}"
+        );
+        assert!(
+            trip.contains(" ns to ") && trip.ends_with("are\")"),
+            "{trip}"
+        );
+    } else {
+        assert!(trip.is_none(), "{err}");
+    }
     // Every stage's share, each stage named.
     let stages = err
         .lines()

@@ -1,6 +1,7 @@
 //! `dustsim bench`: throughput of the engine's benchmark cases, or of any scenario
 //! (`--scenario`), in particle-steps per second.
 
+mod cores;
 mod scenario;
 mod tester_cases;
 
@@ -518,6 +519,14 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
         args.cases.clone()
     };
     say!("# {}", build_kind());
+    if threads > 1
+        && let Some(trip) = cores::round_trip()
+    {
+        say!(
+            "# a cache line's round trip between two threads: {:.0} ns (two-thread rates fall when it is long: docs/performance.md, \"How far apart the cores are\")",
+            1e9 * trip.as_secs_f64()
+        );
+    }
     for case in cases {
         if let Some(text) = case.tester_scenario() {
             let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);

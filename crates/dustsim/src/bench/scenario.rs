@@ -190,7 +190,14 @@ impl LawVisitor for Timer {
         );
         // Seconds of each round, per thread count.
         let mut round_times = vec![Vec::with_capacity(rounds as usize); copies.len()];
+        // Before each round, when more than one thread count is timed: how far apart the
+        // cores are (`cores::round_trip`), seconds.
+        let several = bench.threads.iter().any(|&t| t > 1);
+        let mut trips = Vec::with_capacity(rounds as usize);
         for _ in 0..rounds {
+            if several && let Some(trip) = super::cores::round_trip() {
+                trips.push(trip.as_secs_f64());
+            }
             for ((copy, pool), times) in copies.iter_mut().zip(&pools).zip(&mut round_times) {
                 let start = Instant::now();
                 pool.install(|| stepping(copy, per_round))?;
@@ -241,6 +248,12 @@ impl LawVisitor for Timer {
                     );
                 }
             }
+        }
+        if !trips.is_empty() {
+            say!(
+                "#   a cache line's round trip between two threads, before each round: {} (two-thread rates fall when it is long: docs/performance.md, \"How far apart the cores are\")",
+                Spread::of(&trips).describe(trips.len() as u64, |x| format!("{:.0} ns", 1e9 * x))
+            );
         }
         let same = copies
             .windows(2)
