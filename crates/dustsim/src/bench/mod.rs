@@ -18,6 +18,8 @@ use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_testers::scene::{settled_bed, settled_pellet_bed};
 
+use scenario::Spread;
+
 /// The law of the benchmark beds.
 type BenchLaw = ContactLaw<Hertz, Mindlin, RelativeConstantTorque>;
 
@@ -48,10 +50,10 @@ pub struct BenchArgs {
     /// With --scenario or --from-checkpoint: steps timed on each thread count.
     #[arg(long, default_value_t = 2000)]
     steps: u64,
-    /// Rounds the timed steps are split into (with --scenario, --from-checkpoint and the cases
-    /// of the real tests): each round runs every thread count in turn, and the report gives
-    /// the spread over the rounds of each rate and of the speed-up (more rounds: a steadier
-    /// median on a busy machine).
+    /// Rounds the timed steps are split into: each round runs every thread count (and every
+    /// variant of a case) in turn, after measuring how far apart two threads' cores are, and
+    /// the report gives the spread over the rounds of each rate and of the speed-up (more
+    /// rounds: a steadier median on a busy machine).
     #[arg(long, default_value_t = scenario::ROUNDS, value_parser = parse_rounds)]
     rounds: u64,
     /// The instruction set of the contact loops: `baseline` (SSE2), `avx2` or `avx512`
@@ -250,7 +252,7 @@ fn drum_world(case: Case, walls: DrumWalls, threads: usize) -> Result<World<Benc
 
 /// Measures a drum case: mesh and analytic drum, on 1 thread and on `threads`, timed in
 /// alternating rounds ([`compare`]) so that the machine's load falls on all three alike.
-fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> {
+fn run_drum(case: Case, threads: usize, steps_scale: f64, rounds: u64) -> Result<(), String> {
     let steps = ((case.steps() as f64 * steps_scale).round() as u64).max(1);
     let variants = [
         DrumWalls::MeshWithVanes,
@@ -272,21 +274,16 @@ fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> 
         );
         worlds.push(world);
     }
-    let mut rates = Vec::new();
-    for t in [1, threads].into_iter().filter(|&t| t == 1 || threads > 1) {
-        let measured = compare(&worlds, t, steps)?;
-        for (walls, (rate, shares)) in variants.iter().zip(&measured) {
-            tell!(
-                "{}-{}/{t}-thread{}: {rate:.3e} particle-steps/s",
-                case.name(),
-                walls.label(),
-                if t == 1 { "" } else { "s" }
-            );
-            say!("#   stages: {shares}");
-        }
-        rates.push((t, measured.iter().map(|(r, _)| *r).collect::<Vec<_>>()));
+    let measured = measure(&worlds, &counts(threads), steps, rounds)?;
+    for (w, walls) in variants.iter().enumerate() {
+        measured.tell(
+            w,
+            &format!("{}-{}", case.name(), walls.label()),
+            "particle-steps",
+        );
     }
-    for (t, r) in rates {
+    for (&t, rates) in measured.threads.iter().zip(&measured.rates) {
+        let r: Vec<f64> = rates.iter().map(|(rate, _)| *rate).collect();
         tell!(
             "{}/mesh-slowdown: {:.2} with vanes, {:.2} without, {:.2} finely tessellated (analytic rate / mesh rate on {t} thread{})",
             case.name(),
@@ -296,43 +293,175 @@ fn run_drum(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> 
             if t == 1 { "" } else { "s" }
         );
     }
+    measured.tell_machine();
     Ok(())
 }
 
-/// Rounds of [`compare`]: each world runs a tenth of its steps per round, in turn.
-const ROUNDS: u64 = 10;
+/// One thread, and `threads` when more.
+fn counts(threads: usize) -> Vec<usize> {
+    if threads > 1 {
+        vec![1, threads]
+    } else {
+        vec![1]
+    }
+}
 
-/// Particle-steps per second of each of `worlds` over `steps` steps on `threads` threads, and
-/// the share of each stage: the worlds run in turn, a tenth of the steps at a time, so that a
-/// change of the machine's load during the measurement affects them alike.
-fn compare(
-    worlds: &[World<BenchLaw>],
-    threads: usize,
-    steps: u64,
-) -> Result<Vec<(f64, String)>, String> {
-    pool(threads)?.install(|| {
-        let mut copies: Vec<World<BenchLaw>> = worlds.to_vec();
-        for world in &mut copies {
-            world.run_steps(10).map_err(|e| e.to_string())?;
-            world.reset_stage_timings();
+/// Each of a set of worlds timed on each of a set of thread counts ([`measure`]).
+struct Measured {
+    /// The thread counts, as given.
+    threads: Vec<usize>,
+    /// Per thread count, per world: particle-steps per second and the share of each stage.
+    rates: Vec<Vec<(f64, String)>>,
+    /// Per thread count, per world: the seconds of each round.
+    times: Vec<Vec<Vec<f64>>>,
+    /// The cache line's round trip between two threads before each round, seconds (none
+    /// when one thread is timed, or on one core).
+    trips: Vec<f64>,
+    /// Per world: the particle-steps of one round.
+    work_per_round: Vec<f64>,
+    /// Whether every world ended bitwise the same on every thread count.
+    same: bool,
+}
+
+impl Measured {
+    /// The speed-up of world `w` on the largest thread count over one thread, and the spread
+    /// of each round's own ratio; None without both counts.
+    fn speed_up(&self, w: usize) -> Option<(usize, f64, Spread)> {
+        let one = self.threads.iter().position(|&t| t == 1)?;
+        let (most, &t) = self.threads.iter().enumerate().max_by_key(|(_, t)| **t)?;
+        if t == 1 {
+            return None;
         }
-        let per_round = steps.div_ceil(ROUNDS);
-        let mut elapsed = vec![0.0; copies.len()];
-        for _ in 0..ROUNDS {
-            for (world, time) in copies.iter_mut().zip(&mut elapsed) {
-                let start = Instant::now();
-                world.run_steps(per_round).map_err(|e| e.to_string())?;
-                *time += start.elapsed().as_secs_f64();
-            }
-        }
-        Ok(copies
+        let ratios: Vec<f64> = self.times[one][w]
             .iter()
-            .zip(&elapsed)
-            .map(|(world, time)| {
-                let rate = world.particles().len() as f64 * (per_round * ROUNDS) as f64 / time;
-                (rate, stage_shares(world))
-            })
-            .collect())
+            .zip(&self.times[most][w])
+            .map(|(single, many)| single / many)
+            .collect();
+        Some((
+            t,
+            self.rates[most][w].0 / self.rates[one][w].0,
+            Spread::of(&ratios),
+        ))
+    }
+
+    /// Prints world `w`'s rate on each thread count (as `{label}/{t}-thread(s)`, `unit` per
+    /// second) with its stage shares, and its speed-up.
+    fn tell(&self, w: usize, label: &str, unit: &str) {
+        let rounds = self.times[0][w].len() as u64;
+        for (k, &t) in self.threads.iter().enumerate() {
+            let (rate, shares) = &self.rates[k][w];
+            let work = self.work_per_round[w];
+            let per_round: Vec<f64> = self.times[k][w].iter().map(|&s| work / s).collect();
+            tell!(
+                "{label}/{t}-thread{}: {rate:.3e} {unit}/s ({})",
+                if t == 1 { "" } else { "s" },
+                Spread::of(&per_round).describe(rounds, |x| format!("{x:.3e}"))
+            );
+            say!("#   stages: {shares}");
+        }
+        if let Some((t, ratio, spread)) = self.speed_up(w) {
+            tell!(
+                "{label}/speed-up: {ratio:.2} on {t} threads (over 1 thread; in each round: {})",
+                spread.describe(rounds, |x| format!("{x:.2}"))
+            );
+        }
+    }
+
+    /// Prints the round trips and whether the results were the same on every thread count.
+    fn tell_machine(&self) {
+        scenario::tell_round_trips(&self.trips);
+        if self.threads.len() > 1 {
+            tell!(
+                "results on every thread count: {}",
+                if self.same {
+                    "bitwise equal"
+                } else {
+                    "DIFFERENT (a determinism bug)"
+                }
+            );
+        }
+    }
+}
+
+/// Times each of `worlds` over `steps` steps on each of `threads` thread counts, in `rounds`
+/// rounds: each round runs every world on every thread count, one after the other, after
+/// measuring how far apart the cores are (when a count above one is timed), so that a change
+/// of the machine's load, or of where the host puts the cores, falls on all alike, and each
+/// round's ratio of two counts is paired.
+fn measure(
+    worlds: &[World<BenchLaw>],
+    threads: &[usize],
+    steps: u64,
+    rounds: u64,
+) -> Result<Measured, String> {
+    let rounds = rounds.max(1);
+    let per_round = steps.div_ceil(rounds).max(1);
+    let pools = threads
+        .iter()
+        .map(|&t| pool(t))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut copies = Vec::with_capacity(threads.len());
+    for pool in &pools {
+        let warmed = pool.install(|| {
+            let mut copies: Vec<World<BenchLaw>> = worlds.to_vec();
+            for world in &mut copies {
+                world.run_steps(10).map_err(|e| e.to_string())?;
+                world.reset_stage_timings();
+            }
+            Ok::<_, String>(copies)
+        })?;
+        copies.push(warmed);
+    }
+    let mut times = vec![vec![Vec::with_capacity(rounds as usize); worlds.len()]; threads.len()];
+    let several = threads.iter().any(|&t| t > 1);
+    let mut trips = Vec::with_capacity(rounds as usize);
+    for _ in 0..rounds {
+        if several && let Some(trip) = cores::round_trip() {
+            trips.push(trip.as_secs_f64());
+        }
+        for ((pool, worlds), times) in pools.iter().zip(&mut copies).zip(&mut times) {
+            pool.install(|| {
+                for (world, times) in worlds.iter_mut().zip(times.iter_mut()) {
+                    let start = Instant::now();
+                    world.run_steps(per_round).map_err(|e| e.to_string())?;
+                    times.push(start.elapsed().as_secs_f64());
+                }
+                Ok::<_, String>(())
+            })?;
+        }
+    }
+    let work_per_round: Vec<f64> = worlds
+        .iter()
+        .map(|world| world.particles().len() as f64 * per_round as f64)
+        .collect();
+    let rates = copies
+        .iter()
+        .zip(&times)
+        .map(|(worlds, times)| {
+            worlds
+                .iter()
+                .zip(times)
+                .zip(&work_per_round)
+                .map(|((world, times), work)| {
+                    let seconds: f64 = times.iter().sum();
+                    (work * rounds as f64 / seconds, stage_shares(world))
+                })
+                .collect()
+        })
+        .collect();
+    let same = copies.windows(2).all(|pair| {
+        pair[0]
+            .iter()
+            .zip(&pair[1])
+            .all(|(a, b)| a.particles().positions() == b.particles().positions())
+    });
+    Ok(Measured {
+        threads: threads.to_vec(),
+        rates,
+        times,
+        trips,
+        work_per_round,
+        same,
     })
 }
 
@@ -347,7 +476,7 @@ const PELLET_SETTLE_TIME: f64 = 0.15;
 
 /// Measures the pellet case: 20 000 pellet-4s clumps and, for comparison, 80 000 spheres, each
 /// settled, on 1 thread and on `threads`; prints sphere-steps per second and the ratio.
-fn run_pellets(case: Case, threads: usize, steps_scale: f64) -> Result<(), String> {
+fn run_pellets(case: Case, threads: usize, steps_scale: f64, rounds: u64) -> Result<(), String> {
     let steps = ((case.steps() as f64 * steps_scale).round() as u64).max(1);
     let pellets = pool(threads)?.install(|| {
         settled_pellet_bed(
@@ -383,23 +512,19 @@ fn run_pellets(case: Case, threads: usize, steps_scale: f64) -> Result<(), Strin
         );
     }
     let worlds = [pellets, spheres];
-    for t in [1, threads].into_iter().filter(|&t| t == 1 || threads > 1) {
-        let measured = compare(&worlds, t, steps)?;
-        for (label, (rate, shares)) in labels.iter().zip(&measured) {
-            tell!(
-                "{}-{label}/{t}-thread{}: {rate:.3e} sphere-steps/s",
-                case.name(),
-                if t == 1 { "" } else { "s" }
-            );
-            say!("#   stages: {shares}");
-        }
+    let measured = measure(&worlds, &counts(threads), steps, rounds)?;
+    for (w, label) in labels.iter().enumerate() {
+        measured.tell(w, &format!("{}-{label}", case.name()), "sphere-steps");
+    }
+    for (&t, rates) in measured.threads.iter().zip(&measured.rates) {
         tell!(
             "{}/clump-ratio: {:.2} on {t} thread{} (clump sphere-steps/s over sphere sphere-steps/s)",
             case.name(),
-            measured[0].0 / measured[1].0,
+            rates[0].0 / rates[1].0,
             if t == 1 { "" } else { "s" }
         );
     }
+    measured.tell_machine();
     Ok(())
 }
 
@@ -408,26 +533,6 @@ fn pool(threads: usize) -> Result<rayon::ThreadPool, String> {
         .num_threads(threads)
         .build()
         .map_err(|e| format!("cannot start {threads} threads: {e}"))
-}
-
-/// Particle-steps per second of `steps` steps on `threads` threads, and the share of each stage.
-fn throughput(
-    world: &World<BenchLaw>,
-    threads: usize,
-    steps: u64,
-) -> Result<(f64, String), String> {
-    pool(threads)?.install(|| {
-        let mut world = world.clone();
-        world.run_steps(10).map_err(|e| e.to_string())?;
-        world.reset_stage_timings();
-        let start = Instant::now();
-        world.run_steps(steps).map_err(|e| e.to_string())?;
-        let elapsed = start.elapsed().as_secs_f64();
-        Ok((
-            world.particles().len() as f64 * steps as f64 / elapsed,
-            stage_shares(&world),
-        ))
-    })
 }
 
 /// The share of each stage in the world's stage timings, as text.
@@ -519,14 +624,6 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
         args.cases.clone()
     };
     say!("# {}", build_kind());
-    if threads > 1
-        && let Some(trip) = cores::round_trip()
-    {
-        say!(
-            "# a cache line's round trip between two threads: {:.0} ns (two-thread rates fall when it is long: docs/performance.md, \"How far apart the cores are\")",
-            1e9 * trip.as_secs_f64()
-        );
-    }
     for case in cases {
         if let Some(text) = case.tester_scenario() {
             let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);
@@ -549,11 +646,11 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
             continue;
         }
         if matches!(case, Case::Drum2k | Case::Drum50k) {
-            run_drum(case, threads, args.steps_scale)?;
+            run_drum(case, threads, args.steps_scale, args.rounds)?;
             continue;
         }
         if case == Case::Pellets20k {
-            run_pellets(case, threads, args.steps_scale)?;
+            run_pellets(case, threads, args.steps_scale, args.rounds)?;
             continue;
         }
         let resident_before = scenario::resident_bytes();
@@ -586,22 +683,54 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
             );
         }
         let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);
-        let (single, shares) = throughput(&world, 1, steps)?;
-        tell!("{}/1-thread: {single:.3e} particle-steps/s", case.name());
-        say!("#   stages: {shares}");
-        if threads > 1 {
-            let (multi, shares) = throughput(&world, threads, steps)?;
-            say!("#   stages: {shares}");
-            tell!(
-                "{}/{threads}-threads: {multi:.3e} particle-steps/s",
-                case.name()
-            );
-            tell!(
-                "{}/speed-up: {:.2} on {threads} threads",
-                case.name(),
-                multi / single
-            );
-        }
+        let measured = measure(&[world], &counts(threads), steps, args.rounds)?;
+        measured.tell(0, case.name(), "particle-steps");
+        measured.tell_machine();
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_world_is_timed_on_every_thread_count_in_each_round_with_the_same_results() {
+        let world = settled_bed(BenchLaw::default(), 300, WorldSettings::default(), 0.02, 1)
+            .expect("a small bed settles");
+        let worlds = [world.clone(), world];
+        let (steps, rounds) = (9, 4);
+        let m = measure(&worlds, &[1, 2], steps, rounds).expect("timed");
+        // Steps are rounded up to whole rounds: 3 per round.
+        assert_eq!(m.work_per_round, vec![300.0 * 3.0; 2]);
+        assert_eq!(m.times.len(), 2);
+        for (times, rates) in m.times.iter().zip(&m.rates) {
+            assert_eq!(times.len(), 2);
+            for ((times, (rate, shares)), work) in times.iter().zip(rates).zip(&m.work_per_round) {
+                assert_eq!(times.len(), rounds as usize);
+                assert!(times.iter().all(|&t| t > 0.0), "{times:?}");
+                // The rate over all rounds is the work over the sum of the rounds' times.
+                let expected = work * rounds as f64 / times.iter().sum::<f64>();
+                assert!(
+                    (rate - expected).abs() <= 1e-12 * expected,
+                    "{rate} {expected}"
+                );
+                assert!(shares.contains("pair_contacts "), "{shares}");
+            }
+        }
+        // Each round's ratio pairs that round's two times, and the overall ratio is the rates'.
+        let (t, ratio, spread) = m.speed_up(1).expect("one and two threads");
+        assert_eq!(t, 2);
+        assert!((ratio - m.rates[1][1].0 / m.rates[0][1].0).abs() <= 1e-12 * ratio);
+        let ratios: Vec<f64> = (0..rounds as usize)
+            .map(|r| m.times[0][1][r] / m.times[1][1][r])
+            .collect();
+        assert_eq!(spread, Spread::of(&ratios));
+        assert!(m.same, "a world's state depends on the thread count");
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        assert_eq!(m.trips.len(), if cores > 1 { rounds as usize } else { 0 });
+        // One thread count alone: no speed-up, no round trips.
+        let m = measure(&worlds[..1], &[1], steps, rounds).expect("timed");
+        assert!(m.speed_up(0).is_none() && m.trips.is_empty());
+    }
 }

@@ -249,12 +249,7 @@ impl LawVisitor for Timer {
                 }
             }
         }
-        if !trips.is_empty() {
-            say!(
-                "#   a cache line's round trip between two threads, before each round: {} (two-thread rates fall when it is long: docs/performance.md, \"How far apart the cores are\")",
-                Spread::of(&trips).describe(trips.len() as u64, |x| format!("{:.0} ns", 1e9 * x))
-            );
-        }
+        tell_round_trips(&trips);
         let same = copies
             .windows(2)
             .all(|w| w[0].particles().positions() == w[1].particles().positions());
@@ -282,7 +277,7 @@ impl LawVisitor for Timer {
 
 /// The median and the range of a set of per-round figures.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Spread {
+pub(super) struct Spread {
     median: f64,
     min: f64,
     max: f64,
@@ -290,7 +285,7 @@ struct Spread {
 
 impl Spread {
     /// The spread of `values` (at least one).
-    fn of(values: &[f64]) -> Self {
+    pub(super) fn of(values: &[f64]) -> Self {
         let mut sorted = values.to_vec();
         sorted.sort_by(f64::total_cmp);
         let n = sorted.len();
@@ -307,7 +302,7 @@ impl Spread {
     }
 
     /// "median M, R rounds from A to B" of `rounds` rounds, each figure written by `show`.
-    fn describe(&self, rounds: u64, show: fn(f64) -> String) -> String {
+    pub(super) fn describe(&self, rounds: u64, show: fn(f64) -> String) -> String {
         format!(
             "median {}, {rounds} round{} from {} to {}",
             show(self.median),
@@ -315,6 +310,16 @@ impl Spread {
             show(self.min),
             show(self.max)
         )
+    }
+}
+
+/// Prints the round trips measured before the rounds (`cores::round_trip`, seconds), if any.
+pub(super) fn tell_round_trips(trips: &[f64]) {
+    if !trips.is_empty() {
+        say!(
+            "#   a cache line's round trip between two threads, before each round: {} (two-thread rates fall when it is long: docs/performance.md, \"How far apart the cores are\")",
+            Spread::of(trips).describe(trips.len() as u64, |x| format!("{:.0} ns", 1e9 * x))
+        );
     }
 }
 
