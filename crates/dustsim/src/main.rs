@@ -133,8 +133,11 @@ enum Command {
     /// Each built-in case is a settled bed or a turning drum of polyethylene spheres or
     /// pellets (the bed, drum and pellet cases: Hertz-Mindlin with constant directional torque
     /// in the relative form; the cases of the real tests, en15051-*, slump-3500: the source
-    /// paper's materials and rolling form), timed on 1 thread and on all cores. A scenario (or a run folder's checkpoint) is timed
-    /// on each of the thread counts given, in alternating rounds, with the share of each stage.
+    /// paper's materials and rolling form), timed on 1 thread and on all cores. A scenario (or
+    /// a run folder's checkpoint) is timed on each of the thread counts given. Every timing
+    /// runs in alternating rounds (each thread count in turn, after measuring how far apart
+    /// two threads' cores are) and reports the share of each stage, the spread of the rounds
+    /// and whether the results were bitwise the same on every thread count.
     ///
     /// Examples:
     ///   dustsim bench
