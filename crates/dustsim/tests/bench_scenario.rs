@@ -194,6 +194,14 @@ fn a_scenario_file_is_run_on_before_timing_and_bad_options_are_named() {
     let o = dustsim(&["bench", "--scenario", s(&file), "--threads", "0"], &dir);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--threads 0"), "{}", stderr(&o));
+    // The built-in cases refuse it too (before building anything).
+    let o = dustsim(&["bench", "--case", "bed-10k", "--threads", "1,0"], &dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--threads 0: give thread counts of 1 or more"),
+        "{}",
+        stderr(&o)
+    );
 
     let o = dustsim(&["bench", "--scenario", s(&file), "--rounds", "0"], &dir);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));

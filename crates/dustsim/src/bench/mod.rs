@@ -274,7 +274,7 @@ fn run_drum(case: Case, threads: usize, steps_scale: f64, rounds: u64) -> Result
         );
         worlds.push(world);
     }
-    let measured = measure(&worlds, &counts(threads), steps, rounds)?;
+    let measured = measure(worlds, &counts(threads), steps, rounds)?;
     for (w, walls) in variants.iter().enumerate() {
         measured.tell(
             w,
@@ -387,9 +387,10 @@ impl Measured {
 /// rounds: each round runs every world on every thread count, one after the other, after
 /// measuring how far apart the cores are (when a count above one is timed), so that a change
 /// of the machine's load, or of where the host puts the cores, falls on all alike, and each
-/// round's ratio of two counts is paired.
+/// round's ratio of two counts is paired. The worlds are taken, so that the last thread count
+/// runs them and only the others run copies (one world more in memory than the counts).
 fn measure(
-    worlds: &[World<BenchLaw>],
+    worlds: Vec<World<BenchLaw>>,
     threads: &[usize],
     steps: u64,
     rounds: u64,
@@ -400,10 +401,20 @@ fn measure(
         .iter()
         .map(|&t| pool(t))
         .collect::<Result<Vec<_>, _>>()?;
+    let work_per_round: Vec<f64> = worlds
+        .iter()
+        .map(|world| world.particles().len() as f64 * per_round as f64)
+        .collect();
     let mut copies = Vec::with_capacity(threads.len());
-    for pool in &pools {
+    let mut originals = Some(worlds);
+    for (k, pool) in pools.iter().enumerate() {
+        let mine = if k + 1 == pools.len() {
+            originals.take().unwrap_or_default()
+        } else {
+            originals.as_ref().map_or_else(Vec::new, |w| w.to_vec())
+        };
         let warmed = pool.install(|| {
-            let mut copies: Vec<World<BenchLaw>> = worlds.to_vec();
+            let mut copies = mine;
             for world in &mut copies {
                 world.run_steps(10).map_err(|e| e.to_string())?;
                 world.reset_stage_timings();
@@ -412,7 +423,8 @@ fn measure(
         })?;
         copies.push(warmed);
     }
-    let mut times = vec![vec![Vec::with_capacity(rounds as usize); worlds.len()]; threads.len()];
+    let mut times =
+        vec![vec![Vec::with_capacity(rounds as usize); work_per_round.len()]; threads.len()];
     let several = threads.iter().any(|&t| t > 1);
     let mut trips = Vec::with_capacity(rounds as usize);
     for _ in 0..rounds {
@@ -430,10 +442,6 @@ fn measure(
             })?;
         }
     }
-    let work_per_round: Vec<f64> = worlds
-        .iter()
-        .map(|world| world.particles().len() as f64 * per_round as f64)
-        .collect();
     let rates = copies
         .iter()
         .zip(&times)
@@ -512,7 +520,7 @@ fn run_pellets(case: Case, threads: usize, steps_scale: f64, rounds: u64) -> Res
         );
     }
     let worlds = [pellets, spheres];
-    let measured = measure(&worlds, &counts(threads), steps, rounds)?;
+    let measured = measure(worlds.into(), &counts(threads), steps, rounds)?;
     for (w, label) in labels.iter().enumerate() {
         measured.tell(w, &format!("{}-{label}", case.name()), "sphere-steps");
     }
@@ -549,6 +557,11 @@ fn stage_shares<L: ForceLaw>(world: &World<L>) -> String {
 
 /// Runs the benchmark and prints one line per case and thread count.
 pub fn run(args: &BenchArgs) -> Result<ExitCode, crate::run::Failure> {
+    if args.threads.contains(&0) {
+        return Err(crate::run::Failure::input(
+            "--threads 0: give thread counts of 1 or more",
+        ));
+    }
     if let Some(isa) = args.isa {
         dustsim_core::isa::use_for_new_worlds(isa)
             .map_err(|message| crate::run::Failure { code: 2, message })?;
@@ -683,7 +696,7 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
             );
         }
         let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);
-        let measured = measure(&[world], &counts(threads), steps, args.rounds)?;
+        let measured = measure(vec![world], &counts(threads), steps, args.rounds)?;
         measured.tell(0, case.name(), "particle-steps");
         measured.tell_machine();
     }
@@ -698,9 +711,9 @@ mod tests {
     fn every_world_is_timed_on_every_thread_count_in_each_round_with_the_same_results() {
         let world = settled_bed(BenchLaw::default(), 300, WorldSettings::default(), 0.02, 1)
             .expect("a small bed settles");
-        let worlds = [world.clone(), world];
+        let worlds = vec![world.clone(), world];
         let (steps, rounds) = (9, 4);
-        let m = measure(&worlds, &[1, 2], steps, rounds).expect("timed");
+        let m = measure(worlds.clone(), &[1, 2], steps, rounds).expect("timed");
         // Steps are rounded up to whole rounds: 3 per round.
         assert_eq!(m.work_per_round, vec![300.0 * 3.0; 2]);
         assert_eq!(m.times.len(), 2);
@@ -730,7 +743,7 @@ mod tests {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         assert_eq!(m.trips.len(), if cores > 1 { rounds as usize } else { 0 });
         // One thread count alone: no speed-up, no round trips.
-        let m = measure(&worlds[..1], &[1], steps, rounds).expect("timed");
+        let m = measure(worlds[..1].to_vec(), &[1], steps, rounds).expect("timed");
         assert!(m.speed_up(0).is_none() && m.trips.is_empty());
     }
 }

@@ -65,11 +65,6 @@ impl ScenarioBench {
     /// Loads the scenario (or the checkpoint) and times it; returns the sphere-steps per
     /// second on each thread count, in the order given.
     pub fn run(self) -> Result<Vec<f64>, Failure> {
-        if self.threads.contains(&0) {
-            return Err(Failure::input(
-                "--threads 0: give thread counts of 1 or more",
-            ));
-        }
         if self.steps == 0 {
             return Err(Failure::input("--steps 0: give 1 or more steps to time"));
         }
