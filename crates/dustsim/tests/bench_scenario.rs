@@ -132,6 +132,27 @@ fn a_checkpoint_is_timed_on_each_thread_count_with_equal_results() {
             trip.contains(" ns to ") && trip.ends_with("are\")"),
             "{trip}"
         );
+        // Each round's speed-up beside its round trip, in order of the round trip, inside the
+        // speed-up line's range.
+        let key = "speed-up after its round trip, by round trip: ";
+        let by_trip = err
+            .lines()
+            .find(|l| l.contains(key))
+            .unwrap_or_else(|| panic!("the rounds by round trip in {err}"));
+        let pairs: Vec<(f64, f64)> = by_trip[by_trip.find(key).unwrap() + key.len()..]
+            .split(", ")
+            .map(|pair| {
+                let (trip, ratio) = pair.split_once(" ns ").expect("'T ns R'");
+                (trip.parse().unwrap(), ratio.parse().unwrap())
+            })
+            .collect();
+        assert_eq!(pairs.len(), 4, "{by_trip}");
+        assert!(pairs.windows(2).all(|w| w[0].0 <= w[1].0), "{by_trip}");
+        let speed_up = stdout.lines().find(|l| l.contains("/speed-up: ")).unwrap();
+        let range = spread_in(speed_up);
+        for (trip, ratio) in pairs {
+            assert!(trip > 0.0 && range.holds(ratio, 0.01), "{by_trip}");
+        }
     } else {
         assert!(trip.is_none(), "{err}");
     }

@@ -324,9 +324,10 @@ struct Measured {
 }
 
 impl Measured {
-    /// The speed-up of world `w` on the largest thread count over one thread, and the spread
-    /// of each round's own ratio; None without both counts.
-    fn speed_up(&self, w: usize) -> Option<(usize, f64, Spread)> {
+    /// The speed-up of world `w` on the largest thread count (returned first) over one
+    /// thread, the spread of each round's own ratio, and those ratios; None without both
+    /// counts.
+    fn speed_up(&self, w: usize) -> Option<(usize, f64, Spread, Vec<f64>)> {
         let one = self.threads.iter().position(|&t| t == 1)?;
         let (most, &t) = self.threads.iter().enumerate().max_by_key(|(_, t)| **t)?;
         if t == 1 {
@@ -341,6 +342,7 @@ impl Measured {
             t,
             self.rates[most][w].0 / self.rates[one][w].0,
             Spread::of(&ratios),
+            ratios,
         ))
     }
 
@@ -359,11 +361,12 @@ impl Measured {
             );
             say!("#   stages: {shares}");
         }
-        if let Some((t, ratio, spread)) = self.speed_up(w) {
+        if let Some((t, ratio, spread, ratios)) = self.speed_up(w) {
             tell!(
                 "{label}/speed-up: {ratio:.2} on {t} threads (over 1 thread; in each round: {})",
                 spread.describe(rounds, |x| format!("{x:.2}"))
             );
+            scenario::tell_ratios_by_trip(&self.trips, &ratios);
         }
     }
 
@@ -732,13 +735,14 @@ mod tests {
             }
         }
         // Each round's ratio pairs that round's two times, and the overall ratio is the rates'.
-        let (t, ratio, spread) = m.speed_up(1).expect("one and two threads");
+        let (t, ratio, spread, each) = m.speed_up(1).expect("one and two threads");
         assert_eq!(t, 2);
         assert!((ratio - m.rates[1][1].0 / m.rates[0][1].0).abs() <= 1e-12 * ratio);
         let ratios: Vec<f64> = (0..rounds as usize)
             .map(|r| m.times[0][1][r] / m.times[1][1][r])
             .collect();
         assert_eq!(spread, Spread::of(&ratios));
+        assert_eq!(each, ratios);
         assert!(m.same, "a world's state depends on the thread count");
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         assert_eq!(m.trips.len(), if cores > 1 { rounds as usize } else { 0 });

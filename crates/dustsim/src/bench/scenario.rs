@@ -241,6 +241,7 @@ impl LawVisitor for Timer {
                         rate / rates[base],
                         Spread::of(&ratios).describe(rounds, |x| format!("{x:.2}"))
                     );
+                    tell_ratios_by_trip(&trips, &ratios);
                 }
             }
         }
@@ -316,6 +317,25 @@ pub(super) fn tell_round_trips(trips: &[f64]) {
             Spread::of(trips).describe(trips.len() as u64, |x| format!("{:.0} ns", 1e9 * x))
         );
     }
+}
+
+/// Prints each round's speed-up beside the round trip measured before it, in order of the
+/// round trip (when every round has one), so that a speed-up can be read against how far apart
+/// the cores were.
+pub(super) fn tell_ratios_by_trip(trips: &[f64], ratios: &[f64]) {
+    if trips.is_empty() || trips.len() != ratios.len() {
+        return;
+    }
+    let mut rounds: Vec<(f64, f64)> = trips.iter().copied().zip(ratios.iter().copied()).collect();
+    rounds.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let pairs: Vec<String> = rounds
+        .iter()
+        .map(|(trip, ratio)| format!("{:.0} ns {ratio:.2}", 1e9 * trip))
+        .collect();
+    say!(
+        "#   each round's speed-up after its round trip, by round trip: {}",
+        pairs.join(", ")
+    );
 }
 
 /// The process's resident memory, bytes (Linux: `VmRSS` of /proc/self/status; None elsewhere).
