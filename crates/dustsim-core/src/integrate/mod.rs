@@ -14,8 +14,6 @@ use crate::math::{DQuat, DVec3};
 use crate::neighbour::verlet_list::LargestMoves;
 use crate::team::{Parts, Team};
 use clumps::ClumpMotion;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Particles per piece of the integration's passes (about; a piece ends where a clump does):
 /// the chunks of the contact stages, so that two threads share the passes of a system of a
@@ -123,7 +121,9 @@ fn inlined<F>(f: F) -> F {
 
 /// Runs `leaf` on each piece of `pieces` (starts, then the end) with its particles' and
 /// clumps' arrays, the pieces as tasks of the step's [`Team`]; returns whether every piece
-/// reported a finite state, and the two largest displacements of all pieces' bodies.
+/// reported a finite state, and the two largest displacements of all pieces' bodies. Each
+/// task writes its report into its own entry of `reports` (resized to the pieces, kept between
+/// passes), summed after the job: no task waits for another or takes a line from another core.
 #[allow(unsafe_code)] // each task takes its own piece's parts of the arrays (see `Parts`)
 fn for_each_piece<F>(
     pieces: &[BodyPiece],
@@ -131,6 +131,7 @@ fn for_each_piece<F>(
     clumps: ClumpArraysMut<'_>,
     leaf: &F,
     isa: Available,
+    reports: &mut Vec<Drifted>,
 ) -> Drifted
 where
     F: Fn(BodyPiece, BodyPiece, ParticleMotion<'_>, ClumpArraysMut<'_>) -> Drifted + Sync,
@@ -146,8 +147,10 @@ where
     let angular_momentum = Parts::new(clumps.angular_momentum);
     let c_angular_velocity = Parts::new(clumps.angular_velocity);
     let (force, torque) = (Parts::new(clumps.force), Parts::new(clumps.torque));
-    let (finite, moves) = (AtomicBool::new(true), Mutex::new(LargestMoves::default()));
-    Team::current().run(pieces.len().saturating_sub(1), &|k| {
+    let tasks = pieces.len().saturating_sub(1);
+    reports.resize(tasks, Drifted::default());
+    let slots = Parts::new(&mut reports[..]);
+    Team::current().run(tasks, &|k| {
         let (start, end) = (pieces[k], pieces[k + 1]);
         let own = start.particle as usize..end.particle as usize;
         let held = start.clump as usize..end.clump as usize;
@@ -176,23 +179,20 @@ where
             #[inline(always)]
             || leaf(start, end, s, c),
         );
-        if !found.finite {
-            finite.store(false, Ordering::Relaxed);
-        }
-        if found.moves != LargestMoves::default() {
-            // (The two largest of a set do not depend on the order the pieces come in.)
-            let mut all = moves
-                .lock()
-                .unwrap_or_else(|poisoned| poisoned.into_inner());
-            *all = all.merge(found.moves);
-        }
+        // SAFETY: task k writes entry k of the reports, no other task's.
+        unsafe { *slots.one(k) = found };
     });
-    Drifted {
-        finite: finite.into_inner(),
-        moves: moves
-            .into_inner()
-            .unwrap_or_else(|poisoned| poisoned.into_inner()),
-    }
+    reports.iter().fold(
+        Drifted {
+            finite: true,
+            moves: LargestMoves::default(),
+        },
+        // (The two largest of a set do not depend on the order the pieces come in.)
+        |all, piece| Drifted {
+            finite: all.finite && piece.finite,
+            moves: all.moves.merge(piece.moves),
+        },
+    )
 }
 
 /// The arrays of `p` and `clumps` for a pass: what it writes (the particles' positions too
@@ -312,7 +312,7 @@ fn walk_bodies(
 
 /// What a drift pass found: whether every state stayed finite, and the two largest
 /// displacements of different bodies from the reference centres (zero when there are none).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct Drifted {
     /// Every position, velocity and angular velocity is finite.
     pub finite: bool,
@@ -330,12 +330,11 @@ pub(crate) struct Drifted {
 pub(crate) fn kick_drift(
     p: &mut Particles,
     clumps: &mut Clumps,
-    pieces: &[BodyPiece],
+    pass: Pass<'_>,
     reference: Option<&[DVec3]>,
     dt: f64,
-    isa: Available,
 ) -> Drifted {
-    drift_pass::<false>(p, clumps, pieces, reference, DVec3::ZERO, dt, isa)
+    drift_pass::<false>(p, clumps, pass, reference, DVec3::ZERO, dt)
 }
 
 /// The second half-kick of one step ([`kick`], with `gravity`, m/s^2) and the first half-kick
@@ -345,13 +344,24 @@ pub(crate) fn kick_drift(
 pub(crate) fn kick_kick_drift(
     p: &mut Particles,
     clumps: &mut Clumps,
-    pieces: &[BodyPiece],
+    pass: Pass<'_>,
     reference: Option<&[DVec3]>,
     gravity: DVec3,
     dt: f64,
-    isa: Available,
 ) -> Drifted {
-    drift_pass::<true>(p, clumps, pieces, reference, gravity, dt, isa)
+    drift_pass::<true>(p, clumps, pass, reference, gravity, dt)
+}
+
+/// How an integration pass runs: over `pieces` (as [`body_pieces`] makes them), with the
+/// loops compiled for `isa`, each piece reporting into its entry of `reports` (kept between
+/// passes: [`for_each_piece`]).
+pub(crate) struct Pass<'a> {
+    /// The pieces' starts, then the end.
+    pub pieces: &'a [BodyPiece],
+    /// The instruction set of the pass's loops.
+    pub isa: Available,
+    /// One report per piece, written by the pass.
+    pub reports: &'a mut Vec<Drifted>,
 }
 
 /// [`kick_drift`], preceded for each body by the second half-kick of the step before when
@@ -359,11 +369,10 @@ pub(crate) fn kick_kick_drift(
 fn drift_pass<const KICK_FIRST: bool>(
     p: &mut Particles,
     clumps: &mut Clumps,
-    pieces: &[BodyPiece],
+    pass: Pass<'_>,
     reference: Option<&[DVec3]>,
     gravity: DVec3,
     dt: f64,
-    isa: Available,
 ) -> Drifted {
     let half = 0.5 * dt;
     debug_assert!(
@@ -459,7 +468,12 @@ fn drift_pass<const KICK_FIRST: bool>(
             }
         },
     );
-    for_each_piece(pieces, particles, clump_arrays, &leaf, isa)
+    let Pass {
+        pieces,
+        isa,
+        reports,
+    } = pass;
+    for_each_piece(pieces, particles, clump_arrays, &leaf, isa, reports)
 }
 
 /// Second half-kick over `dt` (s) with the new forces and torques: each clump first takes its
@@ -471,10 +485,9 @@ fn drift_pass<const KICK_FIRST: bool>(
 pub(crate) fn kick(
     p: &mut Particles,
     clumps: &mut Clumps,
-    pieces: &[BodyPiece],
+    pass: Pass<'_>,
     gravity: DVec3,
     dt: f64,
-    isa: Available,
 ) -> bool {
     let half = 0.5 * dt;
     let (particles, clump_arrays, fixed) = split_for_pass(p, clumps, false);
@@ -535,7 +548,12 @@ pub(crate) fn kick(
             }
         },
     );
-    for_each_piece(pieces, particles, clump_arrays, &leaf, isa).finite
+    let Pass {
+        pieces,
+        isa,
+        reports,
+    } = pass;
+    for_each_piece(pieces, particles, clump_arrays, &leaf, isa, reports).finite
 }
 
 #[cfg(test)]

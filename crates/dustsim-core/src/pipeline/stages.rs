@@ -30,19 +30,16 @@ impl<L: ForceLaw> World<L> {
         let reference = self.neighbours.reference_positions();
         let tested = reference.len() == self.particles.len();
         let reference = tested.then_some(reference);
-        let (p, clumps, pieces) = (&mut self.particles, &mut self.clumps, &self.body_pieces);
+        let (p, clumps) = (&mut self.particles, &mut self.clumps);
+        let pass = integrate::Pass {
+            pieces: &self.body_pieces,
+            isa: self.instruction_set,
+            reports: &mut self.piece_reports,
+        };
         let drifted = if kick_first {
-            integrate::kick_kick_drift(
-                p,
-                clumps,
-                pieces,
-                reference,
-                self.settings.gravity,
-                dt,
-                self.instruction_set,
-            )
+            integrate::kick_kick_drift(p, clumps, pass, reference, self.settings.gravity, dt)
         } else {
-            integrate::kick_drift(p, clumps, pieces, reference, dt, self.instruction_set)
+            integrate::kick_drift(p, clumps, pass, reference, dt)
         };
         self.time += dt;
         self.step_count += 1;
@@ -198,13 +195,17 @@ impl<L: ForceLaw> World<L> {
     /// kicked, and its members take its velocities; each free sphere is kicked (one pass). An
     /// error when some velocity is no longer finite.
     pub(crate) fn kick(&mut self) -> Result<(), DemError> {
+        let pass = integrate::Pass {
+            pieces: &self.body_pieces,
+            isa: self.instruction_set,
+            reports: &mut self.piece_reports,
+        };
         let finite = integrate::kick(
             &mut self.particles,
             &mut self.clumps,
-            &self.body_pieces,
+            pass,
             self.settings.gravity,
             self.time_step,
-            self.instruction_set,
         );
         if finite {
             Ok(())

@@ -97,6 +97,8 @@ pub struct World<L: ForceLaw> {
     /// The pieces of the integration's passes (`integrate::body_pieces`), made with the other
     /// per-particle arrays.
     pub(crate) body_pieces: Vec<crate::integrate::BodyPiece>,
+    /// What each piece of the last integration pass reported (`integrate::Pass`).
+    pub(crate) piece_reports: Vec<crate::integrate::Drifted>,
     /// The instruction set of the contact loops (the widest this CPU has, unless chosen).
     pub(crate) instruction_set: crate::isa::Available,
     /// Steps between the spatial sorts of the particles while the world runs (`None`: never).
@@ -164,6 +166,7 @@ impl<L: ForceLaw> World<L> {
             timings: StageTimings::default(),
             ready: false,
             body_pieces: Vec::new(),
+            piece_reports: Vec::new(),
             instruction_set: crate::isa::Available::for_new_world(),
             sort_every: NonZeroU64::new(SORT_EVERY),
         })
