@@ -9,7 +9,7 @@
 //! (Rust never fuses a multiply and an add, and no floating-point sum is reassociated), so the
 //! results are bitwise the same whichever runs (`tests/determinism.rs` checks it).
 
-#![allow(unsafe_code)] // calls into the copies compiled for AVX, on CPUs that have it
+#![allow(unsafe_code)] // calls into the copies compiled for AVX, on CPUs that have it; prefetchw
 
 use std::fmt;
 use std::sync::atomic::{AtomicU8, Ordering};
@@ -162,6 +162,49 @@ fn run_avx512<R>(f: impl FnOnce() -> R) -> R {
     f()
 }
 
+/// Asks the processor to bring the cache lines that hold `data` into this core's cache for
+/// writing (x86-64 `prefetchw`, on CPUs that have it; nothing elsewhere), so that a pass about
+/// to write them waits for the lines other cores hold once, all at a time, instead of for one
+/// after the other as its stores reach them. The two-thread integration passes lost as much
+/// time as they took for that (performance.md, "How far apart the cores are"). A prefetch
+/// changes no value: results are the same with it and without.
+#[inline]
+pub fn prefetch_for_write<T>(data: &[T]) {
+    #[cfg(target_arch = "x86_64")]
+    if has_prefetchw() {
+        let (start, bytes) = (data.as_ptr().cast::<u8>(), std::mem::size_of_val(data));
+        let mut offset = 0;
+        while offset < bytes {
+            // SAFETY: a prefetch reads and writes no memory and never faults (the address is
+            // within `data` anyway); the CPU has the instruction (`has_prefetchw`).
+            unsafe {
+                std::arch::asm!(
+                    "prefetchw [{0}]",
+                    in(reg) start.wrapping_add(offset),
+                    options(nostack, readonly, preserves_flags)
+                );
+            }
+            offset += CACHE_LINE;
+        }
+    }
+}
+
+/// Bytes per cache line of the x86-64 CPUs this is written for.
+#[cfg(target_arch = "x86_64")]
+const CACHE_LINE: usize = 64;
+
+/// Whether this CPU has `prefetchw` (CPUID 0x8000_0001, ECX bit 8), asked once.
+#[cfg(target_arch = "x86_64")]
+fn has_prefetchw() -> bool {
+    static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *HAS.get_or_init(|| {
+        use std::arch::x86_64::__cpuid;
+        // (The extended leaf is asked only when the CPU has it.)
+        let highest = __cpuid(0x8000_0000).eax;
+        highest >= 0x8000_0001 && (__cpuid(0x8000_0001).ecx >> 8) & 1 == 1
+    })
+}
+
 impl fmt::Display for InstructionSet {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
@@ -171,6 +214,17 @@ impl fmt::Display for InstructionSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_write_prefetch_changes_no_value_of_any_slice() {
+        let data: Vec<f64> = (0..1000).map(|k| k as f64 * 0.5).collect();
+        let before = data.clone();
+        for range in [0..0, 0..1, 3..11, 1..1000, 0..1000] {
+            prefetch_for_write(&data[range]);
+        }
+        prefetch_for_write::<u8>(&[]);
+        assert_eq!(data, before);
+    }
 
     #[test]
     fn the_detected_set_is_available_and_names_round_trip() {

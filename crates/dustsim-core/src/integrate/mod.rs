@@ -174,6 +174,13 @@ where
                 },
             )
         };
+        // The piece's particles' lines the pass writes, asked for at once: the border
+        // particles' lines are also in the other threads' caches (their pairs read them).
+        if let Some(x) = s.position.as_deref() {
+            crate::isa::prefetch_for_write(x);
+        }
+        crate::isa::prefetch_for_write(s.velocity);
+        crate::isa::prefetch_for_write(s.angular_velocity);
         // (Compiled for the world's instruction set: see `isa`.)
         let found = isa.run(
             #[inline(always)]
