@@ -119,19 +119,18 @@ fn inlined<F>(f: F) -> F {
     f
 }
 
-/// Runs `leaf` on each piece of `pieces` (starts, then the end) with its particles' and
-/// clumps' arrays, the pieces as tasks of the step's [`Team`]; returns whether every piece
+/// Runs `leaf` on each piece of the pass's pieces (starts, then the end) with its particles'
+/// and clumps' arrays, the pieces as tasks of the step's [`Team`]; returns whether every piece
 /// reported a finite state, and the two largest displacements of all pieces' bodies. Each
-/// task writes its report into its own entry of `reports` (resized to the pieces, kept between
-/// passes), summed after the job: no task waits for another or takes a line from another core.
+/// task writes its report into its own entry of the pass's reports (resized to the pieces,
+/// kept between passes), summed after the job: no task waits for another or takes a line from
+/// another core.
 #[allow(unsafe_code)] // each task takes its own piece's parts of the arrays (see `Parts`)
 fn for_each_piece<F>(
-    pieces: &[BodyPiece],
+    pass: Pass<'_>,
     particles: ParticleMotion<'_>,
     clumps: ClumpArraysMut<'_>,
     leaf: &F,
-    isa: Available,
-    reports: &mut Vec<Drifted>,
 ) -> Drifted
 where
     F: Fn(BodyPiece, BodyPiece, ParticleMotion<'_>, ClumpArraysMut<'_>) -> Drifted + Sync,
@@ -147,6 +146,11 @@ where
     let angular_momentum = Parts::new(clumps.angular_momentum);
     let c_angular_velocity = Parts::new(clumps.angular_velocity);
     let (force, torque) = (Parts::new(clumps.force), Parts::new(clumps.torque));
+    let Pass {
+        pieces,
+        isa,
+        reports,
+    } = pass;
     let tasks = pieces.len().saturating_sub(1);
     reports.resize(tasks, Drifted::default());
     let slots = Parts::new(&mut reports[..]);
@@ -475,12 +479,7 @@ fn drift_pass<const KICK_FIRST: bool>(
             }
         },
     );
-    let Pass {
-        pieces,
-        isa,
-        reports,
-    } = pass;
-    for_each_piece(pieces, particles, clump_arrays, &leaf, isa, reports)
+    for_each_piece(pass, particles, clump_arrays, &leaf)
 }
 
 /// Second half-kick over `dt` (s) with the new forces and torques: each clump first takes its
@@ -555,12 +554,7 @@ pub(crate) fn kick(
             }
         },
     );
-    let Pass {
-        pieces,
-        isa,
-        reports,
-    } = pass;
-    for_each_piece(pieces, particles, clump_arrays, &leaf, isa, reports).finite
+    for_each_piece(pass, particles, clump_arrays, &leaf).finite
 }
 
 #[cfg(test)]

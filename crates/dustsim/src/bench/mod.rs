@@ -250,8 +250,8 @@ fn drum_world(case: Case, walls: DrumWalls, threads: usize) -> Result<World<Benc
     })
 }
 
-/// Measures a drum case: mesh and analytic drum, on 1 thread and on `threads`, timed in
-/// alternating rounds ([`compare`]) so that the machine's load falls on all three alike.
+/// Measures a drum case: the mesh drums and the analytic one, on 1 thread and on `threads`,
+/// timed in paired rounds ([`measure`]) so that the machine's load falls on all alike.
 fn run_drum(case: Case, threads: usize, steps_scale: f64, rounds: u64) -> Result<(), String> {
     let steps = ((case.steps() as f64 * steps_scale).round() as u64).max(1);
     let variants = [
@@ -274,7 +274,7 @@ fn run_drum(case: Case, threads: usize, steps_scale: f64, rounds: u64) -> Result
         );
         worlds.push(world);
     }
-    let measured = measure(worlds, &counts(threads), steps, rounds)?;
+    let measured = measure(worlds, &default_threads(threads), steps, rounds)?;
     for (w, walls) in variants.iter().enumerate() {
         measured.tell(
             w,
@@ -295,15 +295,6 @@ fn run_drum(case: Case, threads: usize, steps_scale: f64, rounds: u64) -> Result
     }
     measured.tell_machine();
     Ok(())
-}
-
-/// One thread, and `threads` when more.
-fn counts(threads: usize) -> Vec<usize> {
-    if threads > 1 {
-        vec![1, threads]
-    } else {
-        vec![1]
-    }
 }
 
 /// Each of a set of worlds timed on each of a set of thread counts ([`measure`]).
@@ -523,7 +514,7 @@ fn run_pellets(case: Case, threads: usize, steps_scale: f64, rounds: u64) -> Res
         );
     }
     let worlds = [pellets, spheres];
-    let measured = measure(worlds.into(), &counts(threads), steps, rounds)?;
+    let measured = measure(worlds.into(), &default_threads(threads), steps, rounds)?;
     for (w, label) in labels.iter().enumerate() {
         measured.tell(w, &format!("{}-{label}", case.name()), "sphere-steps");
     }
@@ -616,7 +607,7 @@ pub(crate) fn build_kind() -> String {
     )
 }
 
-/// 1 thread and every core (1 alone on one core).
+/// 1 thread and `all` threads (1 alone when `all` is 1).
 fn default_threads(all: usize) -> Vec<usize> {
     if all > 1 { vec![1, all] } else { vec![1] }
 }
@@ -643,10 +634,6 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
     for case in cases {
         if let Some(text) = case.tester_scenario() {
             let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);
-            let mut counts = vec![1];
-            if threads > 1 {
-                counts.push(threads);
-            }
             scenario::ScenarioBench {
                 source: scenario::Source::Text {
                     name: case.name(),
@@ -655,7 +642,7 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
                 after: Some(format!("{} s", case.settle_time())),
                 steps,
                 rounds: args.rounds,
-                threads: counts,
+                threads: default_threads(threads),
             }
             .run()
             .map_err(|f| f.message)?;
@@ -699,7 +686,7 @@ fn run_cases(args: &BenchArgs, all: usize) -> Result<ExitCode, String> {
             );
         }
         let steps = ((case.steps() as f64 * args.steps_scale).round() as u64).max(1);
-        let measured = measure(vec![world], &counts(threads), steps, args.rounds)?;
+        let measured = measure(vec![world], &default_threads(threads), steps, args.rounds)?;
         measured.tell(0, case.name(), "particle-steps");
         measured.tell_machine();
     }
