@@ -170,6 +170,8 @@ fn run_avx512<R>(f: impl FnOnce() -> R) -> R {
 /// changes no value: results are the same with it and without.
 #[inline]
 pub fn prefetch_for_write<T>(data: &[T]) {
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = data;
     #[cfg(target_arch = "x86_64")]
     if has_prefetchw() {
         let (start, bytes) = (data.as_ptr().cast::<u8>(), std::mem::size_of_val(data));

@@ -365,14 +365,7 @@ impl Measured {
     fn tell_machine(&self) {
         scenario::tell_round_trips(&self.trips);
         if self.threads.len() > 1 {
-            tell!(
-                "results on every thread count: {}",
-                if self.same {
-                    "bitwise equal"
-                } else {
-                    "DIFFERENT (a determinism bug)"
-                }
-            );
+            scenario::tell_same(self.same);
         }
     }
 }
@@ -382,7 +375,7 @@ impl Measured {
 /// measuring how far apart the cores are (when a count above one is timed), so that a change
 /// of the machine's load, or of where the host puts the cores, falls on all alike, and each
 /// round's ratio of two counts is paired. The worlds are taken, so that the last thread count
-/// runs them and only the others run copies (one world more in memory than the counts).
+/// runs them and only the others run copies (as many worlds in memory as thread counts).
 fn measure(
     worlds: Vec<World<BenchLaw>>,
     threads: &[usize],

@@ -250,14 +250,7 @@ impl LawVisitor for Timer {
             .windows(2)
             .all(|w| w[0].particles().positions() == w[1].particles().positions());
         if copies.len() > 1 {
-            tell!(
-                "results on every thread count: {}",
-                if same {
-                    "bitwise equal"
-                } else {
-                    "DIFFERENT (a determinism bug)"
-                }
-            );
+            tell_same(same);
         }
         if let (Some(before), Some(built)) = (resident_before, resident_built) {
             let bytes = built.saturating_sub(before) as f64;
@@ -317,6 +310,18 @@ pub(super) fn tell_round_trips(trips: &[f64]) {
             Spread::of(trips).describe(trips.len() as u64, |x| format!("{:.0} ns", 1e9 * x))
         );
     }
+}
+
+/// Prints whether the results were bitwise the same on every thread count timed.
+pub(super) fn tell_same(same: bool) {
+    tell!(
+        "results on every thread count: {}",
+        if same {
+            "bitwise equal"
+        } else {
+            "DIFFERENT (a determinism bug)"
+        }
+    );
 }
 
 /// Prints each round's speed-up beside the round trip measured before it, in order of the
