@@ -10,7 +10,7 @@ pub mod history;
 pub mod impacts;
 
 use crate::math::DVec3;
-use crate::pipeline::step::PARTICLE_CHUNK;
+use crate::pipeline::step::Chunks;
 use crate::team::{Parts, Team};
 
 /// What one pair contact contributed to its particle j in the last force evaluation.
@@ -106,20 +106,17 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
         // The chunks of the contact stages, so that a thread merges the pairs it found and the
         // histories its pair stage wrote. Chunk c's pairs are bounds[c]..bounds[c + 1] (the
         // pairs are sorted by i; the running maximum keeps the ranges apart whatever the order).
-        let chunks = n_particles.div_ceil(PARTICLE_CHUNK);
+        let chunks = Chunks::of(n_particles);
         let bounds = &mut self.merge_bounds;
         bounds.clear();
-        for c in 0..=chunks {
-            let lo = (c * PARTICLE_CHUNK).min(n_particles);
+        for c in 0..=chunks.count() {
+            let lo = chunks.range(c).start;
             let at = pairs.partition_point(|p| (p[0] as usize) < lo);
             bounds.push(at.max(bounds.last().copied().unwrap_or(0)));
         }
         let bounds = &*bounds;
-        Team::current().run(chunks, &|c| {
-            let (lo, hi) = (
-                c * PARTICLE_CHUNK,
-                ((c + 1) * PARTICLE_CHUNK).min(n_particles),
-            );
+        Team::current().run(chunks.count(), &|c| {
+            let (lo, hi) = (chunks.range(c).start, chunks.range(c).end);
             let (first, last) = (bounds[c], bounds[c + 1]);
             // SAFETY: task c takes the pairs first..last and the offsets of its particles
             // lo..hi, no other task's (the bounds never decrease).
@@ -277,7 +274,7 @@ mod tests {
     /// zero, and each particle's pairs as i are its own.
     #[test]
     fn a_rebuild_over_many_chunks_carries_every_history_over() {
-        let n = 3 * PARTICLE_CHUNK + 17;
+        let n = 3 * crate::pipeline::step::PARTICLE_CHUNK + 17;
         let pairs_with = |step: usize| -> Vec<[u32; 2]> {
             (0..n)
                 .flat_map(|i| {

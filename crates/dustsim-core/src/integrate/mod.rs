@@ -12,13 +12,9 @@ use crate::body::{NO_CLUMP, Particles};
 use crate::isa::Available;
 use crate::math::{DQuat, DVec3};
 use crate::neighbour::verlet_list::LargestMoves;
+use crate::pipeline::step::Chunks;
 use crate::team::{Parts, Team};
 use clumps::ClumpMotion;
-
-/// Particles per piece of the integration's passes (about; a piece ends where a clump does):
-/// the chunks of the contact stages, so that two threads share the passes of a system of a
-/// thousand spheres.
-pub(crate) const PARTICLE_GRAIN: usize = crate::pipeline::step::PARTICLE_CHUNK;
 
 /// Where a piece of the integration's passes starts: its first particle and the first clump
 /// whose members it holds (a piece runs to the next piece's start).
@@ -30,14 +26,17 @@ pub(crate) struct BodyPiece {
     pub clump: u32,
 }
 
-/// Cuts the particles into pieces of about [`PARTICLE_GRAIN`] particles that keep each clump's
-/// members whole, for clumps in member order ([`Clumps::in_member_order`]): `pieces` gets each
-/// piece's start and, last, the end (the particle and clump counts). A piece is the same work
-/// whatever the number of threads, and holds its clumps with their members, so that one pass
-/// moves a clump and then places its members while they are in the core's cache.
+/// Cuts the particles into pieces that keep each clump's members whole, for clumps in member
+/// order ([`Clumps::in_member_order`]): `pieces` gets each piece's start and, last, the end
+/// (the particle and clump counts). A piece starts at the first body that starts in a chunk of
+/// the contact stages ([`Chunks`]), so that each thread moves the particles whose contacts it
+/// evaluates. A piece is the same work whatever the number of threads, and holds its clumps
+/// with their members, so that one pass moves a clump and then places its members while they
+/// are in the core's cache.
 pub(crate) fn body_pieces(p: &Particles, clumps: &Clumps, pieces: &mut Vec<BodyPiece>) {
     debug_assert!(clumps.in_member_order());
     pieces.clear();
+    let size = Chunks::of(p.len()).size();
     let mut clumps_before = 0u32;
     let mut next = 0;
     for (k, &c) in p.clump.iter().enumerate() {
@@ -48,7 +47,7 @@ pub(crate) fn body_pieces(p: &Particles, clumps: &Clumps, pieces: &mut Vec<BodyP
                 particle: k as u32,
                 clump: clumps_before,
             });
-            next = k + PARTICLE_GRAIN;
+            next = (k / size + 1) * size;
         }
         if first_member {
             clumps_before += 1;
@@ -563,8 +562,8 @@ mod tests {
     use crate::body::SphereSpec;
     use crate::material::MaterialId;
 
-    /// Pieces keep each clump's members whole, start at about every `PARTICLE_GRAIN`
-    /// particles, and count the clumps before them.
+    /// Pieces keep each clump's members whole, start at the first body of each chunk of the
+    /// contact stages, and count the clumps before them.
     #[test]
     fn pieces_cut_between_bodies_and_count_the_clumps_before_them() {
         let mut p = Particles::default();
@@ -601,11 +600,14 @@ mod tests {
         assert_eq!(last.particle as usize, p.len());
         assert_eq!(last.clump as usize, clumps.len());
         assert_eq!(pieces[0], BodyPiece::default());
-        for w in pieces.windows(2) {
+        let chunks = Chunks::of(p.len());
+        assert_eq!(pieces.len(), chunks.count() + 1);
+        for (c, w) in pieces.windows(2).enumerate() {
             let (a, b) = (w[0], w[1]);
-            let len = (b.particle - a.particle) as usize;
-            assert!(len >= PARTICLE_GRAIN || b == last, "{a:?} {b:?}");
-            assert!(len < PARTICLE_GRAIN + 3, "{a:?} {b:?}");
+            // Each piece starts in its chunk, within a clump's length of the chunk's start.
+            let start = chunks.range(c).start;
+            assert!((start..start + 3).contains(&(a.particle as usize)), "{c} {a:?}");
+            assert!(b.particle > a.particle, "{a:?} {b:?}");
             // A piece starts at a free sphere or at a clump's first member.
             let k = a.particle as usize;
             let c = p.clump[k];

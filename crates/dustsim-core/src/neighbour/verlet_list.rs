@@ -13,14 +13,9 @@
 use super::cell_grid::CellGrid;
 use crate::body::NO_CLUMP;
 use crate::math::DVec3;
-use crate::pipeline::step::PARTICLE_CHUNK;
+use crate::pipeline::step::Chunks;
 use crate::team::{Parts, Team};
 
-/// Particles per work chunk of the pair search: the chunks of the contact stages
-/// ([`PARTICLE_CHUNK`]), so that the team gives each thread the particles it holds in the
-/// other stages (and the two threads the same share: chunks of 512 split the 1 668 spheres of
-/// the pellet test 1 024 to 644).
-const CHUNK: usize = PARTICLE_CHUNK;
 
 /// The Verlet list: candidate pairs (i < j) sorted by (i, j).
 #[derive(Debug, Clone, Default)]
@@ -140,7 +135,10 @@ impl VerletList {
         self.grid.build(positions, 2.0 * r_max + skin);
         self.reference_positions.clear();
         self.reference_positions.extend_from_slice(positions);
-        let n_chunks = n.div_ceil(CHUNK);
+        // The work chunks of the pair search are the chunks of the contact stages, so that the
+        // team gives each thread the particles it holds in the other stages.
+        let chunks = Chunks::of(n);
+        let n_chunks = chunks.count();
         self.chunk_pairs.resize_with(n_chunks, ChunkPairs::default);
         let grid = &self.grid;
         let grouped = !group.is_empty();
@@ -156,7 +154,7 @@ impl VerletList {
             buf.clear();
             let group_of = |j: usize| if grouped { group[j] } else { NO_CLUMP };
             let particles = grid.cell_particles();
-            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+            for i in chunks.range(c) {
                 let (xi, ri) = (positions[i], radii[i]);
                 let gi = group_of(i);
                 let near = grid.runs_near(xi);

@@ -1,6 +1,8 @@
 //! The stages of one time step. Each stage borrows only the data it needs, so the signatures
 //! show the data flow; [`super::World::step`] calls them in order.
 
+use std::ops::Range;
+
 use rayon::prelude::*;
 
 use crate::body::{NO_CLUMP, Particles};
@@ -20,9 +22,52 @@ use crate::neighbour::triangle_list::{TriangleList, mesh_runs};
 use crate::team::{Parts, Team};
 use crate::wall::{DroppedContacts, MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad};
 
-/// Particles per chunk of the per-particle stage. Fixed, so that wall loads are summed in the
-/// same order whatever the number of threads.
+/// The most particles in a chunk of the contact stages ([`Chunks`]).
 pub const PARTICLE_CHUNK: usize = 256;
+
+/// How the particles are cut into the chunks that are the tasks of every parallel stage (the
+/// pair and per-particle stages, the integration's passes, the neighbour rebuild): chunks of
+/// equal size (the last one smaller), at most [`PARTICLE_CHUNK`], as many as the power of two
+/// above `n / PARTICLE_CHUNK`. The cut depends on the particle count only, so wall loads and
+/// impacts are summed in the same order whatever the number of threads; and with a power of
+/// two of chunks, two, four or eight threads' blocks ([`Team`]) hold equal numbers of
+/// particles, so a thread never finishes early and takes another's chunk: a chunk's particles
+/// stay on one core from stage to stage (the 1 668 spheres of the pellet test in eight chunks
+/// of 209: chunks of 256 made seven, one of them passing between the two threads' cores job
+/// after job).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Chunks {
+    /// Particles in all.
+    n: usize,
+    /// Particles per chunk (the last may hold fewer), at least one.
+    size: usize,
+}
+
+impl Chunks {
+    /// The chunks of `n` particles.
+    pub fn of(n: usize) -> Self {
+        let count = n.div_ceil(PARTICLE_CHUNK).max(1).next_power_of_two();
+        Self {
+            n,
+            size: n.div_ceil(count).max(1),
+        }
+    }
+
+    /// Particles per chunk (the last may hold fewer).
+    pub fn size(self) -> usize {
+        self.size
+    }
+
+    /// How many chunks (one for no particles).
+    pub fn count(self) -> usize {
+        self.n.div_ceil(self.size).max(1)
+    }
+
+    /// The particles of chunk `c`.
+    pub fn range(self, c: usize) -> Range<usize> {
+        (c * self.size).min(self.n)..((c + 1) * self.size).min(self.n)
+    }
+}
 
 /// One surface of one wall that a sphere can touch once.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -154,23 +199,12 @@ pub fn refresh_neighbours<H: Copy + Default + PartialEq + Send + Sync>(
     true
 }
 
-/// Particles per task of the pair stage: the particle chunks of the per-particle stage (fixed,
-/// so the work division does not depend on the thread count; the forces would not change
-/// anyway, since each particle sums its own pairs sequentially, but the impact sums are kept
-/// per task).
-const PAIR_GRAIN: usize = PARTICLE_CHUNK;
-
-/// Particles per task of the mesh proximity check's memory compaction: the chunks of the
-/// per-particle stage, which writes that memory, so that each thread compacts the particles it
-/// holds there (tasks of 1 024 particles split the pellet test's 1 668 spheres 1 024 to 644).
-const PROXIMITY_GRAIN: usize = PARTICLE_CHUNK;
-
 /// `pair_contacts`: contact geometry and force of every candidate pair, in parallel over
 /// particles i. Particle i owns its pairs (contiguous in the sorted list): it sums its share of
 /// force and torque into `force[i]` and `torque[i]`, and stores j's share per pair for j to
 /// gather. A pair that does not touch forgets its history. A pair that touches and did not in
 /// the last evaluation (its touching flag) is an impact, counted into `impacts` (one tally per
-/// chunk of [`PARTICLE_CHUNK`] particles i, at least one, in pair order within it). The chunks
+/// chunk of particles i ([`Chunks`]), in pair order within it). The chunks
 /// are tasks of the step's [`Team`], run with the code compiled for the table's instruction set.
 #[allow(unsafe_code)] // each task takes its own chunk's parts of the arrays (see `Parts`)
 pub fn pair_contacts<L: ForceLaw>(
@@ -194,7 +228,8 @@ pub fn pair_contacts<L: ForceLaw>(
         n + 1,
         "the pair index is built for these particles"
     );
-    debug_assert!(impacts.len() >= n.div_ceil(PAIR_GRAIN).max(1));
+    let chunks = Chunks::of(n);
+    debug_assert!(impacts.len() >= chunks.count());
     let ctx = PairContext {
         laws,
         bodies,
@@ -207,8 +242,8 @@ pub fn pair_contacts<L: ForceLaw>(
         Parts::new(output),
     );
     let (force, torque, impacts) = (Parts::new(force), Parts::new(torque), Parts::new(impacts));
-    Team::current().run(n.div_ceil(PAIR_GRAIN).max(1), &|c| {
-        let (lo, hi) = (c * PAIR_GRAIN, ((c + 1) * PAIR_GRAIN).min(n));
+    Team::current().run(chunks.count(), &|c| {
+        let Range { start: lo, end: hi } = chunks.range(c);
         let pairs = ctx.i_start[lo] as usize..ctx.i_start[hi] as usize;
         // SAFETY: task c takes the parts of chunk c (its particles i, their pairs, its impact
         // tally), no other task's.
@@ -262,7 +297,7 @@ struct PairSlices<'a, H> {
     output: &'a mut [PairOutput],
     force: &'a mut [DVec3],
     torque: &'a mut [DVec3],
-    /// One impact tally per [`PAIR_GRAIN`] particles.
+    /// One impact tally per chunk of particles ([`Chunks`]).
     impacts: &'a mut [KindImpacts],
 }
 
@@ -283,10 +318,9 @@ impl<'a, L: ForceLaw> PairContext<'a, L> {
     }
 }
 
-/// Evaluates the pairs of the chunk of particles from `lo` (a multiple of `PAIR_GRAIN`, up
-/// to `PAIR_GRAIN` particles: `out`'s force and torque), whose pairs are `out`'s history,
-/// touching flags and outputs (starting at pair `i_start[lo]`) and whose impacts go to its one
-/// tally.
+/// Evaluates the pairs of the chunk of particles from `lo` ([`Chunks`]: `out`'s force and
+/// torque), whose pairs are `out`'s history, touching flags and outputs (starting at pair
+/// `i_start[lo]`) and whose impacts go to its one tally.
 /// The lanes are `Q`'s: [`F4`], or `lanes::avx::Y4` in the copies compiled for AVX.
 #[inline(always)]
 fn pair_chunk<L: ForceLaw, Q: Quad>(
@@ -519,10 +553,11 @@ pub fn surface_contacts<L: ForceLaw>(
         Parts::new(walls.chunk_impacts),
     );
     let chunk_dropped = Parts::new(walls.chunk_dropped);
-    Team::current().run(n.div_ceil(PARTICLE_CHUNK), &|c| {
+    let chunks = Chunks::of(n);
+    Team::current().run(chunks.count(), &|c| {
         // (Compiled for the world's instruction set: see `isa`.)
         isa.run(#[inline(always)] || {
-        let (lo, hi) = (c * PARTICLE_CHUNK, ((c + 1) * PARTICLE_CHUNK).min(n));
+        let Range { start: lo, end: hi } = chunks.range(c);
         // SAFETY: task c takes the parts of chunk c (its particles, their wall and mesh
         // memory, its own load, impact and dropped-contact tallies), no other task's.
         let (f_chunk, t_chunk, h_chunk, touching, m_chunk, loads, impacts, dropped) = unsafe {
@@ -541,7 +576,7 @@ pub fn surface_contacts<L: ForceLaw>(
         // Working storage of the mesh contacts, made once per chunk (not per particle).
         let mut scratch = MeshScratch::default();
         for (k, (f_out, t_out)) in f_chunk.iter_mut().zip(t_chunk.iter_mut()).enumerate() {
-            let p = c * PARTICLE_CHUNK + k;
+            let p = lo + k;
             let (f_j, t_j) = contacts.gather_j(p);
             // Gravity acts on a clump as a whole (its members carry the clump's mass).
             let weight = if bodies.clump[p] == NO_CLUMP {
@@ -805,8 +840,11 @@ pub fn mesh_proximity<H: Copy + Default + Send>(
     let list = &*list;
     let n = memory.len() / MESH_SLOTS;
     let memory = Parts::new(memory);
-    Team::current().run(n.div_ceil(PROXIMITY_GRAIN), &|c| {
-        let (lo, hi) = (c * PROXIMITY_GRAIN, ((c + 1) * PROXIMITY_GRAIN).min(n));
+    // (The chunks of the per-particle stage, which writes that memory: each thread compacts
+    // the particles it holds there.)
+    let chunks = Chunks::of(n);
+    Team::current().run(chunks.count(), &|c| {
+        let Range { start: lo, end: hi } = chunks.range(c);
         // SAFETY: task c takes the memory of its own particles only.
         let chunk = unsafe { memory.part(lo * MESH_SLOTS..hi * MESH_SLOTS) };
         for (p, slots) in (lo..hi).zip(chunk.chunks_exact_mut(MESH_SLOTS)) {
@@ -929,6 +967,40 @@ mod tests {
     use crate::wall::Motion;
     use crate::wall::mesh::{TriangleGrid, TriangleMesh};
     use std::sync::Arc;
+
+    /// The chunks cover the particles in order, none larger than `PARTICLE_CHUNK`; from two
+    /// chunks up to 32 768 particles their count is a power of two, so that two and four
+    /// threads' blocks of chunks hold as many particles as each other, up to the last chunk's
+    /// shortfall (fewer particles than chunks). The pellet test's 1 668 spheres: 8 of 209.
+    #[test]
+    fn chunks_of_equal_size_split_evenly_between_two_and_four_threads() {
+        for n in (0..2_000).chain((2_000..=40_000).step_by(37)) {
+            let chunks = Chunks::of(n);
+            let count = chunks.count();
+            let mut end = 0;
+            for c in 0..count {
+                let r = chunks.range(c);
+                assert_eq!(r.start, end, "n = {n}, chunk {c}");
+                assert!(r.len() <= PARTICLE_CHUNK && (r.len() > 0 || n == 0), "n = {n}");
+                end = r.end;
+            }
+            assert_eq!(end, n);
+            if (PARTICLE_CHUNK + 1..=32_768).contains(&n) {
+                assert!(count.is_power_of_two(), "n = {n}: {count} chunks");
+                for threads in [2, 4].into_iter().filter(|&t| t <= count) {
+                    let held = |b: usize| {
+                        let (lo, hi) = (b * count / threads, (b + 1) * count / threads);
+                        chunks.range(lo).start..chunks.range(hi - 1).end
+                    };
+                    let sizes: Vec<usize> = (0..threads).map(|b| held(b).len()).collect();
+                    let (min, max) = (sizes.iter().min().unwrap(), sizes.iter().max().unwrap());
+                    assert!(max - min < count, "n = {n}, {threads} threads: {sizes:?}");
+                }
+            }
+        }
+        assert_eq!((Chunks::of(1_668).count(), Chunks::of(1_668).size()), (8, 209));
+        assert_eq!(Chunks::of(0).count(), 1);
+    }
 
     /// A square of two triangles 0.1 m wide in the plane z = 0, centred at (x, 0, 0).
     fn square_at(x: f64) -> MeshWall {

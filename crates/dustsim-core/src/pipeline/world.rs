@@ -14,7 +14,7 @@ use crate::material::{MaterialId, MaterialTable};
 use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
 use crate::neighbour::VerletList;
-use crate::pipeline::step::{PARTICLE_CHUNK, WallSlot};
+use crate::pipeline::step::{Chunks, PARTICLE_CHUNK, WallSlot};
 use crate::pipeline::timings::{Stage, StageTimings};
 use crate::timestep::TimeStepChoice;
 use crate::wall::mesh::TriangleGrid;
@@ -461,14 +461,12 @@ impl<L: ForceLaw> World<L> {
         crate::integrate::body_pieces(&self.particles, &self.clumps, &mut self.body_pieces);
         let loads = self.walls.len() + self.meshes.len();
         self.wall_loads.resize(loads, WallLoad::default());
-        self.chunk_loads.resize(
-            n.div_ceil(PARTICLE_CHUNK) * loads.max(1),
-            WallLoad::default(),
-        );
+        let chunks = Chunks::of(n).count();
+        self.chunk_loads
+            .resize(chunks * loads.max(1), WallLoad::default());
         self.chunk_dropped
-            .resize(n.div_ceil(PARTICLE_CHUNK), DroppedContacts::default());
+            .resize(chunks, DroppedContacts::default());
         // The impact tallies are cleared after every evaluation, so resizing keeps them zero.
-        let chunks = n.div_ceil(PARTICLE_CHUNK).max(1);
         self.chunk_pair_impacts
             .resize(chunks, KindImpacts::default());
         self.chunk_wall_impacts
