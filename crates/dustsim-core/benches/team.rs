@@ -1,7 +1,7 @@
 //! Criterion benchmarks of the step's team of threads (`team::Team`): the time of one job of
-//! seven tasks (the chunks of 256 particles of the EN 15051 pellet test's 1 668 spheres), with
-//! empty tasks (what the team itself costs per job) and with tasks of about a microsecond of
-//! arithmetic each, on one and on two threads. The step runs three such jobs.
+//! eight tasks (the chunks of the EN 15051 pellet test's 1 668 spheres, `pipeline::step::Chunks`),
+//! with empty tasks (what the team itself costs per job) and with tasks of about a microsecond
+//! of arithmetic each, on one and on two threads. The step runs three such jobs.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use dustsim_core::team::Team;
@@ -17,20 +17,20 @@ fn work(k: usize) -> f64 {
 }
 
 fn team_job(c: &mut Criterion) {
-    let mut group = c.benchmark_group("team-job-7-tasks");
+    let mut group = c.benchmark_group("team-job-8-tasks");
     group.sample_size(50);
     for threads in [1, 2] {
         let team = Team::for_threads(threads);
         group.bench_function(format!("empty/{threads}-threads"), |b| {
             b.iter(|| {
-                team.run(7, &|k| {
+                team.run(8, &|k| {
                     black_box(k);
                 })
             })
         });
         group.bench_function(format!("1us-tasks/{threads}-threads"), |b| {
             b.iter(|| {
-                team.run(7, &|k| {
+                team.run(8, &|k| {
                     black_box(work(k));
                 })
             })

@@ -175,18 +175,24 @@ pub fn prefetch_for_write<T>(data: &[T]) {
     #[cfg(target_arch = "x86_64")]
     if has_prefetchw() {
         let (start, bytes) = (data.as_ptr().cast::<u8>(), std::mem::size_of_val(data));
-        let mut offset = 0;
-        while offset < bytes {
-            // SAFETY: a prefetch reads and writes no memory and never faults (the address is
-            // within `data` anyway); the CPU has the instruction (`has_prefetchw`).
+        if bytes == 0 {
+            return;
+        }
+        // Every line the bytes touch, from the one of the first to the one of the last.
+        let first_line = start.wrapping_sub(start as usize % CACHE_LINE);
+        let end = start.wrapping_add(bytes);
+        let mut line = first_line;
+        while line < end {
+            // SAFETY: a prefetch reads and writes no memory and never faults; the CPU has the
+            // instruction (`has_prefetchw`).
             unsafe {
                 std::arch::asm!(
                     "prefetchw [{0}]",
-                    in(reg) start.wrapping_add(offset),
+                    in(reg) line,
                     options(nostack, readonly, preserves_flags)
                 );
             }
-            offset += CACHE_LINE;
+            line = line.wrapping_add(CACHE_LINE);
         }
     }
 }

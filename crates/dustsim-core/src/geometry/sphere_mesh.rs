@@ -35,7 +35,12 @@ pub const MESH_SLOTS: usize = 6;
 
 /// The contacts the fixed limits of the sphere-mesh contact search dropped, by limit (counts,
 /// dimensionless). A dropped contact exerts no force and keeps no history.
+///
+/// Aligned to a cache line (64 bytes), as [`crate::wall::WallLoad`]: the chunks of the
+/// per-particle stage write theirs side by side, and two threads' entries on one line would
+/// pass it between their cores at every step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[repr(align(64))]
 pub struct DroppedContacts {
     /// Contacts lost because more triangles were within reach of a sphere than the
     /// [`MAX_CANDIDATES`] a search keeps (the farthest are dropped): the contacts the rule

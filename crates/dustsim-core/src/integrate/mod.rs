@@ -322,7 +322,9 @@ fn walk_bodies(
 
 /// What a drift pass found: whether every state stayed finite, and the two largest
 /// displacements of different bodies from the reference centres (zero when there are none).
+/// Aligned to a cache line (64 bytes): the pieces of a pass write theirs side by side.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[repr(align(64))]
 pub(crate) struct Drifted {
     /// Every position, velocity and angular velocity is finite.
     pub finite: bool,

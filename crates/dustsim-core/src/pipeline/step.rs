@@ -27,14 +27,14 @@ pub const PARTICLE_CHUNK: usize = 256;
 
 /// How the particles are cut into the chunks that are the tasks of every parallel stage (the
 /// pair and per-particle stages, the integration's passes, the neighbour rebuild): chunks of
-/// equal size (the last one smaller), at most [`PARTICLE_CHUNK`], as many as the power of two
-/// above `n / PARTICLE_CHUNK`. The cut depends on the particle count only, so wall loads and
-/// impacts are summed in the same order whatever the number of threads; and with a power of
-/// two of chunks, two, four or eight threads' blocks ([`Team`]) hold equal numbers of
-/// particles, so a thread never finishes early and takes another's chunk: a chunk's particles
-/// stay on one core from stage to stage (the 1 668 spheres of the pellet test in eight chunks
-/// of 209: chunks of 256 made seven, one of them passing between the two threads' cores job
-/// after job).
+/// equal size (the last one smaller), at most [`PARTICLE_CHUNK`]; as many as the power of two
+/// at or above `n / PARTICLE_CHUNK` up to eight, and above that the multiple of eight. The cut
+/// depends on the particle count only, so wall loads and impacts are summed in the same order
+/// whatever the number of threads; and two, four or eight threads' blocks ([`Team`]) hold
+/// equal numbers of chunks and of particles, so that no thread finishes early and takes
+/// another's chunk: a chunk's particles stay on one core from stage to stage (the 1 668
+/// spheres of the pellet test as eight chunks of 209: chunks of 256 made seven, one of which
+/// went to whichever thread was free, its lines passing between the cores job after job).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Chunks {
     /// Particles in all.
@@ -46,7 +46,12 @@ pub struct Chunks {
 impl Chunks {
     /// The chunks of `n` particles.
     pub fn of(n: usize) -> Self {
-        let count = n.div_ceil(PARTICLE_CHUNK).max(1).next_power_of_two();
+        let least = n.div_ceil(PARTICLE_CHUNK).max(1);
+        let count = if least <= 8 {
+            least.next_power_of_two()
+        } else {
+            least.next_multiple_of(8)
+        };
         Self {
             n,
             size: n.div_ceil(count).max(1),
@@ -968,12 +973,12 @@ mod tests {
     use crate::wall::mesh::{TriangleGrid, TriangleMesh};
     use std::sync::Arc;
 
-    /// The chunks cover the particles in order, none larger than `PARTICLE_CHUNK`; from two
-    /// chunks up to 32 768 particles their count is a power of two, so that two and four
-    /// threads' blocks of chunks hold as many particles as each other, up to the last chunk's
-    /// shortfall (fewer particles than chunks). The pellet test's 1 668 spheres: 8 of 209.
+    /// The chunks cover the particles in order, none larger than `PARTICLE_CHUNK`; up to
+    /// 32 768 particles their count is a power of two up to eight and a multiple of eight
+    /// above, so that two, four and eight threads' blocks of chunks hold as many particles as
+    /// each other, up to the last chunk's shortfall. The pellet test's 1 668 spheres: 8 of 209.
     #[test]
-    fn chunks_of_equal_size_split_evenly_between_two_and_four_threads() {
+    fn chunks_of_equal_size_split_evenly_between_two_four_and_eight_threads() {
         for n in (0..2_000).chain((2_000..=40_000).step_by(37)) {
             let chunks = Chunks::of(n);
             let count = chunks.count();
@@ -985,20 +990,26 @@ mod tests {
                 end = r.end;
             }
             assert_eq!(end, n);
-            if (PARTICLE_CHUNK + 1..=32_768).contains(&n) {
-                assert!(count.is_power_of_two(), "n = {n}: {count} chunks");
-                for threads in [2, 4].into_iter().filter(|&t| t <= count) {
+            if (1..=32_768).contains(&n) {
+                let expected = if count <= 8 {
+                    count.is_power_of_two()
+                } else {
+                    count.is_multiple_of(8)
+                };
+                assert!(expected, "n = {n}: {count} chunks");
+                for threads in [2, 4, 8].into_iter().filter(|&t| t <= count) {
                     let held = |b: usize| {
                         let (lo, hi) = (b * count / threads, (b + 1) * count / threads);
                         chunks.range(lo).start..chunks.range(hi - 1).end
                     };
                     let sizes: Vec<usize> = (0..threads).map(|b| held(b).len()).collect();
                     let (min, max) = (sizes.iter().min().unwrap(), sizes.iter().max().unwrap());
-                    assert!(max - min < count, "n = {n}, {threads} threads: {sizes:?}");
+                    assert!(max - min < chunks.size(), "n = {n}, {threads} threads: {sizes:?}");
                 }
             }
         }
         assert_eq!((Chunks::of(1_668).count(), Chunks::of(1_668).size()), (8, 209));
+        assert_eq!((Chunks::of(10_000).count(), Chunks::of(10_000).size()), (40, 250));
         assert_eq!(Chunks::of(0).count(), 1);
     }
 
