@@ -608,7 +608,10 @@ mod tests {
             let (a, b) = (w[0], w[1]);
             // Each piece starts in its chunk, within a clump's length of the chunk's start.
             let start = chunks.range(c).start;
-            assert!((start..start + 3).contains(&(a.particle as usize)), "{c} {a:?}");
+            assert!(
+                (start..start + 3).contains(&(a.particle as usize)),
+                "{c} {a:?}"
+            );
             assert!(b.particle > a.particle, "{a:?} {b:?}");
             // A piece starts at a free sphere or at a clump's first member.
             let k = a.particle as usize;

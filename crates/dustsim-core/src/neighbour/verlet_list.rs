@@ -16,7 +16,6 @@ use crate::math::DVec3;
 use crate::pipeline::step::Chunks;
 use crate::team::{Parts, Team};
 
-
 /// The Verlet list: candidate pairs (i < j) sorted by (i, j).
 #[derive(Debug, Clone, Default)]
 pub struct VerletList {

@@ -986,7 +986,10 @@ mod tests {
             for c in 0..count {
                 let r = chunks.range(c);
                 assert_eq!(r.start, end, "n = {n}, chunk {c}");
-                assert!(r.len() <= PARTICLE_CHUNK && (r.len() > 0 || n == 0), "n = {n}");
+                assert!(
+                    r.len() <= PARTICLE_CHUNK && (!r.is_empty() || n == 0),
+                    "n = {n}"
+                );
                 end = r.end;
             }
             assert_eq!(end, n);
@@ -1004,12 +1007,21 @@ mod tests {
                     };
                     let sizes: Vec<usize> = (0..threads).map(|b| held(b).len()).collect();
                     let (min, max) = (sizes.iter().min().unwrap(), sizes.iter().max().unwrap());
-                    assert!(max - min < chunks.size(), "n = {n}, {threads} threads: {sizes:?}");
+                    assert!(
+                        max - min < chunks.size(),
+                        "n = {n}, {threads} threads: {sizes:?}"
+                    );
                 }
             }
         }
-        assert_eq!((Chunks::of(1_668).count(), Chunks::of(1_668).size()), (8, 209));
-        assert_eq!((Chunks::of(10_000).count(), Chunks::of(10_000).size()), (40, 250));
+        assert_eq!(
+            (Chunks::of(1_668).count(), Chunks::of(1_668).size()),
+            (8, 209)
+        );
+        assert_eq!(
+            (Chunks::of(10_000).count(), Chunks::of(10_000).size()),
+            (40, 250)
+        );
         assert_eq!(Chunks::of(0).count(), 1);
     }
 
