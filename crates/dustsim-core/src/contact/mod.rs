@@ -116,7 +116,7 @@ impl<H: Copy + Default + PartialEq> PairContacts<H> {
         }
         let bounds = &*bounds;
         Team::current().run(chunks.count(), &|c| {
-            let (lo, hi) = (chunks.range(c).start, chunks.range(c).end);
+            let std::ops::Range { start: lo, end: hi } = chunks.range(c);
             let (first, last) = (bounds[c], bounds[c + 1]);
             // SAFETY: task c takes the pairs first..last and the offsets of its particles
             // lo..hi, no other task's (the bounds never decrease).

@@ -209,8 +209,8 @@ pub fn refresh_neighbours<H: Copy + Default + PartialEq + Send + Sync>(
 /// force and torque into `force[i]` and `torque[i]`, and stores j's share per pair for j to
 /// gather. A pair that does not touch forgets its history. A pair that touches and did not in
 /// the last evaluation (its touching flag) is an impact, counted into `impacts` (one tally per
-/// chunk of particles i ([`Chunks`]), in pair order within it). The chunks
-/// are tasks of the step's [`Team`], run with the code compiled for the table's instruction set.
+/// chunk of particles i ([`Chunks`]), in pair order within it). The chunks are tasks of the
+/// step's [`Team`], run with the code compiled for the table's instruction set.
 #[allow(unsafe_code)] // each task takes its own chunk's parts of the arrays (see `Parts`)
 pub fn pair_contacts<L: ForceLaw>(
     laws: &LawTable<'_, L>,
