@@ -5,9 +5,10 @@
 //! claims, the particles at the border between two threads' chunks), so a two-thread step
 //! waits on this latency. On a virtual machine it is not a property of the machine alone: the
 //! host places the two virtual cores near each other or apart, and moves them while a run
-//! goes on (on the development machine about 50 ns, 400-600 ns or 800-950 ns from one
-//! minute to the next; two-thread rates of the pellet test were a fifth lower in the rounds
-//! of the last: docs/performance.md, "How far apart the cores are").
+//! goes on (on the development machine about 50 ns on one core complex, about 300 ns on two,
+//! and 500-2 000 ns, changing within seconds, while the second core runs only part of the
+//! time; the pellet test's two-thread rate is a sixth lower at about 300 ns:
+//! docs/performance.md, "How far apart the cores are" and "Chunks of equal size").
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};

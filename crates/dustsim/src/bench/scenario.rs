@@ -306,7 +306,7 @@ impl Spread {
 pub(super) fn tell_round_trips(trips: &[f64]) {
     if !trips.is_empty() {
         say!(
-            "#   a cache line's round trip between two threads, before each round: {} (two-thread rates fall when it is long: docs/performance.md, \"How far apart the cores are\")",
+            "#   a cache line's round trip between two threads, before each round: {} (two-thread rates depend on where the host puts the cores: docs/performance.md, \"Chunks of equal size\" and \"How far apart the cores are\")",
             Spread::of(trips).describe(trips.len() as u64, |x| format!("{:.0} ns", 1e9 * x))
         );
     }
