@@ -320,15 +320,26 @@ fn walk_bodies(
     }
 }
 
-/// What a drift pass found: whether every state stayed finite, and the two largest
-/// displacements of different bodies from the reference centres (zero when there are none).
+/// The neighbour list's centres at its last build, from which a drift measures each body's
+/// displacement, and the squared displacement above which a body counts as fast
+/// ([`LargestMoves`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Reference<'a> {
+    /// Each particle's centre at the last build, m.
+    pub centres: &'a [DVec3],
+    /// [`crate::neighbour::VerletList::fast_threshold_sq`], m^2.
+    pub fast_sq: f64,
+}
+
+/// What a drift pass found: whether every state stayed finite, and the bodies' displacements
+/// from the reference centres ([`LargestMoves`]; none when there are no reference centres).
 /// Aligned to a cache line (64 bytes): the pieces of a pass write theirs side by side.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[repr(align(64))]
 pub(crate) struct Drifted {
     /// Every position, velocity and angular velocity is finite.
     pub finite: bool,
-    /// The two largest squared displacements of different bodies since the last build.
+    /// The bodies' displacements since the last build.
     pub moves: LargestMoves,
 }
 
@@ -337,13 +348,13 @@ pub(crate) struct Drifted {
 /// followed at once by its member spheres, placed on it with its velocities; for each free
 /// sphere v += dt/2 F/m, w += dt/2 T/I, x += dt v. One pass over `pieces`
 /// ([`body_pieces`]), in parallel; each particle's new centre is compared with its centre at
-/// the neighbour list's last build in `reference` (m; `None`: nothing measured) as it is
+/// the neighbour list's last build in `reference` (`None`: nothing measured) as it is
 /// written.
 pub(crate) fn kick_drift(
     p: &mut Particles,
     clumps: &mut Clumps,
     pass: Pass<'_>,
-    reference: Option<&[DVec3]>,
+    reference: Option<Reference<'_>>,
     dt: f64,
 ) -> Drifted {
     drift_pass::<false>(p, clumps, pass, reference, DVec3::ZERO, dt)
@@ -357,7 +368,7 @@ pub(crate) fn kick_kick_drift(
     p: &mut Particles,
     clumps: &mut Clumps,
     pass: Pass<'_>,
-    reference: Option<&[DVec3]>,
+    reference: Option<Reference<'_>>,
     gravity: DVec3,
     dt: f64,
 ) -> Drifted {
@@ -382,15 +393,17 @@ fn drift_pass<const KICK_FIRST: bool>(
     p: &mut Particles,
     clumps: &mut Clumps,
     pass: Pass<'_>,
-    reference: Option<&[DVec3]>,
+    reference: Option<Reference<'_>>,
     gravity: DVec3,
     dt: f64,
 ) -> Drifted {
     let half = 0.5 * dt;
     debug_assert!(
-        reference.is_none_or(|r| r.len() == p.len()),
+        reference.is_none_or(|r| r.centres.len() == p.len()),
         "one reference centre per particle"
     );
+    // (With no reference every displacement reads as zero, and no body is fast.)
+    let fast_sq = reference.map_or(f64::INFINITY, |r| r.fast_sq);
     let (particles, clump_arrays, fixed) = split_for_pass(p, clumps, true);
     let leaf = inlined(
         #[inline(always)]
@@ -400,9 +413,8 @@ fn drift_pass<const KICK_FIRST: bool>(
             };
             let (v, w) = (s.velocity, s.angular_velocity);
             let base = start.particle as usize;
-            let reference = reference.map(|r| &r[base..end.particle as usize]);
-            // (With no reference every displacement reads as zero.)
-            let moved_sq = |k: usize, x: DVec3| reference.map_or(0.0, |r| x.distance_squared(r[k]));
+            let reference = reference.map(|r| &r.centres[base..end.particle as usize]);
+            let moved = |k: usize, x: DVec3| reference.map_or(DVec3::ZERO, |r| x - r[k]);
             // The sum of every component is not finite when one is not (a NaN or an infinity
             // carries through the sum, and the finite values of a DEM state, positions of
             // metres, speeds of metres per second, do not add up to an overflow): one test
@@ -426,7 +438,10 @@ fn drift_pass<const KICK_FIRST: bool>(
                         w[k] += half * ii * fixed.torque[at];
                         x[k] += dt * v[k];
                         check += x[k] + v[k] + w[k];
-                        moves.add(moved_sq(k, x[k]));
+                        let d = moved(k, x[k]);
+                        if moves.add(d.length_squared(), fast_sq) {
+                            moves.add_fast(d);
+                        }
                     }
                     PieceBody::Clump {
                         k,
@@ -468,9 +483,11 @@ fn drift_pass<const KICK_FIRST: bool>(
                             // (The members need no finiteness test of their own: they are the
                             // clump's centre, velocity and spin, which `clumps::kick_drift` tests,
                             // combined with the rotation those came from.)
-                            clump_sq = clump_sq.max(moved_sq(m, x[m]));
+                            clump_sq = clump_sq.max(moved(m, x[m]).length_squared());
                         }
-                        moves.add(clump_sq);
+                        if moves.add(clump_sq, fast_sq) {
+                            (k..k + members).for_each(|m| moves.add_fast(moved(m, x[m])));
+                        }
                     }
                 },
             );

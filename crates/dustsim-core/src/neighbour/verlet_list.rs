@@ -3,12 +3,20 @@
 //! The list holds every pair whose surfaces are closer than the skin at build time. Two bodies
 //! approaching each other close their gap by at most the sum of their displacements since the
 //! build, so the list stays valid while the two largest displacements of different bodies add
-//! up to no more than the skin ([`LargestMoves`]); it is rebuilt only then. (The usual test,
-//! every particle within half the skin, is the special case of two equal displacements: where
-//! a few particles move fast and the rest slowly, as in a drum's cascade, this test lets the
-//! list last up to twice as long.) The members of one rigid clump are never paired and move
-//! together, so a clump's displacement counts once, as its members' largest. The rebuild is
-//! O(N): cells at least (2 r_max + skin) wide.
+//! up to no more than the skin ([`LargestMoves`]). (The usual test, every particle within half
+//! the skin, is the special case of two equal displacements: where a few particles move fast
+//! and the rest slowly, as in a drum's cascade, this test lets the list last up to twice as
+//! long.) The members of one rigid clump are never paired and move together, so a clump's
+//! displacement counts once, as its members' largest.
+//!
+//! Where many bodies move fast together (pellets falling off a vane), the two largest are both
+//! fast and the test fails at half a skin each, although they moved alike. So the bodies are
+//! also split at two fifths of the skin ([`FAST_FRACTION`]) into slow and fast ones: two fast
+//! bodies close their gap by at most the difference of their displacement vectors, which the
+//! diagonal of the box around the fast particles' displacement vectors bounds; a fast and a
+//! slow one by at most the largest displacement plus the largest slow one. The list holds while
+//! either test holds. When it fails, it is rebuilt. The rebuild is O(N): cells at least
+//! (2 r_max + skin) wide.
 
 use super::cell_grid::CellGrid;
 use crate::body::NO_CLUMP;
@@ -28,20 +36,67 @@ pub struct VerletList {
     pub rebuilds: u64,
 }
 
-/// The two largest squared displacements (m^2) of different bodies since the last build, from
-/// which [`VerletList::holds_after`] tells whether the list is still complete.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+/// The share of the skin above which a body's displacement since the last build counts as fast
+/// ([`LargestMoves`]). (In the pellet test's cascade at t = 60 s, 2 s of it: 0.4 saved 15 % of
+/// the rebuilds, 0.25 saved 11 %; any share gives a complete list.)
+pub const FAST_FRACTION: f64 = 0.4;
+
+/// What the bodies' displacements since the last build tell [`VerletList::holds_after`]: the
+/// two largest squared displacements of different bodies; the largest of the slow bodies (those
+/// that moved no more than a threshold, [`VerletList::fast_threshold_sq`]); and the box around
+/// the displacement vectors of the fast bodies' particles.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LargestMoves {
     /// The largest squared displacement, m^2.
     pub first_sq: f64,
     /// The second largest (of another body), m^2.
     pub second_sq: f64,
+    /// The largest squared displacement of a slow body, m^2.
+    pub slow_first_sq: f64,
+    /// The low corner of the box around the fast bodies' particles' displacement vectors, m
+    /// (above `fast_high` while there is none).
+    pub fast_low: DVec3,
+    /// The high corner of that box, m.
+    pub fast_high: DVec3,
+}
+
+impl Default for LargestMoves {
+    /// No body yet: no displacement, and an empty box.
+    fn default() -> Self {
+        Self {
+            first_sq: 0.0,
+            second_sq: 0.0,
+            slow_first_sq: 0.0,
+            fast_low: DVec3::splat(f64::INFINITY),
+            fast_high: DVec3::splat(f64::NEG_INFINITY),
+        }
+    }
 }
 
 impl LargestMoves {
-    /// Takes one more body's squared displacement (m^2; a clump's: its members' largest).
+    /// Takes one more body's squared displacement (m^2; a clump's: its members' largest), with
+    /// `fast_sq` (m^2) the threshold above which it is fast. Returns whether it is: then each of
+    /// its particles' displacement vectors goes to [`Self::add_fast`].
     #[inline(always)]
-    pub fn add(&mut self, body_sq: f64) {
+    pub fn add(&mut self, body_sq: f64, fast_sq: f64) -> bool {
+        self.add_largest(body_sq);
+        let fast = body_sq > fast_sq;
+        if !fast {
+            self.slow_first_sq = self.slow_first_sq.max(body_sq);
+        }
+        fast
+    }
+
+    /// Takes the displacement vector (m) of one particle of a fast body into the box.
+    #[inline(always)]
+    pub fn add_fast(&mut self, displacement: DVec3) {
+        self.fast_low = self.fast_low.min(displacement);
+        self.fast_high = self.fast_high.max(displacement);
+    }
+
+    /// The two largest so far, with one more body's squared displacement (m^2).
+    #[inline(always)]
+    fn add_largest(&mut self, body_sq: f64) {
         if body_sq > self.second_sq {
             if body_sq > self.first_sq {
                 self.second_sq = self.first_sq;
@@ -52,11 +107,15 @@ impl LargestMoves {
         }
     }
 
-    /// The two largest of both sets of bodies (which must not share a body).
+    /// What both sets of bodies (which must not share a body) tell: the same whatever the
+    /// order the sets come in.
     #[inline]
     pub fn merge(mut self, other: LargestMoves) -> LargestMoves {
-        self.add(other.first_sq);
-        self.add(other.second_sq);
+        self.add_largest(other.first_sq);
+        self.add_largest(other.second_sq);
+        self.slow_first_sq = self.slow_first_sq.max(other.slow_first_sq);
+        self.fast_low = self.fast_low.min(other.fast_low);
+        self.fast_high = self.fast_high.max(other.fast_high);
         self
     }
 }
@@ -82,11 +141,29 @@ impl VerletList {
         &self.reference_positions
     }
 
+    /// The squared displacement (m^2) above which a body counts as fast in [`LargestMoves`]: a
+    /// two fifths of the skin ([`FAST_FRACTION`]), squared.
+    #[inline]
+    pub fn fast_threshold_sq(&self) -> f64 {
+        let threshold = FAST_FRACTION * self.skin;
+        threshold * threshold
+    }
+
     /// Whether the list is still complete after bodies moved by `moves` since the last build:
-    /// the two largest displacements of different bodies add up to no more than the skin.
+    /// the two largest displacements of different bodies add up to no more than the skin; or
+    /// the largest and the largest slow one do, and the fast particles' displacement vectors
+    /// differ by no more than the skin (the diagonal of their box). Under either test no body
+    /// moved more than the skin.
     #[inline]
     pub fn holds_after(&self, moves: LargestMoves) -> bool {
-        moves.first_sq.sqrt() + moves.second_sq.sqrt() <= self.skin
+        let first = moves.first_sq.sqrt();
+        if first + moves.second_sq.sqrt() <= self.skin {
+            return true;
+        }
+        // (An empty box has no extent: its corners' difference is negative infinity.)
+        let spread = (moves.fast_high - moves.fast_low).max(DVec3::ZERO);
+        first + moves.slow_first_sq.sqrt() <= self.skin
+            && spread.length_squared() <= self.skin * self.skin
     }
 
     /// True when the list may have missed a pair at `positions` (m): the two largest
@@ -100,6 +177,8 @@ impl VerletList {
             return true;
         }
         let mut moves = LargestMoves::default();
+        let fast_sq = self.fast_threshold_sq();
+        let displacement = |m: usize| positions[m] - self.reference_positions[m];
         let mut k = 0;
         while k < positions.len() {
             // A body: one free particle, or the run of members of one clump.
@@ -109,9 +188,11 @@ impl VerletList {
                 end += 1;
             }
             let body_sq = (k..end)
-                .map(|m| positions[m].distance_squared(self.reference_positions[m]))
+                .map(|m| displacement(m).length_squared())
                 .fold(0.0, f64::max);
-            moves.add(body_sq);
+            if moves.add(body_sq, fast_sq) {
+                (k..end).for_each(|m| moves.add_fast(displacement(m)));
+            }
             k = end;
         }
         !self.holds_after(moves)
@@ -270,10 +351,11 @@ mod tests {
         let mut pairs = Vec::new();
         let group = [0, 0, NO_CLUMP];
         list.rebuild(&positions, &radii, &group, &mut pairs);
-        // The clump (particles 0 and 1) moves 0.06: as two free particles that would be 0.12,
-        // beyond the skin; as one body it is within.
+        // The clump (particles 0 and 1) turns, its members moving 0.06 each in opposite
+        // directions: as two free particles they could have closed a gap by 0.12, beyond the
+        // skin; as one body it moved 0.06, within.
         positions[0].z += 0.06;
-        positions[1].z += 0.06;
+        positions[1].z -= 0.06;
         assert!(!list.needs_rebuild(&positions, &group));
         assert!(list.needs_rebuild(&positions, &[]));
         positions[2].z -= 0.05;
@@ -282,18 +364,111 @@ mod tests {
 
     #[test]
     fn largest_moves_keep_the_two_largest_in_any_order() {
+        // Squared displacements; above 4.5 a body is fast, and its displacement vector is
+        // (v, -v, 0) for v its squared displacement.
         let values = [3.0, 1.0, 4.0, 1.0, 5.0, 9.0, 2.0, 6.0];
+        let fast_sq = 4.5;
+        let take = |moves: &mut LargestMoves, v: f64| {
+            if moves.add(v, fast_sq) {
+                moves.add_fast(DVec3::new(v, -v, 0.0));
+            }
+        };
         let mut forward = LargestMoves::default();
-        values.iter().for_each(|&v| forward.add(v));
+        values.iter().for_each(|&v| take(&mut forward, v));
         let mut halves = (LargestMoves::default(), LargestMoves::default());
-        values[..3].iter().for_each(|&v| halves.0.add(v));
-        values[3..].iter().rev().for_each(|&v| halves.1.add(v));
+        values[..3].iter().for_each(|&v| take(&mut halves.0, v));
+        values[3..]
+            .iter()
+            .rev()
+            .for_each(|&v| take(&mut halves.1, v));
         let expected = LargestMoves {
             first_sq: 9.0,
             second_sq: 6.0,
+            slow_first_sq: 4.0,
+            fast_low: DVec3::new(5.0, -9.0, 0.0),
+            fast_high: DVec3::new(9.0, -5.0, 0.0),
         };
         assert_eq!(forward, expected);
         assert_eq!(halves.0.merge(halves.1), expected);
         assert_eq!(halves.1.merge(halves.0), expected);
+        // With no fast body the box stays empty.
+        let mut slow = LargestMoves::default();
+        take(&mut slow, 1.0);
+        assert_eq!(slow.fast_low, DVec3::splat(f64::INFINITY));
+        assert_eq!(slow.merge(LargestMoves::default()), slow);
+    }
+
+    /// Six spheres 0.1 apart in a row, skin 0.1: the list holds the neighbours' pairs only.
+    fn row() -> (Vec<DVec3>, Vec<f64>, VerletList) {
+        let positions: Vec<DVec3> = (0..6)
+            .map(|k| DVec3::new(0.25 * k as f64, 0.0, 0.0))
+            .collect();
+        let radii = vec![0.1; 6];
+        let mut list = VerletList::new(0.1);
+        let mut pairs = Vec::new();
+        list.rebuild(&positions, &radii, &[], &mut pairs);
+        (positions, radii, list)
+    }
+
+    #[test]
+    fn bodies_moving_together_keep_the_list_beyond_half_a_skin_each() {
+        // Three spheres fall together by 0.08 (0.16 for the two largest: beyond the skin of
+        // 0.1), the others stay: the list holds, as no gap closed by more than 0.08.
+        let (mut positions, _, list) = row();
+        for x in &mut positions[3..] {
+            x.z -= 0.08;
+        }
+        assert!(!list.needs_rebuild(&positions, &[]));
+        // One of the still ones moves up by a quarter skin (still slow): two spheres
+        // may now have closed their gap by 0.08 + 0.024.
+        positions[0].z += 0.024;
+        assert!(list.needs_rebuild(&positions, &[]));
+        // Two fast ones moving apart in opposite directions: their vectors differ by 0.12.
+        let (mut positions, _, list) = row();
+        positions[4].z -= 0.06;
+        positions[5].z += 0.06;
+        assert!(list.needs_rebuild(&positions, &[]));
+        // Alone, a fast body may move up to a skin; not beyond.
+        let (mut positions, _, list) = row();
+        positions[2].y += 0.099;
+        assert!(!list.needs_rebuild(&positions, &[]));
+        positions[2].y += 0.002;
+        assert!(list.needs_rebuild(&positions, &[]));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// Whenever the test says the list holds, it holds every pair that touches: spheres in
+        /// a box, each of three groups moved by one random vector (of up to a skin) plus a
+        /// small random displacement of each sphere.
+        #[test]
+        fn a_list_that_holds_has_every_touching_pair(
+            spheres in prop::collection::vec(
+                ((0.0f64..0.03, 0.0f64..0.03, 0.0f64..0.03), 0.001f64..0.002, 0usize..3,
+                 (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0)), 2..120),
+            drifts in prop::collection::vec((-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0), 3),
+            jitter in 0.0f64..0.3,
+        ) {
+            let skin = 0.001;
+            let positions: Vec<DVec3> =
+                spheres.iter().map(|((x, y, z), ..)| DVec3::new(*x, *y, *z)).collect();
+            let radii: Vec<f64> = spheres.iter().map(|(_, r, ..)| *r).collect();
+            let mut list = VerletList::new(skin);
+            let mut pairs = Vec::new();
+            list.rebuild(&positions, &radii, &[], &mut pairs);
+            let moved: Vec<DVec3> = spheres
+                .iter()
+                .zip(&positions)
+                .map(|((_, _, g, (a, b, c)), x)| {
+                    let (p, q, r) = drifts[*g];
+                    *x + 0.6 * skin * DVec3::new(p, q, r) + jitter * skin * DVec3::new(*a, *b, *c)
+                })
+                .collect();
+            if !list.needs_rebuild(&moved, &[]) {
+                for pair in pairs_within(&moved, &radii, 0.0) {
+                    prop_assert!(pairs.contains(&pair), "pair {pair:?} touches but is not listed");
+                }
+            }
+        }
     }
 }

@@ -27,9 +27,12 @@ impl<L: ForceLaw> World<L> {
     /// [`Self::kick_drift`], after the second half-kick of the step before when `kick_first`.
     fn drift(&mut self, kick_first: bool) -> Result<bool, DemError> {
         let dt = self.time_step;
-        let reference = self.neighbours.reference_positions();
-        let tested = reference.len() == self.particles.len();
-        let reference = tested.then_some(reference);
+        let centres = self.neighbours.reference_positions();
+        let tested = centres.len() == self.particles.len();
+        let reference = tested.then_some(integrate::Reference {
+            centres,
+            fast_sq: self.neighbours.fast_threshold_sq(),
+        });
         let (p, clumps) = (&mut self.particles, &mut self.clumps);
         let pass = integrate::Pass {
             pieces: &self.body_pieces,
@@ -94,8 +97,8 @@ impl<L: ForceLaw> World<L> {
     /// Relists the triangles each particle may touch, after a neighbour rebuild (`rebuilt`) or
     /// once some mesh point may have moved half a skin since the last check (`moved_by`, m).
     /// The check looks two skins beyond each sphere. From the last rebuild a particle moves at
-    /// most one skin before the next (two bodies' displacements add up to no more than a
-    /// skin); a check between rebuilds is made only while every particle is within half a skin
+    /// most one skin before the next (under either of the list's tests,
+    /// `VerletList::holds_after`); a check between rebuilds is made only while every particle is within half a skin
     /// of its centre at the rebuild. So from any check a particle moves at most one and a half
     /// skins and the mesh half a skin, and a sphere touches only triangles in its list.
     fn refresh_mesh_proximity(&mut self, rebuilt: bool, moved_by: f64) {
