@@ -98,9 +98,10 @@ impl<L: ForceLaw> World<L> {
     /// once some mesh point may have moved half a skin since the last check (`moved_by`, m).
     /// The check looks two skins beyond each sphere. From the last rebuild a particle moves at
     /// most one skin before the next (under either of the list's tests,
-    /// `VerletList::holds_after`); a check between rebuilds is made only while every particle is within half a skin
-    /// of its centre at the rebuild. So from any check a particle moves at most one and a half
-    /// skins and the mesh half a skin, and a sphere touches only triangles in its list.
+    /// `VerletList::holds_after`); a check between rebuilds is made only while every particle
+    /// is within half a skin of its centre at the rebuild. So from any check a particle moves
+    /// at most one and a half skins and the mesh half a skin, and a sphere touches only
+    /// triangles in its list.
     fn refresh_mesh_proximity(&mut self, rebuilt: bool, moved_by: f64) {
         if self.meshes.is_empty() {
             return;
