@@ -141,7 +141,7 @@ impl VerletList {
         &self.reference_positions
     }
 
-    /// The squared displacement (m^2) above which a body counts as fast in [`LargestMoves`]: a
+    /// The squared displacement (m^2) above which a body counts as fast in [`LargestMoves`]:
     /// two fifths of the skin ([`FAST_FRACTION`]), squared.
     #[inline]
     pub fn fast_threshold_sq(&self) -> f64 {
