@@ -438,16 +438,53 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
+        /// A group moving as one by up to a skin among spheres each shaken by less than two
+        /// fifths of a skin (slow): whenever the test says the list holds, every touching
+        /// pair is in it (the fast bodies against the slow ones).
+        #[test]
+        fn a_group_moving_among_slow_spheres_keeps_every_touching_pair(
+            spheres in prop::collection::vec(
+                ((0.0f64..0.012, 0.0f64..0.012, 0.0f64..0.012), 0.001f64..0.002, prop::bool::ANY,
+                 (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0)), 2..200),
+            drift in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+            drift_length in 0.3f64..1.0,
+            shake in 0.0f64..0.39,
+        ) {
+            let skin = 0.001;
+            let positions: Vec<DVec3> =
+                spheres.iter().map(|((x, y, z), ..)| DVec3::new(*x, *y, *z)).collect();
+            let radii: Vec<f64> = spheres.iter().map(|(_, r, ..)| *r).collect();
+            let mut list = VerletList::new(skin);
+            let mut pairs = Vec::new();
+            list.rebuild(&positions, &radii, &[], &mut pairs);
+            let drift = DVec3::new(drift.0, drift.1, drift.2).normalize_or_zero()
+                * (drift_length * skin);
+            let moved: Vec<DVec3> = spheres
+                .iter()
+                .zip(&positions)
+                .map(|((_, _, in_group, (a, b, c)), x)| {
+                    let shake = DVec3::new(*a, *b, *c).clamp_length_max(1.0) * (shake * skin);
+                    if *in_group { *x + drift } else { *x + shake }
+                })
+                .collect();
+            if !list.needs_rebuild(&moved, &[]) {
+                for pair in pairs_within(&moved, &radii, 0.0) {
+                    prop_assert!(pairs.contains(&pair), "pair {pair:?} touches but is not listed");
+                }
+            }
+        }
+
         /// Whenever the test says the list holds, it holds every pair that touches: spheres in
-        /// a box, each of three groups moved by one random vector (of up to a skin) plus a
-        /// small random displacement of each sphere.
+        /// a box, one, two or three of three groups each moved by one random vector (of up to a
+        /// skin), plus a small random displacement of each sphere.
         #[test]
         fn a_list_that_holds_has_every_touching_pair(
             spheres in prop::collection::vec(
-                ((0.0f64..0.03, 0.0f64..0.03, 0.0f64..0.03), 0.001f64..0.002, 0usize..3,
-                 (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0)), 2..120),
+                ((0.0f64..0.015, 0.0f64..0.015, 0.0f64..0.015), 0.001f64..0.002, 0usize..3,
+                 (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0)), 2..200),
             drifts in prop::collection::vec((-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0), 3),
-            jitter in 0.0f64..0.3,
+            jitter in 0.0f64..0.4,
+            moving in 1usize..4,
         ) {
             let skin = 0.001;
             let positions: Vec<DVec3> =
@@ -460,7 +497,8 @@ mod tests {
                 .iter()
                 .zip(&positions)
                 .map(|((_, _, g, (a, b, c)), x)| {
-                    let (p, q, r) = drifts[*g];
+                    // (The groups from `moving` on move by their spheres' shake only.)
+                    let (p, q, r) = if *g < moving { drifts[*g] } else { (0.0, 0.0, 0.0) };
                     *x + 0.6 * skin * DVec3::new(p, q, r) + jitter * skin * DVec3::new(*a, *b, *c)
                 })
                 .collect();
