@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# dustsim and LIGGGHTS 3.8 side by side on the same drum, bed and contact law: 400 and 1 600
+# spheres of 3.7 mm in the EN 15051 mesh drum (docs/performance.md, "Side by side with LIGGGHTS").
+# Each code starts from dustsim's settled bed at t = 0.4 s and turns the drum at 4 rpm for STEPS
+# steps, on one and on two cores, in ROUNDS alternating rounds; prints sphere-steps/s.
+#
+#   docs/liggghts/compare.sh [DUSTSIM]      (needs liggghts, mpirun and python3 on the PATH)
+#
+# DUSTSIM defaults to target/release/dustsim; WORK (a folder) keeps the run folders.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+dustsim=$(realpath "${1:-$here/../../target/release/dustsim}")
+steps=${STEPS:-20000}
+rounds=${ROUNDS:-2}
+work=${WORK:-$(mktemp -d)}
+mkdir -p "$work" && cd "$work"
+echo "# in $work"
+
+"$dustsim" export "$here/preset.toml" --out . >/dev/null
+python3 "$here/prepare.py" fan drum.stl drum-ends-fan.stl
+cp "$here/in.drum" .
+for n in 400 1600; do
+  sed "s/^count = 400 .*/count = $n/" "$here/drum.toml" > "drum$n.toml"
+  [ -f "runs/drum$n/checkpoint.dsc" ] || "$dustsim" run "drum$n.toml" --threads 2 >/dev/null
+  python3 "$here/prepare.py" data "runs/drum$n/vtk/particles-0000040000.vtu" "bed$n.data"
+done
+
+for round in $(seq "$rounds"); do
+  for n in 400 1600; do
+    for np in 1 2; do
+      log="liggghts-$n-$np.log"
+      mpirun --allow-run-as-root --oversubscribe -np "$np" liggghts -in in.drum \
+        -var N "$n" -var STEPS "$steps" -var SKIN 0.0004625 -var BIN 0.01 > "$log" 2>&1
+      loop=$(grep "Loop time" "$log" | tail -1 | awk '{print $4}')
+      python3 -c "print('round $round: LIGGGHTS, $n spheres, $np core(s): %.3e sphere-steps/s' % ($n * $steps / $loop))"
+    done
+    "$dustsim" bench --from-checkpoint "runs/drum$n" --threads 1,2 --rounds 1 --steps "$steps" 2>&1 \
+      | grep -E "^runs/drum$n/[12]-thread" | sed "s/^/round $round: dustsim: /"
+  done
+done
