@@ -32,9 +32,17 @@ pub struct VerletList {
     grid: CellGrid,
     reference_positions: Vec<DVec3>,
     chunk_pairs: Vec<ChunkPairs>,
+    /// Working storage of [`Self::holds_for_fast_pairs`]: the fast particles (x, index).
+    fast: Vec<(f64, u32)>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
 }
+
+/// The most fast particles [`VerletList::holds_for_fast_pairs`] looks at; with more, the list
+/// is rebuilt. (In the pellet test's cascade at t = 62 s, 8 000 steps: 256 left 362 of the
+/// 525 rebuilds and ran 6-15 % faster than without the test; 1 024 left 352, and its steps
+/// of many fast particles cost as much as the rebuilds they saved.)
+pub const MAX_FAST_PARTICLES: usize = 256;
 
 /// The share of the skin above which a body's displacement since the last build counts as fast
 /// ([`LargestMoves`]). (In the pellet test's cascade at t = 60 s, 2 s of it: 0.4 saved 15 % of
@@ -166,12 +174,92 @@ impl VerletList {
             && spread.length_squared() <= self.skin * self.skin
     }
 
+    /// The third test, for when [`Self::holds_after`] fails: whether every pair that touches
+    /// now (centres closer than the sum of the radii) is in the list. While no body moved more
+    /// than the skin, a body that moved no more than the skin less the largest displacement
+    /// cannot have closed a gap of a skin with any other; so only pairs of two bodies that moved
+    /// more (fast here) can be missing, and each of those that touches now is looked up in
+    /// `pairs` (sorted by (i, j), i's from `i_start[i]`). False, and the list is rebuilt, when
+    /// a body moved more than the skin (the triangle list needs no more), when more than
+    /// [`MAX_FAST_PARTICLES`] particles are fast, or when a touching pair is not listed.
+    /// `particles`: the positions (m), radii (m) and `group` (as in [`Self::rebuild`], members
+    /// of a clump contiguous) now. The list holds by this test for this step's contacts only:
+    /// the step after makes the tests again.
+    pub fn holds_for_fast_pairs(
+        &mut self,
+        moves: LargestMoves,
+        particles: (&[DVec3], &[f64], &[u32]),
+        (pairs, i_start): (&[[u32; 2]], &[u32]),
+    ) -> bool {
+        let (positions, radii, group) = particles;
+        let first = moves.first_sq.sqrt();
+        if positions.len() != self.reference_positions.len() || first > self.skin {
+            return false;
+        }
+        // A body that moved no more than the skin less the largest displacement closes no gap
+        // of a skin with any other; the others are fast (a clump by its members' largest
+        // displacement).
+        let room = self.skin - first;
+        let fast_sq = room * room;
+        let reference = &self.reference_positions;
+        self.fast.clear();
+        let mut r_max = 0.0f64;
+        let mut k = 0;
+        while k < positions.len() {
+            let g = group.get(k).copied().unwrap_or(NO_CLUMP);
+            let mut end = k + 1;
+            while g != NO_CLUMP && end < positions.len() && group[end] == g {
+                end += 1;
+            }
+            let body_sq = (k..end)
+                .map(|m| (positions[m] - reference[m]).length_squared())
+                .fold(0.0, f64::max);
+            if body_sq > fast_sq {
+                if self.fast.len() + (end - k) > MAX_FAST_PARTICLES {
+                    return false;
+                }
+                for m in k..end {
+                    self.fast.push((positions[m].x, m as u32));
+                    r_max = r_max.max(radii[m]);
+                }
+            }
+            k = end;
+        }
+        // A sweep along x: two particles touch only within the sum of their radii in x.
+        self.fast.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let same_body = |a: usize, b: usize| {
+            let g = group.get(a).copied().unwrap_or(NO_CLUMP);
+            g != NO_CLUMP && group.get(b).copied() == Some(g)
+        };
+        for (n, &(x_a, a)) in self.fast.iter().enumerate() {
+            let a = a as usize;
+            for &(x_b, b) in &self.fast[n + 1..] {
+                if x_b - x_a >= radii[a] + r_max {
+                    break;
+                }
+                let b = b as usize;
+                // (A little beyond touching, so that rounding can only ask for a rebuild.)
+                let reach = (radii[a] + radii[b]) * (1.0 + 1e-9);
+                if same_body(a, b) || positions[a].distance_squared(positions[b]) >= reach * reach {
+                    continue;
+                }
+                let (i, j) = (a.min(b), a.max(b));
+                let listed = &pairs[i_start[i] as usize..i_start[i + 1] as usize];
+                if listed.binary_search(&[i as u32, j as u32]).is_err() {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
     /// True when the list may have missed a pair at `positions` (m): the two largest
     /// displacements since the last build of particles of different bodies add up to more than
     /// the skin (members of one clump share their `group` entry other than [`NO_CLUMP`], as in
     /// [`Self::rebuild`]; `group` empty: every particle its own body), or the particle count
-    /// changed. (A step makes this test in its drift pass, as it moves the particles; this is
-    /// the test on its own, one particle after the other.)
+    /// changed. (A step makes this test in its drift pass, as it moves the particles, and the
+    /// third, [`Self::holds_for_fast_pairs`], where it fails; this is the two first on their
+    /// own, one particle after the other.)
     pub fn needs_rebuild(&self, positions: &[DVec3], group: &[u32]) -> bool {
         if positions.len() != self.reference_positions.len() {
             return true;
@@ -434,6 +522,175 @@ mod tests {
         assert!(!list.needs_rebuild(&positions, &[]));
         positions[2].y += 0.002;
         assert!(list.needs_rebuild(&positions, &[]));
+    }
+
+    /// Where each particle's pairs start in `pairs` (sorted by (i, j)), for `n` particles: the
+    /// index the pair stage keeps (`PairContacts::i_starts`).
+    fn i_starts(pairs: &[[u32; 2]], n: usize) -> Vec<u32> {
+        (0..=n)
+            .map(|p| pairs.partition_point(|pair| (pair[0] as usize) < p) as u32)
+            .collect()
+    }
+
+    /// The third test on `list` built at its reference positions, with the particles now at
+    /// `positions` (the displacements measured as the drift measures them).
+    fn third_test(
+        list: &mut VerletList,
+        positions: &[DVec3],
+        radii: &[f64],
+        group: &[u32],
+        pairs: &[[u32; 2]],
+    ) -> bool {
+        let mut moves = LargestMoves::default();
+        let fast_sq = list.fast_threshold_sq();
+        let reference = list.reference_positions().to_vec();
+        let mut k = 0;
+        while k < positions.len() {
+            let g = group.get(k).copied().unwrap_or(NO_CLUMP);
+            let mut end = k + 1;
+            while g != NO_CLUMP && end < positions.len() && group[end] == g {
+                end += 1;
+            }
+            let body_sq = (k..end)
+                .map(|m| (positions[m] - reference[m]).length_squared())
+                .fold(0.0, f64::max);
+            if moves.add(body_sq, fast_sq) {
+                (k..end).for_each(|m| moves.add_fast(positions[m] - reference[m]));
+            }
+            k = end;
+        }
+        let starts = i_starts(pairs, positions.len());
+        list.holds_for_fast_pairs(moves, (positions, radii, group), (pairs, &starts))
+    }
+
+    #[test]
+    fn the_third_test_holds_until_an_unlisted_pair_touches() {
+        // Radius 1, skin 1: spheres 0 and 1 are 1.2 skins apart (not listed), sphere 2 far off.
+        let skin = 1.0;
+        let radii = vec![1.0; 3];
+        let mut positions = vec![
+            DVec3::ZERO,
+            DVec3::new(3.2, 0.0, 0.0),
+            DVec3::new(0.0, 50.0, 0.0),
+        ];
+        let mut list = VerletList::new(skin);
+        let mut pairs = Vec::new();
+        list.rebuild(&positions, &radii, &[], &mut pairs);
+        assert!(pairs.is_empty());
+        // Each moves towards the other by 0.55 skin: the two first tests fail (1.1 skins of
+        // displacement, their vectors 1.1 skins apart), and they do not touch yet.
+        positions[0].x += 0.55;
+        positions[1].x -= 0.55;
+        assert!(list.needs_rebuild(&positions, &[]));
+        assert!(third_test(&mut list, &positions, &radii, &[], &pairs));
+        // Another 0.1 each: they touch and are not listed.
+        positions[0].x += 0.1;
+        positions[1].x -= 0.1;
+        assert!(!third_test(&mut list, &positions, &radii, &[], &pairs));
+        // Moving apart instead, by 0.7 each: far apart, but a body moved more than the skin
+        // would allow the triangle list.
+        let mut apart = list.reference_positions().to_vec();
+        apart[0].x -= 0.7;
+        apart[1].x += 0.7;
+        assert!(third_test(&mut list, &apart, &radii, &[], &pairs));
+        apart[1].x += 0.31;
+        assert!(!third_test(&mut list, &apart, &radii, &[], &pairs));
+    }
+
+    #[test]
+    fn the_third_test_skips_a_clumps_own_members_and_counts_its_fast_particles() {
+        // A clump of two overlapping spheres (0, 1) and a sphere (2), all moving 0.6 skin
+        // apart: the members touch each other, as always, and are never listed.
+        let skin = 1.0;
+        let radii = vec![1.0; 3];
+        let mut positions = vec![
+            DVec3::ZERO,
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(10.0, 0.0, 0.0),
+        ];
+        let group = [7, 7, NO_CLUMP];
+        let mut list = VerletList::new(skin);
+        let mut pairs = Vec::new();
+        list.rebuild(&positions, &radii, &group, &mut pairs);
+        assert!(pairs.is_empty());
+        positions[0].z += 0.6;
+        positions[1].z += 0.6;
+        positions[2].z -= 0.6;
+        assert!(list.needs_rebuild(&positions, &group));
+        assert!(third_test(&mut list, &positions, &radii, &group, &pairs));
+        // More fast particles than the test looks at: rebuilt.
+        let n = MAX_FAST_PARTICLES + 1;
+        let mut positions: Vec<DVec3> = (0..n)
+            .map(|k| DVec3::new(5.0 * k as f64, 0.0, 0.0))
+            .collect();
+        let radii = vec![1.0; n];
+        let mut list = VerletList::new(skin);
+        let mut pairs = Vec::new();
+        list.rebuild(&positions, &radii, &[], &mut pairs);
+        for (k, x) in positions.iter_mut().enumerate() {
+            x.y += if k % 2 == 0 { 0.6 } else { -0.6 };
+        }
+        assert!(!third_test(&mut list, &positions, &radii, &[], &pairs));
+        positions.pop();
+        let (mut list, mut pairs) = (VerletList::new(skin), Vec::new());
+        let start: Vec<DVec3> = (0..n - 1)
+            .map(|k| DVec3::new(5.0 * k as f64, 0.0, 0.0))
+            .collect();
+        list.rebuild(&start, &radii[1..], &[], &mut pairs);
+        assert!(third_test(&mut list, &positions, &radii[1..], &[], &pairs));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// Spheres and two-sphere clumps in a dense bed, each body moved by up to `largest`
+        /// skins (0.3 to 1.05) along +x, along -x or in its own direction: whenever the third test says the list holds, every touching pair
+        /// of different bodies is in it, and no body moved more than the skin.
+        #[test]
+        fn the_third_test_holds_only_with_every_touching_pair(
+            bodies in prop::collection::vec(
+                ((0.0f64..0.012, 0.0f64..0.012, 0.0f64..0.012), 0.001f64..0.002, any::<bool>(),
+                 (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0), 0.0f64..1.0, 0usize..3), 2..120),
+            largest in 0.3f64..1.05,
+        ) {
+            let skin = 0.001;
+            // A clump: two members a radius apart along x, moved together.
+            let (mut positions, mut radii, mut group, mut moved) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            for (b, ((x, y, z), r, clump, (p, q, s), by, way)) in bodies.iter().enumerate() {
+                // Along +x, along -x (head on: gaps close by the sum of two displacements), or
+                // in a direction of its own.
+                let direction = match way {
+                    0 => DVec3::X,
+                    1 => -DVec3::X,
+                    _ => DVec3::new(*p, *q, *s).normalize_or_zero(),
+                };
+                let d = direction * (*by * largest * skin);
+                let centre = DVec3::new(*x, *y, *z);
+                let members: &[DVec3] =
+                    if *clump { &[DVec3::ZERO, DVec3::new(*r, 0.0, 0.0)] } else { &[DVec3::ZERO] };
+                for offset in members {
+                    positions.push(centre + *offset);
+                    moved.push(centre + *offset + d);
+                    radii.push(*r);
+                    group.push(if *clump { b as u32 } else { NO_CLUMP });
+                }
+            }
+            let mut list = VerletList::new(skin);
+            let mut pairs = Vec::new();
+            list.rebuild(&positions, &radii, &group, &mut pairs);
+            if third_test(&mut list, &moved, &radii, &group, &pairs) {
+                for pair in pairs_within(&moved, &radii, 0.0) {
+                    let (i, j) = (pair[0] as usize, pair[1] as usize);
+                    if group[i] != NO_CLUMP && group[i] == group[j] {
+                        continue;
+                    }
+                    prop_assert!(pairs.contains(&pair), "pair {pair:?} touches but is not listed");
+                }
+                for (x, x0) in moved.iter().zip(&positions) {
+                    prop_assert!(x.distance(*x0) <= skin * (1.0 + 1e-12));
+                }
+            }
+        }
     }
 
     proptest! {

@@ -48,7 +48,18 @@ impl<L: ForceLaw> World<L> {
         self.step_count += 1;
         self.moves_since_build = drifted.moves;
         if drifted.finite {
-            Ok(!tested || !self.neighbours.holds_after(drifted.moves))
+            let holds = tested
+                && (self.neighbours.holds_after(drifted.moves)
+                    || self.neighbours.holds_for_fast_pairs(
+                        drifted.moves,
+                        (
+                            &self.particles.position,
+                            &self.particles.radius,
+                            &self.particles.clump,
+                        ),
+                        (&self.contacts.pairs, self.contacts.i_starts()),
+                    ));
+            Ok(!holds)
         } else {
             Err(self.non_finite_error())
         }
