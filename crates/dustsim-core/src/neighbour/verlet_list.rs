@@ -41,7 +41,7 @@ pub struct VerletList {
 /// The most fast particles [`VerletList::holds_for_fast_pairs`] looks at; with more, the list
 /// is rebuilt. (In the pellet test's cascade at t = 62 s, 8 000 steps: 256 left 362 of the
 /// 525 rebuilds and ran 6-15 % faster than without the test; 1 024 left 352, and its steps
-/// of many fast particles cost as much as the rebuilds they saved.)
+/// of many fast particles cost about what the rebuilds they saved did.)
 pub const MAX_FAST_PARTICLES: usize = 256;
 
 /// The share of the skin above which a body's displacement since the last build counts as fast
@@ -128,6 +128,25 @@ impl LargestMoves {
     }
 }
 
+/// The bodies of `n` particles, as runs of particle indices: a free particle alone, the
+/// members of one clump (contiguous, sharing their `group` entry other than [`NO_CLUMP`])
+/// together; `group` empty: every particle its own body.
+fn body_runs(group: &[u32], n: usize) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+    let mut k = 0;
+    std::iter::from_fn(move || {
+        (k < n).then(|| {
+            let g = group.get(k).copied().unwrap_or(NO_CLUMP);
+            let mut end = k + 1;
+            while g != NO_CLUMP && end < n && group[end] == g {
+                end += 1;
+            }
+            let body = k..end;
+            k = end;
+            body
+        })
+    })
+}
+
 /// One chunk's part of a rebuild: its pairs, and room for every particle a search visits.
 #[derive(Debug, Clone, Default)]
 struct ChunkPairs {
@@ -204,26 +223,20 @@ impl VerletList {
         let reference = &self.reference_positions;
         self.fast.clear();
         let mut r_max = 0.0f64;
-        let mut k = 0;
-        while k < positions.len() {
-            let g = group.get(k).copied().unwrap_or(NO_CLUMP);
-            let mut end = k + 1;
-            while g != NO_CLUMP && end < positions.len() && group[end] == g {
-                end += 1;
-            }
-            let body_sq = (k..end)
+        for body in body_runs(group, positions.len()) {
+            let body_sq = body
+                .clone()
                 .map(|m| (positions[m] - reference[m]).length_squared())
                 .fold(0.0, f64::max);
             if body_sq > fast_sq {
-                if self.fast.len() + (end - k) > MAX_FAST_PARTICLES {
+                if self.fast.len() + body.len() > MAX_FAST_PARTICLES {
                     return false;
                 }
-                for m in k..end {
+                for m in body {
                     self.fast.push((positions[m].x, m as u32));
                     r_max = r_max.max(radii[m]);
                 }
             }
-            k = end;
         }
         // A sweep along x: two particles touch only within the sum of their radii in x.
         self.fast.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
@@ -264,26 +277,25 @@ impl VerletList {
         if positions.len() != self.reference_positions.len() {
             return true;
         }
+        !self.holds_after(self.moves_of(positions, group))
+    }
+
+    /// The displacements since the last build of the particles now at `positions` (m), as the
+    /// drift pass measures them (`group` as in [`Self::needs_rebuild`]).
+    fn moves_of(&self, positions: &[DVec3], group: &[u32]) -> LargestMoves {
         let mut moves = LargestMoves::default();
         let fast_sq = self.fast_threshold_sq();
         let displacement = |m: usize| positions[m] - self.reference_positions[m];
-        let mut k = 0;
-        while k < positions.len() {
-            // A body: one free particle, or the run of members of one clump.
-            let g = group.get(k).copied().unwrap_or(NO_CLUMP);
-            let mut end = k + 1;
-            while g != NO_CLUMP && end < positions.len() && group[end] == g {
-                end += 1;
-            }
-            let body_sq = (k..end)
+        for body in body_runs(group, positions.len()) {
+            let body_sq = body
+                .clone()
                 .map(|m| displacement(m).length_squared())
                 .fold(0.0, f64::max);
             if moves.add(body_sq, fast_sq) {
-                (k..end).for_each(|m| moves.add_fast(displacement(m)));
+                body.for_each(|m| moves.add_fast(displacement(m)));
             }
-            k = end;
         }
-        !self.holds_after(moves)
+        moves
     }
 
     /// Rebuilds the pair list into `pairs` (cleared first), sorted by (i, j). Two particles
@@ -541,24 +553,7 @@ mod tests {
         group: &[u32],
         pairs: &[[u32; 2]],
     ) -> bool {
-        let mut moves = LargestMoves::default();
-        let fast_sq = list.fast_threshold_sq();
-        let reference = list.reference_positions().to_vec();
-        let mut k = 0;
-        while k < positions.len() {
-            let g = group.get(k).copied().unwrap_or(NO_CLUMP);
-            let mut end = k + 1;
-            while g != NO_CLUMP && end < positions.len() && group[end] == g {
-                end += 1;
-            }
-            let body_sq = (k..end)
-                .map(|m| (positions[m] - reference[m]).length_squared())
-                .fold(0.0, f64::max);
-            if moves.add(body_sq, fast_sq) {
-                (k..end).for_each(|m| moves.add_fast(positions[m] - reference[m]));
-            }
-            k = end;
-        }
+        let moves = list.moves_of(positions, group);
         let starts = i_starts(pairs, positions.len());
         list.holds_for_fast_pairs(moves, (positions, radii, group), (pairs, &starts))
     }
