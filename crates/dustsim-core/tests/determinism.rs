@@ -18,6 +18,7 @@ use dustsim_core::model::law::{ContactLaw, ForceLaw};
 use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::{ElasticPlasticSpringDashpot, OwnSpinConstantTorque};
 use dustsim_core::model::tangential::Mindlin;
+use dustsim_core::neighbour::verlet_list::MAX_FAST_PARTICLES;
 use dustsim_core::pipeline::{World, WorldSettings};
 use dustsim_core::random::{SplitMix64, random_orientation};
 use dustsim_core::timestep::TimeStepChoice;
@@ -257,17 +258,26 @@ fn steps_in_blocks_are_bitwise_single_steps() {
     );
 }
 
-/// The drift measures the displacements the neighbour list's test needs: the list is rebuilt
-/// once the two largest displacements of different bodies since the last build add up to more
-/// than the skin, by single steps and in blocks alike.
+/// The drift measures the displacements the neighbour list's tests need: the list is rebuilt
+/// once a body has moved more than the skin, or, with more fast particles than the third test
+/// looks at, once the two largest displacements of different bodies since the last build add
+/// up to more than the skin, by single steps and in blocks alike.
 #[test]
 fn the_list_is_rebuilt_when_two_bodies_together_have_moved_a_skin() {
     // Bodies at 0.9 m/s, 9 um per step of 10 us, with a 0.25 mm skin: alone a body may move the
-    // whole skin (rebuilt after 28 steps, 0.252 mm), two bodies together half of it each
-    // (after 14 steps). A pellet's four members are one body. By single steps and in blocks.
+    // whole skin (rebuilt after 28 steps, 0.252 mm); two far apart, moving apart, too (the third
+    // test finds no touching pair missing); many, half of them moving the other way, half of it
+    // each (after 14 steps: more fast particles than the third test looks at). A pellet's four
+    // members are one body. By single steps and in blocks.
     let pellet = pellet_template("pellet-4s").unwrap();
     for blocks in [false, true] {
-        for (bodies, every) in [("one sphere", 28), ("two spheres", 14), ("one pellet", 28)] {
+        let cases = [
+            ("one sphere", 28),
+            ("two spheres", 28),
+            ("one pellet", 28),
+            ("many spheres", 14),
+        ];
+        for (bodies, every) in cases {
             let settings = WorldSettings {
                 gravity: DVec3::ZERO,
                 time_step: TimeStepChoice::Fixed(1e-5),
@@ -286,6 +296,15 @@ fn the_list_is_rebuilt_when_two_bodies_together_have_moved_a_skin() {
                 );
                 c.velocity = speed;
                 world.add_clump(&pellet, c).unwrap();
+            } else if bodies == "many spheres" {
+                // On a grid 5 mm apart, every other one moving the other way.
+                let n = MAX_FAST_PARTICLES + 4;
+                for k in 0..n {
+                    let at = DVec3::new(0.0, 0.005 * (k % 20) as f64, 0.005 * (k / 20) as f64);
+                    let mut s = SphereSpec::at_rest(1e-3, PE, at);
+                    s.velocity = if k % 2 == 0 { speed } else { -speed };
+                    world.add_sphere(s).unwrap();
+                }
             } else {
                 let mut s = SphereSpec::at_rest(1e-3, PE, DVec3::ZERO);
                 s.velocity = speed;

@@ -244,15 +244,16 @@ impl VerletList {
             let g = group.get(a).copied().unwrap_or(NO_CLUMP);
             g != NO_CLUMP && group.get(b).copied() == Some(g)
         };
+        // (A little beyond touching, so that rounding can only ask for a rebuild.)
+        let beyond = 1.0 + 1e-9;
         for (n, &(x_a, a)) in self.fast.iter().enumerate() {
             let a = a as usize;
             for &(x_b, b) in &self.fast[n + 1..] {
-                if x_b - x_a >= radii[a] + r_max {
+                if x_b - x_a >= (radii[a] + r_max) * beyond {
                     break;
                 }
                 let b = b as usize;
-                // (A little beyond touching, so that rounding can only ask for a rebuild.)
-                let reach = (radii[a] + radii[b]) * (1.0 + 1e-9);
+                let reach = (radii[a] + radii[b]) * beyond;
                 if same_body(a, b) || positions[a].distance_squared(positions[b]) >= reach * reach {
                     continue;
                 }
