@@ -59,9 +59,9 @@ def fan(shell_path, out_path):
 def data(vtu_path, out_path):
     text = open(vtu_path).read()
     points = re.search(r"<Points>\s*<DataArray[^>]*>(.*?)</DataArray>", text, re.S).group(1).split()
-    diameters = re.search(r'Name="radius"[^>]*>(.*?)</DataArray>', text, re.S)
+    radius = re.search(r'Name="radius"[^>]*>(.*?)</DataArray>', text, re.S)
     xyz = [tuple(map(float, points[i : i + 3])) for i in range(0, len(points), 3)]
-    radii = [float(r) for r in diameters.group(1).split()] if diameters else [0.00185] * len(xyz)
+    radii = [float(r) for r in radius.group(1).split()] if radius else [0.00185] * len(xyz)
     with open(out_path, "w") as f:
         f.write(f"LIGGGHTS data file: the {len(xyz)} spheres of {vtu_path}\n\n")
         f.write(f"{len(xyz)} atoms\n2 atom types\n\n")

@@ -388,9 +388,7 @@ mod tests {
         ) {
             let positions: Vec<DVec3> = spheres.iter().map(|((x, y, z), _)| DVec3::new(*x, *y, *z)).collect();
             let radii: Vec<f64> = spheres.iter().map(|(_, r)| *r).collect();
-            let mut list = VerletList::new(skin);
-            let mut pairs = Vec::new();
-            list.rebuild(&positions, &radii, &[], &mut pairs);
+            let (_, pairs) = built(&positions, &radii, &[], skin);
             prop_assert_eq!(pairs, pairs_within(&positions, &radii, skin));
         }
     }
@@ -537,6 +535,20 @@ mod tests {
         assert!(list.needs_rebuild(&positions, &[]));
     }
 
+    /// A list with `skin` (m) built for particles at `positions` (m) with `radii` (m) and
+    /// `group` (as in [`VerletList::rebuild`]), and its pairs.
+    fn built(
+        positions: &[DVec3],
+        radii: &[f64],
+        group: &[u32],
+        skin: f64,
+    ) -> (VerletList, Vec<[u32; 2]>) {
+        let mut list = VerletList::new(skin);
+        let mut pairs = Vec::new();
+        list.rebuild(positions, radii, group, &mut pairs);
+        (list, pairs)
+    }
+
     /// Where each particle's pairs start in `pairs` (sorted by (i, j)), for `n` particles: the
     /// index the pair stage keeps (`PairContacts::i_starts`).
     fn i_starts(pairs: &[[u32; 2]], n: usize) -> Vec<u32> {
@@ -569,9 +581,7 @@ mod tests {
             DVec3::new(3.2, 0.0, 0.0),
             DVec3::new(0.0, 50.0, 0.0),
         ];
-        let mut list = VerletList::new(skin);
-        let mut pairs = Vec::new();
-        list.rebuild(&positions, &radii, &[], &mut pairs);
+        let (mut list, pairs) = built(&positions, &radii, &[], skin);
         assert!(pairs.is_empty());
         // Each moves towards the other by 0.55 skin: the two first tests fail (1.1 skins of
         // displacement, their vectors 1.1 skins apart), and they do not touch yet.
@@ -605,9 +615,7 @@ mod tests {
             DVec3::new(10.0, 0.0, 0.0),
         ];
         let group = [7, 7, NO_CLUMP];
-        let mut list = VerletList::new(skin);
-        let mut pairs = Vec::new();
-        list.rebuild(&positions, &radii, &group, &mut pairs);
+        let (mut list, pairs) = built(&positions, &radii, &group, skin);
         assert!(pairs.is_empty());
         positions[0].z += 0.6;
         positions[1].z += 0.6;
@@ -620,19 +628,16 @@ mod tests {
             .map(|k| DVec3::new(5.0 * k as f64, 0.0, 0.0))
             .collect();
         let radii = vec![1.0; n];
-        let mut list = VerletList::new(skin);
-        let mut pairs = Vec::new();
-        list.rebuild(&positions, &radii, &[], &mut pairs);
+        let (mut list, pairs) = built(&positions, &radii, &[], skin);
         for (k, x) in positions.iter_mut().enumerate() {
             x.y += if k % 2 == 0 { 0.6 } else { -0.6 };
         }
         assert!(!third_test(&mut list, &positions, &radii, &[], &pairs));
         positions.pop();
-        let (mut list, mut pairs) = (VerletList::new(skin), Vec::new());
         let start: Vec<DVec3> = (0..n - 1)
             .map(|k| DVec3::new(5.0 * k as f64, 0.0, 0.0))
             .collect();
-        list.rebuild(&start, &radii[1..], &[], &mut pairs);
+        let (mut list, pairs) = built(&start, &radii[1..], &[], skin);
         assert!(third_test(&mut list, &positions, &radii[1..], &[], &pairs));
     }
 
@@ -671,9 +676,7 @@ mod tests {
                     group.push(if *clump { b as u32 } else { NO_CLUMP });
                 }
             }
-            let mut list = VerletList::new(skin);
-            let mut pairs = Vec::new();
-            list.rebuild(&positions, &radii, &group, &mut pairs);
+            let (mut list, pairs) = built(&positions, &radii, &group, skin);
             if third_test(&mut list, &moved, &radii, &group, &pairs) {
                 for pair in pairs_within(&moved, &radii, 0.0) {
                     let (i, j) = (pair[0] as usize, pair[1] as usize);
@@ -707,9 +710,7 @@ mod tests {
             let positions: Vec<DVec3> =
                 spheres.iter().map(|((x, y, z), ..)| DVec3::new(*x, *y, *z)).collect();
             let radii: Vec<f64> = spheres.iter().map(|(_, r, ..)| *r).collect();
-            let mut list = VerletList::new(skin);
-            let mut pairs = Vec::new();
-            list.rebuild(&positions, &radii, &[], &mut pairs);
+            let (list, pairs) = built(&positions, &radii, &[], skin);
             let drift = DVec3::new(drift.0, drift.1, drift.2).normalize_or_zero()
                 * (drift_length * skin);
             let moved: Vec<DVec3> = spheres
@@ -743,9 +744,7 @@ mod tests {
             let positions: Vec<DVec3> =
                 spheres.iter().map(|((x, y, z), ..)| DVec3::new(*x, *y, *z)).collect();
             let radii: Vec<f64> = spheres.iter().map(|(_, r, ..)| *r).collect();
-            let mut list = VerletList::new(skin);
-            let mut pairs = Vec::new();
-            list.rebuild(&positions, &radii, &[], &mut pairs);
+            let (list, pairs) = built(&positions, &radii, &[], skin);
             let moved: Vec<DVec3> = spheres
                 .iter()
                 .zip(&positions)
