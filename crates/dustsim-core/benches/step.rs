@@ -8,6 +8,7 @@ use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::RelativeConstantTorque;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::neighbour::VerletList;
+use dustsim_core::neighbour::verlet_list::ExtraSkin;
 use dustsim_core::pipeline::WorldSettings;
 use dustsim_testers::scene::settled_bed;
 
@@ -29,6 +30,7 @@ fn bed_step(c: &mut Criterion) {
                 world.particles().positions(),
                 world.particles().radii(),
                 world.particles().clumps(),
+                ExtraSkin::None,
                 &mut pairs,
             )
         })

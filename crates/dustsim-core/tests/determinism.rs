@@ -259,23 +259,26 @@ fn steps_in_blocks_are_bitwise_single_steps() {
 }
 
 /// The drift measures the displacements the neighbour list's tests need: the list is rebuilt
-/// once a body has moved more than the skin, or, with more fast particles than the third test
-/// looks at, once the two largest displacements of different bodies since the last build add
-/// up to more than the skin, by single steps and in blocks alike.
+/// once a body has moved more than the skin plus its extra skin, or, with more fast particles
+/// than the third test looks at, once the two largest reduced displacements of different
+/// bodies since the last build add up to more than the skin, by single steps and in blocks
+/// alike.
 #[test]
 fn the_list_is_rebuilt_when_two_bodies_together_have_moved_a_skin() {
-    // Bodies at 0.9 m/s, 9 um per step of 10 us, with a 0.25 mm skin: alone a body may move the
-    // whole skin (rebuilt after 28 steps, 0.252 mm); two far apart, moving apart, too (the third
-    // test finds no touching pair missing); many, half of them moving the other way, half of it
-    // each (after 14 steps: more fast particles than the third test looks at). A pellet's four
-    // members are one body. By single steps and in blocks.
+    // Bodies at 1.1 m/s, 11 um per step of 10 us, with a 0.25 mm skin: each has the largest
+    // extra skin, four skins (1 mm; at its speed it would move 1.408 mm in 128 steps). Alone a
+    // body may move the skin and its extra skin (rebuilt after 114 steps, 1.254 mm); two far
+    // apart, moving apart, too (the third test finds no touching pair missing); many, half of
+    // them moving the other way, their extra skins and half the skin each (after 103 steps,
+    // 1.133 mm: more fast particles than the third test looks at). A pellet's four members are
+    // one body. By single steps and in blocks.
     let pellet = pellet_template("pellet-4s").unwrap();
     for blocks in [false, true] {
         let cases = [
-            ("one sphere", 28),
-            ("two spheres", 28),
-            ("one pellet", 28),
-            ("many spheres", 14),
+            ("one sphere", 114),
+            ("two spheres", 114),
+            ("one pellet", 114),
+            ("many spheres", 103),
         ];
         for (bodies, every) in cases {
             let settings = WorldSettings {
@@ -286,7 +289,7 @@ fn the_list_is_rebuilt_when_two_bodies_together_have_moved_a_skin() {
             };
             let mut world =
                 World::new(pellet_materials(), OwnSpinLaw::default(), settings).unwrap();
-            let speed = DVec3::new(0.9, 0.0, 0.0);
+            let speed = DVec3::new(1.1, 0.0, 0.0);
             if bodies == "one pellet" {
                 let mut c = ClumpSpec::at_rest(
                     PE,
@@ -349,12 +352,13 @@ fn the_list_is_rebuilt_when_two_bodies_together_have_moved_a_skin() {
 }
 
 /// A proximity check of the mesh triangles between rebuilds (the mesh moved half a skin) is
-/// made with a rebuild of the pair list once some particle is more than half a skin from its
-/// centre at the last build (else a particle could move one and a half skins from that check,
-/// which with the mesh's half a skin would reach past the two skins the check looks): a sphere
-/// at 0.9 m/s alone would keep its list 28 steps of 10 us (0.25 mm skin), but a plate moving at
-/// 2 m/s is checked every 7 steps, and at every second check the sphere is 0.126 mm from its
-/// centre at the build: rebuilt every 14 steps.
+/// made with a rebuild of the pair list once some particle's reduced displacement since the
+/// last build is more than half a skin (else a particle could move one and a half skins, and
+/// twice its extra skin, from that check, which with the mesh's half a skin would reach past
+/// what the check looks): a sphere at 1.1 m/s alone (an extra skin of 1 mm) would keep its
+/// list 114 steps of 10 us (0.25 mm skin), but a plate moving at 2 m/s is checked every 7
+/// steps, and at the fifteenth check the sphere is 1.155 mm from its centre at the build (0.155
+/// mm beyond its extra skin): rebuilt every 105 steps.
 #[test]
 fn a_mesh_check_after_half_a_skin_moved_comes_with_a_rebuild() {
     for blocks in [false, true] {
@@ -366,7 +370,7 @@ fn a_mesh_check_after_half_a_skin_moved_comes_with_a_rebuild() {
         };
         let mut world = World::new(pellet_materials(), OwnSpinLaw::default(), settings).unwrap();
         let mut s = SphereSpec::at_rest(1e-3, PE, DVec3::ZERO);
-        s.velocity = DVec3::new(0.9, 0.0, 0.0);
+        s.velocity = DVec3::new(1.1, 0.0, 0.0);
         world.add_sphere(s).unwrap();
         let plate = plate(
             DVec3::new(-0.05, -0.05, -0.1),
@@ -393,15 +397,19 @@ fn a_mesh_check_after_half_a_skin_moved_comes_with_a_rebuild() {
                 (0..n).for_each(|_| world.step().unwrap());
             }
         };
-        steps(&mut world, 13);
-        assert_eq!(world.neighbour_rebuilds(), built, "13 steps ({blocks})");
-        assert_eq!(world.mesh_proximity_checks(), checked + 1, "({blocks})");
+        steps(&mut world, 104);
+        assert_eq!(world.neighbour_rebuilds(), built, "104 steps ({blocks})");
+        assert_eq!(world.mesh_proximity_checks(), checked + 14, "({blocks})");
         steps(&mut world, 1);
-        assert_eq!(world.neighbour_rebuilds(), built + 1, "14 steps ({blocks})");
-        assert_eq!(world.mesh_proximity_checks(), checked + 2, "({blocks})");
-        steps(&mut world, 14 * 9);
+        assert_eq!(
+            world.neighbour_rebuilds(),
+            built + 1,
+            "105 steps ({blocks})"
+        );
+        assert_eq!(world.mesh_proximity_checks(), checked + 15, "({blocks})");
+        steps(&mut world, 105 * 9);
         assert_eq!(world.neighbour_rebuilds(), built + 10, "({blocks})");
-        assert_eq!(world.mesh_proximity_checks(), checked + 20, "({blocks})");
+        assert_eq!(world.mesh_proximity_checks(), checked + 150, "({blocks})");
     }
 }
 

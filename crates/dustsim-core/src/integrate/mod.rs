@@ -11,7 +11,7 @@ use crate::body::clumps::{Clumps, MemberLoads, load_from_members};
 use crate::body::{NO_CLUMP, Particles};
 use crate::isa::Available;
 use crate::math::{DQuat, DVec3};
-use crate::neighbour::verlet_list::LargestMoves;
+use crate::neighbour::verlet_list::{LargestMoves, reduced_sq};
 use crate::pipeline::step::Chunks;
 use crate::team::{Parts, Team};
 use clumps::ClumpMotion;
@@ -320,13 +320,15 @@ fn walk_bodies(
     }
 }
 
-/// The neighbour list's centres at its last build, from which a drift measures each body's
-/// displacement, and the squared displacement above which a body counts as fast
-/// ([`LargestMoves`]).
+/// The neighbour list's centres and extra skins at its last build, from which a drift measures
+/// each body's reduced displacement ([`crate::neighbour::verlet_list::reduced_sq`]), and the
+/// squared reduced displacement above which a body counts as fast ([`LargestMoves`]).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Reference<'a> {
     /// Each particle's centre at the last build, m.
     pub centres: &'a [DVec3],
+    /// Each particle's extra skin at the last build, m (as many as the centres).
+    pub extra: &'a [f64],
     /// [`crate::neighbour::VerletList::fast_threshold_sq`], m^2.
     pub fast_sq: f64,
 }
@@ -413,8 +415,12 @@ fn drift_pass<const KICK_FIRST: bool>(
             };
             let (v, w) = (s.velocity, s.angular_velocity);
             let base = start.particle as usize;
-            let reference = reference.map(|r| &r.centres[base..end.particle as usize]);
+            let range = base..end.particle as usize;
+            let extra = reference.map(|r| &r.extra[range.clone()]);
+            let reference = reference.map(|r| &r.centres[range]);
             let moved = |k: usize, x: DVec3| reference.map_or(DVec3::ZERO, |r| x - r[k]);
+            // The displacement the list's tests weigh (zero without reference centres).
+            let reduced = |k: usize, d: DVec3| extra.map_or(0.0, |e| reduced_sq(d, e[k]));
             // The sum of every component is not finite when one is not (a NaN or an infinity
             // carries through the sum, and the finite values of a DEM state, positions of
             // metres, speeds of metres per second, do not add up to an overflow): one test
@@ -439,7 +445,7 @@ fn drift_pass<const KICK_FIRST: bool>(
                         x[k] += dt * v[k];
                         check += x[k] + v[k] + w[k];
                         let d = moved(k, x[k]);
-                        if moves.add(d.length_squared(), fast_sq) {
+                        if moves.add(reduced(k, d), fast_sq) {
                             moves.add_fast(d);
                         }
                     }
@@ -483,7 +489,7 @@ fn drift_pass<const KICK_FIRST: bool>(
                             // (The members need no finiteness test of their own: they are the
                             // clump's centre, velocity and spin, which `clumps::kick_drift` tests,
                             // combined with the rotation those came from.)
-                            clump_sq = clump_sq.max(moved(m, x[m]).length_squared());
+                            clump_sq = clump_sq.max(reduced(m, moved(m, x[m])));
                         }
                         if moves.add(clump_sq, fast_sq) {
                             (k..k + members).for_each(|m| moves.add_fast(moved(m, x[m])));

@@ -146,6 +146,29 @@ impl CellGrid {
         }
     }
 
+    /// Calls `visit(j)` for every particle j in the cells that a ball of radius `range` (m)
+    /// around `x` reaches (the cells of the box around it), row by row along x.
+    pub fn for_each_within(&self, x: DVec3, range: f64, mut visit: impl FnMut(u32)) {
+        if self.cell_particles.is_empty() {
+            return;
+        }
+        let inv = 1.0 / self.cell_size;
+        let lo = cell_coords(x - DVec3::splat(range), self.origin, inv, self.dims);
+        let hi = cell_coords(x + DVec3::splat(range), self.origin, inv, self.dims);
+        for cz in lo[2]..=hi[2] {
+            for cy in lo[1]..=hi[1] {
+                let row = linear_index([0, cy, cz], self.dims);
+                let (a, b) = (
+                    self.cell_start[row + lo[0]],
+                    self.cell_start[row + hi[0] + 1],
+                );
+                for &j in &self.cell_particles[a as usize..b as usize] {
+                    visit(j);
+                }
+            }
+        }
+    }
+
     /// The runs of particles that [`Self::for_each_near`] visits one by one (the particles of
     /// the three cells of one row along x, for each of the nine rows of the 27 cells), in the
     /// same order: `count` ranges of [`Self::cell_particles`] in `runs`.

@@ -42,6 +42,9 @@ struct Block {
     /// build (m, negative when touching; infinite when none is listed), less a margin far
     /// above the rounding of the distances.
     gap: Vec<f64>,
+    /// Working storage of a build: the triangles of the cells around a particle that reaches
+    /// beyond its grid's margin.
+    around: Vec<u32>,
 }
 
 /// What the gaps are reduced by, m: far above the rounding of a distance computed in a frame
@@ -50,10 +53,18 @@ const GAP_MARGIN: f64 = 1e-9;
 
 impl TriangleList {
     /// Rebuilds the list for spheres at `positions` (m) with `radii` (m) and the `meshes` at
-    /// their current poses: every triangle whose closest point is nearer than radius + `reach`
-    /// (m) to a sphere's centre. A mesh without a grid contributes nothing.
+    /// their current poses: every triangle whose closest point is nearer than radius +
+    /// `reach(p)` (m) to sphere p's centre. A mesh without a grid contributes nothing. A sphere
+    /// whose radius plus reach is within a grid's margin reads the cell of its centre; one that
+    /// reaches further reads the cells around it.
     #[allow(unsafe_code)] // each task takes its own block (see `Parts`)
-    pub fn rebuild(&mut self, meshes: &[MeshWall], positions: &[DVec3], radii: &[f64], reach: f64) {
+    pub fn rebuild(
+        &mut self,
+        meshes: &[MeshWall],
+        positions: &[DVec3],
+        radii: &[f64],
+        reach: impl Fn(usize) -> f64 + Sync,
+    ) {
         let n = positions.len();
         self.particles = n;
         self.mesh_moved = 0.0;
@@ -70,13 +81,24 @@ impl TriangleList {
             block.at.clear();
             block.gap.clear();
             block.start.push(0);
+            let mut around = std::mem::take(&mut block.around);
             for p in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                let limit = radii[p] + reach;
+                let limit = radii[p] + reach(p);
                 let mut nearest_sq = f64::INFINITY;
                 for (m, wall) in meshes.iter().enumerate() {
                     let Some(grid) = &wall.grid else { continue };
                     let y = wall.to_mesh_frame(positions[p]);
-                    for &t in grid.near(y) {
+                    let beyond = limit - grid.margin();
+                    let near = if beyond > 0.0 {
+                        around.clear();
+                        grid.for_each_cell_within(y, beyond, |t| around.extend_from_slice(t));
+                        around.sort_unstable();
+                        around.dedup();
+                        &around[..]
+                    } else {
+                        grid.near(y)
+                    };
+                    for &t in near {
                         if let Some((_, _, d_sq)) = wall.mesh.closest_within(t as usize, y, limit) {
                             block.mesh.push(m as u32);
                             block.triangle.push(t);
@@ -88,6 +110,7 @@ impl TriangleList {
                 block.at.push(positions[p]);
                 block.gap.push(nearest_sq.sqrt() - radii[p] - GAP_MARGIN);
             }
+            block.around = around;
         });
     }
 
@@ -189,7 +212,7 @@ mod tests {
         // The surface is 3 mm above the square: within reach (listed), 3 mm short of touching.
         let x = DVec3::new(0.002, 0.0, 0.005);
         let mut list = TriangleList::default();
-        list.rebuild(&meshes, &[x], &[r], reach);
+        list.rebuild(&meshes, &[x], &[r], |_| reach);
         assert_eq!(list.of(0).1.len(), 2);
         assert!(list.out_of_reach(0, x));
         // 2.9 mm down (or sideways and down, less than the gap in all): still out of reach.
@@ -206,9 +229,66 @@ mod tests {
         // A rebuild starts again from no movement; a touching sphere is never out of reach,
         // nor is a particle the list was not built for.
         let touching = DVec3::new(0.002, 0.0, 0.0015);
-        list.rebuild(&meshes, &[touching], &[r], reach);
+        list.rebuild(&meshes, &[touching], &[r], |_| reach);
         assert!(!list.out_of_reach(0, touching));
         assert!(!list.out_of_reach(1, x));
+    }
+
+    /// A wavy sheet of 20 by 20 squares (800 triangles), 0.1 m wide, with a grid of 4 mm
+    /// cells and a margin of 3 mm.
+    fn sheet() -> MeshWall {
+        let n = 20;
+        let vertices: Vec<DVec3> = (0..=n)
+            .flat_map(|i| (0..=n).map(move |j| (i, j)))
+            .map(|(i, j)| {
+                let (x, y) = (i as f64 * 0.005 - 0.05, j as f64 * 0.005 - 0.05);
+                DVec3::new(x, y, 0.004 * (60.0 * x).sin() * (45.0 * y).cos())
+            })
+            .collect();
+        let at = |i: usize, j: usize| (i * (n + 1) + j) as u32;
+        let triangles: Vec<[u32; 3]> = (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .flat_map(|(i, j)| {
+                [
+                    [at(i, j), at(i + 1, j), at(i + 1, j + 1)],
+                    [at(i, j), at(i + 1, j + 1), at(i, j + 1)],
+                ]
+            })
+            .collect();
+        let (mesh, _) = TriangleMesh::new(vertices, triangles).unwrap();
+        let mut wall = MeshWall::new(Arc::new(mesh), Default::default(), Motion::Fixed);
+        wall.grid = Some(TriangleGrid::new(&wall.mesh, 0.004, 0.003));
+        wall
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// Spheres whose radius plus reach is within the grid's margin and spheres that reach
+        /// up to seven times beyond it list exactly the triangles a search over all triangles
+        /// finds within their reach.
+        #[test]
+        fn a_particle_reaching_beyond_the_grids_margin_lists_every_triangle_in_reach(
+            spheres in proptest::collection::vec(
+                ((-0.06f64..0.06, -0.06f64..0.06, -0.02f64..0.02), 0.0005f64..0.001,
+                 0.0f64..0.02), 1..40),
+        ) {
+            let meshes = [sheet()];
+            let positions: Vec<DVec3> =
+                spheres.iter().map(|((x, y, z), ..)| DVec3::new(*x, *y, *z)).collect();
+            let radii: Vec<f64> = spheres.iter().map(|(_, r, _)| *r).collect();
+            let reach: Vec<f64> = spheres.iter().map(|(.., reach)| *reach).collect();
+            let mut list = TriangleList::default();
+            list.rebuild(&meshes, &positions, &radii, |p| reach[p]);
+            let mesh = &meshes[0].mesh;
+            for (p, x) in positions.iter().enumerate() {
+                let limit = radii[p] + reach[p];
+                let expected: Vec<u32> = (0..mesh.triangles.len())
+                    .filter(|&t| mesh.closest_within(t, *x, limit).is_some())
+                    .map(|t| t as u32)
+                    .collect();
+                proptest::prop_assert_eq!(list.of(p).1, &expected[..], "particle {}", p);
+            }
+        }
     }
 
     #[test]

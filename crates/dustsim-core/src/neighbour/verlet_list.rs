@@ -17,6 +17,13 @@
 //! slow one by at most the largest displacement plus the largest slow one. The list holds while
 //! either test holds. When it fails, it is rebuilt. The rebuild is O(N): cells at least
 //! (2 r_max + skin) wide.
+//!
+//! Each particle may also have an extra skin of its own ([`ExtraSkin`]): a pair is listed when
+//! its gap is below the skin plus both particles' extra skins, so a particle's displacement
+//! less its extra skin (its reduced displacement, [`reduced_sq`]) is what the tests above
+//! weigh. A rebuild gives the particles that move fast (pellets falling off a vane) an extra
+//! skin from their speed, so that they do not end the list after a skin of their fall; the
+//! slow particles of the bed keep none, and their search and their pairs stay as they were.
 
 use super::cell_grid::CellGrid;
 use crate::body::NO_CLUMP;
@@ -31,6 +38,14 @@ pub struct VerletList {
     pub skin: f64,
     grid: CellGrid,
     reference_positions: Vec<DVec3>,
+    /// Each particle's extra skin at the last build, m.
+    extra: Vec<f64>,
+    /// Working storage of a rebuild: each particle's radius plus its extra skin, m.
+    reach_radius: Vec<f64>,
+    /// Working storage of a rebuild: the pairs of particles with an extra skin found beyond
+    /// the cells next to theirs, and the list merged with them.
+    far_pairs: Vec<[u32; 2]>,
+    merged: Vec<[u32; 2]>,
     chunk_pairs: Vec<ChunkPairs>,
     /// Working storage of [`Self::holds_for_fast_pairs`]: the fast particles (x, index).
     fast: Vec<(f64, u32)>,
@@ -49,17 +64,58 @@ pub const MAX_FAST_PARTICLES: usize = 256;
 /// the rebuilds, 0.25 saved 11 %; any share gives a complete list.)
 pub const FAST_FRACTION: f64 = 0.4;
 
+/// The steps a fast particle's extra skin is made to last ([`ExtraSkin::FromVelocities`]): at
+/// its speed at the build it moves its extra skin plus half the skin in this many steps.
+/// (In the pellet test's cascade at t = 62 s: see docs/performance.md, "An extra skin for the
+/// fast particles".)
+pub const EXTRA_SKIN_STEPS: f64 = 128.0;
+
+/// The largest extra skin, in skins ([`ExtraSkin::FromVelocities`]).
+pub const MAX_EXTRA_SKIN: f64 = 4.0;
+
+/// The extra skin each particle gets at a rebuild of the list (m).
+#[derive(Debug, Clone, Copy)]
+pub enum ExtraSkin<'a> {
+    /// None: every pair within the skin, the classic list.
+    None,
+    /// These, one per particle (each zero or more).
+    Given(&'a [f64]),
+    /// From the particles' velocities (m/s) and the time step (s): a particle that would move
+    /// more than half the skin in [`EXTRA_SKIN_STEPS`] steps gets the rest as its extra skin,
+    /// up to [`MAX_EXTRA_SKIN`] skins.
+    FromVelocities {
+        /// Each particle's velocity, m/s.
+        velocities: &'a [DVec3],
+        /// The time step, s.
+        time_step: f64,
+    },
+}
+
+/// The squared displacement (m^2) that the list's tests weigh for a particle displaced by `d`
+/// (m) since the build with extra skin `extra` (m): (|d| - extra)^2, zero when it moved no
+/// more than its extra skin.
+#[inline(always)]
+pub fn reduced_sq(d: DVec3, extra: f64) -> f64 {
+    if extra > 0.0 {
+        let reduced = (d.length() - extra).max(0.0);
+        reduced * reduced
+    } else {
+        d.length_squared()
+    }
+}
+
 /// What the bodies' displacements since the last build tell [`VerletList::holds_after`]: the
-/// two largest squared displacements of different bodies; the largest of the slow bodies (those
-/// that moved no more than a threshold, [`VerletList::fast_threshold_sq`]); and the box around
-/// the displacement vectors of the fast bodies' particles.
+/// two largest squared reduced displacements ([`reduced_sq`]; a clump's: its members' largest)
+/// of different bodies; the largest of the slow bodies (those whose reduced displacement is no
+/// more than a threshold, [`VerletList::fast_threshold_sq`]); and the box around the
+/// displacement vectors (not reduced) of the fast bodies' particles.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LargestMoves {
-    /// The largest squared displacement, m^2.
+    /// The largest squared reduced displacement, m^2.
     pub first_sq: f64,
     /// The second largest (of another body), m^2.
     pub second_sq: f64,
-    /// The largest squared displacement of a slow body, m^2.
+    /// The largest squared reduced displacement of a slow body, m^2.
     pub slow_first_sq: f64,
     /// The low corner of the box around the fast bodies' particles' displacement vectors, m
     /// (above `fast_high` while there is none).
@@ -82,7 +138,7 @@ impl Default for LargestMoves {
 }
 
 impl LargestMoves {
-    /// Takes one more body's squared displacement (m^2; a clump's: its members' largest), with
+    /// Takes one more body's squared reduced displacement (m^2; a clump's: its members' largest), with
     /// `fast_sq` (m^2) the threshold above which it is fast. Returns whether it is: then each of
     /// its particles' displacement vectors goes to [`Self::add_fast`].
     #[inline(always)]
@@ -168,6 +224,12 @@ impl VerletList {
         &self.reference_positions
     }
 
+    /// Each particle's extra skin at the last build, m ([`ExtraSkin`]): a particle moves at
+    /// most the skin plus its extra skin from its reference centre while the list holds.
+    pub fn extra_skins(&self) -> &[f64] {
+        &self.extra
+    }
+
     /// The squared displacement (m^2) above which a body counts as fast in [`LargestMoves`]:
     /// two fifths of the skin ([`FAST_FRACTION`]), squared.
     #[inline]
@@ -177,10 +239,10 @@ impl VerletList {
     }
 
     /// Whether the list is still complete after bodies moved by `moves` since the last build:
-    /// the two largest displacements of different bodies add up to no more than the skin; or
-    /// the largest and the largest slow one do, and the fast particles' displacement vectors
-    /// differ by no more than the skin (the diagonal of their box). Under either test no body
-    /// moved more than the skin.
+    /// the two largest reduced displacements of different bodies add up to no more than the
+    /// skin; or the largest and the largest slow one do, and the fast particles' displacement
+    /// vectors differ by no more than the skin (the diagonal of their box). Under either test
+    /// no particle moved more than the skin plus its extra skin.
     #[inline]
     pub fn holds_after(&self, moves: LargestMoves) -> bool {
         let first = moves.first_sq.sqrt();
@@ -194,12 +256,13 @@ impl VerletList {
     }
 
     /// The third test, for when [`Self::holds_after`] fails: whether every pair that touches
-    /// now (centres closer than the sum of the radii) is in the list. While no body moved more
-    /// than the skin, a body that moved no more than the skin less the largest displacement
-    /// cannot have closed a gap of a skin with any other; so only pairs of two bodies that moved
-    /// more (fast here) can be missing, and each of those that touches now is looked up in
-    /// `pairs` (sorted by (i, j), i's from `i_start[i]`). False, and the list is rebuilt, when
-    /// a body moved more than the skin (the triangle list needs no more), when more than
+    /// now (centres closer than the sum of the radii) is in the list. While no body's reduced
+    /// displacement exceeds the skin, a body whose reduced displacement is no more than the
+    /// skin less the largest cannot have closed its gap with any other; so only pairs of two
+    /// bodies beyond that (fast here) can be missing, and each of those that touches now is
+    /// looked up in `pairs` (sorted by (i, j), i's from `i_start[i]`). False, and the list is
+    /// rebuilt, when a body's reduced displacement exceeds the skin (the triangle list needs
+    /// no more), when more than
     /// [`MAX_FAST_PARTICLES`] particles are fast, or when a touching pair is not listed.
     /// `particles`: the positions (m), radii (m) and `group` (as in [`Self::rebuild`], members
     /// of a clump contiguous) now. The list holds by this test for this step's contacts only:
@@ -215,18 +278,17 @@ impl VerletList {
         if positions.len() != self.reference_positions.len() || first > self.skin {
             return false;
         }
-        // A body that moved no more than the skin less the largest displacement closes no gap
-        // of a skin with any other; the others are fast (a clump by its members' largest
-        // displacement).
+        // A body whose reduced displacement is no more than the skin less the largest closes
+        // its gap with no other; the others are fast (a clump by its members' largest).
         let room = self.skin - first;
         let fast_sq = room * room;
-        let reference = &self.reference_positions;
+        let (reference, extra) = (&self.reference_positions, &self.extra);
         self.fast.clear();
         let mut r_max = 0.0f64;
         for body in body_runs(group, positions.len()) {
             let body_sq = body
                 .clone()
-                .map(|m| (positions[m] - reference[m]).length_squared())
+                .map(|m| reduced_sq(positions[m] - reference[m], extra[m]))
                 .fold(0.0, f64::max);
             if body_sq > fast_sq {
                 if self.fast.len() + body.len() > MAX_FAST_PARTICLES {
@@ -267,7 +329,7 @@ impl VerletList {
         true
     }
 
-    /// True when the list may have missed a pair at `positions` (m): the two largest
+    /// True when the list may have missed a pair at `positions` (m): the two largest reduced
     /// displacements since the last build of particles of different bodies add up to more than
     /// the skin (members of one clump share their `group` entry other than [`NO_CLUMP`], as in
     /// [`Self::rebuild`]; `group` empty: every particle its own body), or the particle count
@@ -290,7 +352,7 @@ impl VerletList {
         for body in body_runs(group, positions.len()) {
             let body_sq = body
                 .clone()
-                .map(|m| displacement(m).length_squared())
+                .map(|m| reduced_sq(displacement(m), self.extra[m]))
                 .fold(0.0, f64::max);
             if moves.add(body_sq, fast_sq) {
                 body.for_each(|m| moves.add_fast(displacement(m)));
@@ -299,15 +361,17 @@ impl VerletList {
         moves
     }
 
-    /// Rebuilds the pair list into `pairs` (cleared first), sorted by (i, j). Two particles
-    /// with the same `group` entry other than [`NO_CLUMP`] (members of one rigid clump) are
-    /// never paired; `group` is empty (no groups) or holds one entry per particle.
+    /// Rebuilds the pair list into `pairs` (cleared first), sorted by (i, j): every pair whose
+    /// gap is below the skin plus both particles' extra skins (`extra`). Two particles with
+    /// the same `group` entry other than [`NO_CLUMP`] (members of one rigid clump) are never
+    /// paired; `group` is empty (no groups) or holds one entry per particle.
     #[allow(unsafe_code)] // each task takes its own chunk's buffer (see `Parts`)
     pub fn rebuild(
         &mut self,
         positions: &[DVec3],
         radii: &[f64],
         group: &[u32],
+        extra: ExtraSkin<'_>,
         pairs: &mut Vec<[u32; 2]>,
     ) {
         let n = positions.len();
@@ -316,6 +380,11 @@ impl VerletList {
         self.grid.build(positions, 2.0 * r_max + skin);
         self.reference_positions.clear();
         self.reference_positions.extend_from_slice(positions);
+        self.set_extra_skins(extra, n);
+        self.reach_radius.clear();
+        self.reach_radius
+            .extend(radii.iter().zip(&self.extra).map(|(r, e)| r + e));
+        let reach_radius = &self.reach_radius;
         // The work chunks of the pair search are the chunks of the contact stages, so that the
         // team gives each thread the particles it holds in the other stages.
         let chunks = Chunks::of(n);
@@ -336,7 +405,7 @@ impl VerletList {
             let group_of = |j: usize| if grouped { group[j] } else { NO_CLUMP };
             let particles = grid.cell_particles();
             for i in chunks.range(c) {
-                let (xi, ri) = (positions[i], radii[i]);
+                let (xi, ri) = (positions[i], reach_radius[i]);
                 let gi = group_of(i);
                 let near = grid.runs_near(xi);
                 // NOTE: whether a visited particle is kept is as good as random, so it is kept
@@ -351,7 +420,7 @@ impl VerletList {
                 for run in near.ranges() {
                     for &j in &particles[run] {
                         let ju = j as usize;
-                        let reach = ri + radii[ju] + skin;
+                        let reach = ri + reach_radius[ju] + skin;
                         let keep = (ju > i)
                             & ((gi == NO_CLUMP) | (group_of(ju) != gi))
                             & (xi.distance_squared(positions[ju]) < reach * reach);
@@ -368,7 +437,106 @@ impl VerletList {
         for chunk in &self.chunk_pairs {
             pairs.extend_from_slice(&chunk.pairs);
         }
+        self.add_far_pairs(positions, group, r_max, pairs);
         self.rebuilds += 1;
+    }
+
+    /// Each particle's extra skin for a build of `n` particles.
+    fn set_extra_skins(&mut self, extra: ExtraSkin<'_>, n: usize) {
+        self.extra.clear();
+        match extra {
+            ExtraSkin::None => self.extra.resize(n, 0.0),
+            ExtraSkin::Given(given) => {
+                assert_eq!(given.len(), n, "one extra skin per particle");
+                self.extra.extend(given.iter().map(|&e| e.max(0.0)));
+            }
+            ExtraSkin::FromVelocities {
+                velocities,
+                time_step,
+            } => {
+                assert_eq!(velocities.len(), n, "one velocity per particle");
+                let (skin, steps) = (self.skin, EXTRA_SKIN_STEPS * time_step);
+                let most = MAX_EXTRA_SKIN * skin;
+                self.extra.extend(velocities.iter().map(|v| {
+                    let e = v.length() * steps - 0.5 * skin;
+                    // (Not `clamp`: a non-finite speed gives no extra skin, and the step reports
+                    // the state.)
+                    if e > 0.0 { e.min(most) } else { 0.0 }
+                }));
+            }
+        }
+    }
+
+    /// The pairs of a particle with an extra skin that the cells next to its own may not hold
+    /// (its search reaches beyond them): each such particle's cells within its reach, the
+    /// pairs merged into `pairs` (sorted, each once).
+    fn add_far_pairs(
+        &mut self,
+        positions: &[DVec3],
+        group: &[u32],
+        r_max: f64,
+        pairs: &mut Vec<[u32; 2]>,
+    ) {
+        let extra_max = self.extra.iter().copied().fold(0.0, f64::max);
+        if extra_max <= 0.0 {
+            return;
+        }
+        let (skin, reach_radius) = (self.skin, &self.reach_radius);
+        let same_body = |a: usize, b: usize| {
+            let g = group.get(a).copied().unwrap_or(NO_CLUMP);
+            g != NO_CLUMP && group.get(b).copied() == Some(g)
+        };
+        self.far_pairs.clear();
+        for (i, &e) in self.extra.iter().enumerate() {
+            if e <= 0.0 {
+                continue;
+            }
+            let xi = positions[i];
+            let range = reach_radius[i] + r_max + extra_max + skin;
+            let far_pairs = &mut self.far_pairs;
+            self.grid.for_each_within(xi, range, |j| {
+                let ju = j as usize;
+                let reach = reach_radius[i] + reach_radius[ju] + skin;
+                if ju != i
+                    && !same_body(i, ju)
+                    && xi.distance_squared(positions[ju]) < reach * reach
+                {
+                    far_pairs.push([i.min(ju) as u32, i.max(ju) as u32]);
+                }
+            });
+        }
+        self.far_pairs.sort_unstable();
+        self.far_pairs.dedup();
+        // Both sorted: one merge, each pair once.
+        self.merged.clear();
+        let (mut a, mut b) = (pairs.iter().peekable(), self.far_pairs.iter().peekable());
+        loop {
+            let next = match (a.peek(), b.peek()) {
+                (Some(&&p), Some(&&q)) => {
+                    if p <= q {
+                        a.next();
+                        if p == q {
+                            b.next();
+                        }
+                        p
+                    } else {
+                        b.next();
+                        q
+                    }
+                }
+                (Some(&&p), None) => {
+                    a.next();
+                    p
+                }
+                (None, Some(&&q)) => {
+                    b.next();
+                    q
+                }
+                (None, None) => break,
+            };
+            self.merged.push(next);
+        }
+        std::mem::swap(pairs, &mut self.merged);
     }
 }
 
@@ -393,6 +561,46 @@ mod tests {
         }
     }
 
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// With extra skins (a third of the particles, up to four skins), the list holds every
+        /// pair closer than the skin plus both extra skins, and no other: those beyond the
+        /// cells next to a particle's own too. Members of one clump are never paired.
+        #[test]
+        fn a_list_with_extra_skins_equals_brute_force(
+            spheres in prop::collection::vec(
+                ((-0.03f64..0.03, -0.03f64..0.03, -0.03f64..0.03), 0.001f64..0.004,
+                 0.0f64..3.0, 0u32..40), 0..400),
+            skin in 0.0002f64..0.002,
+        ) {
+            let positions: Vec<DVec3> =
+                spheres.iter().map(|((x, y, z), ..)| DVec3::new(*x, *y, *z)).collect();
+            let radii: Vec<f64> = spheres.iter().map(|(_, r, ..)| *r).collect();
+            // (A share of 0 to 1 is no extra skin; 1 to 3, up to four skins.)
+            let extra: Vec<f64> =
+                spheres.iter().map(|(_, _, e, _)| 2.0 * (e - 1.0).max(0.0) * skin).collect();
+            // Particles 2m and 2m + 1 are one clump now and then (as the first of them says).
+            let n = spheres.len();
+            let group: Vec<u32> = (0..n)
+                .map(|k| {
+                    let first = k & !1;
+                    if spheres[first].3 < 8 && first + 1 < n { (k / 2) as u32 } else { NO_CLUMP }
+                })
+                .collect();
+            let (list, pairs) = built_with(&positions, &radii, &group, (skin, &extra));
+            let reach: Vec<f64> = radii.iter().zip(&extra).map(|(r, e)| r + e).collect();
+            let expected: Vec<[u32; 2]> = pairs_within(&positions, &reach, skin)
+                .into_iter()
+                .filter(|&[i, j]| {
+                    let g = group[i as usize];
+                    g == NO_CLUMP || group[j as usize] != g
+                })
+                .collect();
+            prop_assert_eq!(pairs, expected);
+            prop_assert_eq!(list.extra_skins(), &extra[..]);
+        }
+    }
+
     #[test]
     fn a_far_outlier_does_not_blow_up_the_grid() {
         let mut positions: Vec<DVec3> = (0..100)
@@ -402,7 +610,7 @@ mod tests {
         let radii = vec![0.001; positions.len()];
         let mut list = VerletList::new(0.0005);
         let mut pairs = Vec::new();
-        list.rebuild(&positions, &radii, &[], &mut pairs);
+        list.rebuild(&positions, &radii, &[], ExtraSkin::None, &mut pairs);
         assert_eq!(pairs, pairs_within(&positions, &radii, 0.0005));
     }
 
@@ -415,7 +623,7 @@ mod tests {
         let group = [0, 0, 0, NO_CLUMP, 1, 1];
         let mut list = VerletList::new(0.0);
         let mut pairs = Vec::new();
-        list.rebuild(&positions, &radii, &group, &mut pairs);
+        list.rebuild(&positions, &radii, &group, ExtraSkin::None, &mut pairs);
         assert_eq!(pairs, vec![[2, 3], [3, 4]]);
     }
 
@@ -425,7 +633,7 @@ mod tests {
         let radii = vec![0.1; 3];
         let mut list = VerletList::new(0.1);
         let mut pairs = Vec::new();
-        list.rebuild(&positions, &radii, &[], &mut pairs);
+        list.rebuild(&positions, &radii, &[], ExtraSkin::None, &mut pairs);
         assert!(!list.needs_rebuild(&positions, &[]));
         // One particle alone may move almost the whole skin (no other has moved to meet it).
         positions[1].x += 0.09;
@@ -437,7 +645,7 @@ mod tests {
         assert!(list.needs_rebuild(&positions, &[]));
         // Alone beyond the skin.
         let mut alone = vec![DVec3::ZERO, DVec3::X, 2.0 * DVec3::X];
-        list.rebuild(&alone, &radii, &[], &mut pairs);
+        list.rebuild(&alone, &radii, &[], ExtraSkin::None, &mut pairs);
         alone[0].y += 0.101;
         assert!(list.needs_rebuild(&alone, &[]));
     }
@@ -449,7 +657,7 @@ mod tests {
         let mut list = VerletList::new(0.1);
         let mut pairs = Vec::new();
         let group = [0, 0, NO_CLUMP];
-        list.rebuild(&positions, &radii, &group, &mut pairs);
+        list.rebuild(&positions, &radii, &group, ExtraSkin::None, &mut pairs);
         // The clump (particles 0 and 1) turns, its members moving 0.06 each in opposite
         // directions: as two free particles they could have closed a gap by 0.12, beyond the
         // skin; as one body it moved 0.06, within.
@@ -505,7 +713,7 @@ mod tests {
         let radii = vec![0.1; 6];
         let mut list = VerletList::new(0.1);
         let mut pairs = Vec::new();
-        list.rebuild(&positions, &radii, &[], &mut pairs);
+        list.rebuild(&positions, &radii, &[], ExtraSkin::None, &mut pairs);
         (positions, radii, list)
     }
 
@@ -545,11 +753,72 @@ mod tests {
     ) -> (VerletList, Vec<[u32; 2]>) {
         let mut list = VerletList::new(skin);
         let mut pairs = Vec::new();
-        list.rebuild(positions, radii, group, &mut pairs);
+        list.rebuild(positions, radii, group, ExtraSkin::None, &mut pairs);
         (list, pairs)
     }
 
-    /// Where each particle's pairs start in `pairs` (sorted by (i, j)), for `n` particles: the
+    /// As [`built`], with an extra skin for each particle (m).
+    fn built_with(
+        positions: &[DVec3],
+        radii: &[f64],
+        group: &[u32],
+        (skin, extra): (f64, &[f64]),
+    ) -> (VerletList, Vec<[u32; 2]>) {
+        let mut list = VerletList::new(skin);
+        let mut pairs = Vec::new();
+        list.rebuild(positions, radii, group, ExtraSkin::Given(extra), &mut pairs);
+        (list, pairs)
+    }
+
+    #[test]
+    fn extra_skins_come_from_the_speed_at_the_build() {
+        // Skin 1 mm, dt 1e-5 s: in 128 steps (1.28 ms) a particle at 0.39 m/s moves half a
+        // skin (no extra); at 1 m/s, 1.28 mm (0.78 mm extra); at 10 m/s, 12.8 mm (4 mm, the
+        // most); a non-finite speed gets none.
+        let skin = 0.001;
+        let velocities = [
+            DVec3::ZERO,
+            DVec3::new(0.0, 0.39, 0.0),
+            DVec3::new(0.6, 0.0, -0.8),
+            DVec3::new(0.0, 0.0, -10.0),
+            DVec3::new(f64::NAN, 0.0, 0.0),
+        ];
+        let positions: Vec<DVec3> = (0..5).map(|k| DVec3::new(k as f64, 0.0, 0.0)).collect();
+        let mut list = VerletList::new(skin);
+        let mut pairs = Vec::new();
+        let extra = ExtraSkin::FromVelocities {
+            velocities: &velocities,
+            time_step: 1e-5,
+        };
+        list.rebuild(&positions, &[0.001; 5], &[], extra, &mut pairs);
+        let expected = [0.0, 0.0, 1.28e-3 - 0.5e-3, 4e-3, 0.0];
+        for (e, want) in list.extra_skins().iter().zip(expected) {
+            assert!((e - want).abs() < 1e-15, "{e} against {want}");
+        }
+    }
+
+    #[test]
+    fn a_particle_moves_its_extra_skin_before_it_counts() {
+        // Radius 1, skin 1; sphere 0 has an extra skin of 2: its pair with sphere 1 (a gap of
+        // 2.5) is listed, and it may move 2 before any of the list's tests weighs it.
+        let radii = vec![1.0; 3];
+        let positions = vec![
+            DVec3::ZERO,
+            DVec3::new(4.5, 0.0, 0.0),
+            DVec3::new(0.0, 9.0, 0.0),
+        ];
+        let (mut list, pairs) = built_with(&positions, &radii, &[], (1.0, &[2.0, 0.0, 0.0]));
+        assert_eq!(pairs, vec![[0, 1]]);
+        let mut moved = positions.clone();
+        moved[0].y += 2.9;
+        assert!(!list.needs_rebuild(&moved, &[]));
+        moved[0].y += 0.2;
+        assert!(list.needs_rebuild(&moved, &[]));
+        // By the third test: beyond the skin plus its extra skin, rebuilt.
+        assert!(!third_test(&mut list, &moved, &radii, &[], &pairs));
+    }
+
+    /// Where each particle's pairs start in `pairs` (sorted by (i, j)), for `n` particles: the    /// Where each particle's pairs start in `pairs` (sorted by (i, j)), for `n` particles: the
     /// index the pair stage keeps (`PairContacts::i_starts`).
     fn i_starts(pairs: &[[u32; 2]], n: usize) -> Vec<u32> {
         (0..=n)
@@ -694,6 +963,65 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
+        /// With extra skins: bodies (spheres and two-sphere clumps) of which some have an
+        /// extra skin (up to three skins, a clump's members each their own), each moved by its
+        /// members' smallest extra skin plus up to 1.05 skins, along +x, -x or its own
+        /// direction. Whenever one of the three tests says the list holds, every touching
+        /// pair is in it and no particle moved more than the skin plus its extra skin.
+        #[test]
+        fn with_extra_skins_a_list_that_holds_has_every_touching_pair(
+            bodies in prop::collection::vec(
+                ((0.0f64..0.012, 0.0f64..0.012, 0.0f64..0.012), 0.001f64..0.002, any::<bool>(),
+                 (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0), 0.0f64..1.0, 0usize..3,
+                 (0.0f64..2.0, 0.0f64..2.0)), 2..120),
+            largest in 0.3f64..1.05,
+        ) {
+            let skin = 0.001;
+            let (mut positions, mut radii, mut group, mut moved, mut extra) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            for (b, ((x, y, z), r, clump, (p, q, s), by, way, (e0, e1))) in
+                bodies.iter().enumerate()
+            {
+                let direction = match way {
+                    0 => DVec3::X,
+                    1 => -DVec3::X,
+                    _ => DVec3::new(*p, *q, *s).normalize_or_zero(),
+                };
+                // (A share of 0 to 1 is no extra skin; 1 to 2, up to three skins.)
+                let extra_of = |e: f64| 3.0 * (e - 1.0).max(0.0) * skin;
+                let members: &[(DVec3, f64)] = if *clump {
+                    &[(DVec3::ZERO, extra_of(*e0)), (DVec3::new(*r, 0.0, 0.0), extra_of(*e1))]
+                } else {
+                    &[(DVec3::ZERO, extra_of(*e0))]
+                };
+                let least = members.iter().map(|m| m.1).fold(f64::INFINITY, f64::min);
+                let d = direction * (least + *by * largest * skin);
+                let centre = DVec3::new(*x, *y, *z);
+                for (offset, e) in members {
+                    positions.push(centre + *offset);
+                    moved.push(centre + *offset + d);
+                    radii.push(*r);
+                    extra.push(*e);
+                    group.push(if *clump { b as u32 } else { NO_CLUMP });
+                }
+            }
+            let (mut list, pairs) = built_with(&positions, &radii, &group, (skin, &extra));
+            let holds = !list.needs_rebuild(&moved, &group)
+                || third_test(&mut list, &moved, &radii, &group, &pairs);
+            if holds {
+                for pair in pairs_within(&moved, &radii, 0.0) {
+                    let (i, j) = (pair[0] as usize, pair[1] as usize);
+                    if group[i] != NO_CLUMP && group[i] == group[j] {
+                        continue;
+                    }
+                    prop_assert!(pairs.contains(&pair), "pair {pair:?} touches but is not listed");
+                }
+                for ((x, x0), e) in moved.iter().zip(&positions).zip(&extra) {
+                    prop_assert!(x.distance(*x0) <= (skin + e) * (1.0 + 1e-12));
+                }
+            }
+        }
+
         /// A group moving as one by up to a skin among spheres each shaken by less than two
         /// fifths of a skin (slow): whenever the test says the list holds, every touching
         /// pair is in it (the fast bodies against the slow ones).

@@ -207,6 +207,7 @@ impl<L: ForceLaw> World<L> {
             &mut self.neighbours,
             &mut self.contacts,
             &self.particles,
+            self.time_step,
             true,
         );
         // Only the snapshot's pairs touched (pairs carried over from this world's own earlier

@@ -31,6 +31,7 @@ impl<L: ForceLaw> World<L> {
         let tested = centres.len() == self.particles.len();
         let reference = tested.then_some(integrate::Reference {
             centres,
+            extra: self.neighbours.extra_skins(),
             fast_sq: self.neighbours.fast_threshold_sq(),
         });
         let (p, clumps) = (&mut self.particles, &mut self.clumps);
@@ -86,6 +87,7 @@ impl<L: ForceLaw> World<L> {
             &mut self.neighbours,
             &mut self.contacts,
             &self.particles,
+            self.time_step,
             rebuild,
         );
         self.refresh_mesh_proximity(rebuilt, mesh_moved);
@@ -107,12 +109,12 @@ impl<L: ForceLaw> World<L> {
 
     /// Relists the triangles each particle may touch, after a neighbour rebuild (`rebuilt`) or
     /// once some mesh point may have moved half a skin since the last check (`moved_by`, m).
-    /// The check looks two skins beyond each sphere. From the last rebuild a particle moves at
-    /// most one skin before the next (under either of the list's tests,
-    /// `VerletList::holds_after`); a check between rebuilds is made only while every particle
-    /// is within half a skin of its centre at the rebuild. So from any check a particle moves
-    /// at most one and a half skins and the mesh half a skin, and a sphere touches only
-    /// triangles in its list.
+    /// The check looks two skins, plus twice the particle's extra skin, beyond each sphere. From
+    /// the last rebuild a particle moves at most one skin plus its extra skin before the next
+    /// (under each of the list's tests, its reduced displacement stays within the skin); a
+    /// check between rebuilds is made only while every reduced displacement is within half a
+    /// skin. So from any check a particle moves at most one and a half skins plus twice its
+    /// extra skin and the mesh half a skin, and a sphere touches only triangles in its list.
     fn refresh_mesh_proximity(&mut self, rebuilt: bool, moved_by: f64) {
         if self.meshes.is_empty() {
             return;
@@ -125,7 +127,7 @@ impl<L: ForceLaw> World<L> {
         step::mesh_proximity(
             &self.meshes,
             &self.particles,
-            2.0 * skin,
+            (2.0 * skin, self.neighbours.extra_skins()),
             &mut self.mesh_list,
             &mut self.mesh_slots,
         );

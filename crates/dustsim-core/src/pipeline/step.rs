@@ -19,6 +19,7 @@ use crate::math::{DVec3, is_finite};
 use crate::model::law::ForceLaw;
 use crate::neighbour::VerletList;
 use crate::neighbour::triangle_list::{TriangleList, mesh_runs};
+use crate::neighbour::verlet_list::ExtraSkin;
 use crate::team::{Parts, Team};
 use crate::wall::{DroppedContacts, MESH_SLOTS, MeshSlot, MeshWall, Wall, WallLoad};
 
@@ -182,12 +183,14 @@ pub fn move_walls(walls: &mut [Wall], meshes: &mut [MeshWall], t: f64) {
 }
 
 /// `refresh_neighbours`: rebuilds the Verlet list when `rebuild` (two bodies may have closed a
-/// gap of a skin, as the drift found, or a rebuild is forced), carrying contact history over.
-/// Returns whether it rebuilt.
+/// gap of a skin, as the drift found, or a rebuild is forced), carrying contact history over;
+/// the fast particles get extra skins from their velocities and the time step (s), as
+/// [`ExtraSkin::FromVelocities`] gives them. Returns whether it rebuilt.
 pub fn refresh_neighbours<H: Copy + Default + PartialEq + Send + Sync>(
     neighbours: &mut VerletList,
     contacts: &mut PairContacts<H>,
     particles: &Particles,
+    time_step: f64,
     rebuild: bool,
 ) -> bool {
     if !rebuild {
@@ -198,6 +201,10 @@ pub fn refresh_neighbours<H: Copy + Default + PartialEq + Send + Sync>(
         &particles.position,
         &particles.radius,
         &particles.clump,
+        ExtraSkin::FromVelocities {
+            velocities: &particles.velocity,
+            time_step,
+        },
         buffer,
     );
     contacts.finish_rebuild(particles.len());
@@ -828,20 +835,21 @@ fn mesh_contacts<L: ForceLaw>(
     (f, t)
 }
 
-/// Rebuilds `list`: for every particle, the mesh triangles closer to its surface than `reach`
-/// (m), at the meshes' current poses; the particle's remembered contacts with meshes it is not
-/// near are forgotten (and the rest moved to the front of its `MESH_SLOTS` slots in `memory`).
-/// While no particle and no mesh point moves more than half of `reach`, a sphere touches only
-/// triangles in its list.
+/// Rebuilds `list`: for every particle p, the mesh triangles closer to its surface than
+/// `reach` plus twice `extra[p]` (m; a particle beyond `extra` none), at the meshes' current
+/// poses; the particle's remembered contacts with meshes it is not near are forgotten (and the
+/// rest moved to the front of its `MESH_SLOTS` slots in `memory`). While no particle and no
+/// mesh point moves more than half of its reach, a sphere touches only triangles in its list.
 #[allow(unsafe_code)] // each task takes its own particles' memory (see `Parts`)
 pub fn mesh_proximity<H: Copy + Default + Send>(
     meshes: &[MeshWall],
     particles: &Particles,
-    reach: f64,
+    (reach, extra): (f64, &[f64]),
     list: &mut TriangleList,
     memory: &mut [MeshSlot<H>],
 ) {
-    list.rebuild(meshes, &particles.position, &particles.radius, reach);
+    let reach_of = |p: usize| reach + 2.0 * extra.get(p).copied().unwrap_or(0.0);
+    list.rebuild(meshes, &particles.position, &particles.radius, reach_of);
     let list = &*list;
     let n = memory.len() / MESH_SLOTS;
     let memory = Parts::new(memory);
@@ -1072,7 +1080,7 @@ mod tests {
         // Near no mesh.
         memory[2 * MESH_SLOTS] = slot(0, 6);
         let mut list = TriangleList::default();
-        mesh_proximity(&meshes, &particles, 0.002, &mut list, &mut memory);
+        mesh_proximity(&meshes, &particles, (0.002, &[]), &mut list, &mut memory);
         let expected = |kept: &[MeshSlot<u8>]| {
             let mut all = vec![free; MESH_SLOTS];
             all[..kept.len()].copy_from_slice(kept);

@@ -474,7 +474,8 @@ impl<L: ForceLaw> World<L> {
         self.impacts.resize(1 + loads);
         let r_max = self.particles.max_radius();
         // Triangles are listed with a margin of the largest radius plus the proximity check's
-        // reach (two skins), so a sphere finds all its triangles in the cell of its centre.
+        // reach (two skins), so a sphere finds all its triangles in the cell of its centre (a
+        // sphere with an extra skin reaches further, and reads the cells around it).
         let margin = r_max + 2.0 * self.neighbours.skin;
         for mesh in &mut self.meshes {
             // Cells twice the largest diameter.

@@ -117,6 +117,23 @@ impl TriangleGrid {
         &self.items[self.start[cell] as usize..self.start[cell + 1] as usize]
     }
 
+    /// Calls `visit` with the triangles listed in each cell that the box of half-width `range`
+    /// (m) around `x` overlaps (a triangle may come in several). With those of the cell of
+    /// `x`, they hold every triangle closer to `x` than the margin plus `range`: the point a
+    /// margin short of the triangle on the way to it lies in one of the cells.
+    pub fn for_each_cell_within(&self, x: DVec3, range: f64, mut visit: impl FnMut(&[u32])) {
+        let (lo, hi) = (x - DVec3::splat(range), x + DVec3::splat(range));
+        let (a, b) = (lo - self.origin, hi - self.origin);
+        let size = self.extent * self.cell;
+        // (A box wholly outside the grid holds no listed cell; nor does a non-finite one.)
+        if !(b.cmpge(DVec3::ZERO).all() && a.cmplt(size).all()) {
+            return;
+        }
+        for cell in cells_in(self.dims, &self.cell_range(lo, hi)) {
+            visit(&self.items[self.start[cell] as usize..self.start[cell + 1] as usize]);
+        }
+    }
+
     /// The margin triangles were grown by when listed, m: the largest sphere radius the grid
     /// finds every contact for.
     pub fn margin(&self) -> f64 {
