@@ -351,16 +351,15 @@ fn the_list_is_rebuilt_when_two_bodies_together_have_moved_a_skin() {
     }
 }
 
-/// A proximity check of the mesh triangles between rebuilds (the mesh moved half a skin) is
-/// made with a rebuild of the pair list once some particle's reduced displacement since the
-/// last build is more than half a skin (else a particle could move one and a half skins, and
-/// twice its extra skin, from that check, which with the mesh's half a skin would reach past
-/// what the check looks): a sphere at 1.1 m/s alone (an extra skin of 1 mm) would keep its
-/// list 114 steps of 10 us (0.25 mm skin), but a plate moving at 2 m/s is checked every 7
-/// steps, and at the fifteenth check the sphere is 1.155 mm from its centre at the build (0.155
-/// mm beyond its extra skin): rebuilt every 105 steps.
+/// A proximity check of the mesh triangles between rebuilds (the mesh moved half a skin) needs
+/// no rebuild of the pair list: it looks as far as each particle may still go (the skin, its
+/// extra skin and its distance from its centre at the rebuild) and the meshes' half a skin.
+/// A sphere at 1.1 m/s alone (an extra skin of 1 mm) keeps its list 114 steps of 10 us (0.25
+/// mm skin) while a plate moving at 2 m/s is checked every 7 steps: 16 checks between two
+/// rebuilds, and one with each. (`mesh_contact.rs` checks that no touched triangle is missing
+/// from a list.)
 #[test]
-fn a_mesh_check_after_half_a_skin_moved_comes_with_a_rebuild() {
+fn a_mesh_check_between_rebuilds_keeps_the_pair_list() {
     for blocks in [false, true] {
         let settings = WorldSettings {
             gravity: DVec3::ZERO,
@@ -397,19 +396,19 @@ fn a_mesh_check_after_half_a_skin_moved_comes_with_a_rebuild() {
                 (0..n).for_each(|_| world.step().unwrap());
             }
         };
-        steps(&mut world, 104);
-        assert_eq!(world.neighbour_rebuilds(), built, "104 steps ({blocks})");
-        assert_eq!(world.mesh_proximity_checks(), checked + 14, "({blocks})");
+        steps(&mut world, 113);
+        assert_eq!(world.neighbour_rebuilds(), built, "113 steps ({blocks})");
+        assert_eq!(world.mesh_proximity_checks(), checked + 16, "({blocks})");
         steps(&mut world, 1);
         assert_eq!(
             world.neighbour_rebuilds(),
             built + 1,
-            "105 steps ({blocks})"
+            "114 steps ({blocks})"
         );
-        assert_eq!(world.mesh_proximity_checks(), checked + 15, "({blocks})");
-        steps(&mut world, 105 * 9);
+        assert_eq!(world.mesh_proximity_checks(), checked + 17, "({blocks})");
+        steps(&mut world, 114 * 9);
         assert_eq!(world.neighbour_rebuilds(), built + 10, "({blocks})");
-        assert_eq!(world.mesh_proximity_checks(), checked + 150, "({blocks})");
+        assert_eq!(world.mesh_proximity_checks(), checked + 170, "({blocks})");
     }
 }
 

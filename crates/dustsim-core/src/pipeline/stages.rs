@@ -47,7 +47,6 @@ impl<L: ForceLaw> World<L> {
         };
         self.time += dt;
         self.step_count += 1;
-        self.moves_since_build = drifted.moves;
         if drifted.finite {
             let holds = tested
                 && (self.neighbours.holds_after(drifted.moves)
@@ -72,17 +71,10 @@ impl<L: ForceLaw> World<L> {
     }
 
     /// The Verlet list, rebuilt when `rebuild` (two bodies may have closed a gap of a skin
-    /// since the last build, as the drift found, or a rebuild is forced) or when a proximity
-    /// check between rebuilds needs it, with the contact history carried over; then the mesh
-    /// proximity check.
+    /// since the last build, as the drift found, or a rebuild is forced), with the contact
+    /// history carried over; then the mesh proximity check.
     pub(crate) fn refresh_neighbours(&mut self, rebuild: bool) {
-        let skin = self.neighbours.skin;
         let mesh_moved = self.mesh_moved_since_check();
-        // A proximity check between rebuilds (the meshes moved half a skin) is made only while
-        // every particle is within half a skin of its centre at the rebuild; otherwise the
-        // pair list is rebuilt with it (see `refresh_mesh_proximity`).
-        let far = self.moves_since_build.first_sq > 0.25 * skin * skin;
-        let rebuild = rebuild || (mesh_moved > 0.5 * skin && far);
         let rebuilt = step::refresh_neighbours(
             &mut self.neighbours,
             &mut self.contacts,
@@ -109,12 +101,12 @@ impl<L: ForceLaw> World<L> {
 
     /// Relists the triangles each particle may touch, after a neighbour rebuild (`rebuilt`) or
     /// once some mesh point may have moved half a skin since the last check (`moved_by`, m).
-    /// The check looks two skins, plus twice the particle's extra skin, beyond each sphere. From
-    /// the last rebuild a particle moves at most one skin plus its extra skin before the next
-    /// (under each of the list's tests, its reduced displacement stays within the skin); a
-    /// check between rebuilds is made only while every reduced displacement is within half a
-    /// skin. So from any check a particle moves at most one and a half skins plus twice its
-    /// extra skin and the mesh half a skin, and a sphere touches only triangles in its list.
+    /// From the last rebuild a particle moves at most the skin plus its extra skin before the
+    /// next (under each of the list's tests its reduced displacement stays within the skin), so
+    /// from a check at distance d from its centre at the rebuild at most the skin, its extra
+    /// skin and d; the meshes move at most half a skin between checks. The check looks that
+    /// far beyond each sphere (one and a half skins, its extra skin and d), so a sphere touches
+    /// only triangles in its list.
     fn refresh_mesh_proximity(&mut self, rebuilt: bool, moved_by: f64) {
         if self.meshes.is_empty() {
             return;
@@ -124,10 +116,21 @@ impl<L: ForceLaw> World<L> {
             self.mesh_list.set_mesh_moved(moved_by);
             return;
         }
+        let (centres, extra) = (
+            self.neighbours.reference_positions(),
+            self.neighbours.extra_skins(),
+        );
+        let positions = &self.particles.position;
+        // (A particle the list was not built for, which a rebuild always comes before, would
+        // look everywhere.)
+        let reach = |p: usize| match (centres.get(p), extra.get(p)) {
+            (Some(&centre), Some(&e)) => 1.5 * skin + e + positions[p].distance(centre),
+            _ => f64::INFINITY,
+        };
         step::mesh_proximity(
             &self.meshes,
             &self.particles,
-            (2.0 * skin, self.neighbours.extra_skins()),
+            reach,
             &mut self.mesh_list,
             &mut self.mesh_slots,
         );

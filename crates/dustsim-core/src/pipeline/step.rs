@@ -836,20 +836,19 @@ fn mesh_contacts<L: ForceLaw>(
 }
 
 /// Rebuilds `list`: for every particle p, the mesh triangles closer to its surface than
-/// `reach` plus twice `extra[p]` (m; a particle beyond `extra` none), at the meshes' current
-/// poses; the particle's remembered contacts with meshes it is not near are forgotten (and the
-/// rest moved to the front of its `MESH_SLOTS` slots in `memory`). While no particle and no
-/// mesh point moves more than half of its reach, a sphere touches only triangles in its list.
+/// `reach(p)` (m), at the meshes' current poses; the particle's remembered contacts with meshes
+/// it is not near are forgotten (and the rest moved to the front of its `MESH_SLOTS` slots in
+/// `memory`). While the particle's movement and the meshes' add up to less than its reach, it
+/// touches only triangles in its list.
 #[allow(unsafe_code)] // each task takes its own particles' memory (see `Parts`)
 pub fn mesh_proximity<H: Copy + Default + Send>(
     meshes: &[MeshWall],
     particles: &Particles,
-    (reach, extra): (f64, &[f64]),
+    reach: impl Fn(usize) -> f64 + Sync,
     list: &mut TriangleList,
     memory: &mut [MeshSlot<H>],
 ) {
-    let reach_of = |p: usize| reach + 2.0 * extra.get(p).copied().unwrap_or(0.0);
-    list.rebuild(meshes, &particles.position, &particles.radius, reach_of);
+    list.rebuild(meshes, &particles.position, &particles.radius, reach);
     let list = &*list;
     let n = memory.len() / MESH_SLOTS;
     let memory = Parts::new(memory);
@@ -1080,7 +1079,7 @@ mod tests {
         // Near no mesh.
         memory[2 * MESH_SLOTS] = slot(0, 6);
         let mut list = TriangleList::default();
-        mesh_proximity(&meshes, &particles, (0.002, &[]), &mut list, &mut memory);
+        mesh_proximity(&meshes, &particles, |_| 0.002, &mut list, &mut memory);
         let expected = |kept: &[MeshSlot<u8>]| {
             let mut all = vec![free; MESH_SLOTS];
             all[..kept.len()].copy_from_slice(kept);

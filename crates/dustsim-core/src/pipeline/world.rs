@@ -70,9 +70,6 @@ pub struct World<L: ForceLaw> {
     pub(crate) step_count: u64,
     pub(crate) contacts: PairContacts<L::History>,
     pub(crate) neighbours: VerletList,
-    /// The two largest displacements of different bodies since the neighbour list's last
-    /// build, as the last drift measured them.
-    pub(crate) moves_since_build: crate::neighbour::verlet_list::LargestMoves,
     pub(crate) wall_slots: Vec<WallSlot>,
     pub(crate) wall_history: Vec<L::History>,
     /// Per particle and wall surface (as `wall_history`), whether they touched in the last
@@ -152,7 +149,6 @@ impl<L: ForceLaw> World<L> {
             step_count: 0,
             contacts: PairContacts::default(),
             neighbours: VerletList::new(0.0),
-            moves_since_build: Default::default(),
             wall_slots: Vec::new(),
             wall_history: Vec::new(),
             wall_touching: Vec::new(),
@@ -473,9 +469,10 @@ impl<L: ForceLaw> World<L> {
             .resize(chunks * loads.max(1), KindImpacts::default());
         self.impacts.resize(1 + loads);
         let r_max = self.particles.max_radius();
-        // Triangles are listed with a margin of the largest radius plus the proximity check's
-        // reach (two skins), so a sphere finds all its triangles in the cell of its centre (a
-        // sphere with an extra skin reaches further, and reads the cells around it).
+        // Triangles are listed with a margin of the largest radius plus two skins, the proximity
+        // check's reach for a particle without an extra skin up to half a skin from its centre
+        // at the rebuild, so such a sphere finds all its triangles in the cell of its centre (one
+        // that reaches further reads the cells around it).
         let margin = r_max + 2.0 * self.neighbours.skin;
         for mesh in &mut self.meshes {
             // Cells twice the largest diameter.
