@@ -138,9 +138,9 @@ impl Default for LargestMoves {
 }
 
 impl LargestMoves {
-    /// Takes one more body's squared reduced displacement (m^2; a clump's: its members' largest), with
-    /// `fast_sq` (m^2) the threshold above which it is fast. Returns whether it is: then each of
-    /// its particles' displacement vectors goes to [`Self::add_fast`].
+    /// Takes one more body's squared reduced displacement (m^2; a clump's: its members'
+    /// largest), with `fast_sq` (m^2) the threshold above which it is fast. Returns whether it
+    /// is: then each of its particles' displacement vectors goes to [`Self::add_fast`].
     #[inline(always)]
     pub fn add(&mut self, body_sq: f64, fast_sq: f64) -> bool {
         self.add_largest(body_sq);
@@ -818,7 +818,7 @@ mod tests {
         assert!(!third_test(&mut list, &moved, &radii, &[], &pairs));
     }
 
-    /// Where each particle's pairs start in `pairs` (sorted by (i, j)), for `n` particles: the    /// Where each particle's pairs start in `pairs` (sorted by (i, j)), for `n` particles: the
+    /// Where each particle's pairs start in `pairs` (sorted by (i, j)), for `n` particles: the
     /// index the pair stage keeps (`PairContacts::i_starts`).
     fn i_starts(pairs: &[[u32; 2]], n: usize) -> Vec<u32> {
         (0..=n)
@@ -913,8 +913,9 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
         /// Spheres and two-sphere clumps in a dense bed, each body moved by up to `largest`
-        /// skins (0.3 to 1.05) along +x, along -x or in its own direction: whenever the third test says the list holds, every touching pair
-        /// of different bodies is in it, and no body moved more than the skin.
+        /// skins (0.3 to 1.05) along +x, along -x or in its own direction: whenever the third
+        /// test says the list holds, every touching pair of different bodies is in it, and no
+        /// body moved more than the skin.
         #[test]
         fn the_third_test_holds_only_with_every_touching_pair(
             bodies in prop::collection::vec(
