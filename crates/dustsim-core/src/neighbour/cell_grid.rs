@@ -146,6 +146,18 @@ impl CellGrid {
         }
     }
 
+    /// Whether the cells of `a` and `b` (m) are the same or next to each other (within one
+    /// along each axis): whether [`Self::runs_near`] of either visits the other's cell.
+    #[inline]
+    pub fn adjacent(&self, a: DVec3, b: DVec3) -> bool {
+        let inv = 1.0 / self.cell_size;
+        let (ca, cb) = (
+            cell_coords(a, self.origin, inv, self.dims),
+            cell_coords(b, self.origin, inv, self.dims),
+        );
+        (0..3).all(|k| ca[k].abs_diff(cb[k]) <= 1)
+    }
+
     /// Calls `visit(j)` for every particle j in the cells that a ball of radius `range` (m)
     /// around `x` reaches (the cells of the box around it), row by row along x.
     pub fn for_each_within(&self, x: DVec3, range: f64, mut visit: impl FnMut(u32)) {

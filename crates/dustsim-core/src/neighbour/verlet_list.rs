@@ -42,8 +42,8 @@ pub struct VerletList {
     extra: Vec<f64>,
     /// Working storage of a rebuild: each particle's radius plus its extra skin, m.
     reach_radius: Vec<f64>,
-    /// Working storage of a rebuild: the pairs of particles with an extra skin found beyond
-    /// the cells next to theirs, and the list merged with them.
+    /// Working storage of a rebuild: the pairs found for earlier particles' rows, and the list
+    /// merged with them.
     far_pairs: Vec<[u32; 2]>,
     merged: Vec<[u32; 2]>,
     chunk_pairs: Vec<ChunkPairs>,
@@ -203,11 +203,13 @@ fn body_runs(group: &[u32], n: usize) -> impl Iterator<Item = std::ops::Range<us
     })
 }
 
-/// One chunk's part of a rebuild: its pairs, and room for every particle a search visits.
+/// One chunk's part of a rebuild: its pairs, room for every particle a search visits, and the
+/// pairs its particles found for earlier particles' rows ([`VerletList::merge_far_pairs`]).
 #[derive(Debug, Clone, Default)]
 struct ChunkPairs {
     pairs: Vec<[u32; 2]>,
     visited: Vec<[u32; 2]>,
+    far: Vec<[u32; 2]>,
 }
 
 impl VerletList {
@@ -392,6 +394,10 @@ impl VerletList {
         self.chunk_pairs.resize_with(n_chunks, ChunkPairs::default);
         let grid = &self.grid;
         let grouped = !group.is_empty();
+        let extra = &self.extra;
+        // The farthest any particle's pairs reach from its centre, beyond its own radius and
+        // extra skin and the skin.
+        let reach_max = reach_radius.iter().copied().fold(0.0, f64::max);
         let buffers = Parts::new(&mut self.chunk_pairs);
         // The chunks are tasks of the step's team (rayon's workers would have to be woken for a
         // rebuild, which comes every few tens of steps in a turning drum).
@@ -400,13 +406,39 @@ impl VerletList {
             let ChunkPairs {
                 pairs: buf,
                 visited: scratch,
+                far,
             } = unsafe { buffers.one(c) };
             buf.clear();
+            far.clear();
             let group_of = |j: usize| if grouped { group[j] } else { NO_CLUMP };
             let particles = grid.cell_particles();
             for i in chunks.range(c) {
                 let (xi, ri) = (positions[i], reach_radius[i]);
                 let gi = group_of(i);
+                if extra[i] > 0.0 {
+                    // Every cell within its reach: its pairs with later particles, and those
+                    // with earlier ones that have no extra skin and whose search (the cells next
+                    // to their own) does not come to its cell (an earlier one with an extra skin
+                    // finds the pair itself). Each pair once.
+                    let start = buf.len();
+                    grid.for_each_within(xi, ri + reach_max + skin, |j| {
+                        let ju = j as usize;
+                        let reach = ri + reach_radius[ju] + skin;
+                        if ju == i
+                            || (gi != NO_CLUMP && group_of(ju) == gi)
+                            || xi.distance_squared(positions[ju]) >= reach * reach
+                        {
+                            return;
+                        }
+                        if ju > i {
+                            buf.push([i as u32, j]);
+                        } else if extra[ju] <= 0.0 && !grid.adjacent(positions[ju], xi) {
+                            far.push([j, i as u32]);
+                        }
+                    });
+                    buf[start..].sort_unstable();
+                    continue;
+                }
                 let near = grid.runs_near(xi);
                 // NOTE: whether a visited particle is kept is as good as random, so it is kept
                 // without a branch: each is written after the last kept one, which moves on
@@ -437,7 +469,7 @@ impl VerletList {
         for chunk in &self.chunk_pairs {
             pairs.extend_from_slice(&chunk.pairs);
         }
-        self.add_far_pairs(positions, group, r_max, pairs);
+        self.merge_far_pairs(pairs);
         self.rebuilds += 1;
     }
 
@@ -467,75 +499,29 @@ impl VerletList {
         }
     }
 
-    /// The pairs of a particle with an extra skin that the cells next to its own may not hold
-    /// (its search reaches beyond them): each such particle's cells within its reach, the
-    /// pairs merged into `pairs` (sorted, each once).
-    fn add_far_pairs(
-        &mut self,
-        positions: &[DVec3],
-        group: &[u32],
-        r_max: f64,
-        pairs: &mut Vec<[u32; 2]>,
-    ) {
-        let extra_max = self.extra.iter().copied().fold(0.0, f64::max);
-        if extra_max <= 0.0 {
+    /// The pairs the chunks found for earlier particles' rows (of a particle with no extra skin
+    /// and one with an extra skin beyond the cells next to its own), merged into `pairs` in
+    /// order.
+    fn merge_far_pairs(&mut self, pairs: &mut Vec<[u32; 2]>) {
+        self.far_pairs.clear();
+        for chunk in &self.chunk_pairs {
+            self.far_pairs.extend_from_slice(&chunk.far);
+        }
+        if self.far_pairs.is_empty() {
             return;
         }
-        let (skin, reach_radius) = (self.skin, &self.reach_radius);
-        let same_body = |a: usize, b: usize| {
-            let g = group.get(a).copied().unwrap_or(NO_CLUMP);
-            g != NO_CLUMP && group.get(b).copied() == Some(g)
-        };
-        self.far_pairs.clear();
-        for (i, &e) in self.extra.iter().enumerate() {
-            if e <= 0.0 {
-                continue;
-            }
-            let xi = positions[i];
-            let range = reach_radius[i] + r_max + extra_max + skin;
-            let far_pairs = &mut self.far_pairs;
-            self.grid.for_each_within(xi, range, |j| {
-                let ju = j as usize;
-                let reach = reach_radius[i] + reach_radius[ju] + skin;
-                if ju != i
-                    && !same_body(i, ju)
-                    && xi.distance_squared(positions[ju]) < reach * reach
-                {
-                    far_pairs.push([i.min(ju) as u32, i.max(ju) as u32]);
-                }
-            });
-        }
         self.far_pairs.sort_unstable();
-        self.far_pairs.dedup();
-        // Both sorted: one merge, each pair once.
+        // Both sorted, no pair in both: one merge.
         self.merged.clear();
-        let (mut a, mut b) = (pairs.iter().peekable(), self.far_pairs.iter().peekable());
-        loop {
-            let next = match (a.peek(), b.peek()) {
-                (Some(&&p), Some(&&q)) => {
-                    if p <= q {
-                        a.next();
-                        if p == q {
-                            b.next();
-                        }
-                        p
-                    } else {
-                        b.next();
-                        q
-                    }
-                }
-                (Some(&&p), None) => {
-                    a.next();
-                    p
-                }
-                (None, Some(&&q)) => {
-                    b.next();
-                    q
-                }
-                (None, None) => break,
-            };
-            self.merged.push(next);
+        self.merged.reserve(pairs.len() + self.far_pairs.len());
+        let mut rest = &pairs[..];
+        for &far in &self.far_pairs {
+            let before = rest.partition_point(|&p| p < far);
+            self.merged.extend_from_slice(&rest[..before]);
+            self.merged.push(far);
+            rest = &rest[before..];
         }
+        self.merged.extend_from_slice(rest);
         std::mem::swap(pairs, &mut self.merged);
     }
 }
