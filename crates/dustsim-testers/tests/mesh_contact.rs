@@ -9,6 +9,8 @@
 //!    wall's surface velocity (1 %).
 //! 5. The same drum as an analytic cylinder and as a fine mesh: 200 spheres give the same bed
 //!    motion (centre-of-mass angle averaged over the second revolution within 2 degrees).
+//! 6. Every triangle a sphere touches is in its triangle list: in a fast lifter drum, and for a
+//!    sphere that turns back after a check of the lists far from where the pair list was built.
 
 use std::sync::Arc;
 
@@ -463,30 +465,15 @@ fn every_touched_triangle_is_in_the_particles_list() {
     let (mut touched, mut listed) = (0usize, 0usize);
     for _ in 0..400 {
         world.run_steps(5).unwrap();
-        let p = world.particles();
-        for k in 0..p.len() {
-            let (meshes, near) = world.triangles_near(k);
-            listed += near.len();
-            for (m, wall) in world.meshes().iter().enumerate() {
-                let y = wall.to_mesh_frame(p.positions()[k]);
-                for t in 0..wall.mesh.triangles.len() {
-                    let [a, b, c] = wall.mesh.corners(t);
-                    let distance = closest_point_on_triangle(y, a, b, c).0.distance(y);
-                    if distance >= p.radii()[k] {
-                        continue;
-                    }
-                    touched += 1;
-                    let in_list = meshes
-                        .iter()
-                        .zip(near)
-                        .any(|(&n, &u)| n as usize == m && u as usize == t);
-                    assert!(
-                        in_list,
-                        "particle {k} touches triangle {t} of mesh {m} ({distance} m, radius {}) \
-                         but its list is {meshes:?} {near:?}",
-                        p.radii()[k]
-                    );
-                }
+        for k in 0..world.particles().len() {
+            listed += world.triangles_near(k).1.len();
+            for (m, t, in_list) in touched_triangles(&world, k) {
+                touched += 1;
+                assert!(
+                    in_list,
+                    "particle {k} touches triangle {t} of mesh {m} but its list is {:?}",
+                    world.triangles_near(k)
+                );
             }
         }
     }
@@ -495,6 +482,93 @@ fn every_touched_triangle_is_in_the_particles_list() {
     // The list must matter (a small share of all pairs) and the test must see contacts.
     assert!(touched > 2_000, "{touched}");
     assert!(listed < checked / 20, "{listed} of {checked}");
+}
+
+/// Every triangle of every mesh that particle `k` of `world` touches now (brute force), with
+/// whether its triangle list holds it.
+fn touched_triangles<L: ForceLaw>(world: &World<L>, k: usize) -> Vec<(usize, usize, bool)> {
+    let p = world.particles();
+    let (meshes, near) = world.triangles_near(k);
+    let mut out = Vec::new();
+    for (m, wall) in world.meshes().iter().enumerate() {
+        let y = wall.to_mesh_frame(p.positions()[k]);
+        for t in 0..wall.mesh.triangles.len() {
+            let [a, b, c] = wall.mesh.corners(t);
+            if closest_point_on_triangle(y, a, b, c).0.distance(y) < p.radii()[k] {
+                let listed = meshes
+                    .iter()
+                    .zip(near)
+                    .any(|(&n, &u)| n as usize == m && u as usize == t);
+                out.push((m, t, listed));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_sphere_that_turns_back_after_a_mesh_check_keeps_the_triangles_it_comes_back_to() {
+    // A sphere 0.9 skins above a floor, thrown up by 0.8 skins, falls back onto it, all without
+    // moving a skin from where the pair list was built (so the list is not rebuilt before it
+    // lands). The floor slides in its own plane at 0.5 m/s for 0.6 ms around the top of the
+    // flight, 0.63 skins: the triangle lists are checked once, 1.7 skins above the floor, and
+    // not again. A reach of one and a half skins from there would list no triangle, and the
+    // sphere would land on none. The reach counts the distance from where the pair list was
+    // built (the sphere may come back that far and then move its skin): the floor stays listed.
+    let skin = R / 4.0;
+    let mut settings = settings(DVec3::new(0.0, 0.0, -9.81));
+    settings.skin = Some(skin);
+    let mut world = World::new(materials(0.3, 0.0), EpsdLaw::default(), settings).unwrap();
+    let (gap, rise) = (0.9 * skin, 0.8 * skin);
+    let speed = (2.0 * 9.81 * rise).sqrt();
+    let top = speed / 9.81;
+    let mut floor = floor_mesh(10, 10);
+    floor.motion = Motion::Translate {
+        velocity: DVec3::new(0.5, 0.0, 0.0),
+        start: top - 3e-4,
+        stop: top + 3e-4,
+    };
+    world.add_mesh(floor).unwrap();
+    let mut spec = SphereSpec::at_rest(R, MaterialId(0), DVec3::new(0.0, 0.0, R + gap));
+    spec.velocity = DVec3::new(0.0, 0.0, speed);
+    world.add_sphere(spec).unwrap();
+    world.run_steps(1).unwrap();
+    let (rebuilds, mut checks) = (world.neighbour_rebuilds(), world.mesh_proximity_checks());
+    let (mut highest_check, mut landed_after) = (0.0f64, None);
+    for step in 1..20_000 {
+        world.run_steps(1).unwrap();
+        let height = world.particles().positions()[0].z - R;
+        if world.mesh_proximity_checks() > checks {
+            checks = world.mesh_proximity_checks();
+            highest_check = highest_check.max(height);
+        }
+        let touched = touched_triangles(&world, 0);
+        for &(m, t, listed) in &touched {
+            assert!(
+                listed,
+                "step {step}: the sphere touches triangle {t} of mesh {m} {height} m above the \
+                 floor, but its list is {:?} (a check {highest_check} m above the floor)",
+                world.triangles_near(0)
+            );
+        }
+        if !touched.is_empty() {
+            landed_after = Some(step);
+            break;
+        }
+    }
+    let landed = landed_after.expect("the sphere never came back to the floor");
+    // What makes the case: no rebuild of the pair list before the landing, and a check of the
+    // triangle lists more than one and a half skins above the floor.
+    assert_eq!(
+        world.neighbour_rebuilds(),
+        rebuilds,
+        "rebuilt before step {landed}"
+    );
+    assert!(
+        highest_check > 1.5 * skin,
+        "highest check {} skins above the floor",
+        highest_check / skin
+    );
 }
 
 #[test]
