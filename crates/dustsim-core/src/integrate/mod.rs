@@ -80,15 +80,52 @@ struct ClumpArraysMut<'a> {
 }
 
 impl<'a> ClumpArraysMut<'a> {
-    /// Clump `c` (of this run) as the integration of one clump sees it.
+    /// Clump `c`'s motion, copied out of the arrays (to integrate in registers, then
+    /// [`Self::store`]).
     #[inline(always)]
-    fn motion(&mut self, c: usize, inertia: DVec3, mass: f64) -> ClumpMotion<'_> {
+    fn state(&self, c: usize) -> ClumpState {
+        ClumpState {
+            position: self.position[c],
+            velocity: self.velocity[c],
+            orientation: self.orientation[c],
+            angular_momentum: self.angular_momentum[c],
+            angular_velocity: self.angular_velocity[c],
+        }
+    }
+
+    /// Writes clump `c`'s motion back.
+    #[inline(always)]
+    fn store(&mut self, c: usize, s: &ClumpState) {
+        self.position[c] = s.position;
+        self.velocity[c] = s.velocity;
+        self.orientation[c] = s.orientation;
+        self.angular_momentum[c] = s.angular_momentum;
+        self.angular_velocity[c] = s.angular_velocity;
+    }
+}
+
+/// One clump's motion as values (SI units, as [`ClumpMotion`]): a pass integrates a copy and
+/// stores it once, so that what it has just written is never read back from memory (a value
+/// stored in parts and loaded whole waits for the stores to reach the cache).
+#[derive(Clone, Copy)]
+struct ClumpState {
+    position: DVec3,
+    velocity: DVec3,
+    orientation: DQuat,
+    angular_momentum: DVec3,
+    angular_velocity: DVec3,
+}
+
+impl ClumpState {
+    /// The copy as the integration of one clump sees it.
+    #[inline(always)]
+    fn motion(&mut self, inertia: DVec3, mass: f64) -> ClumpMotion<'_> {
         ClumpMotion {
-            position: &mut self.position[c],
-            velocity: &mut self.velocity[c],
-            orientation: &mut self.orientation[c],
-            angular_momentum: &mut self.angular_momentum[c],
-            angular_velocity: &mut self.angular_velocity[c],
+            position: &mut self.position,
+            velocity: &mut self.velocity,
+            orientation: &mut self.orientation,
+            angular_momentum: &mut self.angular_momentum,
+            angular_velocity: &mut self.angular_velocity,
             inertia,
             mass,
         }
@@ -436,15 +473,22 @@ fn drift_pass<const KICK_FIRST: bool>(
                 |body| match body {
                     PieceBody::Free { k, at } => {
                         let (im, ii) = (fixed.inverse_mass[at], fixed.inverse_inertia[at]);
+                        let (force, torque) = (fixed.force[at], fixed.torque[at]);
+                        // NOTE: the new state is made in locals and stored once: read back
+                        // from the arrays, a velocity just stored in two parts (16 + 8 bytes)
+                        // was loaded across both, which the CPU cannot forward from its store
+                        // buffer (a stall of some 20 cycles per sphere).
+                        let (mut vk, mut wk) = (v[k], w[k]);
                         if KICK_FIRST {
-                            v[k] += half * im * fixed.force[at];
-                            w[k] += half * ii * fixed.torque[at];
+                            vk += half * im * force;
+                            wk += half * ii * torque;
                         }
-                        v[k] += half * im * fixed.force[at];
-                        w[k] += half * ii * fixed.torque[at];
-                        x[k] += dt * v[k];
-                        check += x[k] + v[k] + w[k];
-                        let d = moved(k, x[k]);
+                        vk += half * im * force;
+                        wk += half * ii * torque;
+                        let xk = x[k] + dt * vk;
+                        (x[k], v[k], w[k]) = (xk, vk, wk);
+                        check += xk + vk + wk;
+                        let d = moved(k, xk);
                         if moves.add(reduced(k, d), fast_sq) {
                             moves.add_fast(d);
                         }
@@ -456,6 +500,8 @@ fn drift_pass<const KICK_FIRST: bool>(
                         members,
                     } => {
                         let (mut force, mut torque) = (c.force[local], c.torque[local]);
+                        let (inertia, mass) = (fixed.inertia[g], fixed.mass[g]);
+                        let mut state = c.state(local);
                         if KICK_FIRST {
                             // The second half-kick of the step before, as `kick` makes it (from
                             // the members at their places before this drift moves them).
@@ -467,29 +513,32 @@ fn drift_pass<const KICK_FIRST: bool>(
                                 force: fixed.force,
                                 torque: fixed.torque,
                             };
-                            let centre = c.position[local];
                             (force, torque) =
-                                load_from_members(fixed.mass[g], centre, of_g, loads, gravity);
+                                load_from_members(mass, state.position, of_g, loads, gravity);
                             (c.force[local], c.torque[local]) = (force, torque);
-                            let mut motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
-                            clumps::kick_momenta(&mut motion, force, torque, dt);
+                            clumps::kick_momenta(
+                                &mut state.motion(inertia, mass),
+                                force,
+                                torque,
+                                dt,
+                            );
                         }
-                        let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
+                        let motion = state.motion(inertia, mass);
                         let (rotation, ok) = clumps::kick_drift(motion, force, torque, dt);
                         finite &= ok;
-                        let centre = c.position[local];
-                        let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
+                        c.store(local, &state);
+                        let (centre, velocity, omega) =
+                            (state.position, state.velocity, state.angular_velocity);
                         // The clump is one body for the neighbour list: its members' largest move.
                         let mut clump_sq = 0.0f64;
                         for m in k..k + members {
                             let arm = rotation * fixed.clump_offset[base + m];
-                            x[m] = centre + arm;
-                            v[m] = velocity + omega.cross(arm);
-                            w[m] = omega;
+                            let xm = centre + arm;
+                            (x[m], v[m], w[m]) = (xm, velocity + omega.cross(arm), omega);
                             // (The members need no finiteness test of their own: they are the
                             // clump's centre, velocity and spin, which `clumps::kick_drift` tests,
                             // combined with the rotation those came from.)
-                            clump_sq = clump_sq.max(reduced(m, moved(m, x[m])));
+                            clump_sq = clump_sq.max(reduced(m, moved(m, xm)));
                         }
                         if moves.add(clump_sq, fast_sq) {
                             (k..k + members).for_each(|m| moves.add_fast(moved(m, x[m])));
@@ -542,9 +591,10 @@ pub(crate) fn kick(
                 |body| match body {
                     PieceBody::Free { k, at } => {
                         let (im, ii) = (fixed.inverse_mass[at], fixed.inverse_inertia[at]);
-                        v[k] += half * im * fixed.force[at];
-                        w[k] += half * ii * fixed.torque[at];
-                        check += v[k] + w[k];
+                        let vk = v[k] + half * im * fixed.force[at];
+                        let wk = w[k] + half * ii * fixed.torque[at];
+                        (v[k], w[k]) = (vk, wk);
+                        check += vk + wk;
                     }
                     PieceBody::Clump {
                         k,
@@ -554,20 +604,21 @@ pub(crate) fn kick(
                     } => {
                         let of_g = &fixed.members
                             [fixed.member_start[g] as usize..fixed.member_start[g + 1] as usize];
-                        let centre = c.position[local];
-                        let (force, torque) =
-                            load_from_members(fixed.mass[g], centre, of_g, loads, gravity);
+                        let (inertia, mass) = (fixed.inertia[g], fixed.mass[g]);
+                        let mut state = c.state(local);
+                        let centre = state.position;
+                        let (force, torque) = load_from_members(mass, centre, of_g, loads, gravity);
                         (c.force[local], c.torque[local]) = (force, torque);
-                        let motion = c.motion(local, fixed.inertia[g], fixed.mass[g]);
-                        finite &= clumps::kick(motion, force, torque, dt);
-                        let (velocity, omega) = (c.velocity[local], c.angular_velocity[local]);
+                        finite &= clumps::kick(state.motion(inertia, mass), force, torque, dt);
+                        c.store(local, &state);
+                        let (velocity, omega) = (state.velocity, state.angular_velocity);
                         for m in k..k + members {
                             // The member is already at its place after the drift: its arm is the
                             // difference (no rotation needed).
                             let arm = fixed.position[base + m] - centre;
-                            v[m] = velocity + omega.cross(arm);
-                            w[m] = omega;
-                            check += v[m] + w[m];
+                            let vm = velocity + omega.cross(arm);
+                            (v[m], w[m]) = (vm, omega);
+                            check += vm + omega;
                         }
                     }
                 },
