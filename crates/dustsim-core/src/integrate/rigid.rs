@@ -76,7 +76,10 @@ pub fn free_rotation(
 /// of pi), so their exact flows compose to the exact flow of H: a turn of the body by
 /// h |pi| / I_s about pi (which leaves pi as it is), then by h pi_k (1/I_k - 1/I_s) about e_k
 /// (pi turning back by the same angle). Two rotations instead of five, and no splitting error.
-#[inline]
+///
+/// Always inlined: called, it takes the clump's state through memory, and the drift reads
+/// back in other widths what it has just stored (a stall of the store-to-load forwarding).
+#[inline(always)]
 pub fn free_rotation_with_rates(
     orientation: &mut DQuat,
     angular_momentum_body: &mut DVec3,
