@@ -20,6 +20,7 @@ objdump, nm and python3 (docs/performance.md, "A stall in the drift").
 
 import bisect
 import collections
+import os
 import re
 import subprocess
 import sys
@@ -29,8 +30,11 @@ EIGHT_BYTES = {"vmovsd", "movsd", "vmovq", "movq", "vmovhpd", "vmovlpd", "vmovhp
                "vmovddup", "vbroadcastsd"}
 
 
-def run(*args, stdin=None):
-    return subprocess.run(args, capture_output=True, text=True, input=stdin, check=True).stdout
+def run(*args):
+    done = subprocess.run(args, capture_output=True, text=True)
+    if done.returncode != 0:
+        sys.exit("%s failed: %s" % (args[0], done.stderr.strip()[:500]))
+    return done.stdout
 
 
 def width(mnemonic, operands):
@@ -96,6 +100,9 @@ def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     data, binary = sys.argv[1], sys.argv[2]
+    for path in (data, binary):
+        if not os.path.isfile(path):
+            sys.exit("%s: no such file (usage: forwarding.py PERF_DATA BINARY [N])" % path)
     hottest = int(sys.argv[3]) if len(sys.argv) > 3 else 400
     maps = [l for l in run("perf", "script", "-i", data, "--show-mmap-events").split("\n")
             if "MMAP" in l and "r-xp" in l and l.rstrip().endswith(binary.split("/")[-1])]
