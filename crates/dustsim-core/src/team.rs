@@ -74,6 +74,14 @@ struct Published {
     /// The job's task function, as [`call::<F>`], and its closure's address.
     call: AtomicUsize,
     data: AtomicUsize,
+    /// When it was published, ns after [`epoch`] (only while accounting).
+    published_ns: AtomicU64,
+}
+
+/// The instant the team's clock readings count from.
+fn epoch() -> Instant {
+    static EPOCH: OnceLock<Instant> = OnceLock::new();
+    *EPOCH.get_or_init(Instant::now)
 }
 
 /// Bits of a block word for its next task and for its end, each.
@@ -116,6 +124,10 @@ struct Shared {
     blocks: Box<[Line<AtomicU64>]>,
     /// Tasks of the job not finished yet.
     pending: Line<AtomicUsize>,
+    /// Whether the threads keep their [`Counters`] ([`Team::set_accounting`]).
+    accounting: Line<AtomicBool>,
+    /// Per thread (the caller's first), what it spent on tasks while accounting was on.
+    counters: Box<[Line<Counters>]>,
     /// The payload of the first task of the job that panicked.
     panic: Mutex<Option<Box<dyn Any + Send>>>,
     panicked: AtomicBool,
@@ -158,6 +170,48 @@ impl Block {
     }
 }
 
+/// What one thread of a team spent on the tasks of its jobs while accounting was on, as
+/// [`ThreadAccount`] in nanoseconds and counts (each thread adds to its own, once per job).
+#[derive(Default)]
+struct Counters {
+    start_ns: AtomicU64,
+    busy_ns: AtomicU64,
+    own_tasks: AtomicU64,
+    taken_tasks: AtomicU64,
+    /// The caller's only: jobs run, and its waits for the other threads' last tasks.
+    jobs: AtomicU64,
+    wait_ns: AtomicU64,
+}
+
+/// What one thread of a team spent on the tasks of the jobs run while accounting was on.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ThreadAccount {
+    /// Time from each job's publication to its first task of the job, summed over the jobs it
+    /// took part in, s (for a helper: how late it joins, a cache line's transfer or more).
+    pub start: f64,
+    /// Time from its first task of each job to the end of its last, summed over the jobs, s.
+    pub busy: f64,
+    /// Tasks of its own block run (a thread's block: the same task numbers in every job).
+    pub own_tasks: u64,
+    /// Tasks of other threads' blocks run (taken when the other thread had not reached them).
+    pub taken_tasks: u64,
+}
+
+/// What a team's threads did while accounting was on ([`Team::set_accounting`],
+/// [`Team::take_account`]): what the parallel stages cost beyond their work, to tell the
+/// engine's losses (waits, tasks moved between the cores) from the machine's (cores that run
+/// slower side by side than alone, or lines that pass slowly between them).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TeamAccount {
+    /// Jobs run ([`Team::run`] calls; one on a one-thread team counts too).
+    pub jobs: u64,
+    /// Per thread, the caller first.
+    pub threads: Vec<ThreadAccount>,
+    /// The callers' waits, after their last task of each job, for the other threads' last
+    /// tasks, summed over the jobs, s.
+    pub caller_wait: f64,
+}
+
 /// Runs task `k` of the closure at `data`, an `F`.
 ///
 /// # Safety
@@ -176,9 +230,12 @@ impl Team {
                 number: AtomicU32::new(0),
                 call: AtomicUsize::new(0),
                 data: AtomicUsize::new(0),
+                published_ns: AtomicU64::new(0),
             }),
             blocks: (0..threads).map(|_| Line(AtomicU64::new(0))).collect(),
             pending: Line(AtomicUsize::new(0)),
+            accounting: Line(AtomicBool::new(false)),
+            counters: (0..threads).map(|_| Line(Counters::default())).collect(),
             panic: Mutex::new(None),
             panicked: AtomicBool::new(false),
             sleepers: AtomicUsize::new(0),
@@ -220,6 +277,33 @@ impl Team {
         self.helpers + 1
     }
 
+    /// Starts (`true`) or stops keeping the account of the team's jobs ([`Self::take_account`]):
+    /// two clock readings per thread and job while on (about 0.1 us a job), none while off.
+    pub fn set_accounting(&self, on: bool) {
+        self.shared.accounting.store(on, Ordering::Relaxed);
+    }
+
+    /// What the team's threads did since the last call (while accounting was on), and its
+    /// counts set back to zero. Jobs that ran on a caller's thread alone because another caller
+    /// had the team, or inside a task, are not counted.
+    pub fn take_account(&self) -> TeamAccount {
+        let c = &self.shared.counters;
+        let ns = |x: &AtomicU64| x.swap(0, Ordering::Relaxed) as f64 * 1e-9;
+        TeamAccount {
+            jobs: c[0].jobs.swap(0, Ordering::Relaxed),
+            caller_wait: ns(&c[0].wait_ns),
+            threads: c
+                .iter()
+                .map(|t| ThreadAccount {
+                    start: ns(&t.start_ns),
+                    busy: ns(&t.busy_ns),
+                    own_tasks: t.own_tasks.swap(0, Ordering::Relaxed),
+                    taken_tasks: t.taken_tasks.swap(0, Ordering::Relaxed),
+                })
+                .collect(),
+        }
+    }
+
     /// Calls `f(k)` for every `k` in `0..tasks`, each once, on the team's threads (the caller
     /// among them), and returns when all calls have returned. A panic in a task is raised
     /// again here, after every task has finished.
@@ -227,8 +311,21 @@ impl Team {
         if tasks == 0 {
             return;
         }
-        if self.helpers == 0 || tasks == 1 || IN_TEAM.get() {
+        if IN_TEAM.get() {
             run_here(tasks, f);
+            return;
+        }
+        if self.helpers == 0 || tasks == 1 {
+            // (The caller's job alone: its tasks are its own block's.)
+            let start = self.accounting().then(Instant::now);
+            run_here(tasks, f);
+            if let Some(start) = start {
+                let c = &self.shared.counters[0];
+                c.busy_ns
+                    .fetch_add(nanos(start.elapsed()), Ordering::Relaxed);
+                c.own_tasks.fetch_add(tasks as u64, Ordering::Relaxed);
+                c.jobs.fetch_add(1, Ordering::Relaxed);
+            }
             return;
         }
         // (A poisoned lock only says that a job's task panicked, which `run` has reported.)
@@ -251,6 +348,11 @@ impl Team {
         }
     }
 
+    /// Whether accounting is on.
+    fn accounting(&self) -> bool {
+        self.shared.accounting.load(Ordering::Relaxed)
+    }
+
     /// Publishes one job of `tasks` (at most [`MAX_TASKS`]) tasks of `f`, takes tasks of it and
     /// waits for the rest. Called with `busy` held.
     fn job<F: Fn(usize) + Sync>(&self, tasks: usize, f: &F) {
@@ -271,6 +373,10 @@ impl Team {
             // (Release: a claim of the block sees the function, closure and count above.)
             word.store(block.pack(), Ordering::Release);
         }
+        if self.accounting() {
+            let now = nanos(Instant::now().saturating_duration_since(epoch()));
+            s.job.published_ns.store(now, Ordering::Relaxed);
+        }
         s.job.number.store(job, Ordering::SeqCst);
         if s.sleepers.load(Ordering::SeqCst) > 0 {
             let _guard = s.lock.lock().unwrap_or_else(|e| e.into_inner());
@@ -280,15 +386,27 @@ impl Team {
         take_tasks(s, job, 0);
         IN_TEAM.set(false);
         // The closure lives on this frame: wait for every task, the helpers' too.
+        let waiting = self.accounting().then(Instant::now);
         let mut polls = 0u32;
         while s.pending.load(Ordering::Acquire) != 0 {
             pause(&mut polls);
+        }
+        if let Some(since) = waiting {
+            let c = &s.counters[0];
+            c.wait_ns
+                .fetch_add(nanos(since.elapsed()), Ordering::Relaxed);
+            c.jobs.fetch_add(1, Ordering::Relaxed);
         }
         if s.panicked.swap(false, Ordering::Acquire) {
             let payload = s.panic.lock().unwrap_or_else(|e| e.into_inner()).take();
             panic::resume_unwind(payload.unwrap_or_else(|| Box::new("a team task panicked")));
         }
     }
+}
+
+/// `d` in whole nanoseconds (saturating).
+fn nanos(d: Duration) -> u64 {
+    u64::try_from(d.as_nanos()).unwrap_or(u64::MAX)
 }
 
 /// A waiting thread's poll: the spin hint, then (after [`SPINS_BEFORE_YIELD`] polls) the core
@@ -311,6 +429,10 @@ fn take_tasks(s: &Shared, job: u32, me: usize) {
     // The job's function, read at the first task claimed (and the same for all of them).
     let mut task: Option<(usize, usize)> = None;
     let mut done = 0;
+    let mut own = 0;
+    // (When accounting: from the first task claimed to the end of the last.)
+    let accounting = s.accounting.load(Ordering::Relaxed);
+    let mut first_claim: Option<Instant> = None;
     for b in (me..n).chain(0..me) {
         let word = &s.blocks[b];
         loop {
@@ -338,9 +460,29 @@ fn take_tasks(s: &Shared, job: u32, me: usize) {
                     s.job.data.load(Ordering::Relaxed),
                 )
             });
+            if accounting && first_claim.is_none() {
+                let now = Instant::now();
+                first_claim = Some(now);
+                // (Published before the block this claim read.)
+                let published = s.job.published_ns.load(Ordering::Relaxed);
+                let at = nanos(now.saturating_duration_since(epoch()));
+                s.counters[me]
+                    .start_ns
+                    .fetch_add(at.saturating_sub(published), Ordering::Relaxed);
+            }
             run_task(s, f, data, block.next);
             done += 1;
+            own += usize::from(b == me);
         }
+    }
+    if let Some(start) = first_claim {
+        // (Before the tasks are counted done: the caller reads the counters after its job.)
+        let c = &s.counters[me];
+        c.busy_ns
+            .fetch_add(nanos(start.elapsed()), Ordering::Relaxed);
+        c.own_tasks.fetch_add(own as u64, Ordering::Relaxed);
+        c.taken_tasks
+            .fetch_add((done - own) as u64, Ordering::Relaxed);
     }
     if done > 0 {
         s.pending.fetch_sub(done, Ordering::Release);
@@ -545,6 +687,47 @@ mod tests {
                 });
             }
         });
+    }
+
+    #[test]
+    fn the_account_counts_every_task_and_the_time_spent_in_them() {
+        // Teams of their own (other tests run jobs on the shared ones meanwhile).
+        for threads in [1, 3] {
+            let team = Team::new(threads);
+            let pause = Duration::from_millis(2);
+            // Off: nothing is counted.
+            team.run(6, &|_| std::thread::sleep(pause));
+            let nothing = TeamAccount {
+                jobs: 0,
+                threads: vec![ThreadAccount::default(); threads],
+                caller_wait: 0.0,
+            };
+            assert_eq!(team.take_account(), nothing);
+            team.set_accounting(true);
+            for _ in 0..4 {
+                team.run(6, &|_| std::thread::sleep(pause));
+            }
+            team.set_accounting(false);
+            let account = team.take_account();
+            assert_eq!(account.jobs, 4, "{threads} threads");
+            assert_eq!(account.threads.len(), threads);
+            let tasks: u64 = account
+                .threads
+                .iter()
+                .map(|t| t.own_tasks + t.taken_tasks)
+                .sum();
+            assert_eq!(tasks, 24, "{threads} threads");
+            // Each task sleeps at least `pause`, so the threads' time in tasks adds up to at
+            // least that much per task.
+            let busy: f64 = account.threads.iter().map(|t| t.busy).sum();
+            assert!(busy >= 24.0 * pause.as_secs_f64(), "{busy} s");
+            if threads == 1 {
+                assert_eq!(account.threads[0].own_tasks, 24);
+                assert_eq!(account.caller_wait, 0.0);
+            }
+            // Taken: the counts start again from zero.
+            assert_eq!(team.take_account(), nothing);
+        }
     }
 
     #[test]

@@ -153,6 +153,37 @@ fn a_checkpoint_is_timed_on_each_thread_count_with_equal_results() {
         for (trip, ratio) in pairs {
             assert!(trip > 0.0 && range.holds(ratio, 0.01), "{by_trip}");
         }
+        // The team's account: each of the two threads' time in tasks per step, and one
+        // thread's, none longer than a step there (the steps' time includes the serial work
+        // between the jobs); their ratio as printed, and one per round.
+        let team = err
+            .lines()
+            .find(|l| l.contains("the team on 2 threads, per step: "))
+            .unwrap_or_else(|| panic!("the team's account in {err}"));
+        let per_step = |threads: &str| {
+            let line = stdout.lines().find(|l| l.contains(threads)).unwrap();
+            number_after(line, "sphere-steps/s (")
+        };
+        let (step_1, step_2) = (per_step("/1-thread:"), per_step("/2-threads:"));
+        let caller = number_after(team, "per step: ");
+        let helper = number_after(team, &format!("per step: {caller:.1} + "));
+        let single = number_after(team, "(1 thread: ");
+        // (The helper may have run nothing: this small world is one chunk, one task a job.)
+        assert!(caller > 0.0 && helper >= 0.0 && single > 0.0, "{team}");
+        for (busy, step) in [(caller, step_2), (helper, step_2), (single, step_1)] {
+            // (One decimal printed: 0.05 us of rounding.)
+            assert!(busy <= step + 0.05, "{team}: {busy} of {step} us");
+        }
+        let ratio = number_after(team, "us), ");
+        let expected = (caller + helper) / single;
+        assert!((ratio - expected).abs() <= 0.01 + 1e-3 * expected, "{team}");
+        let each = &team[team.find("each round: ").unwrap() + "each round: ".len()..];
+        let each = &each[..each.find(';').unwrap()];
+        assert_eq!(each.split(", ").count(), 4, "{team}");
+        assert!(
+            team.contains("tasks taken from another thread's block"),
+            "{team}"
+        );
     } else {
         assert!(trip.is_none(), "{err}");
     }

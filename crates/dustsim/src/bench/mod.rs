@@ -1,6 +1,7 @@
 //! `dustsim bench`: throughput of the engine's benchmark cases, or of any scenario
 //! (`--scenario`), in particle-steps per second.
 
+mod account;
 mod cores;
 mod scenario;
 mod tester_cases;
@@ -16,6 +17,7 @@ use dustsim_core::model::normal::Hertz;
 use dustsim_core::model::rolling::RelativeConstantTorque;
 use dustsim_core::model::tangential::Mindlin;
 use dustsim_core::pipeline::{World, WorldSettings};
+use dustsim_core::team::TeamAccount;
 use dustsim_testers::scene::{settled_bed, settled_pellet_bed};
 
 use scenario::Spread;
@@ -310,6 +312,10 @@ struct Measured {
     trips: Vec<f64>,
     /// Per world: the particle-steps of one round.
     work_per_round: Vec<f64>,
+    /// Per thread count, per world: what the team did in each round.
+    accounts: Vec<Vec<Vec<TeamAccount>>>,
+    /// Steps of one round.
+    steps_per_round: u64,
     /// Whether every world ended bitwise the same on every thread count.
     same: bool,
 }
@@ -359,6 +365,9 @@ impl Measured {
             );
             scenario::tell_ratios_by_trip(&self.trips, &ratios);
         }
+        let of_world: Vec<Vec<TeamAccount>> =
+            self.accounts.iter().map(|per| per[w].clone()).collect();
+        account::tell_team(label, &self.threads, &of_world, self.steps_per_round);
     }
 
     /// Prints the round trips and whether the results were the same on every thread count.
@@ -412,18 +421,31 @@ fn measure(
     }
     let mut times =
         vec![vec![Vec::with_capacity(rounds as usize); work_per_round.len()]; threads.len()];
+    let mut accounts =
+        vec![vec![Vec::with_capacity(rounds as usize); work_per_round.len()]; threads.len()];
     let several = threads.iter().any(|&t| t > 1);
     let mut trips = Vec::with_capacity(rounds as usize);
     for _ in 0..rounds {
         if several && let Some(trip) = cores::round_trip() {
             trips.push(trip.as_secs_f64());
         }
-        for ((pool, worlds), times) in pools.iter().zip(&mut copies).zip(&mut times) {
+        for (((pool, worlds), times), (&t, accounts)) in pools
+            .iter()
+            .zip(&mut copies)
+            .zip(&mut times)
+            .zip(threads.iter().zip(&mut accounts))
+        {
             pool.install(|| {
-                for (world, times) in worlds.iter_mut().zip(times.iter_mut()) {
+                for ((world, times), accounts) in worlds
+                    .iter_mut()
+                    .zip(times.iter_mut())
+                    .zip(accounts.iter_mut())
+                {
                     let start = Instant::now();
-                    world.run_steps(per_round).map_err(|e| e.to_string())?;
+                    let (stepped, account) = account::accounted(t, || world.run_steps(per_round));
+                    stepped.map_err(|e| e.to_string())?;
                     times.push(start.elapsed().as_secs_f64());
+                    accounts.push(account);
                 }
                 Ok::<_, String>(())
             })?;
@@ -456,6 +478,8 @@ fn measure(
         times,
         trips,
         work_per_round,
+        accounts,
+        steps_per_round: per_round,
         same,
     })
 }

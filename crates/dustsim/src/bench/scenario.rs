@@ -11,6 +11,7 @@ use dustsim_io::checkpoint::load_run_checkpoint;
 use dustsim_io::scenario::Scenario;
 use dustsim_io::units::{Dimension, parse_quantity};
 
+use super::account::{accounted, tell_team};
 use crate::run::{Failure, human_time, load, prepared_world, restored_world, step_pool, stepping};
 
 /// Where the scenario to time comes from.
@@ -189,14 +190,24 @@ impl LawVisitor for Timer {
         // cores are (`cores::round_trip`), seconds.
         let several = bench.threads.iter().any(|&t| t > 1);
         let mut trips = Vec::with_capacity(rounds as usize);
+        // What each thread count's team did in each round.
+        let mut accounts = vec![Vec::with_capacity(rounds as usize); copies.len()];
         for _ in 0..rounds {
             if several && let Some(trip) = super::cores::round_trip() {
                 trips.push(trip.as_secs_f64());
             }
-            for ((copy, pool), times) in copies.iter_mut().zip(&pools).zip(&mut round_times) {
+            for (((copy, pool), times), (&threads, accounts)) in copies
+                .iter_mut()
+                .zip(&pools)
+                .zip(&mut round_times)
+                .zip(bench.threads.iter().zip(&mut accounts))
+            {
                 let start = Instant::now();
-                pool.install(|| stepping(copy, per_round))?;
+                let (stepped, account) =
+                    accounted(threads, || pool.install(|| stepping(copy, per_round)));
+                stepped?;
                 times.push(start.elapsed().as_secs_f64());
+                accounts.push(account);
             }
         }
         let steps = per_round * rounds;
@@ -245,6 +256,7 @@ impl LawVisitor for Timer {
                 }
             }
         }
+        tell_team(&label, &bench.threads, &accounts, per_round);
         tell_round_trips(&trips);
         let same = copies
             .windows(2)
