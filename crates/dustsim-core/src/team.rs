@@ -463,7 +463,7 @@ fn take_tasks(s: &Shared, job: u32, me: usize) {
             if accounting && first_claim.is_none() {
                 let now = Instant::now();
                 first_claim = Some(now);
-                // (Published before the block this claim read.)
+                // (Stored before the job's number, which this thread has read.)
                 let published = s.job.published_ns.load(Ordering::Relaxed);
                 let at = nanos(now.saturating_duration_since(epoch()));
                 s.counters[me]

@@ -171,12 +171,18 @@ fn a_checkpoint_is_timed_on_each_thread_count_with_equal_results() {
         // (The helper may have run nothing: this small world is one chunk, one task a job.)
         assert!(caller > 0.0 && helper >= 0.0 && single > 0.0, "{team}");
         for (busy, step) in [(caller, step_2), (helper, step_2), (single, step_1)] {
-            // (One decimal printed: 0.05 us of rounding.)
-            assert!(busy <= step + 0.05, "{team}: {busy} of {step} us");
+            // (Both printed to one decimal: 0.05 us of rounding each.)
+            assert!(busy <= step + 0.1, "{team}: {busy} of {step} us");
         }
+        // The ratio printed to two decimals, from times before their rounding to one decimal
+        // (each within 0.05 us of the figure printed).
         let ratio = number_after(team, "us), ");
-        let expected = (caller + helper) / single;
-        assert!((ratio - expected).abs() <= 0.01 + 1e-3 * expected, "{team}");
+        let lowest = (caller + helper - 0.1).max(0.0) / (single + 0.05);
+        let highest = (caller + helper + 0.1) / (single - 0.05).max(1e-9);
+        assert!(
+            (lowest - 0.005..=highest + 0.005).contains(&ratio),
+            "{team}: {ratio} outside {lowest}..{highest}"
+        );
         let each = &team[team.find("each round: ").unwrap() + "each round: ".len()..];
         let each = &each[..each.find(';').unwrap()];
         assert_eq!(each.split(", ").count(), 4, "{team}");
